@@ -1,0 +1,51 @@
+# gyroqual: one command to run the app (make demo), one to test it (make test).
+PY ?= python3.11
+VENV ?= .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+HOST ?= 127.0.0.1
+PORT ?= 8000
+PYTEST_ARGS ?=
+
+.PHONY: install lint test demo serve worker bench migrate clean
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[dev]"
+	touch $(STAMP)
+
+install: $(STAMP)
+
+lint: $(STAMP)
+	$(BIN)/ruff check backend tests benchmarks
+	$(BIN)/lint-imports
+	$(BIN)/mypy
+
+test: lint
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+migrate: $(STAMP)
+	$(BIN)/gyroqual migrate
+
+# Embedded default: SQLite under var/, tasks in-process, demo campaign seeded.
+demo: $(STAMP)
+	mkdir -p var
+	$(BIN)/gyroqual migrate
+	$(BIN)/gyroqual seed-demo
+	$(BIN)/uvicorn --factory gyroqual.api.app:create_app --host $(HOST) --port $(PORT)
+
+# Deployment processes without Docker: API and a Celery worker against
+# GYROQUAL_DATABASE_URL / GYROQUAL_BROKER_URL (PostgreSQL, Redis), as in docker-compose.yml.
+serve: $(STAMP)
+	GYROQUAL_MODE=deployment $(BIN)/gyroqual migrate
+	GYROQUAL_MODE=deployment $(BIN)/celery -A gyroqual.worker.app:celery_app worker --loglevel=info --concurrency=2 -Q analysis & \
+	GYROQUAL_MODE=deployment $(BIN)/uvicorn --factory gyroqual.api.app:create_app --host $(HOST) --port $(PORT); \
+	kill %1 2>/dev/null || true
+
+bench: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[dev,bench]"
+	$(BIN)/python -m benchmarks
+
+clean:
+	rm -rf var .pytest_cache .mypy_cache .ruff_cache

@@ -1,0 +1,5 @@
+import sys
+
+from gyroqual.cli import main
+
+sys.exit(main())

@@ -1,0 +1,1 @@
+"""One router module per domain; each exposes ``router`` (collected by create_app)."""
