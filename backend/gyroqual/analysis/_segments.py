@@ -6,6 +6,7 @@ hold a set value for a while, then step; each plateau is averaged after its sett
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,7 +81,7 @@ def find_plateaus(
     breaks = np.flatnonzero(np.abs(np.diff(level)) > tolerance) + 1
     edges = np.concatenate(([0], breaks, [level.size]))
     plateaus = []
-    for start, stop in zip(edges[:-1], edges[1:], strict=True):
+    for start, stop in itertools.pairwise(edges):
         settled = int(start)
         if settle_time_s > 0 and t_s is not None:
             settled = int(np.searchsorted(t_s, t_s[start] + settle_time_s, side="left"))

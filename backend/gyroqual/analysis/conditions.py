@@ -63,6 +63,9 @@ class Conditions:
     temp_ramp_degc_per_min: float | None = None
     tilt_step_deg: float | None = None
     gravity_orientation: GravityOrientation | None = None  # 5.3.4.5: input axis vs gravity
+    # 5.5.5 frequency response: stepped-sine frequencies in order, or a chirp
+    excitation: Literal["stepped_sine", "chirp"] | None = None
+    frequencies_hz: tuple[float, ...] | None = None
     # Earth rate (5.3.3.1)
     latitude_deg: float | None = None
     input_axis: InputAxisOrientation | None = None
@@ -110,6 +113,8 @@ class Conditions:
             rng = getattr(self, name)
             if rng is not None and not 0 < rng[0] < rng[1]:
                 raise ValueError(f"{name} must be (lo, hi) with 0 < lo < hi, got {rng}")
+        if self.frequencies_hz is not None and any(f <= 0 for f in self.frequencies_hz):
+            raise ValueError("frequencies_hz must all be > 0")
         if self.rates_dps is not None and len(self.rates_dps) < 3:
             raise ValueError("rates_dps needs at least 3 rates (x1..x2n+1, n >= 1)")
 

@@ -31,6 +31,10 @@ Unit = Literal[
     "Hz",
     "dB",
     "s",
+    # Extensions of the list: an angle (quantisation noise Q, IEEE 952) and the
+    # dimensionless scale factor of a device whose output is already in deg/s.
+    "deg",
+    "(deg/s)/(deg/s)",
 ]
 UNITS: tuple[str, ...] = Unit.__args__  # type: ignore[attr-defined]
 
