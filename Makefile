@@ -39,7 +39,7 @@ demo: $(STAMP)
 # GYROQUAL_DATABASE_URL / GYROQUAL_BROKER_URL (PostgreSQL, Redis), as in docker-compose.yml.
 serve: $(STAMP)
 	GYROQUAL_MODE=deployment $(BIN)/gyroqual migrate
-	GYROQUAL_MODE=deployment $(BIN)/celery -A gyroqual.worker.app:celery_app worker --loglevel=info --concurrency=2 -Q analysis & \
+	GYROQUAL_MODE=deployment $(BIN)/celery -A gyroqual.worker.main:celery_app worker --loglevel=info --concurrency=2 -Q analysis & \
 	GYROQUAL_MODE=deployment $(BIN)/uvicorn --factory gyroqual.api.app:create_app --host $(HOST) --port $(PORT); \
 	kill %1 2>/dev/null || true
 

@@ -1,0 +1,1 @@
+"""Background work: Celery tasks translate messages to domain calls, nothing else."""

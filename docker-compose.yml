@@ -1,0 +1,70 @@
+# Deployment: PostgreSQL + Redis + the API + Celery workers, one image built from this repo.
+# `make serve` runs the same processes without Docker (against GYROQUAL_DATABASE_URL and
+# GYROQUAL_BROKER_URL).
+x-gyroqual-env: &gyroqual-env
+  GYROQUAL_MODE: deployment
+  GYROQUAL_DATABASE_URL: postgresql+psycopg://gyroqual:gyroqual@db:5432/gyroqual
+  GYROQUAL_BROKER_URL: redis://redis:6379/0
+  GYROQUAL_DATA_DIR: /data
+  GYROQUAL_SECRET_KEY: ${GYROQUAL_SECRET_KEY:?set GYROQUAL_SECRET_KEY}
+
+x-gyroqual-image: &gyroqual-image
+  build:
+    context: .
+    dockerfile_inline: |
+      FROM python:3.11-slim
+      WORKDIR /app
+      COPY . /app
+      RUN pip install --no-cache-dir .
+  volumes:
+    - rawdata:/data
+
+services:
+  db:
+    image: postgres:15
+    environment:
+      POSTGRES_USER: gyroqual
+      POSTGRES_PASSWORD: gyroqual
+      POSTGRES_DB: gyroqual
+    volumes:
+      - pgdata:/var/lib/postgresql/data
+    healthcheck:
+      test: ["CMD-SHELL", "pg_isready -U gyroqual"]
+      interval: 5s
+      retries: 10
+
+  redis:
+    image: redis:7
+    command: ["redis-server", "--save", "", "--appendonly", "no"]
+    healthcheck:
+      test: ["CMD", "redis-cli", "ping"]
+      interval: 5s
+      retries: 10
+
+  migrate:
+    <<: *gyroqual-image
+    environment: *gyroqual-env
+    command: ["gyroqual", "migrate"]
+    depends_on:
+      db: {condition: service_healthy}
+
+  api:
+    <<: *gyroqual-image
+    environment: *gyroqual-env
+    command: ["uvicorn", "--factory", "gyroqual.api.app:create_app", "--host", "0.0.0.0", "--port", "8000"]
+    ports: ["8000:8000"]
+    depends_on:
+      migrate: {condition: service_completed_successfully}
+      redis: {condition: service_healthy}
+
+  worker:
+    <<: *gyroqual-image
+    environment: *gyroqual-env
+    command: ["celery", "-A", "gyroqual.worker.main:celery_app", "worker", "-Q", "analysis", "--concurrency", "2", "--loglevel", "info"]
+    depends_on:
+      migrate: {condition: service_completed_successfully}
+      redis: {condition: service_healthy}
+
+volumes:
+  pgdata:
+  rawdata:
