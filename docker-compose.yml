@@ -15,7 +15,7 @@ x-gyroqual-image: &gyroqual-image
       FROM python:3.11-slim
       WORKDIR /app
       COPY . /app
-      RUN pip install --no-cache-dir .
+      RUN pip install --no-cache-dir -e .
   volumes:
     - rawdata:/data
 
