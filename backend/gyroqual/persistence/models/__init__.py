@@ -1,5 +1,30 @@
 """One module per table; importing this package registers every table on ``Base.metadata``."""
 
 from gyroqual.persistence.db import Base
+from gyroqual.persistence.models.campaign import CAMPAIGN_STATUSES, Campaign
+from gyroqual.persistence.models.datasheet_limit import DatasheetLimit
+from gyroqual.persistence.models.dut import INPUT_AXES, Dut
+from gyroqual.persistence.models.equipment import EQUIPMENT_KINDS, Equipment
+from gyroqual.persistence.models.gyro_model import IEC_CATEGORIES, OUTPUT_KINDS, GyroModel
+from gyroqual.persistence.models.lot import Lot
+from gyroqual.persistence.models.plan_measurement import PlanMeasurement
+from gyroqual.persistence.models.station import Station
+from gyroqual.persistence.models.test_plan import TestPlan
 
-__all__ = ["Base"]
+__all__ = [
+    "CAMPAIGN_STATUSES",
+    "EQUIPMENT_KINDS",
+    "IEC_CATEGORIES",
+    "INPUT_AXES",
+    "OUTPUT_KINDS",
+    "Base",
+    "Campaign",
+    "DatasheetLimit",
+    "Dut",
+    "Equipment",
+    "GyroModel",
+    "Lot",
+    "PlanMeasurement",
+    "Station",
+    "TestPlan",
+]
