@@ -1,0 +1,562 @@
+"""Read a run file (CSV, gzip-compressed CSV or Parquet) into canonical float64 channels.
+
+The one reader of station files: the REST upload and the ``gyroqual analyze`` CLI both use it.
+See ``docs/run-files.md`` for the contract. Decisions taken here:
+
+- CSV: comma, semicolon or tab separated (detected from the header line, or the profile),
+  decimal point or decimal comma (detected from the first data lines when the delimiter is
+  not a comma). ``#`` comment lines and blank lines before the header are skipped; inside the
+  data, blank lines and ``#`` lines are skipped too, unless a ``#`` line holds as many fields
+  as the header (it would read as data: rejected, with its line number).
+- Unknown columns are rejected by name (a typo such as ``temperatur`` would otherwise drop
+  data silently); an import profile can rename them or list them under ``ignore``. The raw
+  bytes are kept verbatim anyway, so nothing in the file is lost.
+- Every canonical column present is kept, also when the kind does not list it.
+- Validation is vectorised per block (finite values, ``t`` strictly increasing, ``power`` in
+  {0, 1}, ``axis`` in x/y/z). Only on error is the file scanned line by line, to name the
+  first bad row as a text editor numbers it (1-based line of the file; for Parquet the 1-based
+  data row).
+"""
+
+from __future__ import annotations
+
+import gzip
+import io
+import zlib
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+import pyarrow.csv as pacsv
+import pyarrow.parquet as pq
+
+from gyroqual.runfiles.kinds import AXIS_CODES, COLUMNS, KINDS, RunKind
+from gyroqual.runfiles.profile import ImportProfile
+
+RunFormat = Literal["csv", "csv.gz", "parquet"]
+
+#: Rows per Parquet batch and bytes per CSV block read at once.
+PARQUET_BATCH_ROWS = 1 << 20
+CSV_BLOCK_BYTES = 4 << 20
+_SNIFF_LINES = 20
+_AXIS_VALUES = pa.array(sorted(AXIS_CODES, key=AXIS_CODES.__getitem__))
+
+
+class RunFileError(ValueError):
+    """A run file that cannot be read; names the file and, where known, the row and column.
+
+    ``row`` is the 1-based line number of the file as a text editor shows it (CSV), or the
+    1-based data row (Parquet).
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        file: str | None = None,
+        row: int | None = None,
+        column: str | None = None,
+    ) -> None:
+        self.message = message
+        self.file = file
+        self.row = row
+        self.column = column
+        super().__init__(self.__str__())
+
+    def __str__(self) -> str:
+        where = []
+        if self.file:
+            where.append(f"file {self.file!r}")
+        if self.row is not None:
+            where.append(f"row {self.row}")
+        if self.column is not None:
+            where.append(f"column {self.column!r}")
+        return f"{self.message} ({', '.join(where)})" if where else self.message
+
+
+@dataclass(frozen=True)
+class ParsedRun:
+    """A whole run file in memory.
+
+    Attributes
+    ----------
+    channels
+        Canonical column name -> float64 array (``axis`` as :data:`kinds.AXIS_CODES`).
+    n_rows
+        Number of data rows.
+    format
+        ``csv``, ``csv.gz`` or ``parquet``.
+    columns
+        Canonical names in file order.
+    source_columns
+        The kept columns' names as written in the file.
+    delimiter, decimal
+        As detected or given (``None`` for Parquet).
+    """
+
+    channels: dict[str, np.ndarray]
+    n_rows: int
+    format: RunFormat
+    columns: tuple[str, ...]
+    source_columns: tuple[str, ...]
+    delimiter: str | None = None
+    decimal: str | None = None
+
+
+def detect_format(path: Path, filename: str | None = None) -> RunFormat:
+    """The format from the file's magic bytes (gzip ``1f 8b``, Parquet ``PAR1``)."""
+    name = filename or path.name
+    with open(path, "rb") as fh:
+        head = fh.read(4)
+    if not head:
+        raise RunFileError("the file is empty", file=name)
+    if head[:2] == b"\x1f\x8b":
+        return "csv.gz"
+    if head == b"PAR1":
+        return "parquet"
+    if name.lower().endswith((".parquet", ".pq")):
+        raise RunFileError(
+            "not a Parquet file (the 'PAR1' magic bytes are missing)", file=name, row=None
+        )
+    if name.lower().endswith(".gz"):
+        raise RunFileError("not a gzip file (the gzip magic bytes are missing)", file=name)
+    return "csv"
+
+
+class RunFileReader:
+    """Streams a run file block by block as validated canonical float64 channels.
+
+    Create with :func:`open_run_file`. ``columns``, ``format``, ``delimiter`` and
+    ``decimal`` are known on creation (the header is read then); :meth:`batches` yields
+    ``{canonical name: float64 array}`` per block and raises :class:`RunFileError` on the
+    first bad value. ``n_rows`` is final once the iteration ended.
+    """
+
+    def __init__(
+        self,
+        path: Path,
+        *,
+        kind: RunKind | str,
+        profile: ImportProfile | None = None,
+        filename: str | None = None,
+    ) -> None:
+        self.path = Path(path)
+        self.name = filename or self.path.name
+        try:
+            self.kind = RunKind(kind)
+        except ValueError:
+            raise RunFileError(
+                f"unknown run kind {kind!r}; kinds are {', '.join(k.value for k in RunKind)}",
+                file=self.name,
+            ) from None
+        self.profile = profile or ImportProfile()
+        self.format: RunFormat = detect_format(self.path, filename)
+        self.delimiter: str | None = None
+        self.decimal: str | None = None
+        self.header_line: int | None = None
+        self.n_rows = 0
+        self._parquet: pq.ParquetFile | None = None
+        source = self._open_parquet() if self.format == "parquet" else self._sniff_csv()
+        self.source_names: tuple[str, ...] = source
+        self._map_columns(source)
+
+    # -- header ------------------------------------------------------------------------
+
+    def _open_parquet(self) -> tuple[str, ...]:
+        try:
+            self._parquet = pq.ParquetFile(self.path)
+        except (pa.ArrowException, OSError) as exc:
+            raise RunFileError(f"not a valid Parquet file: {exc}", file=self.name) from None
+        return tuple(self._parquet.schema_arrow.names)
+
+    def _text(self) -> io.TextIOBase:
+        raw: Any = gzip.open(self.path, "rb") if self.format == "csv.gz" else open(self.path, "rb")  # noqa: SIM115
+        return io.TextIOWrapper(raw, encoding="utf-8-sig", errors="replace", newline=None)
+
+    def _sniff_csv(self) -> tuple[str, ...]:
+        pre = 0
+        header: str | None = None
+        sample: list[str] = []
+        try:
+            with self._text() as fh:
+                for line in fh:
+                    text = line.rstrip("\n")
+                    if header is None:
+                        if not text.strip() or text.lstrip().startswith("#"):
+                            pre += 1
+                            continue
+                        header = text
+                        continue
+                    if text.strip() and not text.lstrip().startswith("#"):
+                        sample.append(text)
+                        if len(sample) >= _SNIFF_LINES:
+                            break
+        except (EOFError, gzip.BadGzipFile, zlib.error) as exc:
+            raise RunFileError(f"truncated or corrupt gzip data: {exc}", file=self.name) from None
+        if header is None:
+            raise RunFileError(
+                "the file is empty (no header line, only comments or blank lines)", file=self.name
+            )
+        if not sample:
+            raise RunFileError(
+                "the file has a header but no data rows", file=self.name, row=pre + 1
+            )
+        self.header_line = pre + 1
+        delimiter = self.profile.delimiter or _detect_delimiter(header)
+        decimal = self.profile.decimal
+        if decimal is None:
+            decimal = "," if delimiter != "," and any("," in s for s in sample) else "."
+        if delimiter == decimal:
+            raise RunFileError(
+                f"delimiter and decimal mark are both {delimiter!r}", file=self.name, row=pre + 1
+            )
+        self.delimiter, self.decimal = delimiter, decimal
+        names = tuple(_clean_cell(c) for c in header.split(delimiter))
+        for i, n in enumerate(names):
+            if not n:
+                raise RunFileError(
+                    f"header column {i + 1} has no name", file=self.name, row=self.header_line
+                )
+        return names
+
+    def _map_columns(self, source: tuple[str, ...]) -> None:
+        prof = self.profile
+        kept: list[tuple[str, str]] = []  # (source, canonical)
+        seen: dict[str, str] = {}
+        for name in source:
+            if name in prof.ignore:
+                continue
+            canonical = prof.renames.get(name, name)
+            if canonical not in COLUMNS:
+                raise RunFileError(
+                    f"unknown column {name!r}: the canonical columns are "
+                    f"{', '.join(COLUMNS)}; rename or ignore it with an import profile",
+                    file=self.name,
+                    row=self.header_line,
+                    column=name,
+                )
+            if canonical in seen:
+                raise RunFileError(
+                    f"columns {seen[canonical]!r} and {name!r} both give {canonical!r}",
+                    file=self.name,
+                    row=self.header_line,
+                    column=name,
+                )
+            seen[canonical] = name
+            kept.append((name, canonical))
+        spec = KINDS[self.kind]
+        missing = [c for c in spec.required if c not in seen]
+        if missing:
+            raise RunFileError(
+                f"missing required column {missing[0]!r}: kind {self.kind.value} "
+                f"({spec.clause}) requires {', '.join(spec.required)}",
+                file=self.name,
+                row=self.header_line,
+                column=missing[0],
+            )
+        self._kept = kept
+        self.columns: tuple[str, ...] = tuple(c for _, c in kept)
+        self.source_columns: tuple[str, ...] = tuple(s for s, _ in kept)
+
+    # -- data --------------------------------------------------------------------------
+
+    def batches(self) -> Iterator[dict[str, np.ndarray]]:
+        """Validated blocks of canonical float64 channels, in file order."""
+        self.n_rows = 0
+        self._last_t: float | None = None
+        raw = self._parquet_batches() if self.format == "parquet" else self._csv_batches()
+        for batch in raw:
+            if batch.num_rows == 0:
+                continue
+            yield self._convert(batch)
+            self.n_rows += batch.num_rows
+        if self.n_rows == 0:
+            raise RunFileError("the file has no data rows", file=self.name)
+
+    def _parquet_batches(self) -> Iterator[pa.RecordBatch]:
+        assert self._parquet is not None
+        schema = self._parquet.schema_arrow
+        for source, canonical in self._kept:
+            typ = schema.field(source).type
+            if canonical == "axis":
+                ok = pa.types.is_string(typ) or pa.types.is_large_string(typ)
+                if pa.types.is_dictionary(typ):
+                    ok = pa.types.is_string(typ.value_type)
+                want = "text (x, y or z)"
+            else:
+                ok = pa.types.is_floating(typ) or pa.types.is_integer(typ)
+                want = "a number (float or integer)"
+            if not ok:
+                raise RunFileError(
+                    f"wrong Parquet schema: column {source!r} has type {typ}, expected {want}",
+                    file=self.name,
+                    column=source,
+                )
+        try:
+            yield from self._parquet.iter_batches(
+                batch_size=PARQUET_BATCH_ROWS, columns=list(self.source_columns)
+            )
+        except (pa.ArrowException, OSError) as exc:
+            raise RunFileError(f"corrupt Parquet data: {exc}", file=self.name) from None
+
+    def _csv_batches(self) -> Iterator[pa.RecordBatch]:
+        assert self.header_line is not None and self.delimiter and self.decimal
+        types = {s: (pa.string() if c == "axis" else pa.float64()) for s, c in self._kept}
+        read = pacsv.ReadOptions(
+            skip_rows=self.header_line,
+            column_names=list(self.source_names),
+            block_size=CSV_BLOCK_BYTES,
+            use_threads=True,
+        )
+
+        def on_invalid_row(row: Any) -> str:
+            return "skip" if row.text.lstrip().startswith("#") else "error"
+
+        parse = pacsv.ParseOptions(delimiter=self.delimiter, invalid_row_handler=on_invalid_row)
+        convert = pacsv.ConvertOptions(
+            column_types=types,
+            include_columns=list(self.source_columns),
+            null_values=[],
+            strings_can_be_null=False,
+            quoted_strings_can_be_null=False,
+            decimal_point=self.decimal,
+        )
+        source: Any = self.path
+        if self.format == "csv.gz":
+            source = pa.input_stream(str(self.path), compression="gzip")
+        try:
+            reader = pacsv.open_csv(
+                source, read_options=read, parse_options=parse, convert_options=convert
+            )
+            yield from reader
+        except (pa.ArrowInvalid, pa.ArrowException, OSError, EOFError) as exc:
+            located = self._locate_cell_error()
+            if located is not None:
+                raise located from None
+            raise RunFileError(f"cannot read the CSV data: {exc}", file=self.name) from None
+
+    def _convert(self, batch: pa.RecordBatch) -> dict[str, np.ndarray]:
+        out: dict[str, np.ndarray] = {}
+        offset = self.n_rows
+        for source, canonical in self._kept:
+            arr = batch.column(source)
+            if arr.null_count:
+                k = int(np.flatnonzero(arr.is_null().to_numpy(zero_copy_only=False))[0])
+                raise self._row_error("empty value (null)", offset + k, source)
+            if canonical == "axis":
+                codes = pc.index_in(pc.utf8_lower(pc.utf8_trim_whitespace(arr)), _AXIS_VALUES)
+                if codes.null_count:
+                    k = int(np.flatnonzero(codes.is_null().to_numpy(zero_copy_only=False))[0])
+                    raise self._row_error(
+                        f"axis value {arr[k].as_py()!r} is not x, y or z", offset + k, source
+                    )
+                values = codes.to_numpy(zero_copy_only=False).astype(np.float64)
+            else:
+                values = arr.to_numpy(zero_copy_only=False)
+                if values.dtype != np.float64:
+                    values = values.astype(np.float64)
+                scale = self.profile.scale.get(canonical)
+                shift = self.profile.offset.get(canonical)
+                if scale is not None:
+                    values = values * scale
+                if shift is not None:
+                    values = values + shift
+                finite = np.isfinite(values)
+                if not finite.all():
+                    k = int(np.flatnonzero(~finite)[0])
+                    what = "NaN" if np.isnan(values[k]) else "infinite value"
+                    raise self._row_error(f"{what} in column {source!r}", offset + k, source)
+                if canonical == "power":
+                    ok = (values == 0.0) | (values == 1.0)
+                    if not ok.all():
+                        k = int(np.flatnonzero(~ok)[0])
+                        raise self._row_error(
+                            f"power must be 0 or 1, got {float(values[k])!r}", offset + k, source
+                        )
+                if canonical == "t":
+                    self._check_time(values, offset, source)
+            out[canonical] = values
+        return out
+
+    def _check_time(self, t: np.ndarray, offset: int, source: str) -> None:
+        if self._last_t is not None and not t[0] > self._last_t:
+            raise self._row_error(
+                f"time not strictly increasing: {float(t[0])!r} after {self._last_t!r}",
+                offset,
+                source,
+            )
+        step = np.diff(t)
+        bad = step <= 0
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise self._row_error(
+                f"time not strictly increasing: {float(t[k + 1])!r} after {float(t[k])!r}",
+                offset + k + 1,
+                source,
+            )
+        self._last_t = float(t[-1])
+
+    # -- error location (slow path, only when something is wrong) -----------------------
+
+    def _row_error(self, message: str, data_index: int, column: str) -> RunFileError:
+        """An error at the 0-based data row ``data_index``, located as a file row number."""
+        if self.format == "parquet":
+            return RunFileError(message, file=self.name, row=data_index + 1, column=column)
+        row = None
+        for k, line_no, _fields in self._data_lines():
+            if k == data_index:
+                row = line_no
+                break
+        return RunFileError(message, file=self.name, row=row, column=column)
+
+    def _data_lines(self) -> Iterator[tuple[int, int, list[str]]]:
+        """(data index, file line number, fields) of each data row the CSV reader keeps."""
+        assert self.header_line is not None and self.delimiter
+        k = 0
+        with self._text() as fh:
+            for line_no, line in enumerate(fh, start=1):
+                if line_no <= self.header_line:
+                    continue
+                text = line.rstrip("\n")
+                if not text:
+                    continue
+                fields = text.split(self.delimiter)
+                if text.lstrip().startswith("#") and len(fields) != len(self.source_names):
+                    continue
+                yield k, line_no, fields
+                k += 1
+
+    def _locate_cell_error(self) -> RunFileError | None:
+        """The first row whose field count or cell the CSV reader rejected."""
+        n = len(self.source_names)
+        index = {s: self.source_names.index(s) for s in self.source_columns}
+        try:
+            for _k, line_no, fields in self._data_lines():
+                if len(fields) != n:
+                    return RunFileError(
+                        f"row has {len(fields)} fields, the header has {n}",
+                        file=self.name,
+                        row=line_no,
+                    )
+                if fields[0].lstrip().startswith("#"):
+                    return RunFileError(
+                        "a '#' comment line inside the data has as many fields as the header; "
+                        "put comments before the header or drop the delimiters from them",
+                        file=self.name,
+                        row=line_no,
+                    )
+                for source, canonical in self._kept:
+                    cell = _clean_cell(fields[index[source]])
+                    if canonical == "axis":
+                        continue
+                    if not cell:
+                        return RunFileError(
+                            "empty cell", file=self.name, row=line_no, column=source
+                        )
+                    if not _is_number(cell, self.decimal or "."):
+                        return RunFileError(
+                            f"non-numeric cell {cell!r}"
+                            + (" (decimal mark is ',')" if self.decimal == "," else ""),
+                            file=self.name,
+                            row=line_no,
+                            column=source,
+                        )
+        except (EOFError, gzip.BadGzipFile, zlib.error) as exc:
+            return RunFileError(f"truncated or corrupt gzip data: {exc}", file=self.name)
+        return None
+
+
+def _detect_delimiter(header: str) -> str:
+    counts = {d: header.count(d) for d in (";", "\t")}
+    best = max(counts, key=counts.__getitem__)
+    return best if counts[best] > 0 else ","
+
+
+def _clean_cell(cell: str) -> str:
+    cell = cell.strip()
+    if len(cell) >= 2 and cell[0] == cell[-1] == '"':
+        cell = cell[1:-1].strip()
+    return cell
+
+
+def _is_number(cell: str, decimal: str) -> bool:
+    other = "," if decimal == "." else "."
+    if other in cell:
+        return False
+    try:
+        float(cell.replace(decimal, ".") if decimal == "," else cell)
+    except ValueError:
+        return False
+    return True
+
+
+def open_run_file(
+    path: str | Path,
+    *,
+    kind: RunKind | str,
+    profile: ImportProfile | None = None,
+    filename: str | None = None,
+) -> RunFileReader:
+    """Open a run file for streaming; reads and checks the header (columns, kind) now.
+
+    Raises
+    ------
+    RunFileError
+        Empty file, unknown or missing columns, wrong Parquet schema, corrupt gzip.
+    """
+    return RunFileReader(Path(path), kind=kind, profile=profile, filename=filename)
+
+
+def parse_run_file(
+    path: str | Path,
+    *,
+    kind: RunKind | str,
+    profile: ImportProfile | None = None,
+    filename: str | None = None,
+) -> ParsedRun:
+    """Read a whole run file into canonical float64 channels (issue 2 "Run files").
+
+    Parameters
+    ----------
+    path
+        The file (CSV, gzip-compressed CSV or Parquet; detected from its magic bytes).
+    kind
+        Run kind; its required columns (``runfiles.kinds.KINDS``) must be present.
+    profile
+        Import profile: renames, scale and offset per column, delimiter, decimal mark.
+    filename
+        Name used in error messages (the uploaded file's name); defaults to the path's.
+
+    Returns
+    -------
+    ParsedRun
+        Channels in canonical names (units of ``runfiles.kinds.COLUMNS``), ``axis`` as
+        float codes.
+
+    Raises
+    ------
+    RunFileError
+        Naming file, row (1-based line of the file for CSV) and column of the first problem.
+    """
+    reader = open_run_file(path, kind=kind, profile=profile, filename=filename)
+    parts: dict[str, list[np.ndarray]] = {c: [] for c in reader.columns}
+    for block in reader.batches():
+        for name, values in block.items():
+            parts[name].append(values)
+    channels = {
+        name: np.concatenate(chunks) if len(chunks) > 1 else np.array(chunks[0], dtype=np.float64)
+        for name, chunks in parts.items()
+    }
+    return ParsedRun(
+        channels=channels,
+        n_rows=reader.n_rows,
+        format=reader.format,
+        columns=reader.columns,
+        source_columns=reader.source_columns,
+        delimiter=reader.delimiter,
+        decimal=reader.decimal,
+    )
