@@ -1,0 +1,204 @@
+"""Compiled kernels of the Allan variance (IEEE 952 C, NIST SP 1065 5.2.2 and 5.2.4).
+
+Private to :mod:`gyroqual.analysis.noise`. Each kernel is a numba ``@njit`` function compiled
+once and cached on disk (``cache=True``), with ``fastmath=False`` so that no operation is
+reordered: the sums are reproducible bit for bit and their rounding is the one stated here.
+
+The phase (integrated rate) is kept in the rate's own unit times samples (``sum (y - mean)``
+without the factor ``dt``): the factor cancels in every ratio, so leaving it out saves one
+multiplication per sample and changes nothing but the last bit of a few terms.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: Terms summed naively (in interleaved accumulators) before a block sum is added to
+#: the running total with Neumaier's compensated summation. The rounding error of a block is
+#: then at most about (_BLOCK / 4) * eps relative, and the total adds no error of its own.
+_BLOCK = 1024
+
+
+@njit(cache=True, fastmath=False, nogil=True)
+def integrate_rate(y: np.ndarray, mean: float) -> np.ndarray:  # pragma: no cover - compiled
+    """Phase x[0] = 0, x[k] = sum_{i<k} (y[i] - mean): N + 1 points, one pass, one buffer.
+
+    The same sequence of additions as ``np.cumsum(y - mean)`` (sequential), so the phase is
+    the one that allantools' ``frequency2phase`` builds, up to its factor ``dt``.
+    """
+    n = y.size
+    x = np.empty(n + 1, dtype=np.float64)
+    x[0] = 0.0
+    acc = 0.0
+    for i in range(n):
+        acc += y[i] - mean
+        x[i + 1] = acc
+    return x
+
+
+@njit(cache=True, fastmath=False, nogil=True)
+def _second_difference_sum(x: np.ndarray, m: int, stride: int) -> tuple[float, int]:
+    """Sum of (x[j+2m] - 2 x[j+m] + x[j])^2 over j = 0, stride, 2 stride, ... (fused pass)."""
+    p = x.size
+    if p <= 2 * m:
+        return 0.0, 0
+    n_terms = (p - 1 - 2 * m) // stride + 1
+    total = 0.0
+    comp = 0.0
+    start = 0
+    while start < n_terms:
+        end = min(start + _BLOCK, n_terms)
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        s3 = 0.0
+        k = start
+        while k + 4 <= end:
+            j = k * stride
+            d0 = x[j + 2 * m] - 2.0 * x[j + m] + x[j]
+            j += stride
+            d1 = x[j + 2 * m] - 2.0 * x[j + m] + x[j]
+            j += stride
+            d2 = x[j + 2 * m] - 2.0 * x[j + m] + x[j]
+            j += stride
+            d3 = x[j + 2 * m] - 2.0 * x[j + m] + x[j]
+            s0 += d0 * d0
+            s1 += d1 * d1
+            s2 += d2 * d2
+            s3 += d3 * d3
+            k += 4
+        while k < end:
+            j = k * stride
+            d0 = x[j + 2 * m] - 2.0 * x[j + m] + x[j]
+            s0 += d0 * d0
+            k += 1
+        block = (s0 + s1) + (s2 + s3)
+        t = total + block
+        if abs(total) >= abs(block):
+            comp += (total - t) + block
+        else:
+            comp += (block - t) + total
+        total = t
+        start = end
+    return total + comp, n_terms
+
+
+@njit(cache=True, fastmath=False, nogil=True)
+def _second_difference_sum_contiguous(x: np.ndarray, m: int) -> tuple[float, int]:
+    """As :func:`_second_difference_sum` with stride 1 (the overlapping estimator).
+
+    Per block of ``_BLOCK`` terms: the squared second differences go into a small buffer
+    (a plain element-wise loop the compiler turns into SIMD code), then eight interleaved
+    accumulators add them (no reassociation needed, so ``fastmath=False`` holds), then the
+    block sum joins the total with Neumaier's compensation.
+    """
+    p = x.size
+    if p <= 2 * m:
+        return 0.0, 0
+    n_terms = p - 2 * m
+    buf = np.empty(_BLOCK, dtype=np.float64)
+    total = 0.0
+    comp = 0.0
+    start = 0
+    while start < n_terms:
+        size = min(_BLOCK, n_terms - start)
+        a = x[start + 2 * m : start + 2 * m + size]
+        b = x[start + m : start + m + size]
+        c = x[start : start + size]
+        for k in range(size):
+            d = a[k] - 2.0 * b[k] + c[k]
+            buf[k] = d * d
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        s3 = 0.0
+        s4 = 0.0
+        s5 = 0.0
+        s6 = 0.0
+        s7 = 0.0
+        q = 0
+        while q + 8 <= size:
+            s0 += buf[q]
+            s1 += buf[q + 1]
+            s2 += buf[q + 2]
+            s3 += buf[q + 3]
+            s4 += buf[q + 4]
+            s5 += buf[q + 5]
+            s6 += buf[q + 6]
+            s7 += buf[q + 7]
+            q += 8
+        while q < size:
+            s0 += buf[q]
+            q += 1
+        block = ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
+        t = total + block
+        if abs(total) >= abs(block):
+            comp += (total - t) + block
+        else:
+            comp += (block - t) + total
+        total = t
+        start += size
+    return total + comp, n_terms
+
+
+@njit(cache=True, fastmath=False, nogil=True)
+def allan_sums(
+    x: np.ndarray, ms: np.ndarray, overlapping: bool
+) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - compiled
+    """For each averaging factor m: the sum of squared second differences and their count.
+
+    Overlapping (stride 1, NIST SP 1065 (14)) or non-overlapping (stride m, (7)). One fused
+    pass over the phase per m: no temporary array.
+    """
+    sums = np.empty(ms.size, dtype=np.float64)
+    counts = np.empty(ms.size, dtype=np.int64)
+    for i in range(ms.size):
+        m = ms[i]
+        if overlapping:
+            s, n = _second_difference_sum_contiguous(x, m)
+        else:
+            s, n = _second_difference_sum(x, m, m)
+        sums[i] = s
+        counts[i] = n
+    return sums, counts
+
+
+@njit(cache=True, fastmath=False, nogil=True)
+def _diff_value(x: np.ndarray, k: int, m: int, order: int) -> float:
+    # order-th forward difference of the decimated phase u[k] = x[k m], at k
+    if order == 1:
+        return x[(k + 1) * m] - x[k * m]
+    if order == 2:
+        return x[(k + 2) * m] - 2.0 * x[(k + 1) * m] + x[k * m]
+    return x[(k + 3) * m] - 3.0 * x[(k + 2) * m] + 3.0 * x[(k + 1) * m] - x[k * m]
+
+
+@njit(cache=True, fastmath=False, nogil=True)
+def lag1_autocorrelation(x: np.ndarray, m: int, order: int) -> float:  # pragma: no cover
+    """Lag-1 autocorrelation of the order-th difference of the phase decimated by m.
+
+    ``order = 1`` is the series of m-sample rate averages (times m), ``order = 2`` and ``3``
+    its first and second differences (Riley and Greenhall's lag-1 noise identification).
+    Computed on the fly: two passes, no temporary array. NaN when fewer than 3 values.
+    """
+    n_dec = (x.size - 1) // m + 1  # decimated phase points
+    n = n_dec - order
+    if n < 3:
+        return np.nan
+    s = 0.0
+    for k in range(n):
+        s += _diff_value(x, k, m, order)
+    mean = s / n
+    num = 0.0
+    den = 0.0
+    prev = _diff_value(x, 0, m, order) - mean
+    den += prev * prev
+    for k in range(1, n):
+        cur = _diff_value(x, k, m, order) - mean
+        num += prev * cur
+        den += cur * cur
+        prev = cur
+    if den == 0.0:
+        return np.nan
+    return num / den
