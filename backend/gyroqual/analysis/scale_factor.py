@@ -68,7 +68,7 @@ class SweepPoints:
 # (shared with cross_axis and resolution of this package)
 
 
-def _column(
+def as_column(
     name: str, values: np.ndarray | Sequence[float] | None, size: int | None = None
 ) -> np.ndarray:
     """A finite 1-D float column, ``ValueError`` naming ``name`` (and the sample) if not."""
@@ -124,7 +124,7 @@ def time_axis(
 ) -> np.ndarray | None:
     """Sample times: ``t_s`` if given, else ``arange(n) / conditions.sample_rate_hz``, else None."""
     if t_s is not None:
-        t = _column("t_s", t_s, n)
+        t = as_column("t_s", t_s, n)
         if n > 1 and not np.all(np.diff(t) > 0):
             bad = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
             raise ValueError(f"t_s must increase strictly; sample {bad} does not")
@@ -153,7 +153,7 @@ def normalise_ratiometric(
         return out, {
             "ratiometric_normalisation": "not applied: the run has no vdd column (5.1.4.1 c)"
         }
-    vdd = _column("vdd_v", vdd_v, out.size)
+    vdd = as_column("vdd_v", vdd_v, out.size)
     if np.any(vdd <= 0):
         bad = int(np.flatnonzero(vdd <= 0)[0])
         raise ValueError(f"vdd_v must be > 0; sample {bad} is {vdd[bad]}")
@@ -210,8 +210,8 @@ def sweep_points(
     ValueError naming the column that is empty, not finite or of another length, or a
     missing VBASE for a ratiometric normalisation.
     """
-    rate = _column("rate_dps", rate_dps)
-    y = _column("out", out, rate.size)
+    rate = as_column("rate_dps", rate_dps)
+    y = as_column("out", out, rate.size)
     y, norm = normalise_ratiometric(y, vdd_v, conditions=conditions, device=device)
     t = time_axis(rate.size, t_s, conditions)
     settle = conditions.settle_time_s or 0.0
@@ -587,8 +587,8 @@ def analyze_rate_hold(
     ------
     ValueError naming a bad column, a missing time axis, or a non-finite ``full_scale``.
     """
-    rate = _column("rate_dps", rate_dps)
-    y = _column("out", out, rate.size)
+    rate = as_column("rate_dps", rate_dps)
+    y = as_column("out", out, rate.size)
     y, norm = normalise_ratiometric(y, vdd_v, conditions=conditions, device=device)
     t = time_axis(rate.size, t_s, conditions)
     if t is None:
@@ -719,7 +719,7 @@ def analyze_rate_hold(
 
 
 def _multi(name: str, values: Sequence[float], other: str, n_other: int) -> np.ndarray:
-    arr = _column(name, values)
+    arr = as_column(name, values)
     if arr.size != n_other:
         raise ValueError(f"{name} has {arr.size} values, {other} has {n_other}")
     return arr
@@ -760,7 +760,7 @@ def scale_factor_over_temperature(
     ValueError naming a parameter that is empty, not finite, of another length, or zero
     (``a_base``).
     """
-    temps = _column("temperatures_degc", temperatures_degc)
+    temps = as_column("temperatures_degc", temperatures_degc)
     a_t = _multi("scale_factors", scale_factors, "temperatures_degc", temps.size)
     a0 = _a_base(a_base)
     var = (a_t - a0) / a0 * 100.0
@@ -849,7 +849,7 @@ def scale_factor_ratiometric(
     ValueError naming a parameter that is empty, not finite, of another length, zero
     (``a_base``) or not positive (``voltages_v``, ``v_base_v``).
     """
-    volts = _column("voltages_v", voltages_v)
+    volts = as_column("voltages_v", voltages_v)
     if np.any(volts <= 0):
         raise ValueError("voltages_v must all be > 0")
     a_v = _multi("scale_factors", scale_factors, "voltages_v", volts.size)
