@@ -110,8 +110,11 @@ class ParsedRun:
 def detect_format(path: Path, filename: str | None = None) -> RunFormat:
     """The format from the file's magic bytes (gzip ``1f 8b``, Parquet ``PAR1``)."""
     name = filename or path.name
-    with open(path, "rb") as fh:
-        head = fh.read(4)
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(4)
+    except OSError as exc:
+        raise RunFileError(f"cannot open the file: {exc.strerror}", file=name) from None
     if not head:
         raise RunFileError("the file is empty", file=name)
     if head[:2] == b"\x1f\x8b":

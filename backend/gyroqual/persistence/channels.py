@@ -1,0 +1,176 @@
+"""Column-block codec: parsed channels stored as compressed blocks of float64 values.
+
+A channel of a run is cut into blocks of :data:`BLOCK_VALUES` values (2**20, 8 MiB raw).
+Each block is byte-shuffled (byte 0 of every value, then byte 1, ...: the sign/exponent and
+high mantissa bytes of neighbouring samples are alike, so they compress far better side by
+side) and each of the 8 byte planes is stored raw (low mantissa bytes of noisy samples are
+incompressible), zlib level 1 (structured planes) or zlib level 1 with the run-length
+strategy (in between), chosen from a 64 KiB sample of the plane. The output is plain deflate,
+so decoding is ``zlib.decompress`` either way and gives back exactly the same float64 bits.
+
+Block layout: ``b"GQB1"``, 8 x (method u8, length u32 little-endian), the 8 plane payloads.
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+BLOCK_VALUES = 1 << 20
+CODEC = "shuffle8-zlib1"
+_LEVEL = 1
+_SAMPLE = 1 << 16
+_MAGIC = b"GQB1"
+_PLANE = struct.Struct("<BI")  # method, payload length
+_RAW, _ZLIB, _RLE = 0, 1, 2
+
+
+def _deflate(data: bytes, strategy: int) -> bytes:
+    c = zlib.compressobj(_LEVEL, zlib.DEFLATED, 15, 8, strategy)
+    return c.compress(data) + c.flush()
+
+
+def _plane_method(plane: bytes) -> int:
+    """Pick raw / zlib / zlib-RLE for one byte plane from a 64 KiB sample of it."""
+    sample = plane[:_SAMPLE]
+    if not sample:
+        return _RAW
+    ratio = len(zlib.compress(sample, _LEVEL)) / len(sample)
+    if ratio > 0.95:  # noise bytes: zlib would spend time and gain nothing
+        return _RAW
+    if ratio < 0.3:  # structured (exponent, a time base): LZ matches pay
+        return _ZLIB
+    return _RLE  # entropy-coded with run lengths only: about 3x faster than full LZ
+
+
+def encode_block(values: np.ndarray) -> bytes:
+    """Byte-shuffle a 1-D float64 array and compress each byte plane (little-endian)."""
+    arr = np.ascontiguousarray(values, dtype="<f8")
+    if arr.ndim != 1:
+        raise ValueError(f"values must be 1-D, got shape {arr.shape}")
+    planes = arr.view(np.uint8).reshape(-1, 8).T.copy()
+    header = [_MAGIC]
+    payload = []
+    for plane in planes:
+        raw = plane.tobytes()
+        method = _plane_method(raw)
+        if method == _ZLIB:
+            raw = _deflate(raw, zlib.Z_DEFAULT_STRATEGY)
+        elif method == _RLE:
+            raw = _deflate(raw, zlib.Z_RLE)
+        header.append(_PLANE.pack(method, len(raw)))
+        payload.append(raw)
+    return b"".join(header + payload)
+
+
+def decode_block(data: bytes, n_values: int, codec: str = CODEC) -> np.ndarray:
+    """The float64 values of one block written by :func:`encode_block`."""
+    if codec != CODEC:
+        raise ValueError(f"unknown channel codec {codec!r}")
+    if data[: len(_MAGIC)] != _MAGIC:
+        raise ValueError("not a channel block (bad magic bytes)")
+    out = np.empty((8, n_values), dtype=np.uint8)
+    pos = len(_MAGIC) + 8 * _PLANE.size
+    for i in range(8):
+        method, length = _PLANE.unpack_from(data, len(_MAGIC) + i * _PLANE.size)
+        chunk = data[pos : pos + length]
+        pos += length
+        raw = chunk if method == _RAW else zlib.decompress(chunk)
+        if len(raw) != n_values:
+            raise ValueError(f"byte plane {i} holds {len(raw)} bytes, expected {n_values}")
+        out[i] = np.frombuffer(raw, dtype=np.uint8)
+    return out.T.copy().view("<f8").reshape(n_values).astype(np.float64, copy=False)
+
+
+@dataclass(frozen=True)
+class EncodedBlock:
+    """One stored block: ``index`` counts blocks of a channel from 0."""
+
+    channel: str
+    index: int
+    n_values: int
+    vmin: float
+    vmax: float
+    data: bytes
+    codec: str = CODEC
+
+
+class BlockWriter:
+    """Cuts streamed channel chunks into full blocks and encodes each as soon as it is full.
+
+    Memory held: at most one block (8 MiB) per channel besides the caller's chunk.
+    """
+
+    def __init__(self, channels: tuple[str, ...], block_values: int = BLOCK_VALUES) -> None:
+        if block_values <= 0:
+            raise ValueError("block_values must be > 0")
+        self.block_values = block_values
+        self._buf = {c: np.empty(block_values, dtype=np.float64) for c in channels}
+        self._fill = dict.fromkeys(channels, 0)
+        self._index = dict.fromkeys(channels, 0)
+        self.raw_bytes = 0
+        self.stored_bytes = 0
+
+    def push(self, chunk: Mapping[str, np.ndarray]) -> Iterator[EncodedBlock]:
+        """Add a chunk (same length for every channel); yields the blocks it completed."""
+        for name, values in chunk.items():
+            buf = self._buf[name]
+            pos = 0
+            while pos < len(values):
+                fill = self._fill[name]
+                take = min(self.block_values - fill, len(values) - pos)
+                buf[fill : fill + take] = values[pos : pos + take]
+                self._fill[name] = fill + take
+                pos += take
+                if self._fill[name] == self.block_values:
+                    yield self._emit(name)
+
+    def finish(self) -> Iterator[EncodedBlock]:
+        """The last, partly filled blocks."""
+        for name, fill in self._fill.items():
+            if fill:
+                yield self._emit(name)
+
+    def _emit(self, name: str) -> EncodedBlock:
+        n = self._fill[name]
+        values = self._buf[name][:n]
+        data = encode_block(values)
+        block = EncodedBlock(
+            channel=name,
+            index=self._index[name],
+            n_values=n,
+            vmin=float(values.min()),
+            vmax=float(values.max()),
+            data=data,
+        )
+        self._index[name] += 1
+        self._fill[name] = 0
+        self.raw_bytes += 8 * n
+        self.stored_bytes += len(data)
+        return block
+
+
+def encode_channel(
+    name: str, values: np.ndarray, block_values: int = BLOCK_VALUES
+) -> list[EncodedBlock]:
+    """Every block of one whole channel."""
+    writer = BlockWriter((name,), block_values)
+    blocks = list(writer.push({name: values}))
+    blocks.extend(writer.finish())
+    return blocks
+
+
+def decode_channel(blocks: list[tuple[bytes, int, str]]) -> np.ndarray:
+    """Concatenate decoded blocks given in order as (data, n_values, codec)."""
+    if not blocks:
+        return np.empty(0, dtype=np.float64)
+    out = np.empty(sum(n for _, n, _ in blocks), dtype=np.float64)
+    pos = 0
+    for data, n, codec in blocks:
+        out[pos : pos + n] = decode_block(data, n, codec)
+        pos += n
+    return out
