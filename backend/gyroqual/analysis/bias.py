@@ -1,17 +1,66 @@
 """Bias family of IEC 62047-20 clause 5.3 (procedures 5.3.4.1 to 5.3.4.5).
 
-Interface stub: the signatures are fixed, the bodies follow.
+One entry point per run kind, each returning a :class:`BiasAnalysis` (results and plot
+series):
+
+- :func:`analyze_static_bias` (5.3.4.1): ``nominal_bias`` (4.4.10, 5.3.3.1 (24)) and
+  ``initial_bias_variation`` (4.4.11, 5.3.3.2 (25)).
+- :func:`analyze_power_cycles` (5.3.4.2): ``bias_repeatability_min`` / ``_max`` (4.4.14,
+  5.3.3.4).
+- :func:`analyze_power_on` (5.3.4.3): ``bias_drift_power_on`` (4.4.17, 5.3.3.5 (27)) and
+  ``startup_time`` (4.4.22, 5.3.3.9).
+- :func:`analyze_thermal` (5.3.4.4): ``bias_temp_sensitivity_min`` / ``_max`` and
+  ``bias_temp_coefficient`` (4.4.12, 5.3.3.6), ``bias_hysteresis`` (4.4.15, 5.3.3.7).
+- :func:`analyze_supply_steps` (5.3.4.4 f): ``bias_ratiometric_error`` (4.4.13, 5.3.3.3 (26)).
+- :func:`analyze_tilt` (5.3.4.5): ``g_sensitivity_parallel`` or ``g_sensitivity_orthogonal``
+  (4.4.16, 5.3.3.8, (28)); :func:`combine_g_sensitivity` gives ``g_sensitivity`` from both.
+
+Conventions shared by every function here:
+
+- The output is converted to deg/s with ``device.scale_factor`` (output unit per deg/s)
+  wherever a result is in deg/s and the output is V or LSB; without it a ``ValueError``
+  names ``scale_factor`` (it is never guessed). The one exception is ``nominal_bias``, whose
+  Table 4 unit is V or LSB: without a scale factor it is reported in the output unit.
+- A field of :class:`Conditions` that a run kind cannot do without raises ``ValueError``
+  naming it; a field that only one result needs makes that result inconclusive, with the
+  field named in the reason.
+- Time windows are measured from the power-on instant: the first sample of the record
+  (``static``, ``thermal``, ``supply_steps``, ``tilt``) or the first ``power == 1`` sample of
+  each cycle (``power_cycles``, ``power_on``).
+- Means carry a standard uncertainty from **batch means** (10 contiguous batches; the
+  standard deviation of the batch means divided by sqrt(10)), which accounts for correlated
+  noise (flicker, random walk) on the time scale of a tenth of the averaging window; below
+  20 samples the white-noise ``std / sqrt(n)`` is used instead. The method is named in
+  ``inputs["uncertainty_method"]``.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from gyroqual.analysis._earth_rate import OMEGA_E_DPS, EarthRate, earth_rate_component
+from gyroqual.analysis._fit import fit_line
+from gyroqual.analysis._segments import Plateau, find_plateaus
 from gyroqual.analysis.conditions import Conditions, Device
-from gyroqual.analysis.results import Result, Series
+from gyroqual.analysis.results import Result, Series, Unit
+
+#: Number of contiguous batches for the batch-means uncertainty of a mean.
+N_BATCHES = 10
+#: Below this many samples the white-noise standard error is used.
+MIN_SAMPLES_BATCH = 2 * N_BATCHES
+#: Plot series are decimated to at most this many points.
+MAX_SERIES_POINTS = 2000
+
+BATCH_METHOD = (
+    f"batch means: {N_BATCHES} contiguous batches, std of the batch means / sqrt({N_BATCHES})"
+    " (covers noise correlated over up to a tenth of the window)"
+)
+WHITE_METHOD = f"white noise: std / sqrt(n) (fewer than {MIN_SAMPLES_BATCH} samples)"
 
 
 @dataclass(frozen=True)
@@ -21,12 +70,448 @@ class BiasAnalysis:
     results: tuple[Result, ...]
     series: Mapping[str, Series] = field(default_factory=dict)
 
+    def result(self, key: str) -> Result:
+        """The result with ``key``; KeyError if absent."""
+        for r in self.results:
+            if r.key == key:
+                return r
+        raise KeyError(key)
+
+
+# --------------------------------------------------------------------------------------
+# input checks and shared helpers
+# --------------------------------------------------------------------------------------
+
+
+def _record(t_s: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    t = np.asarray(t_s, dtype=float)
+    y = np.asarray(out, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError(f"t_s must be a 1-D array of at least 2 samples, got shape {t.shape}")
+    if y.shape != t.shape:
+        raise ValueError(f"out must have the shape of t_s {t.shape}, got {y.shape}")
+    for name, arr in (("t_s", t), ("out", y)):
+        bad = np.flatnonzero(~np.isfinite(arr))
+        if bad.size:
+            raise ValueError(f"{name} must be finite; row {int(bad[0])} is {arr[bad[0]]}")
+    steps = np.diff(t)
+    if np.any(steps <= 0):
+        raise ValueError(
+            f"t_s must be strictly increasing; row {int(np.flatnonzero(steps <= 0)[0]) + 1}"
+        )
+    return t, y
+
+
+def _channel(name: str, values: np.ndarray, n: int) -> np.ndarray:
+    arr = np.asarray(values, dtype=float)
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must have the length of t_s ({n}), got shape {arr.shape}")
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size:
+        raise ValueError(f"{name} must be finite; row {int(bad[0])} is {arr[bad[0]]}")
+    return arr
+
+
+def _power(power: np.ndarray, n: int) -> np.ndarray:
+    p = _channel("power", power, n)
+    bad = np.flatnonzero((p != 0) & (p != 1))
+    if bad.size:
+        raise ValueError(f"power must be 0 or 1; row {int(bad[0])} is {p[bad[0]]}")
+    return p.astype(bool)
+
+
+def _required(conditions: Conditions, name: str, kind: str) -> float:
+    value = getattr(conditions, name)
+    if value is None:
+        raise ValueError(f"conditions.{name} is required for a {kind} run")
+    return float(value)
+
+
+def _conversion(device: Device, *, required: bool) -> tuple[float | None, dict[str, Any]]:
+    """Divisor from output units to deg/s (None: stay in output units) and its inputs."""
+    if device.output_unit == "dps":
+        return 1.0, {"output_unit": "dps", "conversion": "output already in deg/s"}
+    if device.scale_factor is None:
+        if required:
+            raise ValueError(
+                f"scale_factor is required to convert {device.output_unit} output to deg/s "
+                "(device.scale_factor, output unit per deg/s; never guessed)"
+            )
+        return None, {"output_unit": device.output_unit, "conversion": "none: no scale_factor"}
+    return float(device.scale_factor), {
+        "output_unit": device.output_unit,
+        "conversion": f"out / scale_factor ({device.output_unit}/(deg/s))",
+        "scale_factor": float(device.scale_factor),
+        "scale_factor_source": device.scale_factor_source,
+    }
+
+
+def _mean_u(y: np.ndarray) -> tuple[float, float | None, str]:
+    """Mean, its standard uncertainty and the method used (module docstring)."""
+    n = y.size
+    mean = float(np.mean(y))
+    if n < 2:
+        return mean, None, "single sample: no uncertainty"
+    if n < MIN_SAMPLES_BATCH:
+        return mean, float(np.std(y, ddof=1) / math.sqrt(n)), WHITE_METHOD
+    means = np.array([b.mean() for b in np.array_split(y, N_BATCHES)])
+    return mean, float(np.std(means, ddof=1) / math.sqrt(N_BATCHES)), BATCH_METHOD
+
+
+def _earth(conditions: Conditions) -> EarthRate | None:
+    if conditions.latitude_deg is None or conditions.input_axis is None:
+        return None
+    return earth_rate_component(
+        latitude_deg=conditions.latitude_deg,
+        input_axis=conditions.input_axis,
+        azimuth_deg=conditions.azimuth_deg,
+    )
+
+
+def _dt(t: np.ndarray) -> float:
+    return float(np.median(np.diff(t)))
+
+
+def _window(
+    t: np.ndarray, t0: float, skip_s: float, length_s: float | None, stop: int
+) -> tuple[int, int, float]:
+    """Samples ``[lo, hi)`` from ``t0 + skip_s`` for ``length_s`` (or up to ``stop``).
+
+    Returns the bounds and the time the window covers (last - first + one sample interval).
+    """
+    lo = int(np.searchsorted(t, t0 + skip_s - 1e-9 * max(1.0, abs(t0)), side="left"))
+    hi = stop
+    if length_s is not None:
+        hi = min(stop, int(np.searchsorted(t, t0 + skip_s + length_s, side="left")))
+    if hi - lo < 1:
+        return lo, lo, 0.0
+    covered = float(t[hi - 1] - t[lo]) + _dt(t)
+    return lo, hi, covered
+
+
+def _short(covered: float, length_s: float | None, dt: float) -> bool:
+    return length_s is not None and covered + 0.5 * dt < length_s
+
+
+def _decimate(n: int) -> np.ndarray:
+    step = max(1, math.ceil(n / MAX_SERIES_POINTS))
+    return np.arange(0, n, step)
+
+
+def _inconclusive(
+    key: str,
+    item: str,
+    clause: str,
+    unit: Unit,
+    reason: str,
+    inputs: Mapping[str, Any],
+    value: float | None = None,
+) -> Result:
+    return Result(
+        key=key,
+        item=item,
+        clause=clause,
+        value=value,
+        unit=unit,
+        inputs=dict(inputs),
+        status="inconclusive",
+        reason=reason,
+    )
+
+
+def _level_plateaus(
+    channel: np.ndarray,
+    *,
+    levels: np.ndarray,
+    tolerance: float,
+    t: np.ndarray,
+    settle_time_s: float,
+    min_duration_s: float,
+) -> list[tuple[Plateau, int]]:
+    """Plateaus where ``channel`` stays within ``tolerance`` of one of the sorted ``levels``.
+
+    Each sample is labelled with the index of its nearest level when within ``tolerance``,
+    otherwise with a half-integer (between two levels: a ramp). :func:`find_plateaus` then
+    splits the label sequence; plateaus on a half-integer label, or lasting less than
+    ``min_duration_s``, are dropped, and neighbours on the same level are merged (a ramp that
+    touched the band edge). Returns ``(plateau, level index)`` in time order.
+    """
+    idx = np.clip(np.searchsorted(levels, channel), 1, levels.size - 1) if levels.size > 1 else None
+    if idx is None:
+        nearest = np.zeros(channel.size, dtype=int)
+    else:
+        left = levels[idx - 1]
+        right = levels[idx]
+        nearest = np.where(np.abs(channel - left) <= np.abs(channel - right), idx - 1, idx)
+    near = np.abs(channel - levels[nearest]) <= tolerance
+    between = np.searchsorted(levels, channel) - 0.5
+    label = np.where(near, nearest.astype(float), between)
+    raw = find_plateaus(label, tolerance=0.25, min_samples=1)
+    kept: list[tuple[int, int, int]] = []
+    for p in raw:
+        if p.level != round(p.level):
+            continue
+        if float(t[p.stop - 1] - t[p.start]) + _dt(t) < min_duration_s:
+            continue
+        k = round(p.level)
+        if kept and kept[-1][2] == k:
+            kept[-1] = (kept[-1][0], p.stop, k)
+        else:
+            kept.append((p.start, p.stop, k))
+    plateaus: list[tuple[Plateau, int]] = []
+    for start, stop, k in kept:
+        settled = int(np.searchsorted(t, t[start] + settle_time_s, side="left"))
+        if stop - settled >= 1:
+            plateaus.append((Plateau(start, stop, settled, float(levels[k])), k))
+    return plateaus
+
+
+def _step_plateaus(
+    channel: np.ndarray, *, tolerance: float, t: np.ndarray, settle_time_s: float
+) -> list[tuple[Plateau, int]]:
+    """Plateaus of a channel that steps instantly (no stated levels): neighbour differences.
+
+    Plateaus shorter than a tenth of the longest one are dropped (transitions); neighbours
+    on the same level (within ``tolerance``) are merged. The level index is the rank of the
+    plateau's level among the distinct levels found.
+    """
+    raw = find_plateaus(channel, tolerance=tolerance, min_samples=1)
+    durations = np.array([t[p.stop - 1] - t[p.start] for p in raw])
+    longest = float(durations.max()) if durations.size else 0.0
+    kept: list[tuple[int, int, float]] = []
+    for p, d in zip(raw, durations, strict=True):
+        if d < 0.1 * longest:
+            continue
+        if kept and abs(kept[-1][2] - p.level) <= tolerance:
+            kept[-1] = (kept[-1][0], p.stop, kept[-1][2])
+        else:
+            kept.append((p.start, p.stop, p.level))
+    distinct: list[float] = []
+    for _, _, level in sorted(kept, key=lambda k: k[2]):
+        if not distinct or level - distinct[-1] > tolerance:
+            distinct.append(level)
+    out: list[tuple[Plateau, int]] = []
+    for start, stop, level in kept:
+        settled = int(np.searchsorted(t, t[start] + settle_time_s, side="left"))
+        if stop - settled >= 1:
+            k = int(np.argmin([abs(level - d) for d in distinct]))
+            out.append((Plateau(start, stop, settled, float(np.median(channel[start:stop]))), k))
+    return out
+
+
+@dataclass(frozen=True)
+class _PlateauBias:
+    index: int  # level index
+    level: float  # nominal (or found) level of the control channel
+    measured: float  # mean of the control channel over the steady part
+    bias: float  # mean output over the steady part (deg/s or output unit)
+    u: float | None
+    t_start_s: float
+    n: int
+
+
+def _plateau_biases(
+    plateaus: list[tuple[Plateau, int]], channel: np.ndarray, y: np.ndarray, t: np.ndarray
+) -> list[_PlateauBias]:
+    rows = []
+    for p, k in plateaus:
+        mean, u, _ = _mean_u(y[p.steady])
+        rows.append(
+            _PlateauBias(
+                index=k,
+                level=p.level,
+                measured=float(np.mean(channel[p.steady])),
+                bias=mean,
+                u=u,
+                t_start_s=float(t[p.start]),
+                n=p.n_steady,
+            )
+        )
+    return rows
+
+
+def _settle(conditions: Conditions) -> tuple[float, dict[str, Any]]:
+    if conditions.settle_time_s is None:
+        return 0.0, {"settle_time_s": 0.0, "settle_note": "settle_time_s not stated: none dropped"}
+    return float(conditions.settle_time_s), {"settle_time_s": float(conditions.settle_time_s)}
+
+
+def _quad(*us: float | None) -> float | None:
+    if any(u is None for u in us):
+        return None
+    return float(math.sqrt(sum(float(u) ** 2 for u in us if u is not None)))
+
+
+# --------------------------------------------------------------------------------------
+# 5.3.4.1 static: nominal bias (24) and initial bias variation (25)
+# --------------------------------------------------------------------------------------
+
 
 def analyze_static_bias(
     *, t_s: np.ndarray, out: np.ndarray, conditions: Conditions, device: Device
 ) -> BiasAnalysis:
-    """5.3.4.1: nominal_bias (24) and initial_bias_variation (25)."""
-    raise NotImplementedError
+    """Nominal bias and initial bias variation of a static record (IEC 62047-20 5.3.4.1).
+
+    ``nominal_bias`` (4.4.10, 5.3.3.1 (24)) is the mean output over ``data_length_s`` after
+    ``warmup_time_s`` (counted from the first sample, the power-on instant) minus the
+    Earth-rate component along the input axis (physical formula, guide erratum to (24), see
+    :mod:`gyroqual.analysis._earth_rate`). In deg/s when the output is in deg/s or
+    ``device.scale_factor`` is given (the output is converted first); otherwise in the output
+    unit (V or LSB, the Table 4 unit of 4.4.10) with the Earth rate NOT subtracted (it cannot
+    be expressed in output units without a scale factor), which ``inputs`` says.
+
+    Without ``latitude_deg`` and ``input_axis`` nothing is subtracted (status stays ok: for
+    category 1 and 2 parts the Earth rate, at most 4.178e-3 deg/s, is far below the bias
+    spread) and the possible Earth-rate component is added to the uncertainty as a
+    rectangular distribution of half-width OMEGA (u = OMEGA / sqrt(3)); ``inputs`` say so.
+    Without ``warmup_time_s`` nothing is dropped; without ``data_length_s`` the whole record
+    after warm-up is averaged; a record shorter than warm-up plus data length gives an
+    inconclusive result (with the value over what there is).
+
+    ``initial_bias_variation`` (4.4.11, 5.3.3.2 (25)) is ``Out - Out,typ`` in deg/s with
+    ``Out,typ = device.nominal_bias`` (output units, converted with the scale factor);
+    inconclusive without ``nominal_bias`` or, for V/LSB output, without ``scale_factor``.
+
+    Parameters
+    ----------
+    t_s : sample times, s, strictly increasing.
+    out : gyro output in ``device.output_unit`` at zero (or Earth) input rate.
+    conditions : ``warmup_time_s``, ``data_length_s``, ``latitude_deg``, ``input_axis``,
+        ``azimuth_deg`` (horizontal axis) are read.
+    device : ``output_unit``, ``scale_factor``, ``nominal_bias``.
+
+    Returns
+    -------
+    BiasAnalysis with ``nominal_bias`` and ``initial_bias_variation``; no series.
+
+    Raises
+    ------
+    ValueError naming ``t_s``, ``out`` or ``azimuth_deg`` (horizontal axis without it).
+    """
+    t, y = _record(t_s, out)
+    divisor, conv = _conversion(device, required=False)
+    earth = _earth(conditions)
+    dt = _dt(t)
+    warmup = float(conditions.warmup_time_s or 0.0)
+    length = conditions.data_length_s
+    lo, hi, covered = _window(t, float(t[0]), warmup, length, t.size)
+    inputs: dict[str, Any] = {
+        **conv,
+        "warmup_time_s": warmup,
+        "data_length_s": length,
+        "window_s": [float(t[lo] - t[0]) if hi > lo else None, covered],
+        "n_samples": hi - lo,
+        "formula": "(24) Nbias = Out,ave - Earthrotation",
+    }
+    if conditions.warmup_time_s is None:
+        inputs["warmup_note"] = "warmup_time_s not stated: nothing dropped"
+    if length is None:
+        inputs["data_length_note"] = "data_length_s not stated: whole record after warm-up"
+    unit: Unit = "deg/s" if divisor is not None else device.output_unit  # type: ignore[assignment]
+    if hi - lo < 2:
+        reason = (
+            f"fewer than 2 samples after the warm-up time ({warmup} s; record lasts "
+            f"{float(t[-1] - t[0]) + dt:.6g} s)"
+        )
+        nb = _inconclusive("nominal_bias", "4.4.10", "5.3.3.1", unit, reason, inputs)
+        ibv = _inconclusive("initial_bias_variation", "4.4.11", "5.3.3.2", "deg/s", reason, inputs)
+        return BiasAnalysis(results=(nb, ibv))
+    seg = y[lo:hi] if divisor is None else y[lo:hi] / divisor
+    mean, u, method = _mean_u(seg)
+    inputs["uncertainty_method"] = method
+    inputs["out_ave"] = mean
+    if divisor is None:
+        value = mean
+        inputs["earth_rate_subtracted"] = False
+        inputs["earth_rate_note"] = (
+            f"output in {device.output_unit} without scale_factor: Earth rate not subtracted "
+            "and the bias is in the output unit"
+        )
+    elif earth is None:
+        value = mean
+        u = _quad(u, OMEGA_E_DPS / math.sqrt(3.0))
+        inputs["earth_rate_subtracted"] = False
+        inputs["earth_rate_note"] = (
+            "latitude_deg / input_axis not stated: Earth rate not subtracted; its possible "
+            "component (|OMEGA| <= 4.178e-3 deg/s) is in the uncertainty as a rectangular "
+            "distribution, u = OMEGA/sqrt(3)"
+        )
+    else:
+        value = mean - earth.value_dps
+        inputs["earth_rate_subtracted"] = True
+        inputs.update(earth.as_inputs())
+    short = _short(covered, length, dt)
+    if short:
+        nb = _inconclusive(
+            "nominal_bias",
+            "4.4.10",
+            "5.3.3.1",
+            unit,
+            f"record covers {covered:.6g} s after warm-up, data_length_s is {length} s",
+            inputs,
+            value,
+        )
+    else:
+        nb = Result("nominal_bias", "4.4.10", "5.3.3.1", value, unit, u, inputs)
+    results = [nb]
+    # (25) initial bias variation
+    v_inputs = {**inputs, "formula": "(25) Out - Out,typ"}
+    if device.nominal_bias is None:
+        results.append(
+            _inconclusive(
+                "initial_bias_variation",
+                "4.4.11",
+                "5.3.3.2",
+                "deg/s",
+                "device.nominal_bias (Out,typ, 4.4.10) is not given",
+                v_inputs,
+            )
+        )
+    elif divisor is None:
+        results.append(
+            _inconclusive(
+                "initial_bias_variation",
+                "4.4.11",
+                "5.3.3.2",
+                "deg/s",
+                f"scale_factor is needed to express the {device.output_unit} bias in deg/s",
+                v_inputs,
+            )
+        )
+    else:
+        typ = float(device.nominal_bias) / divisor
+        v_inputs["out_typ_dps"] = typ
+        v_inputs["nominal_bias_output_unit"] = float(device.nominal_bias)
+        diff = value - typ
+        if short:
+            results.append(
+                _inconclusive(
+                    "initial_bias_variation",
+                    "4.4.11",
+                    "5.3.3.2",
+                    "deg/s",
+                    str(nb.reason),
+                    v_inputs,
+                    diff,
+                )
+            )
+        else:
+            results.append(
+                Result("initial_bias_variation", "4.4.11", "5.3.3.2", diff, "deg/s", u, v_inputs)
+            )
+    return BiasAnalysis(results=tuple(results))
+
+
+# --------------------------------------------------------------------------------------
+# 5.3.4.2 power cycles: bias repeatability (5.3.3.4)
+# --------------------------------------------------------------------------------------
+
+
+def _on_periods(on: np.ndarray) -> list[tuple[int, int]]:
+    edges = np.diff(np.concatenate(([0], on.astype(np.int8), [0])))
+    starts = np.flatnonzero(edges == 1)
+    stops = np.flatnonzero(edges == -1)
+    return [(int(a), int(b)) for a, b in zip(starts, stops, strict=True)]
 
 
 def analyze_power_cycles(
@@ -37,8 +522,158 @@ def analyze_power_cycles(
     conditions: Conditions,
     device: Device,
 ) -> BiasAnalysis:
-    """5.3.4.2: bias_repeatability_min / _max (5.3.3.4)."""
-    raise NotImplementedError
+    """Bias repeatability over power cycles (IEC 62047-20 5.3.4.2, 5.3.3.4).
+
+    A cycle is a run of ``power == 1`` samples; its start is the power-on instant. Each
+    cycle's bias is the mean output (deg/s) over ``data_length_s`` after ``warmup_time_s``
+    (or the rest of the cycle when ``data_length_s`` is not stated); samples with power off
+    are never used. ``bias_repeatability_min`` and ``_max`` (4.4.14) are the smallest and
+    largest deviation of the per-cycle biases from their mean (deg/s; the min is <= 0).
+    The Earth rate is common to all cycles and cancels in the deviations, so it is not
+    subtracted. The uncertainty of a deviation ``d_i = b_i - mean(b)`` is
+    ``sqrt(u_i^2 (1 - 2/k) + sum_j u_j^2 / k^2)`` from the per-cycle batch-means
+    uncertainties.
+
+    Inconclusive when fewer than 2 cycles have data after warm-up, when fewer cycles than
+    ``conditions.repeats`` were found, or when a cycle is shorter than warm-up plus data
+    length (the cycles found are listed in ``inputs`` and in the ``power_cycles`` series).
+
+    Parameters
+    ----------
+    t_s : sample times, s, strictly increasing.
+    out : gyro output in ``device.output_unit``.
+    power : DUT power, 0 (off) or 1 (on), per sample.
+    conditions : ``warmup_time_s``, ``data_length_s``, ``repeats`` are read.
+    device : ``output_unit`` and ``scale_factor`` (required for V or LSB output).
+
+    Returns
+    -------
+    BiasAnalysis with ``bias_repeatability_min``, ``bias_repeatability_max`` and the series
+    ``power_cycles`` (cycle, t_on_s, bias_dps, deviation_dps, u_dps).
+
+    Raises
+    ------
+    ValueError naming ``t_s``, ``out``, ``power`` (not 0/1, or never 1) or ``scale_factor``.
+    """
+    t, y = _record(t_s, out)
+    on = _power(power, t.size)
+    divisor, conv = _conversion(device, required=True)
+    assert divisor is not None
+    periods = _on_periods(on)
+    if not periods:
+        raise ValueError("power: no sample has power == 1, no cycle to analyse")
+    dt = _dt(t)
+    warmup = float(conditions.warmup_time_s or 0.0)
+    length = conditions.data_length_s
+    cycles: list[dict[str, Any]] = []
+    biases: list[float] = []
+    us: list[float | None] = []
+    t_on: list[float] = []
+    problems: list[str] = []
+    for i, (a, b) in enumerate(periods, start=1):
+        lo, hi, covered = _window(t, float(t[a]), warmup, length, b)
+        if hi - lo < 2:
+            problems.append(f"cycle {i} (on at {t[a]:.6g} s) has no data after warm-up")
+            continue
+        mean, u, _ = _mean_u(y[lo:hi] / divisor)
+        if _short(covered, length, dt):
+            problems.append(
+                f"cycle {i} (on at {t[a]:.6g} s) covers {covered:.6g} s after warm-up, "
+                f"data_length_s is {length} s"
+            )
+        cycles.append(
+            {"cycle": i, "t_on_s": float(t[a]), "n_samples": hi - lo, "covered_s": covered}
+        )
+        biases.append(mean)
+        us.append(u)
+        t_on.append(float(t[a]))
+    k = len(biases)
+    inputs: dict[str, Any] = {
+        **conv,
+        "warmup_time_s": warmup,
+        "data_length_s": length,
+        "cycles_found": len(periods),
+        "cycles_used": k,
+        "cycles": cycles,
+        "uncertainty_method": BATCH_METHOD,
+        "earth_rate_note": "common to all cycles, cancels in the deviations: not subtracted",
+        "formula": "5.3.3.4: min and max of b_i - mean(b) over the cycles",
+    }
+    if conditions.repeats is not None:
+        inputs["repeats"] = conditions.repeats
+        if len(periods) < conditions.repeats:
+            problems.append(f"{len(periods)} cycles found, repeats is {conditions.repeats}")
+    if k < 2:
+        problems.append(f"{k} cycle(s) with data after warm-up; repeatability needs 2")
+    series: dict[str, Series] = {}
+    if k == 0:
+        reason = "; ".join(problems)
+        return BiasAnalysis(
+            results=(
+                _inconclusive(
+                    "bias_repeatability_min", "4.4.14", "5.3.3.4", "deg/s", reason, inputs
+                ),
+                _inconclusive(
+                    "bias_repeatability_max", "4.4.14", "5.3.3.4", "deg/s", reason, inputs
+                ),
+            )
+        )
+    bias_arr = np.array(biases)
+    dev = bias_arr - bias_arr.mean()
+    u_arr = np.array([np.nan if u is None else u for u in us])
+    u_dev = np.sqrt(u_arr**2 * (1 - 2 / k) + np.sum(u_arr**2) / k**2) if k >= 2 else u_arr
+    series["power_cycles"] = Series(
+        name="power_cycles",
+        columns={
+            "cycle": np.array([c["cycle"] for c in cycles], dtype=float),
+            "t_on_s": np.array(t_on),
+            "bias_dps": bias_arr,
+            "deviation_dps": dev,
+            "u_dps": u_dev,
+        },
+        units={
+            "cycle": "-",
+            "t_on_s": "s",
+            "bias_dps": "deg/s",
+            "deviation_dps": "deg/s",
+            "u_dps": "deg/s",
+        },
+    )
+    inputs["bias_mean_dps"] = float(bias_arr.mean())
+    results = []
+    for key, j in (
+        ("bias_repeatability_min", int(np.argmin(dev))),
+        ("bias_repeatability_max", int(np.argmax(dev))),
+    ):
+        r_inputs = {**inputs, "cycle": cycles[j]["cycle"]}
+        value = float(dev[j])
+        u = float(u_dev[j]) if np.isfinite(u_dev[j]) else None
+        if problems:
+            results.append(
+                _inconclusive(
+                    key,
+                    "4.4.14",
+                    "5.3.3.4",
+                    "deg/s",
+                    "; ".join(problems),
+                    r_inputs,
+                    value if k >= 2 else None,
+                )
+            )
+        else:
+            results.append(Result(key, "4.4.14", "5.3.3.4", value, "deg/s", u, r_inputs))
+    return BiasAnalysis(results=tuple(results), series=series)
+
+
+# --------------------------------------------------------------------------------------
+# 5.3.4.3 power on: drift after power on (27) and start-up time (5.3.3.9)
+# --------------------------------------------------------------------------------------
+
+
+def _moving_mean(y: np.ndarray, w: int) -> np.ndarray:
+    """Means of every window of ``w`` consecutive samples ('valid' mode)."""
+    c = np.concatenate(([0.0], np.cumsum(y - y[0])))
+    return (c[w:] - c[:-w]) / w + y[0]
 
 
 def analyze_power_on(
@@ -49,8 +684,197 @@ def analyze_power_on(
     device: Device,
     power: np.ndarray | None = None,
 ) -> BiasAnalysis:
-    """5.3.4.3: bias_drift_power_on (27) and startup_time (5.3.3.9)."""
-    raise NotImplementedError
+    """Bias drift after power on and start-up time (IEC 62047-20 5.3.4.3).
+
+    Power on is the first ``power == 1`` sample (``power`` given) or the first sample. The
+    data window runs from power on for ``data_length_s`` (or to power off / the record end
+    when not stated).
+
+    ``bias_drift_power_on`` (4.4.17, 5.3.3.5 (27), guide reading): the reference is the mean
+    output (deg/s) over ``reference_time_s`` right after power on; the drift is the largest
+    ``|ybar(t) - reference|`` over the data window, where ``ybar`` is the **moving average
+    over a window of reference_time_s** (every run of as many consecutive samples as the
+    reference window holds, fully inside the data window). Without a filter the largest
+    sample deviation would measure the noise peak, not the drift; averaging over the same
+    time as the reference compares like with like. The filter is in ``inputs``. Uncertainty:
+    ``sqrt(2)`` times the batch-means uncertainty of the reference mean (the maximum of noisy
+    window means is biased up by about that much).
+
+    ``startup_time`` (4.4.22, 5.3.3.9, s): the time from power on until the output reaches,
+    and stays within, ``reference_output_band_dps`` around the **final settled bias** (the
+    mean over the last ``reference_time_s`` of the data window); the samples are not
+    filtered, so the band must exceed the noise (the noise rms is in ``inputs``). The value
+    is the time of the first sample after the last one outside the band, minus the power-on
+    time; uncertainty ``dt / sqrt(12)`` (one sample interval, rectangular). Inconclusive
+    without ``reference_output_band_dps``, or when the output is still outside the band
+    within the last ``reference_time_s`` (it never settled).
+
+    Parameters
+    ----------
+    t_s : sample times, s, strictly increasing.
+    out : gyro output in ``device.output_unit``.
+    conditions : ``reference_time_s`` (required), ``data_length_s``,
+        ``reference_output_band_dps``.
+    device : ``output_unit`` and ``scale_factor`` (required for V or LSB output).
+    power : optional DUT power 0/1 per sample.
+
+    Returns
+    -------
+    BiasAnalysis with ``bias_drift_power_on``, ``startup_time`` and the series ``power_on``
+    (t_s since power on, bias_dps = the moving average, decimated to at most 2000 points).
+
+    Raises
+    ------
+    ValueError naming ``t_s``, ``out``, ``power``, ``scale_factor`` or
+    ``conditions.reference_time_s`` (missing, or longer than the data window).
+    """
+    t, y = _record(t_s, out)
+    divisor, conv = _conversion(device, required=True)
+    assert divisor is not None
+    ref_time = _required(conditions, "reference_time_s", "power_on")
+    a, b = 0, t.size
+    if power is not None:
+        on = _power(power, t.size)
+        periods = _on_periods(on)
+        if not periods:
+            raise ValueError("power: no sample has power == 1, the power-on instant is unknown")
+        a, b = periods[0]
+    t_on = float(t[a])
+    dt = _dt(t)
+    length = conditions.data_length_s
+    lo, hi, covered = _window(t, t_on, 0.0, length, b)
+    seg = y[lo:hi] / divisor
+    ts = t[lo:hi] - t_on
+    n_ref = int(np.searchsorted(ts, ref_time - 1e-9 * max(1.0, ref_time), side="left"))
+    n_ref = max(n_ref, 1)
+    if n_ref >= seg.size:
+        raise ValueError(
+            f"conditions.reference_time_s ({ref_time} s) must be shorter than the data window "
+            f"({covered:.6g} s after power on)"
+        )
+    inputs: dict[str, Any] = {
+        **conv,
+        "power_on_s": t_on,
+        "power_on_from": "first power == 1 sample" if power is not None else "first sample",
+        "reference_time_s": ref_time,
+        "data_length_s": length,
+        "covered_s": covered,
+        "n_reference": n_ref,
+    }
+    problems = []
+    if _short(covered, length, dt):
+        problems.append(f"record covers {covered:.6g} s after power on, data_length_s is {length}")
+    ref, u_ref, method = _mean_u(seg[:n_ref])
+    ma = _moving_mean(seg, n_ref)
+    dev = np.abs(ma - ref)
+    j = int(np.argmax(dev))
+    d_inputs = {
+        **inputs,
+        "formula": "(27) max |ybar(t) - reference| over the data length",
+        "reference_dps": ref,
+        "filter": f"moving average over reference_time_s ({n_ref} samples)",
+        "filter_window_s": n_ref * dt,
+        "t_max_s": float(ts[j] + 0.5 * (n_ref - 1) * dt),
+        "uncertainty_method": f"sqrt(2) x u(reference), {method}",
+    }
+    drift_u = None if u_ref is None else math.sqrt(2.0) * u_ref
+    results = []
+    if problems:
+        results.append(
+            _inconclusive(
+                "bias_drift_power_on",
+                "4.4.17",
+                "5.3.3.5",
+                "deg/s",
+                "; ".join(problems),
+                d_inputs,
+                float(dev[j]),
+            )
+        )
+    else:
+        results.append(
+            Result(
+                "bias_drift_power_on",
+                "4.4.17",
+                "5.3.3.5",
+                float(dev[j]),
+                "deg/s",
+                drift_u,
+                d_inputs,
+            )
+        )
+    # start-up time
+    band = conditions.reference_output_band_dps
+    final = float(np.mean(seg[-n_ref:]))
+    s_inputs: dict[str, Any] = {
+        **inputs,
+        "band_dps": band,
+        "final_bias_dps": final,
+        "final_window": "last reference_time_s of the data window",
+        "filter": "none (raw samples)",
+        "noise_rms_dps": float(np.std(seg[-n_ref:])),
+        "sample_interval_s": dt,
+    }
+    if band is None:
+        results.append(
+            _inconclusive(
+                "startup_time",
+                "4.4.22",
+                "5.3.3.9",
+                "s",
+                "conditions.reference_output_band_dps is not stated",
+                s_inputs,
+            )
+        )
+    else:
+        outside = np.flatnonzero(np.abs(seg - final) > band)
+        if outside.size == 0:
+            value: float | None = 0.0
+            reason = None
+        else:
+            last = int(outside[-1])
+            if last >= seg.size - n_ref:
+                value, reason = (
+                    None,
+                    (
+                        f"the output leaves the band +/-{band} deg/s around the final bias "
+                        f"{final:.6g} deg/s within the last reference_time_s (at {ts[last]:.6g} s "
+                        "after power on): it never settled; noise rms "
+                        f"{s_inputs['noise_rms_dps']:.3g} deg/s"
+                    ),
+                )
+            else:
+                value, reason = float(ts[last + 1]), None
+        if reason is None and problems:
+            reason = "; ".join(problems)
+        if reason is None:
+            results.append(
+                Result(
+                    "startup_time", "4.4.22", "5.3.3.9", value, "s", dt / math.sqrt(12.0), s_inputs
+                )
+            )
+        else:
+            results.append(
+                _inconclusive("startup_time", "4.4.22", "5.3.3.9", "s", reason, s_inputs, value)
+            )
+    keep = _decimate(ma.size)
+    series = {
+        "power_on": Series(
+            name="power_on",
+            columns={
+                "t_s": ts[keep] + 0.5 * (n_ref - 1) * dt,
+                "bias_dps": ma[keep],
+            },
+            units={"t_s": "s", "bias_dps": "deg/s"},
+            meta={"reference_dps": ref, "filter": d_inputs["filter"]},
+        )
+    }
+    return BiasAnalysis(results=tuple(results), series=series)
+
+
+# --------------------------------------------------------------------------------------
+# 5.3.4.4 thermal loop: temperature sensitivity, coefficient (5.3.3.6), hysteresis (5.3.3.7)
+# --------------------------------------------------------------------------------------
 
 
 def analyze_thermal(
@@ -60,9 +884,231 @@ def analyze_thermal(
     temp_degc: np.ndarray,
     conditions: Conditions,
     device: Device,
+    temp_tolerance_degc: float | None = None,
 ) -> BiasAnalysis:
-    """5.3.4.4: bias temperature sensitivity, coefficient (5.3.3.6) and hysteresis (5.3.3.7)."""
-    raise NotImplementedError
+    """Bias over the temperature loop TBASE-TMAX-TBASE-TMIN-TBASE (IEC 62047-20 5.3.4.4).
+
+    Plateaus: samples within ``temp_tolerance_degc`` (default ``min(temp_step_degc / 4, 1)``
+    degC) of a level ``t_base_degc + k * temp_step_degc`` (5.3.4.4 e: steps of 1/m of the
+    range), lasting at least half of ``hold_time_s`` (when stated); ``settle_time_s`` is
+    dropped at the start of each. The bias of a plateau is its mean output in deg/s (Earth
+    rate subtracted when stated: it is constant and cancels in every result). A plateau's
+    leg is the direction it was approached from: +1 up (from a lower level), -1 down; the
+    first plateau has leg 0 (approached from neither side).
+
+    - ``bias_temp_sensitivity_min`` / ``_max`` (4.4.12, 5.3.3.6 a): min and max of
+      ``bias(T) - bias(TBASE)`` over every plateau except the reference one; the reference
+      is the first plateau when it is at TBASE (the start of the profile), otherwise the
+      mean of the TBASE plateaus.
+    - ``bias_temp_coefficient`` (4.4.12, 5.3.3.6 b, (deg/s)/degC): least-squares slope of
+      the plateau biases over their measured mean temperatures (both legs), with its
+      standard error.
+    - ``bias_hysteresis`` (4.4.15, 5.3.3.7): max over the levels visited both ascending and
+      descending of ``|mean bias_up(T) - mean bias_down(T)|``.
+
+    Parameters
+    ----------
+    t_s : sample times, s, strictly increasing.
+    out : gyro output in ``device.output_unit``.
+    temp_degc : measured DUT temperature, degC.
+    conditions : ``t_base_degc`` and ``temp_step_degc`` (required), ``hold_time_s``,
+        ``settle_time_s``, Earth-rate fields.
+    device : ``output_unit`` and ``scale_factor`` (required for V or LSB output).
+    temp_tolerance_degc : band around a level that counts as being on it (chamber stability).
+
+    Returns
+    -------
+    BiasAnalysis with the four results and the series ``temperature_loop`` (temp_degc,
+    level_degc, bias_dps, u_dps, leg).
+
+    Raises
+    ------
+    ValueError naming ``t_s``, ``out``, ``temp_degc``, ``scale_factor``,
+    ``conditions.t_base_degc``, ``conditions.temp_step_degc`` or ``temp_tolerance_degc``.
+    """
+    t, y = _record(t_s, out)
+    temp = _channel("temp_degc", temp_degc, t.size)
+    divisor, conv = _conversion(device, required=True)
+    assert divisor is not None
+    t_base = _required(conditions, "t_base_degc", "thermal")
+    step = _required(conditions, "temp_step_degc", "thermal")
+    tol = min(step / 4.0, 1.0) if temp_tolerance_degc is None else float(temp_tolerance_degc)
+    if not 0 < tol < step / 2:
+        raise ValueError(f"temp_tolerance_degc must be in (0, temp_step_degc/2), got {tol}")
+    settle, s_inputs = _settle(conditions)
+    hold = conditions.hold_time_s
+    k_lo = math.floor((float(temp.min()) - t_base) / step) - 1
+    k_hi = math.ceil((float(temp.max()) - t_base) / step) + 1
+    ks = np.arange(k_lo, k_hi + 1)
+    levels = t_base + ks * step
+    plats = _level_plateaus(
+        temp,
+        levels=levels,
+        tolerance=tol,
+        t=t,
+        settle_time_s=settle,
+        min_duration_s=0.5 * hold if hold is not None else 0.0,
+    )
+    earth = _earth(conditions)
+    offset = earth.value_dps if earth is not None else 0.0
+    rows = _plateau_biases(plats, temp, y / divisor - offset, t)
+    base_k = int(np.flatnonzero(ks == 0)[0])
+    legs = [0] + [int(np.sign(rows[i].level - rows[i - 1].level)) for i in range(1, len(rows))]
+    inputs: dict[str, Any] = {
+        **conv,
+        **s_inputs,
+        "t_base_degc": t_base,
+        "temp_step_degc": step,
+        "temp_tolerance_degc": tol,
+        "hold_time_s": hold,
+        "plateaus": len(rows),
+        "levels_degc": [r.level for r in rows],
+        "legs": legs,
+        "uncertainty_method": BATCH_METHOD,
+        "earth_rate_subtracted": earth is not None,
+    }
+    if earth is not None:
+        inputs.update(earth.as_inputs())
+    series = {
+        "temperature_loop": Series(
+            name="temperature_loop",
+            columns={
+                "temp_degc": np.array([r.measured for r in rows]),
+                "level_degc": np.array([r.level for r in rows]),
+                "bias_dps": np.array([r.bias for r in rows]),
+                "u_dps": np.array([np.nan if r.u is None else r.u for r in rows]),
+                "leg": np.array(legs, dtype=float),
+            },
+            units={
+                "temp_degc": "degC",
+                "level_degc": "degC",
+                "bias_dps": "deg/s",
+                "u_dps": "deg/s",
+                "leg": "1 up, -1 down, 0 start",
+            },
+        )
+    }
+    results: list[Result] = []
+    # 5.3.3.6 a: sensitivity against the TBASE reference
+    base_rows = [i for i, r in enumerate(rows) if r.index == base_k]
+    sens_keys = ("bias_temp_sensitivity_min", "bias_temp_sensitivity_max")
+    if not base_rows:
+        for key in sens_keys:
+            results.append(
+                _inconclusive(
+                    key,
+                    "4.4.12",
+                    "5.3.3.6",
+                    "deg/s",
+                    f"no plateau at t_base_degc = {t_base} degC",
+                    inputs,
+                )
+            )
+    else:
+        if base_rows[0] == 0:
+            ref_i: list[int] = [0]
+            ref_note = "first plateau (TBASE, start of the profile)"
+        else:
+            ref_i = base_rows
+            ref_note = "mean of the TBASE plateaus (the profile does not start at TBASE)"
+        ref = float(np.mean([rows[i].bias for i in ref_i]))
+        u_ref = _quad(*[rows[i].u for i in ref_i])
+        u_ref = None if u_ref is None else u_ref / len(ref_i)
+        others = [i for i in range(len(rows)) if i not in ref_i]
+        s_in = {**inputs, "reference": ref_note, "bias_tbase_dps": ref}
+        if not others:
+            for key in sens_keys:
+                results.append(
+                    _inconclusive(
+                        key,
+                        "4.4.12",
+                        "5.3.3.6",
+                        "deg/s",
+                        "only the reference plateau was found",
+                        s_in,
+                    )
+                )
+        else:
+            devs = np.array([rows[i].bias - ref for i in others])
+            for key, j in (
+                (sens_keys[0], int(np.argmin(devs))),
+                (sens_keys[1], int(np.argmax(devs))),
+            ):
+                row = rows[others[j]]
+                results.append(
+                    Result(
+                        key,
+                        "4.4.12",
+                        "5.3.3.6",
+                        float(devs[j]),
+                        "deg/s",
+                        _quad(row.u, u_ref),
+                        {**s_in, "temp_degc": row.measured, "level_degc": row.level},
+                    )
+                )
+    # 5.3.3.6 b: coefficient
+    temps = np.array([r.measured for r in rows])
+    c_in = {**inputs, "formula": "least-squares slope of bias over temperature (all plateaus)"}
+    if len(rows) < 2 or float(np.ptp(temps)) < tol:
+        results.append(
+            _inconclusive(
+                "bias_temp_coefficient",
+                "4.4.12",
+                "5.3.3.6",
+                "(deg/s)/degC",
+                f"{len(rows)} plateau(s) at distinct temperatures; a slope needs 2",
+                c_in,
+            )
+        )
+    else:
+        fit = fit_line(temps, [r.bias for r in rows])
+        c_in["intercept_dps"] = fit.intercept
+        c_in["dof"] = fit.dof
+        se = fit.slope_se if np.isfinite(fit.slope_se) else None
+        results.append(
+            Result(
+                "bias_temp_coefficient", "4.4.12", "5.3.3.6", fit.slope, "(deg/s)/degC", se, c_in
+            )
+        )
+    # 5.3.3.7: hysteresis
+    pairs: list[tuple[float, float, float | None, float]] = []
+    for k in sorted({r.index for r in rows}):
+        up = [i for i, r in enumerate(rows) if r.index == k and legs[i] == 1]
+        down = [i for i, r in enumerate(rows) if r.index == k and legs[i] == -1]
+        if up and down:
+            b_up = float(np.mean([rows[i].bias for i in up]))
+            b_dn = float(np.mean([rows[i].bias for i in down]))
+            u_up = _quad(*[rows[i].u for i in up])
+            u_dn = _quad(*[rows[i].u for i in down])
+            u = _quad(
+                None if u_up is None else u_up / len(up), None if u_dn is None else u_dn / len(down)
+            )
+            pairs.append((float(levels[k]), abs(b_up - b_dn), u, b_up - b_dn))
+    h_in = {**inputs, "formula": "max over T of |bias_up(T) - bias_down(T)|"}
+    if not pairs:
+        results.append(
+            _inconclusive(
+                "bias_hysteresis",
+                "4.4.15",
+                "5.3.3.7",
+                "deg/s",
+                "no temperature was visited both ascending and descending",
+                h_in,
+            )
+        )
+    else:
+        h_in["differences_dps"] = {f"{lv:g}": d for lv, _, _, d in pairs}
+        worst = max(pairs, key=lambda p: p[1])
+        h_in["level_degc"] = worst[0]
+        results.append(
+            Result("bias_hysteresis", "4.4.15", "5.3.3.7", worst[1], "deg/s", worst[2], h_in)
+        )
+    return BiasAnalysis(results=tuple(results), series=series)
+
+
+# --------------------------------------------------------------------------------------
+# 5.3.4.4 f supply steps: ratiometric error for bias (26)
+# --------------------------------------------------------------------------------------
 
 
 def analyze_supply_steps(
@@ -72,9 +1118,149 @@ def analyze_supply_steps(
     vdd_v: np.ndarray,
     conditions: Conditions,
     device: Device,
+    vdd_tolerance_v: float | None = None,
 ) -> BiasAnalysis:
-    """5.3.4.4 f: bias_ratiometric_error (26)."""
-    raise NotImplementedError
+    """Ratiometric error for bias over supply steps (IEC 62047-20 5.3.4.4 f, 5.3.3.3 (26)).
+
+    Plateaus of the measured supply ``vdd_v``: within ``vdd_tolerance_v`` of a listed
+    ``conditions.voltages_v`` (default tolerance: a quarter of the smallest spacing, at most
+    0.05 V), or, without a list, runs where successive samples differ by at most the
+    tolerance (default 0.01 V). ``settle_time_s`` is dropped at each step. The bias at each
+    step is its mean output **in the output unit** (no scale factor needed), VBASE is
+    ``conditions.v_base_v`` and bBASE the mean bias of the plateaus at VBASE.
+
+    Decision on the unit (4.4.13): Table 4 gives V, the item is for analogue output only,
+    and Figure 13 draws the "ratiometric error amount" as a distance on the bias axis (V);
+    formula (26) divides that distance by aBASE. The result ``bias_ratiometric_error`` is
+    therefore the numerator of (26), ``b_Vi - bBASE * Vi / VBASE`` in V, the largest
+    magnitude over the steps other than VBASE; the ratio (26) of each step, in %, is in
+    ``inputs`` and in the series. For a dps or LSB output (digital, bBASE near zero, so that
+    the ratio of (26) would be meaningless) the result is inconclusive with that reason; the
+    per-step biases are still given in the series.
+
+    Parameters
+    ----------
+    t_s : sample times, s, strictly increasing.
+    out : gyro output in ``device.output_unit`` at zero input rate.
+    vdd_v : measured supply voltage, V.
+    conditions : ``v_base_v`` (required), ``voltages_v``, ``settle_time_s``.
+    device : ``output_unit`` (V for a value), ``ratiometric`` (noted).
+    vdd_tolerance_v : band around a supply level that counts as being on it, V.
+
+    Returns
+    -------
+    BiasAnalysis with ``bias_ratiometric_error`` and the series ``supply_steps`` (vdd_v,
+    bias, error_v, error_pct, u).
+
+    Raises
+    ------
+    ValueError naming ``t_s``, ``out``, ``vdd_v``, ``conditions.v_base_v`` or
+    ``vdd_tolerance_v``.
+    """
+    t, y = _record(t_s, out)
+    vdd = _channel("vdd_v", vdd_v, t.size)
+    v_base = _required(conditions, "v_base_v", "supply_steps")
+    settle, s_inputs = _settle(conditions)
+    if conditions.voltages_v is not None:
+        levels = np.unique(np.concatenate((np.asarray(conditions.voltages_v, float), [v_base])))
+        spacing = float(np.min(np.diff(levels))) if levels.size > 1 else 1.0
+        tol = min(0.25 * spacing, 0.05) if vdd_tolerance_v is None else float(vdd_tolerance_v)
+        if not 0 < tol < spacing / 2:
+            raise ValueError(f"vdd_tolerance_v must be in (0, half the level spacing), got {tol}")
+        plats = _level_plateaus(
+            vdd, levels=levels, tolerance=tol, t=t, settle_time_s=settle, min_duration_s=0.0
+        )
+        found_by = "nearest of conditions.voltages_v"
+    else:
+        tol = 0.01 if vdd_tolerance_v is None else float(vdd_tolerance_v)
+        if not tol > 0:
+            raise ValueError(f"vdd_tolerance_v must be > 0, got {tol}")
+        plats = _step_plateaus(vdd, tolerance=tol, t=t, settle_time_s=settle)
+        found_by = "steps of vdd (no conditions.voltages_v)"
+    rows = _plateau_biases(plats, vdd, y, t)
+    unit_label = device.output_unit if device.output_unit != "dps" else "deg/s"
+    base_i = [i for i, r in enumerate(rows) if abs(r.measured - v_base) <= tol]
+    inputs: dict[str, Any] = {
+        "output_unit": device.output_unit,
+        **s_inputs,
+        "v_base_v": v_base,
+        "vdd_tolerance_v": tol,
+        "plateaus_found_by": found_by,
+        "vdd_levels_v": [r.measured for r in rows],
+        "bias_per_step": [r.bias for r in rows],
+        "ratiometric_device": device.ratiometric,
+        "formula": "(26) numerator: b_Vi - bBASE * Vi / VBASE (V); ratio (26) in inputs",
+        "uncertainty_method": BATCH_METHOD,
+    }
+    err_v = np.full(len(rows), np.nan)
+    err_pct = np.full(len(rows), np.nan)
+    u_err = np.full(len(rows), np.nan)
+    b_base = None
+    if base_i:
+        b_base = float(np.mean([rows[i].bias for i in base_i]))
+        u_base = _quad(*[rows[i].u for i in base_i])
+        u_base = None if u_base is None else u_base / len(base_i)
+        for i, r in enumerate(rows):
+            err_v[i] = r.bias - b_base * r.measured / v_base
+            if b_base != 0:
+                err_pct[i] = 100.0 * err_v[i] / b_base
+            ue = _quad(r.u, None if u_base is None else u_base * r.measured / v_base)
+            u_err[i] = np.nan if ue is None else ue
+        inputs["bias_base"] = b_base
+    series = {
+        "supply_steps": Series(
+            name="supply_steps",
+            columns={
+                "vdd_v": np.array([r.measured for r in rows]),
+                "bias": np.array([r.bias for r in rows]),
+                "u": np.array([np.nan if r.u is None else r.u for r in rows]),
+                "error_v": err_v,
+                "error_pct": err_pct,
+            },
+            units={
+                "vdd_v": "V",
+                "bias": unit_label,
+                "u": unit_label,
+                "error_v": unit_label,
+                "error_pct": "%",
+            },
+        )
+    }
+    key, item, clause = "bias_ratiometric_error", "4.4.13", "5.3.3.3"
+    if device.output_unit != "V":
+        reason = (
+            f"4.4.13 applies to analogue (V) output only; for {device.output_unit} output the "
+            "bias is near zero and the ratio (26) is meaningless"
+        )
+        return BiasAnalysis(
+            results=(_inconclusive(key, item, clause, "V", reason, inputs),), series=series
+        )
+    if b_base is None:
+        reason = f"no supply plateau at v_base_v = {v_base} V (tolerance {tol} V)"
+        return BiasAnalysis(
+            results=(_inconclusive(key, item, clause, "V", reason, inputs),), series=series
+        )
+    others = [i for i in range(len(rows)) if i not in base_i]
+    if not others:
+        reason = "only the VBASE supply level was found; (26) needs other voltages"
+        return BiasAnalysis(
+            results=(_inconclusive(key, item, clause, "V", reason, inputs),), series=series
+        )
+    j = max(others, key=lambda i: abs(err_v[i]))
+    inputs["ratio_pct_per_step"] = [None if not np.isfinite(e) else float(e) for e in err_pct]
+    inputs["worst_vdd_v"] = rows[j].measured
+    inputs["worst_signed_v"] = float(err_v[j])
+    inputs["worst_ratio_pct"] = float(err_pct[j]) if np.isfinite(err_pct[j]) else None
+    u = float(u_err[j]) if np.isfinite(u_err[j]) else None
+    return BiasAnalysis(
+        results=(Result(key, item, clause, float(abs(err_v[j])), "V", u, inputs),),
+        series=series,
+    )
+
+
+# --------------------------------------------------------------------------------------
+# 5.3.4.5 tilt: linear g sensitivity (5.3.3.8, (28))
+# --------------------------------------------------------------------------------------
 
 
 def analyze_tilt(
@@ -85,10 +1271,174 @@ def analyze_tilt(
     conditions: Conditions,
     device: Device,
 ) -> BiasAnalysis:
-    """5.3.4.5: g_sensitivity_parallel or _orthogonal (28), per conditions.gravity_orientation."""
-    raise NotImplementedError
+    """Linear g sensitivity from a tilt run (IEC 62047-20 5.3.4.5, 5.3.3.8, (28)).
+
+    Plateaus of the table angle ``tilt_deg`` (within a quarter of ``tilt_step_deg``, at most
+    0.5 deg, of a multiple of it when stated; otherwise runs where successive samples differ
+    by at most 0.01 deg), ``settle_time_s`` dropped at each. The applied acceleration is
+    (28) ``Alin = g0 * sin(gamma)``, in g (``Alin / g0 = sin gamma``), as printed for both
+    orientations. The bias of each plateau is its mean output in deg/s; the slope of the
+    least-squares line of bias over Alin is ``Out,gp`` (``g_sensitivity_parallel``, input axis
+    parallel to gravity, 5.3.4.5.2) or ``Out,gv`` (``g_sensitivity_orthogonal``, 5.3.4.5.3)
+    per ``conditions.gravity_orientation``, signed, in (deg/s)/g, with its standard error.
+    The Earth-rate component along a tilting input axis changes with the angle (at most
+    4.2e-3 deg/s); it is not corrected.
+
+    Parameters
+    ----------
+    t_s : sample times, s, strictly increasing.
+    out : gyro output in ``device.output_unit`` at zero input rate.
+    tilt_deg : table tilt angle gamma, deg.
+    conditions : ``gravity_orientation`` (required), ``tilt_step_deg``, ``settle_time_s``.
+    device : ``output_unit`` and ``scale_factor`` (required for V or LSB output).
+
+    Returns
+    -------
+    BiasAnalysis with one of ``g_sensitivity_parallel`` / ``g_sensitivity_orthogonal`` and
+    the series ``tilt`` (tilt_deg, alin_g, bias_dps, u_dps, fit_dps).
+
+    Raises
+    ------
+    ValueError naming ``t_s``, ``out``, ``tilt_deg``, ``scale_factor`` or
+    ``conditions.gravity_orientation``.
+    """
+    t, y = _record(t_s, out)
+    tilt = _channel("tilt_deg", tilt_deg, t.size)
+    divisor, conv = _conversion(device, required=True)
+    assert divisor is not None
+    orientation = conditions.gravity_orientation
+    if orientation not in ("parallel", "orthogonal"):
+        raise ValueError(
+            "conditions.gravity_orientation ('parallel' or 'orthogonal') is required for a "
+            f"tilt run, got {orientation!r}"
+        )
+    settle, s_inputs = _settle(conditions)
+    step = conditions.tilt_step_deg
+    if step is not None and step > 0:
+        tol = min(abs(step) / 4.0, 0.5)
+        k_lo = math.floor(float(tilt.min()) / step) - 1
+        k_hi = math.ceil(float(tilt.max()) / step) + 1
+        levels = np.arange(k_lo, k_hi + 1) * step
+        plats = _level_plateaus(
+            tilt, levels=levels, tolerance=tol, t=t, settle_time_s=settle, min_duration_s=0.0
+        )
+        found_by = "multiples of conditions.tilt_step_deg"
+    else:
+        tol = 0.01
+        plats = _step_plateaus(tilt, tolerance=tol, t=t, settle_time_s=settle)
+        found_by = "steps of tilt (no conditions.tilt_step_deg)"
+    rows = _plateau_biases(plats, tilt, y / divisor, t)
+    angles = np.array([r.measured for r in rows])
+    alin = np.sin(np.radians(angles))
+    bias = np.array([r.bias for r in rows])
+    key = f"g_sensitivity_{orientation}"
+    inputs: dict[str, Any] = {
+        **conv,
+        **s_inputs,
+        "gravity_orientation": orientation,
+        "tilt_step_deg": step,
+        "plateaus_found_by": found_by,
+        "tilt_deg": angles.tolist(),
+        "alin_g": alin.tolist(),
+        "bias_dps": bias.tolist(),
+        "formula": "(28) Alin = g0 sin(gamma); slope of bias over Alin",
+        "earth_rate_note": "Earth-rate change with the tilt angle not corrected",
+    }
+    fit_col = np.full(len(rows), np.nan)
+    if len(rows) < 2 or float(np.ptp(alin)) <= 0:
+        result = _inconclusive(
+            key,
+            "4.4.16",
+            "5.3.3.8",
+            "(deg/s)/g",
+            f"{len(rows)} tilt plateau(s) at distinct angles; a slope needs 2",
+            inputs,
+        )
+    else:
+        fit = fit_line(alin, bias)
+        fit_col = fit.predict(alin)
+        inputs["intercept_dps"] = fit.intercept
+        inputs["dof"] = fit.dof
+        se = fit.slope_se if np.isfinite(fit.slope_se) else None
+        result = Result(key, "4.4.16", "5.3.3.8", fit.slope, "(deg/s)/g", se, inputs)
+    series = {
+        "tilt": Series(
+            name="tilt",
+            columns={
+                "tilt_deg": angles,
+                "alin_g": alin,
+                "bias_dps": bias,
+                "u_dps": np.array([np.nan if r.u is None else r.u for r in rows]),
+                "fit_dps": fit_col,
+            },
+            units={
+                "tilt_deg": "deg",
+                "alin_g": "g",
+                "bias_dps": "deg/s",
+                "u_dps": "deg/s",
+                "fit_dps": "deg/s",
+            },
+            meta={"gravity_orientation": orientation},
+        )
+    }
+    return BiasAnalysis(results=(result,), series=series)
 
 
 def combine_g_sensitivity(*, parallel: Result | None, orthogonal: Result | None) -> Result:
-    """4.4.16 g_sensitivity (DUT level): the larger magnitude of Out,gp and Out,gv (5.3.3.8)."""
-    raise NotImplementedError
+    """Linear g sensitivity of a DUT from its two tilt runs (IEC 62047-20 4.4.16, 5.3.3.8).
+
+    ``g_sensitivity`` is ``Out,gp`` or ``Out,gv``, whichever is greater in magnitude,
+    reported as that magnitude ((deg/s)/g) with that run's uncertainty; ``inputs`` hold both
+    slopes and which one was used. When one run is missing or inconclusive the result is
+    inconclusive, its value the magnitude of the other (a lower bound) when that one is ok.
+
+    Parameters
+    ----------
+    parallel : the ``g_sensitivity_parallel`` result of a tilt run, or None.
+    orthogonal : the ``g_sensitivity_orthogonal`` result of a tilt run, or None.
+
+    Raises
+    ------
+    ValueError naming ``parallel`` or ``orthogonal`` when a result has another key or unit.
+    """
+    for name, r in (("parallel", parallel), ("orthogonal", orthogonal)):
+        if r is not None and (r.key != f"g_sensitivity_{name}" or r.unit != "(deg/s)/g"):
+            raise ValueError(
+                f"{name} must be a g_sensitivity_{name} result in (deg/s)/g, "
+                f"got {r.key!r} in {r.unit!r}"
+            )
+    ok = {
+        name: r
+        for name, r in (("parallel", parallel), ("orthogonal", orthogonal))
+        if r is not None and r.status == "ok" and r.value is not None
+    }
+    inputs: dict[str, Any] = {
+        "g_sensitivity_parallel": None if parallel is None else parallel.value,
+        "g_sensitivity_orthogonal": None if orthogonal is None else orthogonal.value,
+        "formula": "5.3.3.8: the greater of |Out,gp| and |Out,gv|",
+    }
+    if len(ok) == 2:
+        name = max(ok, key=lambda n: abs(float(ok[n].value or 0.0)))
+        inputs["used"] = name
+        r = ok[name]
+        return Result(
+            "g_sensitivity",
+            "4.4.16",
+            "5.3.3.8",
+            abs(float(r.value or 0.0)),
+            "(deg/s)/g",
+            r.uncertainty,
+            inputs,
+        )
+    missing = [n for n in ("parallel", "orthogonal") if n not in ok]
+    lower = abs(float(next(iter(ok.values())).value or 0.0)) if ok else None
+    return _inconclusive(
+        "g_sensitivity",
+        "4.4.16",
+        "5.3.3.8",
+        "(deg/s)/g",
+        f"no usable {' or '.join(missing)} tilt result"
+        + ("; the value is the other orientation's magnitude, a lower bound" if ok else ""),
+        inputs,
+        lower,
+    )
