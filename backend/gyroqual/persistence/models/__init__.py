@@ -8,6 +8,10 @@ from gyroqual.persistence.models.equipment import EQUIPMENT_KINDS, Equipment
 from gyroqual.persistence.models.gyro_model import IEC_CATEGORIES, OUTPUT_KINDS, GyroModel
 from gyroqual.persistence.models.lot import Lot
 from gyroqual.persistence.models.plan_measurement import PlanMeasurement
+from gyroqual.persistence.models.run import RUN_FORMATS, RUN_STATUSES, Run
+from gyroqual.persistence.models.run_channel import RunChannel
+from gyroqual.persistence.models.run_equipment import RunEquipment
+from gyroqual.persistence.models.run_import_profile import ImportProfileRow
 from gyroqual.persistence.models.station import Station
 from gyroqual.persistence.models.test_plan import TestPlan
 
@@ -17,14 +21,20 @@ __all__ = [
     "IEC_CATEGORIES",
     "INPUT_AXES",
     "OUTPUT_KINDS",
+    "RUN_FORMATS",
+    "RUN_STATUSES",
     "Base",
     "Campaign",
     "DatasheetLimit",
     "Dut",
     "Equipment",
     "GyroModel",
+    "ImportProfileRow",
     "Lot",
     "PlanMeasurement",
+    "Run",
+    "RunChannel",
+    "RunEquipment",
     "Station",
     "TestPlan",
 ]

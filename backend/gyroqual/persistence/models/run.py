@@ -1,0 +1,85 @@
+"""``runs``: one raw recording of one DUT for one measurement (issue 2 "Run files").
+
+The original bytes live in the raw store under ``sha256``; the parsed channels are
+``run_channels`` blocks. Uploading the same bytes for the same DUT and kind finds this row
+again (unique ``dut_id, kind, sha256``), never a duplicate.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from sqlalchemy import (
+    BigInteger,
+    CheckConstraint,
+    DateTime,
+    Float,
+    ForeignKey,
+    Integer,
+    String,
+    Text,
+    UniqueConstraint,
+    func,
+)
+from sqlalchemy.orm import Mapped, mapped_column
+
+from gyroqual.persistence.db import Base
+from gyroqual.persistence.models._types import JSONType
+from gyroqual.runfiles.kinds import RunKind
+
+RUN_STATUSES = ("received", "queued", "analyzing", "analyzed", "failed")
+RUN_FORMATS = ("csv", "csv.gz", "parquet")
+_KINDS_SQL = ", ".join(f"'{k.value}'" for k in RunKind)
+
+
+class Run(Base):
+    """A run. ``attempt`` counts runs of the same measurement (DUT, kind, plan measurement)
+    from 1; ``equipment_flags`` lists the equipment that was past its calibration due date
+    when the run was recorded (accepted and flagged, Annex A)."""
+
+    __tablename__ = "runs"
+    __table_args__ = (
+        UniqueConstraint("dut_id", "kind", "sha256"),
+        CheckConstraint(f"kind IN ({_KINDS_SQL})", name="kind"),
+        CheckConstraint(
+            "status IN ('received', 'queued', 'analyzing', 'analyzed', 'failed')", name="status"
+        ),
+        CheckConstraint("format IN ('csv', 'csv.gz', 'parquet')", name="format"),
+        CheckConstraint("output_unit IN ('V', 'LSB', 'dps')", name="output_unit"),
+        CheckConstraint("attempt >= 1", name="attempt"),
+    )
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    dut_id: Mapped[int] = mapped_column(ForeignKey("duts.id", ondelete="RESTRICT"), index=True)
+    kind: Mapped[str] = mapped_column(String(32), index=True)
+    campaign_id: Mapped[int | None] = mapped_column(
+        ForeignKey("campaigns.id", ondelete="RESTRICT"), index=True, nullable=True
+    )
+    plan_measurement_id: Mapped[int | None] = mapped_column(
+        ForeignKey("plan_measurements.id", ondelete="RESTRICT"), index=True, nullable=True
+    )
+    station_id: Mapped[int | None] = mapped_column(
+        ForeignKey("stations.id", ondelete="SET NULL"), index=True, nullable=True
+    )
+    attempt: Mapped[int] = mapped_column(Integer, default=1)
+    attempt_reason: Mapped[str | None] = mapped_column(Text, nullable=True)
+    status: Mapped[str] = mapped_column(String(16), default="received", index=True)
+    error_message: Mapped[str | None] = mapped_column(Text, nullable=True)
+    error_id: Mapped[str | None] = mapped_column(String(64), nullable=True)
+    progress: Mapped[float | None] = mapped_column(Float, nullable=True)
+    sha256: Mapped[str] = mapped_column(String(64), index=True)
+    filename: Mapped[str] = mapped_column(String(255))
+    format: Mapped[str] = mapped_column(String(8))
+    size_bytes: Mapped[int] = mapped_column(BigInteger)
+    n_samples: Mapped[int] = mapped_column(BigInteger)
+    output_unit: Mapped[str] = mapped_column(String(3), default="dps")
+    scale_factor: Mapped[float | None] = mapped_column(Float, nullable=True)
+    conditions: Mapped[dict[str, Any]] = mapped_column(JSONType, default=dict)
+    meta: Mapped[dict[str, Any]] = mapped_column(JSONType, default=dict)
+    notes: Mapped[str] = mapped_column(Text, default="")
+    equipment_flags: Mapped[list[dict[str, Any]]] = mapped_column(JSONType, default=list)
+    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), server_default=func.now())
+    updated_at: Mapped[datetime] = mapped_column(
+        DateTime(timezone=True), server_default=func.now(), onupdate=func.now()
+    )
