@@ -24,17 +24,31 @@ class Base(DeclarativeBase):
 
 
 def make_engine(url: str, **kwargs: Any) -> Engine:
-    """An engine for ``url``; SQLite gets foreign keys on and a longer busy timeout."""
+    """An engine for ``url``; SQLite gets foreign keys on and a longer busy timeout.
+
+    SQLite: the pysqlite driver's own transaction handling (Python < 3.12) emits no BEGIN
+    until the first INSERT/UPDATE/DELETE and none for a SAVEPOINT, so a savepoint opened first
+    becomes the outermost transaction and its RELEASE commits: ``Session.begin_nested`` and
+    the tests' outer-transaction rollback silently keep data. Following the SQLAlchemy
+    pysqlite recipe ("Serializable isolation / Savepoints / Transactional DDL"), the driver's
+    handling is switched off (``isolation_level = None``) and SQLAlchemy emits BEGIN itself
+    whenever it begins a transaction, so SAVEPOINT, ROLLBACK and transactional DDL are real.
+    """
     if url.startswith("sqlite"):
         kwargs.setdefault("connect_args", {"check_same_thread": False, "timeout": 30})
         engine = create_engine(url, **kwargs)
 
         @event.listens_for(engine, "connect")
         def _sqlite_pragmas(dbapi_conn: Any, _record: Any) -> None:
+            dbapi_conn.isolation_level = None  # SQLAlchemy emits BEGIN (see _sqlite_begin)
             cur = dbapi_conn.cursor()
             cur.execute("PRAGMA foreign_keys=ON")
             cur.execute("PRAGMA journal_mode=WAL")
             cur.close()
+
+        @event.listens_for(engine, "begin")
+        def _sqlite_begin(conn: Any) -> None:
+            conn.exec_driver_sql("BEGIN")
 
         return engine
     kwargs.setdefault("pool_pre_ping", True)
