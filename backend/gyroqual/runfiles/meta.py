@@ -39,6 +39,12 @@ class RunMeta(BaseModel):
     equipment: list[int | str] = Field(default_factory=list)
     notes: str = ""
     profile: str | None = Field(default=None, description="name of a saved import profile")
+    station: int | str | None = Field(
+        default=None, description="station id or name (where the profile is looked up)"
+    )
+    plan_measurement: int | None = Field(
+        default=None, description="plan measurement id this run records (else from campaign)"
+    )
     device: DeviceFacts | None = None
     attempt_reason: str | None = None
 
