@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, FastAPI
+from pathlib import Path
+
+from fastapi import APIRouter, FastAPI, HTTPException
+from fastapi.responses import FileResponse
 
 from gyroqual import __version__
 from gyroqual.api.problems import install_problem_handlers
@@ -10,6 +13,8 @@ from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.settings import Settings, get_settings
 
 API_PREFIX = "/api/v1"
+# The built browser bundle (``make frontend``); served at / when it exists.
+FRONTEND_DIST = Path(__file__).resolve().parents[3] / "frontend" / "dist"
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
@@ -37,7 +42,31 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for router in _routers():
         api.include_router(router)
     app.include_router(api)
+    if FRONTEND_DIST.is_dir():
+        mount_frontend(app, FRONTEND_DIST)
     return app
+
+
+def mount_frontend(app: FastAPI, dist: Path) -> None:
+    """Serve the single-page app in ``dist`` at /, after every other route.
+
+    A file of the bundle is sent as is (hashed assets cached for good); any other path outside
+    /api gets ``index.html``, so a deep link such as /lots/3 survives a reload.
+    """
+    root = dist.resolve()
+    index = root / "index.html"
+
+    @app.get("/{path:path}", include_in_schema=False)
+    def spa(path: str) -> FileResponse:
+        if path == "api" or path.startswith("api/"):
+            raise HTTPException(status_code=404, detail="Not Found")
+        target = (root / path).resolve()
+        if path and target.is_file() and target.is_relative_to(root):
+            cache = (
+                "public, max-age=31536000, immutable" if path.startswith("assets/") else "no-cache"
+            )
+            return FileResponse(target, headers={"Cache-Control": cache})
+        return FileResponse(index, headers={"Cache-Control": "no-cache"})
 
 
 def _routers() -> list[APIRouter]:
