@@ -35,6 +35,8 @@ Unit = Literal[
     # dimensionless scale factor of a device whose output is already in deg/s.
     "deg",
     "(deg/s)/(deg/s)",
+    # Noise density of 5.4.5.1 (square root of the one-sided PSD, reading guide 5.4).
+    "(deg/s)/sqrt(Hz)",
 ]
 UNITS: tuple[str, ...] = Unit.__args__  # type: ignore[attr-defined]
 
