@@ -20,7 +20,8 @@ Conventions shared by every function here:
 - The output is converted to deg/s with ``device.scale_factor`` (output unit per deg/s)
   wherever a result is in deg/s and the output is V or LSB; without it a ``ValueError``
   names ``scale_factor`` (it is never guessed). The one exception is ``nominal_bias``, whose
-  Table 4 unit is V or LSB: without a scale factor it is reported in the output unit.
+  Table 4 unit is V or LSB: it is reported in the output unit (its deg/s value in
+  ``inputs``), and a scale factor is needed only to subtract the Earth rate.
 - A field of :class:`Conditions` that a run kind cannot do without raises ``ValueError``
   naming it; a field that only one result needs makes that result inconclusive, with the
   field named in the reason.
@@ -353,24 +354,28 @@ def analyze_static_bias(
     """Nominal bias and initial bias variation of a static record (IEC 62047-20 5.3.4.1).
 
     ``nominal_bias`` (4.4.10, 5.3.3.1 (24)) is the mean output over ``data_length_s`` after
-    ``warmup_time_s`` (counted from the first sample, the power-on instant) minus the
-    Earth-rate component along the input axis (physical formula, guide erratum to (24), see
-    :mod:`gyroqual.analysis._earth_rate`). In deg/s when the output is in deg/s or
-    ``device.scale_factor`` is given (the output is converted first); otherwise in the output
-    unit (V or LSB, the Table 4 unit of 4.4.10) with the Earth rate NOT subtracted (it cannot
-    be expressed in output units without a scale factor), which ``inputs`` says.
+    ``warmup_time_s`` (counted from the first sample, taken as the power-on instant) minus
+    the Earth-rate component along the input axis (physical formula, guide erratum to (24),
+    see :mod:`gyroqual.analysis._earth_rate`). It is reported in the **output unit** (V, LSB,
+    or deg/s for a deg/s output), the Table 4 unit of 4.4.10, so that it compares with the
+    datasheet's typical value; the Earth rate is subtracted in output units (``E * a`` with
+    ``a = device.scale_factor``). The same bias in deg/s, (24) as printed, is in
+    ``inputs["nominal_bias_dps"]`` when a scale factor is known. For a V or LSB output
+    without a scale factor the Earth rate cannot be expressed in output units and is not
+    subtracted (at most 4.178e-3 deg/s); ``inputs`` say so.
 
     Without ``latitude_deg`` and ``input_axis`` nothing is subtracted (status stays ok: for
-    category 1 and 2 parts the Earth rate, at most 4.178e-3 deg/s, is far below the bias
-    spread) and the possible Earth-rate component is added to the uncertainty as a
-    rectangular distribution of half-width OMEGA (u = OMEGA / sqrt(3)); ``inputs`` say so.
+    category 1 and 2 parts the Earth rate is far below the bias spread) and the possible
+    Earth-rate component is added to the uncertainty as a rectangular distribution of
+    half-width OMEGA (u = OMEGA / sqrt(3), times ``a`` in output units); ``inputs`` say so.
     Without ``warmup_time_s`` nothing is dropped; without ``data_length_s`` the whole record
     after warm-up is averaged; a record shorter than warm-up plus data length gives an
     inconclusive result (with the value over what there is).
 
-    ``initial_bias_variation`` (4.4.11, 5.3.3.2 (25)) is ``Out - Out,typ`` in deg/s with
-    ``Out,typ = device.nominal_bias`` (output units, converted with the scale factor);
-    inconclusive without ``nominal_bias`` or, for V/LSB output, without ``scale_factor``.
+    ``initial_bias_variation`` (4.4.11, 5.3.3.2 (25)) is ``Out - Out,typ`` in deg/s, with
+    ``Out`` the nominal bias above in deg/s and ``Out,typ = device.nominal_bias`` (output
+    units) divided by the scale factor; inconclusive without ``nominal_bias`` or, for V/LSB
+    output, without ``scale_factor`` (never guessed).
 
     Parameters
     ----------
@@ -402,103 +407,81 @@ def analyze_static_bias(
         "window_s": [float(t[lo] - t[0]) if hi > lo else None, covered],
         "n_samples": hi - lo,
         "formula": "(24) Nbias = Out,ave - Earthrotation",
+        "warmup_from": "first sample (taken as the power-on instant)",
     }
     if conditions.warmup_time_s is None:
         inputs["warmup_note"] = "warmup_time_s not stated: nothing dropped"
     if length is None:
         inputs["data_length_note"] = "data_length_s not stated: whole record after warm-up"
-    unit: Unit = "deg/s" if divisor is not None else device.output_unit  # type: ignore[assignment]
+    unit: Unit = "deg/s" if device.output_unit == "dps" else device.output_unit
     if hi - lo < 2:
         reason = (
-            f"fewer than 2 samples after the warm-up time ({warmup} s; record lasts "
-            f"{float(t[-1] - t[0]) + dt:.6g} s)"
+            f"fewer than 2 samples after the warm-up time ({warmup} s from the first sample; "
+            f"the record lasts {float(t[-1] - t[0]) + dt:.6g} s)"
         )
+        inputs["earth_rate_formula"] = "none: no data"
         nb = _inconclusive("nominal_bias", "4.4.10", "5.3.3.1", unit, reason, inputs)
         ibv = _inconclusive("initial_bias_variation", "4.4.11", "5.3.3.2", "deg/s", reason, inputs)
         return BiasAnalysis(results=(nb, ibv))
-    seg = y[lo:hi] if divisor is None else y[lo:hi] / divisor
-    mean, u, method = _mean_u(seg)
+    mean, u, method = _mean_u(y[lo:hi])
     inputs["uncertainty_method"] = method
     inputs["out_ave"] = mean
+    # Earth rate in output units (divisor = a, output unit per deg/s; 1 for deg/s output).
     if divisor is None:
         value = mean
         inputs["earth_rate_subtracted"] = False
+        inputs["earth_rate_formula"] = "none: not subtracted"
         inputs["earth_rate_note"] = (
-            f"output in {device.output_unit} without scale_factor: Earth rate not subtracted "
-            "and the bias is in the output unit"
+            f"output in {device.output_unit} without scale_factor: the Earth rate (at most "
+            "4.178e-3 deg/s) cannot be expressed in output units and is not subtracted"
         )
     elif earth is None:
         value = mean
-        u = _quad(u, OMEGA_E_DPS / math.sqrt(3.0))
+        u = _quad(u, abs(divisor) * OMEGA_E_DPS / math.sqrt(3.0))
         inputs["earth_rate_subtracted"] = False
+        inputs["earth_rate_formula"] = "none: latitude_deg / input_axis not stated"
         inputs["earth_rate_note"] = (
             "latitude_deg / input_axis not stated: Earth rate not subtracted; its possible "
             "component (|OMEGA| <= 4.178e-3 deg/s) is in the uncertainty as a rectangular "
             "distribution, u = OMEGA/sqrt(3)"
         )
     else:
-        value = mean - earth.value_dps
+        value = mean - earth.value_dps * divisor
         inputs["earth_rate_subtracted"] = True
+        inputs["earth_rate_output_unit"] = earth.value_dps * divisor
         inputs.update(earth.as_inputs())
+    value_dps = None if divisor is None else value / divisor
+    u_dps = None if (divisor is None or u is None) else u / abs(divisor)
+    inputs["nominal_bias_dps"] = value_dps
     short = _short(covered, length, dt)
-    if short:
-        nb = _inconclusive(
-            "nominal_bias",
-            "4.4.10",
-            "5.3.3.1",
-            unit,
-            f"record covers {covered:.6g} s after warm-up, data_length_s is {length} s",
-            inputs,
-            value,
-        )
+    short_reason = (
+        f"record covers {covered:.6g} s after warm-up, data_length_s is {length} s"
+        if short
+        else None
+    )
+    if short_reason is not None:
+        nb = _inconclusive("nominal_bias", "4.4.10", "5.3.3.1", unit, short_reason, inputs, value)
     else:
         nb = Result("nominal_bias", "4.4.10", "5.3.3.1", value, unit, u, inputs)
     results = [nb]
-    # (25) initial bias variation
+    # (25) initial bias variation, deg/s
     v_inputs = {**inputs, "formula": "(25) Out - Out,typ"}
+    key, item, clause = "initial_bias_variation", "4.4.11", "5.3.3.2"
     if device.nominal_bias is None:
-        results.append(
-            _inconclusive(
-                "initial_bias_variation",
-                "4.4.11",
-                "5.3.3.2",
-                "deg/s",
-                "device.nominal_bias (Out,typ, 4.4.10) is not given",
-                v_inputs,
-            )
-        )
-    elif divisor is None:
-        results.append(
-            _inconclusive(
-                "initial_bias_variation",
-                "4.4.11",
-                "5.3.3.2",
-                "deg/s",
-                f"scale_factor is needed to express the {device.output_unit} bias in deg/s",
-                v_inputs,
-            )
-        )
+        reason = "device.nominal_bias (Out,typ, 4.4.10) is not given"
+        results.append(_inconclusive(key, item, clause, "deg/s", reason, v_inputs))
+    elif divisor is None or value_dps is None:
+        reason = f"scale_factor is needed to express the {device.output_unit} bias in deg/s"
+        results.append(_inconclusive(key, item, clause, "deg/s", reason, v_inputs))
     else:
         typ = float(device.nominal_bias) / divisor
         v_inputs["out_typ_dps"] = typ
         v_inputs["nominal_bias_output_unit"] = float(device.nominal_bias)
-        diff = value - typ
-        if short:
-            results.append(
-                _inconclusive(
-                    "initial_bias_variation",
-                    "4.4.11",
-                    "5.3.3.2",
-                    "deg/s",
-                    str(nb.reason),
-                    v_inputs,
-                    diff,
-                )
-            )
+        diff = value_dps - typ
+        if short_reason is not None:
+            results.append(_inconclusive(key, item, clause, "deg/s", short_reason, v_inputs, diff))
         else:
-            results.append(
-                Result("initial_bias_variation", "4.4.11", "5.3.3.2", diff, "deg/s", u, v_inputs)
-            )
+            results.append(Result(key, item, clause, diff, "deg/s", u_dps, v_inputs))
     return BiasAnalysis(results=tuple(results))
 
 
@@ -570,12 +553,14 @@ def analyze_power_cycles(
     us: list[float | None] = []
     t_on: list[float] = []
     problems: list[str] = []
+    methods: set[str] = set()
     for i, (a, b) in enumerate(periods, start=1):
         lo, hi, covered = _window(t, float(t[a]), warmup, length, b)
         if hi - lo < 2:
             problems.append(f"cycle {i} (on at {t[a]:.6g} s) has no data after warm-up")
             continue
-        mean, u, _ = _mean_u(y[lo:hi] / divisor)
+        mean, u, method = _mean_u(y[lo:hi] / divisor)
+        methods.add(method)
         if _short(covered, length, dt):
             problems.append(
                 f"cycle {i} (on at {t[a]:.6g} s) covers {covered:.6g} s after warm-up, "
@@ -593,9 +578,13 @@ def analyze_power_cycles(
         "warmup_time_s": warmup,
         "data_length_s": length,
         "cycles_found": len(periods),
+        "first_cycle_on_from": (
+            "first sample (power already on when the record starts)" if on[0] else "power edge"
+        ),
         "cycles_used": k,
         "cycles": cycles,
-        "uncertainty_method": BATCH_METHOD,
+        "uncertainty_method": "; ".join(sorted(methods)) or None,
+        "earth_rate_formula": "none: common to all cycles, cancels in the deviations",
         "earth_rate_note": "common to all cycles, cancels in the deviations: not subtracted",
         "formula": "5.3.3.4: min and max of b_i - mean(b) over the cycles",
     }
@@ -690,16 +679,6 @@ def analyze_power_on(
     data window runs from power on for ``data_length_s`` (or to power off / the record end
     when not stated).
 
-    ``bias_drift_power_on`` (4.4.17, 5.3.3.5 (27), guide reading): the reference is the mean
-    output (deg/s) over ``reference_time_s`` right after power on; the drift is the largest
-    ``|ybar(t) - reference|`` over the data window, where ``ybar`` is the **moving average
-    over a window of reference_time_s** (every run of as many consecutive samples as the
-    reference window holds, fully inside the data window). Without a filter the largest
-    sample deviation would measure the noise peak, not the drift; averaging over the same
-    time as the reference compares like with like. The filter is in ``inputs``. Uncertainty:
-    ``sqrt(2)`` times the batch-means uncertainty of the reference mean (the maximum of noisy
-    window means is biased up by about that much).
-
     ``startup_time`` (4.4.22, 5.3.3.9, s): the time from power on until the output reaches,
     and stays within, ``reference_output_band_dps`` around the **final settled bias** (the
     mean over the last ``reference_time_s`` of the data window); the samples are not
@@ -708,6 +687,20 @@ def analyze_power_on(
     time; uncertainty ``dt / sqrt(12)`` (one sample interval, rectangular). Inconclusive
     without ``reference_output_band_dps``, or when the output is still outside the band
     within the last ``reference_time_s`` (it never settled).
+
+    ``bias_drift_power_on`` (4.4.17, 5.3.3.5 (27), guide reading): the reference is the mean
+    output (deg/s) over ``reference_time_s`` right after the output has started; the drift
+    is the largest ``|ybar(t) - reference|`` over the rest of the data window, where ``ybar``
+    is the **moving average over a window of reference_time_s** (every run of as many
+    consecutive samples as the reference window holds, fully inside the data window).
+    Without a filter the largest sample deviation would measure the noise peak, not the
+    drift; averaging over the same time as the reference compares like with like.
+    "Right after the output has started": when the start-up time is found, the reference
+    window begins there, because before it the output is the start-up transient of 5.3.3.9,
+    not a bias (a transient of tens of deg/s over tens of ms would otherwise dominate both
+    the reference and the maximum); without it the window begins at power on, as printed.
+    Both choices are in ``inputs``. Uncertainty: ``sqrt(2)`` times the batch-means
+    uncertainty of the reference mean.
 
     Parameters
     ----------
@@ -721,7 +714,8 @@ def analyze_power_on(
     Returns
     -------
     BiasAnalysis with ``bias_drift_power_on``, ``startup_time`` and the series ``power_on``
-    (t_s since power on, bias_dps = the moving average, decimated to at most 2000 points).
+    (t_s since power on at the centre of each window, bias_dps = the moving average,
+    decimated to at most 2000 points).
 
     Raises
     ------
@@ -760,54 +754,18 @@ def analyze_power_on(
         "data_length_s": length,
         "covered_s": covered,
         "n_reference": n_ref,
+        "earth_rate_formula": "none: constant, cancels in a difference",
     }
     problems = []
     if _short(covered, length, dt):
         problems.append(f"record covers {covered:.6g} s after power on, data_length_s is {length}")
-    ref, u_ref, method = _mean_u(seg[:n_ref])
-    ma = _moving_mean(seg, n_ref)
-    dev = np.abs(ma - ref)
-    j = int(np.argmax(dev))
-    d_inputs = {
-        **inputs,
-        "formula": "(27) max |ybar(t) - reference| over the data length",
-        "reference_dps": ref,
-        "filter": f"moving average over reference_time_s ({n_ref} samples)",
-        "filter_window_s": n_ref * dt,
-        "t_max_s": float(ts[j] + 0.5 * (n_ref - 1) * dt),
-        "uncertainty_method": f"sqrt(2) x u(reference), {method}",
-    }
-    drift_u = None if u_ref is None else math.sqrt(2.0) * u_ref
-    results = []
-    if problems:
-        results.append(
-            _inconclusive(
-                "bias_drift_power_on",
-                "4.4.17",
-                "5.3.3.5",
-                "deg/s",
-                "; ".join(problems),
-                d_inputs,
-                float(dev[j]),
-            )
-        )
-    else:
-        results.append(
-            Result(
-                "bias_drift_power_on",
-                "4.4.17",
-                "5.3.3.5",
-                float(dev[j]),
-                "deg/s",
-                drift_u,
-                d_inputs,
-            )
-        )
-    # start-up time
+    results: list[Result] = []
+    # 5.3.3.9 start-up time
     band = conditions.reference_output_band_dps
     final = float(np.mean(seg[-n_ref:]))
     s_inputs: dict[str, Any] = {
         **inputs,
+        "formula": "5.3.3.9: power on to the output reaching, and staying within, the band",
         "band_dps": band,
         "final_bias_dps": final,
         "final_window": "last reference_time_s of the data window",
@@ -815,6 +773,7 @@ def analyze_power_on(
         "noise_rms_dps": float(np.std(seg[-n_ref:])),
         "sample_interval_s": dt,
     }
+    started: int | None = None  # index in seg of the first sample after start-up
     if band is None:
         results.append(
             _inconclusive(
@@ -828,23 +787,22 @@ def analyze_power_on(
         )
     else:
         outside = np.flatnonzero(np.abs(seg - final) > band)
+        value: float | None
+        reason: str | None = None
         if outside.size == 0:
-            value: float | None = 0.0
-            reason = None
+            started, value = 0, 0.0
         else:
             last = int(outside[-1])
             if last >= seg.size - n_ref:
-                value, reason = (
-                    None,
-                    (
-                        f"the output leaves the band +/-{band} deg/s around the final bias "
-                        f"{final:.6g} deg/s within the last reference_time_s (at {ts[last]:.6g} s "
-                        "after power on): it never settled; noise rms "
-                        f"{s_inputs['noise_rms_dps']:.3g} deg/s"
-                    ),
+                value = None
+                reason = (
+                    f"the output leaves the band +/-{band} deg/s around the final bias "
+                    f"{final:.6g} deg/s within the last reference_time_s (at {ts[last]:.6g} s "
+                    f"after power on): it never settled; noise rms "
+                    f"{s_inputs['noise_rms_dps']:.3g} deg/s"
                 )
             else:
-                value, reason = float(ts[last + 1]), None
+                started, value = last + 1, float(ts[last + 1])
         if reason is None and problems:
             reason = "; ".join(problems)
         if reason is None:
@@ -857,16 +815,57 @@ def analyze_power_on(
             results.append(
                 _inconclusive("startup_time", "4.4.22", "5.3.3.9", "s", reason, s_inputs, value)
             )
+    # (27) drift after power on
+    if started is not None and seg.size - started > n_ref:
+        r0 = started
+        ref_start = f"at the start-up time ({float(ts[started]):.6g} s after power on)"
+    else:
+        r0 = 0
+        ref_start = "at power on (start-up time not found)"
+    ref, u_ref, method = _mean_u(seg[r0 : r0 + n_ref])
+    ma = _moving_mean(seg[r0:], n_ref)
+    dev = np.abs(ma - ref)
+    j = int(np.argmax(dev))
+    t_centre = ts[r0 : r0 + ma.size] + 0.5 * (n_ref - 1) * dt
+    d_inputs = {
+        **inputs,
+        "formula": "(27) max |ybar(t) - reference| over the data length",
+        "reference_dps": ref,
+        "reference_start": ref_start,
+        "reference_start_s": float(ts[r0]),
+        "filter": f"moving average over reference_time_s ({n_ref} samples)",
+        "filter_window_s": n_ref * dt,
+        "t_max_s": float(t_centre[j]),
+        "uncertainty_method": f"sqrt(2) x u(reference), {method}",
+    }
+    drift_u = None if u_ref is None else math.sqrt(2.0) * u_ref
+    if problems:
+        drift = _inconclusive(
+            "bias_drift_power_on",
+            "4.4.17",
+            "5.3.3.5",
+            "deg/s",
+            "; ".join(problems),
+            d_inputs,
+            float(dev[j]),
+        )
+    else:
+        drift = Result(
+            "bias_drift_power_on", "4.4.17", "5.3.3.5", float(dev[j]), "deg/s", drift_u, d_inputs
+        )
+    results.insert(0, drift)
     keep = _decimate(ma.size)
     series = {
         "power_on": Series(
             name="power_on",
-            columns={
-                "t_s": ts[keep] + 0.5 * (n_ref - 1) * dt,
-                "bias_dps": ma[keep],
-            },
+            columns={"t_s": t_centre[keep], "bias_dps": ma[keep]},
             units={"t_s": "s", "bias_dps": "deg/s"},
-            meta={"reference_dps": ref, "filter": d_inputs["filter"]},
+            meta={
+                "reference_dps": ref,
+                "reference_start_s": float(ts[r0]),
+                "filter": d_inputs["filter"],
+                "t_axis": "time since power on at the centre of each averaging window",
+            },
         )
     }
     return BiasAnalysis(results=tuple(results), series=series)
@@ -918,7 +917,7 @@ def analyze_thermal(
 
     Returns
     -------
-    BiasAnalysis with the four results and the series ``temperature_loop`` (temp_degc,
+    BiasAnalysis with the four results and the series ``thermal_loop`` (temp_degc,
     level_degc, bias_dps, u_dps, leg).
 
     Raises
@@ -970,8 +969,8 @@ def analyze_thermal(
     if earth is not None:
         inputs.update(earth.as_inputs())
     series = {
-        "temperature_loop": Series(
-            name="temperature_loop",
+        "thermal_loop": Series(
+            name="thermal_loop",
             columns={
                 "temp_degc": np.array([r.measured for r in rows]),
                 "level_degc": np.array([r.level for r in rows]),
@@ -1282,7 +1281,9 @@ def analyze_tilt(
     parallel to gravity, 5.3.4.5.2) or ``Out,gv`` (``g_sensitivity_orthogonal``, 5.3.4.5.3)
     per ``conditions.gravity_orientation``, signed, in (deg/s)/g, with its standard error.
     The Earth-rate component along a tilting input axis changes with the angle (at most
-    4.2e-3 deg/s); it is not corrected.
+    4.2e-3 deg/s); it is not corrected. With 3 or more angles, ``inputs`` also hold a fit of
+    the bias over both ``sin(gamma)`` and ``cos(gamma)``: in the parallel set-up the
+    acceleration along the input axis is ``g0 cos(gamma)`` (see :func:`_two_axis_fit`).
 
     Parameters
     ----------
@@ -1360,6 +1361,7 @@ def analyze_tilt(
         inputs["intercept_dps"] = fit.intercept
         inputs["dof"] = fit.dof
         se = fit.slope_se if np.isfinite(fit.slope_se) else None
+        inputs.update(_two_axis_fit(angles, bias, orientation))
         result = Result(key, "4.4.16", "5.3.3.8", fit.slope, "(deg/s)/g", se, inputs)
     series = {
         "tilt": Series(
@@ -1382,6 +1384,37 @@ def analyze_tilt(
         )
     }
     return BiasAnalysis(results=(result,), series=series)
+
+
+def _two_axis_fit(angles_deg: np.ndarray, bias: np.ndarray, orientation: str) -> dict[str, Any]:
+    """Least-squares ``bias = b + k_sin sin(gamma) + k_cos cos(gamma)``, for ``inputs``.
+
+    (28) takes ``Alin = g0 sin(gamma)`` for both set-ups. With the input axis parallel to
+    gravity and facing up at ``gamma = 0`` (5.3.4.5.2 e), turning the table by ``gamma``
+    leaves ``g0 cos(gamma)`` along the input axis and puts ``g0 sin(gamma)`` across it, so
+    the slope over ``sin(gamma)`` of (28) is then the sensitivity to the cross component and
+    ``k_cos`` the one to the along-axis component. The two regressors are orthogonal over a
+    set of angles symmetric about 0, so the (28) slope is unchanged by the cos term. Needs at
+    least 3 distinct angles with ``cos(gamma)`` varying by more than 1e-3.
+    """
+    rad = np.radians(angles_deg)
+    if np.unique(np.round(angles_deg, 6)).size < 3 or float(np.ptp(np.cos(rad))) <= 1e-3:
+        return {"two_term_fit": "not made: needs 3 distinct angles with cos(gamma) varying"}
+    design = np.column_stack((np.ones_like(rad), np.sin(rad), np.cos(rad)))
+    coef, *_ = np.linalg.lstsq(design, bias, rcond=None)
+    note = (
+        "input axis up at gamma = 0 (5.3.4.5.2 e): g0 cos(gamma) lies along the input axis, "
+        "g0 sin(gamma) across it; k_cos is the along-axis (physically parallel) sensitivity"
+        if orientation == "parallel"
+        else "table axis along the input axis (5.3.4.5.3 b): g0 sin(gamma) and g0 cos(gamma) "
+        "are the two cross components"
+    )
+    return {
+        "two_term_fit": "bias = b + k_sin sin(gamma) + k_cos cos(gamma), least squares",
+        "k_sin_dps_per_g": float(coef[1]),
+        "k_cos_dps_per_g": float(coef[2]),
+        "two_term_note": note,
+    }
 
 
 def combine_g_sensitivity(*, parallel: Result | None, orthogonal: Result | None) -> Result:
