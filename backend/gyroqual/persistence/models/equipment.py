@@ -43,10 +43,14 @@ class Equipment(Base):
     calibrated_on: Mapped[date | None] = mapped_column(Date, nullable=True)
     calibration_due_on: Mapped[date | None] = mapped_column(Date, nullable=True)
 
-    def is_past_due(self, on_date: date) -> bool:
-        """True when ``on_date`` is after the calibration due date (Annex A).
+    def is_calibration_due(self, on_date: date) -> bool:
+        """True when ``on_date`` is after the calibration due date (Annex A): a run recorded
+        with this instrument on ``on_date`` is accepted and flagged.
 
         Equipment without a due date is not past due (nothing to check against); equipment
         is still in calibration on its due date itself.
         """
         return self.calibration_due_on is not None and on_date > self.calibration_due_on
+
+    #: The same check; run ingestion (domain/runs) calls it by this name.
+    is_past_due = is_calibration_due

@@ -1,0 +1,55 @@
+"""Queries on ``duts``."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from sqlalchemy import func, select
+from sqlalchemy.orm import Session
+
+from gyroqual.persistence.models import Dut
+from gyroqual.persistence.repositories._paging import page
+
+
+def get(session: Session, dut_id: int) -> Dut | None:
+    return session.get(Dut, dut_id)
+
+
+def by_serial(
+    session: Session, serial_number: str, *, model_id: int | None = None
+) -> Sequence[Dut]:
+    """DUTs with ``serial_number`` (unique per model, so several across models)."""
+    stmt = select(Dut).where(Dut.serial_number == serial_number)
+    if model_id is not None:
+        stmt = stmt.where(Dut.model_id == model_id)
+    return session.scalars(stmt.order_by(Dut.id)).all()
+
+
+def list_all(
+    session: Session,
+    *,
+    lot_id: int | None = None,
+    model_id: int | None = None,
+    serial_number: str | None = None,
+    limit: int = 50,
+    offset: int = 0,
+) -> tuple[Sequence[Dut], int]:
+    """A page of DUTs (by serial number) matching the filters, and the total."""
+    stmt = select(Dut).order_by(Dut.serial_number, Dut.id)
+    if lot_id is not None:
+        stmt = stmt.where(Dut.lot_id == lot_id)
+    if model_id is not None:
+        stmt = stmt.where(Dut.model_id == model_id)
+    if serial_number is not None:
+        stmt = stmt.where(Dut.serial_number == serial_number)
+    return page(session, stmt, limit=limit, offset=offset)
+
+
+def count_for_lot(session: Session, lot_id: int) -> int:
+    return int(session.scalar(select(func.count(Dut.id)).where(Dut.lot_id == lot_id)) or 0)
+
+
+def add(session: Session, dut: Dut) -> Dut:
+    session.add(dut)
+    session.flush()
+    return dut
