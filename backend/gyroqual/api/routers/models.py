@@ -1,0 +1,92 @@
+"""``/models``: gyro models and their versioned datasheet limits (IEC 62047-20 Tables 2-4)."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Query, status
+
+from gyroqual.api.deps import SessionDep
+from gyroqual.api.paging import PageDep
+from gyroqual.domain.catalogue import get_item
+from gyroqual.domain.catalogue.schemas import MissingItemOut
+from gyroqual.domain.models import service
+from gyroqual.domain.models.schemas import (
+    GyroModelCreate,
+    GyroModelOut,
+    LimitCreate,
+    LimitOut,
+    LimitValues,
+    ModelLimitsOut,
+)
+from gyroqual.domain.pagination import Page
+from gyroqual.persistence.models import DatasheetLimit
+
+router = APIRouter(prefix="/models", tags=["models"])
+
+
+def _limit(row: DatasheetLimit) -> LimitOut:
+    out = LimitOut.model_validate(row)
+    item = get_item(row.item_code)
+    out.item_name = item.name if item else ""
+    out.unused_columns = service.unused_columns(row)
+    return out
+
+
+@router.get("", operation_id="list_models")
+def list_models(
+    session: SessionDep,
+    paging: PageDep,
+    category: int | None = Query(default=None, ge=1, le=3, description="IEC Table 1 category"),
+) -> Page[GyroModelOut]:
+    rows, total = service.list_models(
+        session=session, category=category, limit=paging.limit, offset=paging.offset
+    )
+    return Page[GyroModelOut](
+        items=[GyroModelOut.model_validate(m) for m in rows],
+        total=total,
+        limit=paging.limit,
+        offset=paging.offset,
+    )
+
+
+@router.post("", operation_id="create_model", status_code=status.HTTP_201_CREATED)
+def create_model(session: SessionDep, body: GyroModelCreate) -> GyroModelOut:
+    return GyroModelOut.model_validate(service.create_model(session=session, data=body))
+
+
+@router.get("/{model_id}", operation_id="get_model")
+def get_model(session: SessionDep, model_id: int) -> GyroModelOut:
+    return GyroModelOut.model_validate(service.get_model(session=session, model_id=model_id))
+
+
+@router.get("/{model_id}/limits", operation_id="list_model_limits")
+def list_model_limits(session: SessionDep, model_id: int, history: bool = False) -> ModelLimitsOut:
+    """The model's current limits (every version with ``history``) and the mandatory items
+    of its category that have no current limit (``missing_mandatory``)."""
+    model, rows, missing = service.list_limits(session=session, model_id=model_id, history=history)
+    return ModelLimitsOut(
+        model_id=model.id,
+        iec_category=model.iec_category,
+        limits=[_limit(r) for r in rows],
+        missing_mandatory=[MissingItemOut.of(i) for i in missing],
+    )
+
+
+@router.post(
+    "/{model_id}/limits", operation_id="add_model_limit", status_code=status.HTTP_201_CREATED
+)
+def add_model_limit(session: SessionDep, model_id: int, body: LimitCreate) -> LimitOut:
+    return _limit(service.add_limit(session=session, model_id=model_id, data=body))
+
+
+@router.put(
+    "/{model_id}/limits/{item_code}",
+    operation_id="version_model_limit",
+    status_code=status.HTTP_201_CREATED,
+)
+def version_model_limit(
+    session: SessionDep, model_id: int, item_code: str, body: LimitValues
+) -> LimitOut:
+    """Supersede the current limit of an item with a new version (the old one is kept)."""
+    return _limit(
+        service.version_limit(session=session, model_id=model_id, item_code=item_code, data=body)
+    )

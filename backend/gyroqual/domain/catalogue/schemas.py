@@ -1,0 +1,77 @@
+"""API shapes of the IEC item catalogue."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel
+
+from gyroqual.domain.catalogue.items import IecItem, LimitDefinition
+
+
+class CatalogueItemOut(BaseModel):
+    code: str
+    name: str
+    table: int
+    spec: list[str]
+    marks: dict[str, str]
+    unit: str
+    clause: str
+    result_keys: list[str]
+    run_kinds: list[str]
+    needs: list[str]
+    applies_to: str
+    note: str
+
+    @classmethod
+    def of(cls, item: IecItem) -> CatalogueItemOut:
+        return cls(
+            code=item.code,
+            name=item.name,
+            table=item.table,
+            spec=list(item.spec),
+            marks={str(c): item.mark(c) for c in (1, 2, 3)},
+            unit=item.unit,
+            clause=item.clause,
+            result_keys=list(item.result_keys),
+            run_kinds=[k.value for k in item.run_kinds],
+            needs=list(item.needs),
+            applies_to=item.applies_to,
+            note=item.note,
+        )
+
+
+class MissingItemOut(BaseModel):
+    """A mandatory item not covered (by a limit, or by a plan's measurements)."""
+
+    code: str
+    name: str
+    clause: str
+    run_kinds: list[str]
+    needs: list[str]
+
+    @classmethod
+    def of(cls, item: IecItem) -> MissingItemOut:
+        return cls(
+            code=item.code,
+            name=item.name,
+            clause=item.clause,
+            run_kinds=[k.value for k in item.run_kinds],
+            needs=list(item.needs),
+        )
+
+
+class LimitDefinitionOut(BaseModel):
+    item_code: str
+    definition: str
+    result_keys: list[str]
+    unit: str
+    description: str
+
+    @classmethod
+    def of(cls, d: LimitDefinition) -> LimitDefinitionOut:
+        return cls(
+            item_code=d.item_code,
+            definition=d.definition,
+            result_keys=list(d.result_keys),
+            unit=d.unit,
+            description=d.description,
+        )

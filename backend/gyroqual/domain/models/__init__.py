@@ -1,0 +1,1 @@
+"""Gyro models and their versioned datasheet limits."""
