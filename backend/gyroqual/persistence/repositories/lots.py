@@ -49,6 +49,16 @@ def _base() -> Select:  # type: ignore[type-arg]
     )
 
 
+#: Sort keys of :func:`search`.
+SORTS = {
+    "id": Lot.id,
+    "lot_code": Lot.lot_code,
+    "received_on": Lot.received_on,
+    "manufactured_on": Lot.manufactured_on,
+    "part_number": GyroModel.part_number,
+}
+
+
 def get_row(session: Session, lot_id: int) -> LotRow | None:
     row = session.execute(_base().where(Lot.id == lot_id)).one_or_none()
     return None if row is None else LotRow(row[0], row[1], row[2], int(row[3]))
@@ -71,10 +81,15 @@ def search(
     received_from: date | None = None,
     received_to: date | None = None,
     lot_code: str | None = None,
+    dut_serial: str | None = None,
+    sort: str = "-id",
     limit: int = 50,
     offset: int = 0,
 ) -> tuple[Sequence[LotRow], int]:
-    """One page of lots (newest first) and the total count matching the filters."""
+    """One page of lots and the total count matching the filters.
+
+    ``sort`` is a key of :data:`SORTS`, "-" first for descending (default newest first).
+    """
     stmt = _base()
     state_col = stmt.selected_columns.state
     if model_id is not None:
@@ -87,8 +102,13 @@ def search(
         stmt = stmt.where(Lot.received_on <= received_to)
     if lot_code:
         stmt = stmt.where(Lot.lot_code.contains(lot_code, autoescape=True))
+    if dut_serial:
+        stmt = stmt.where(Lot.id.in_(select(Dut.lot_id).where(Dut.serial_number == dut_serial)))
     total = session.scalar(select(func.count()).select_from(stmt.subquery())) or 0
-    page = session.execute(stmt.order_by(Lot.id.desc()).limit(limit).offset(offset)).all()
+    column = SORTS[sort.removeprefix("-")]
+    order = column.desc() if sort.startswith("-") else column.asc()
+    tie = Lot.id.desc() if sort.startswith("-") else Lot.id.asc()
+    page = session.execute(stmt.order_by(order, tie).limit(limit).offset(offset)).all()
     return [LotRow(r[0], r[1], r[2], int(r[3])) for r in page], int(total)
 
 

@@ -1,0 +1,48 @@
+"""``/duts``: devices under test, looked up by id or listed by serial number, model or lot."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Query, status
+
+from gyroqual.api.deps import SessionDep
+from gyroqual.api.paging import PageDep
+from gyroqual.domain.duts import service
+from gyroqual.domain.duts.schemas import DutCreate, DutOut
+from gyroqual.domain.pagination import Page
+
+router = APIRouter(prefix="/duts", tags=["duts"])
+
+
+@router.get("", operation_id="list_duts")
+def list_duts(
+    session: SessionDep,
+    paging: PageDep,
+    serial: str | None = Query(default=None, min_length=1, description="serial number"),
+    model_id: int | None = None,
+    lot_id: int | None = None,
+) -> Page[DutOut]:
+    """DUTs matching the filters; a serial number is unique per model, not across models."""
+    rows, total = service.list_duts(
+        session=session,
+        serial_number=serial,
+        model_id=model_id,
+        lot_id=lot_id,
+        limit=paging.limit,
+        offset=paging.offset,
+    )
+    return Page[DutOut](
+        items=[DutOut.model_validate(d) for d in rows],
+        total=total,
+        limit=paging.limit,
+        offset=paging.offset,
+    )
+
+
+@router.post("", operation_id="create_dut", status_code=status.HTTP_201_CREATED)
+def create_dut(session: SessionDep, body: DutCreate) -> DutOut:
+    return DutOut.model_validate(service.create_dut(session=session, data=body))
+
+
+@router.get("/{dut_id}", operation_id="get_dut")
+def get_dut(session: SessionDep, dut_id: int) -> DutOut:
+    return DutOut.model_validate(service.get_dut(session=session, dut_id=dut_id))

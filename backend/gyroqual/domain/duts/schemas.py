@@ -1,0 +1,37 @@
+"""Request and response shapes for DUTs."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class DutFields(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    serial_number: str = Field(min_length=1, max_length=100)
+    input_axis: Literal["x", "y", "z"] = Field(
+        default="z", description="package axis used as the input axis"
+    )
+    input_axis_definition: str = Field(
+        default="", max_length=200, description='how it is mounted, e.g. "z, pin 1 up"'
+    )
+    golden: bool = Field(default=False, description="a reference unit kept for comparison")
+
+
+class DutCreate(DutFields):
+    model_id: int | None = Field(default=None, description="taken from the lot when omitted")
+    lot_id: int | None = None
+
+
+class DutOut(BaseModel):
+    model_config = ConfigDict(from_attributes=True)
+    id: int
+    model_id: int
+    lot_id: int | None
+    serial_number: str
+    input_axis: str
+    input_axis_definition: str
+    golden: bool
+    created_at: datetime | None
