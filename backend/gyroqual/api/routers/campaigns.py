@@ -1,0 +1,61 @@
+"""``/campaigns``: a test plan applied to a lot, with status."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, status
+
+from gyroqual.api.deps import SessionDep
+from gyroqual.api.paging import PageDep
+from gyroqual.domain.campaigns import service
+from gyroqual.domain.campaigns.schemas import (
+    CampaignCreate,
+    CampaignOut,
+    CampaignStatus,
+    CampaignUpdate,
+)
+from gyroqual.domain.pagination import Page
+
+router = APIRouter(prefix="/campaigns", tags=["campaigns"])
+
+
+@router.get("", operation_id="list_campaigns")
+def list_campaigns(
+    session: SessionDep,
+    paging: PageDep,
+    lot_id: int | None = None,
+    plan_id: int | None = None,
+    status: CampaignStatus | None = None,
+) -> Page[CampaignOut]:
+    rows, total = service.list_campaigns(
+        session=session,
+        lot_id=lot_id,
+        plan_id=plan_id,
+        status=status,
+        limit=paging.limit,
+        offset=paging.offset,
+    )
+    return Page[CampaignOut](
+        items=[CampaignOut.model_validate(c) for c in rows],
+        total=total,
+        limit=paging.limit,
+        offset=paging.offset,
+    )
+
+
+@router.post("", operation_id="create_campaign", status_code=status.HTTP_201_CREATED)
+def create_campaign(session: SessionDep, body: CampaignCreate) -> CampaignOut:
+    return CampaignOut.model_validate(service.create_campaign(session=session, data=body))
+
+
+@router.get("/{campaign_id}", operation_id="get_campaign")
+def get_campaign(session: SessionDep, campaign_id: int) -> CampaignOut:
+    return CampaignOut.model_validate(
+        service.get_campaign(session=session, campaign_id=campaign_id)
+    )
+
+
+@router.patch("/{campaign_id}", operation_id="update_campaign")
+def update_campaign(session: SessionDep, campaign_id: int, body: CampaignUpdate) -> CampaignOut:
+    """Change notes, or move the status forward (planned, active, complete, closed)."""
+    c = service.update_campaign(session=session, campaign_id=campaign_id, data=body)
+    return CampaignOut.model_validate(c)

@@ -1,0 +1,61 @@
+"""``/plans``: test plans with their measurements (Tables 5-8 conditions validated)."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, status
+
+from gyroqual.api.deps import SessionDep
+from gyroqual.api.paging import PageDep
+from gyroqual.domain.catalogue.schemas import MissingItemOut
+from gyroqual.domain.pagination import Page
+from gyroqual.domain.plans import service
+from gyroqual.domain.plans.schemas import MeasurementIn, MeasurementOut, PlanCreate, PlanOut
+
+router = APIRouter(prefix="/plans", tags=["plans"])
+
+
+def _out(view: service.PlanView) -> PlanOut:
+    p = view.plan
+    return PlanOut(
+        id=p.id,
+        name=p.name,
+        model_id=p.model_id,
+        version=p.version,
+        notes=p.notes,
+        created_at=p.created_at,
+        measurements=[MeasurementOut.model_validate(m) for m in p.measurements],
+        missing_items=[MissingItemOut.of(i) for i in view.missing],
+    )
+
+
+@router.get("", operation_id="list_plans")
+def list_plans(session: SessionDep, paging: PageDep, model_id: int | None = None) -> Page[PlanOut]:
+    views, total = service.list_plans(
+        session=session, model_id=model_id, limit=paging.limit, offset=paging.offset
+    )
+    return Page[PlanOut](
+        items=[_out(v) for v in views], total=total, limit=paging.limit, offset=paging.offset
+    )
+
+
+@router.post("", operation_id="create_plan", status_code=status.HTTP_201_CREATED)
+def create_plan(session: SessionDep, body: PlanCreate) -> PlanOut:
+    """Save a plan; a name the model already has gets the next version.
+
+    ``missing_items`` lists the mandatory items of the model's category no measurement produces.
+    """
+    return _out(service.create_plan(session=session, data=body))
+
+
+@router.get("/{plan_id}", operation_id="get_plan")
+def get_plan(session: SessionDep, plan_id: int) -> PlanOut:
+    return _out(service.get_plan(session=session, plan_id=plan_id))
+
+
+@router.post(
+    "/{plan_id}/measurements",
+    operation_id="add_plan_measurement",
+    status_code=status.HTTP_201_CREATED,
+)
+def add_plan_measurement(session: SessionDep, plan_id: int, body: MeasurementIn) -> PlanOut:
+    return _out(service.add_measurement(session=session, plan_id=plan_id, data=body))

@@ -1,0 +1,1 @@
+"""Campaigns: a test plan applied to a lot."""

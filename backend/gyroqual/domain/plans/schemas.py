@@ -1,0 +1,53 @@
+"""Request and response shapes for test plans."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from gyroqual.domain.catalogue.schemas import MissingItemOut
+from gyroqual.runfiles.kinds import RunKind
+
+
+class MeasurementIn(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    kind: RunKind
+    label: str = Field(default="", max_length=200)
+    conditions: dict[str, Any] = Field(
+        default_factory=dict,
+        description="specified conditions of IEC 62047-20 Tables 5 to 8 (Conditions fields)",
+    )
+    repeats: int = Field(default=1, ge=1, description="runs of this measurement per DUT")
+
+
+class PlanCreate(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    name: str = Field(min_length=1, max_length=100)
+    model_id: int
+    notes: str = ""
+    measurements: list[MeasurementIn] = Field(default_factory=list)
+
+
+class MeasurementOut(BaseModel):
+    model_config = ConfigDict(from_attributes=True)
+    id: int
+    ordinal: int
+    kind: str
+    label: str
+    conditions: dict[str, Any]
+    repeats: int
+
+
+class PlanOut(BaseModel):
+    id: int
+    name: str
+    model_id: int
+    version: int
+    notes: str
+    created_at: datetime | None
+    measurements: list[MeasurementOut]
+    missing_items: list[MissingItemOut] = Field(
+        description="items mandatory for the model's category that no measurement produces"
+    )
