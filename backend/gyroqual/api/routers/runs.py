@@ -1,0 +1,309 @@
+"""``/runs``: upload a station's run file with its meta, list, read, download, plot data.
+
+The upload is read from the request stream by a streaming multipart parser straight into a
+temp file under ``data_dir`` (hashed while it is written, never held in memory whole), with
+``max_upload_bytes`` enforced while streaming; the domain service then parses and stores it.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from fastapi import APIRouter, Query, Request, Response, status
+from fastapi.responses import FileResponse
+from python_multipart.multipart import MultipartParser, parse_options_header
+from starlette.concurrency import run_in_threadpool
+
+from gyroqual.api.deps import SessionDep, SettingsDep
+from gyroqual.api.paging import PageDep
+from gyroqual.domain.errors import InvalidInput, PayloadTooLarge
+from gyroqual.domain.pagination import Page
+from gyroqual.domain.runs import data as data_service
+from gyroqual.domain.runs import service
+from gyroqual.domain.runs.schemas import ChannelOut, RunData, RunDetail, RunOut
+from gyroqual.persistence.models import Run
+from gyroqual.persistence.rawstore import Incoming
+from gyroqual.persistence.repositories import runs as runs_repo
+from gyroqual.runfiles.kinds import RunKind
+from gyroqual.settings import Settings
+
+router = APIRouter(prefix="/runs", tags=["runs"])
+
+MAX_META_BYTES = 1 << 20
+#: Allowance for the multipart framing and the meta part on top of the file itself.
+_FRAMING_BYTES = MAX_META_BYTES + (64 << 10)
+
+MEDIA_TYPES = {
+    "csv": "text/csv",
+    "csv.gz": "application/gzip",
+    "parquet": "application/vnd.apache.parquet",
+}
+
+_UPLOAD_BODY: dict[str, Any] = {
+    "requestBody": {
+        "required": True,
+        "content": {
+            "multipart/form-data": {
+                "schema": {
+                    "type": "object",
+                    "required": ["file", "meta"],
+                    "properties": {
+                        "file": {
+                            "type": "string",
+                            "format": "binary",
+                            "description": "the run file: CSV, CSV.gz or Parquet",
+                        },
+                        "meta": {
+                            "type": "string",
+                            "description": "JSON object: dut, kind, campaign, output_unit, "
+                            "scale_factor, conditions, equipment, station, profile, notes, "
+                            "attempt_reason (docs/run-files.md)",
+                        },
+                    },
+                }
+            }
+        },
+    }
+}
+
+
+@dataclass
+class _Upload:
+    incoming: Incoming
+    limit: int
+    filename: str | None = None
+    meta: bytearray = field(default_factory=bytearray)
+    seen: set[str] = field(default_factory=set)
+    part_name: str | None = None
+    error: Exception | None = None
+
+
+async def receive_upload(request: Request, settings: Settings) -> tuple[_Upload, bytes]:
+    """Stream a ``multipart/form-data`` body (parts ``file`` and ``meta``) to disk.
+
+    Raises ``PayloadTooLarge`` as soon as the file passes ``settings.max_upload_bytes``
+    (or Content-Length announces more), ``InvalidInput`` for a missing or unknown part.
+    The returned temp file is the caller's to move or delete.
+    """
+    ctype, params = parse_options_header(request.headers.get("content-type", ""))
+    boundary = params.get(b"boundary")
+    if ctype != b"multipart/form-data" or not boundary:
+        raise InvalidInput(
+            "the upload must be multipart/form-data with a 'file' and a 'meta' part",
+            field="body",
+        )
+    limit = settings.max_upload_bytes
+    length = request.headers.get("content-length")
+    if length and length.isdigit() and int(length) > limit + _FRAMING_BYTES:
+        raise PayloadTooLarge(
+            f"the upload is {int(length)} bytes; the limit is {limit} bytes (max_upload_bytes)",
+            field="file",
+            limit_bytes=limit,
+        )
+    up = _Upload(incoming=service.raw_store(settings).incoming(), limit=limit)
+    header_field = bytearray()
+    header_value = bytearray()
+    headers: dict[str, bytes] = {}
+
+    def on_part_begin() -> None:
+        headers.clear()
+        up.part_name = None
+
+    def on_header_field(data: bytes, start: int, end: int) -> None:
+        header_field.extend(data[start:end])
+
+    def on_header_value(data: bytes, start: int, end: int) -> None:
+        header_value.extend(data[start:end])
+
+    def on_header_end() -> None:
+        headers[header_field.decode("latin-1").lower()] = bytes(header_value)
+        header_field.clear()
+        header_value.clear()
+
+    def on_headers_finished() -> None:
+        _disp, opts = parse_options_header(headers.get("content-disposition", b""))
+        name = opts.get(b"name", b"").decode("utf-8", "replace")
+        if name not in ("file", "meta"):
+            up.error = InvalidInput(
+                f"unexpected form field {name!r}: send 'file' and 'meta'", field=name or "body"
+            )
+            return
+        if name in up.seen:
+            up.error = InvalidInput(f"form field {name!r} is sent twice", field=name)
+            return
+        up.seen.add(name)
+        up.part_name = name
+        if name == "file":
+            up.filename = opts.get(b"filename", b"").decode("utf-8", "replace") or "upload"
+
+    def on_part_data(data: bytes, start: int, end: int) -> None:
+        if up.error is not None:
+            return
+        if up.part_name == "file":
+            up.incoming.write(data[start:end])
+            if up.incoming.size > up.limit:
+                up.error = PayloadTooLarge(
+                    f"the file passes the limit of {up.limit} bytes (max_upload_bytes)",
+                    file=up.filename,
+                    field="file",
+                    limit_bytes=up.limit,
+                )
+        elif up.part_name == "meta":
+            up.meta.extend(data[start:end])
+            if len(up.meta) > MAX_META_BYTES:
+                up.error = PayloadTooLarge(
+                    f"meta is larger than {MAX_META_BYTES} bytes", field="meta"
+                )
+
+    parser = MultipartParser(
+        boundary,
+        {
+            "on_part_begin": on_part_begin,
+            "on_header_field": on_header_field,
+            "on_header_value": on_header_value,
+            "on_header_end": on_header_end,
+            "on_headers_finished": on_headers_finished,
+            "on_part_data": on_part_data,
+        },
+    )
+    try:
+        async for chunk in request.stream():
+            if chunk:
+                parser.write(chunk)
+            if up.error is not None:
+                raise up.error
+        parser.finalize()
+        up.incoming.close()
+        if "file" not in up.seen:
+            raise InvalidInput("the upload has no 'file' part", field="file")
+        if "meta" not in up.seen:
+            raise InvalidInput("the upload has no 'meta' part (JSON)", field="meta")
+    except BaseException as exc:
+        up.incoming.discard()
+        if isinstance(exc, InvalidInput | PayloadTooLarge):
+            raise
+        if isinstance(exc, Exception) and "multipart" in type(exc).__module__:
+            raise InvalidInput(f"malformed multipart body: {exc}", field="body") from None
+        raise
+    return up, bytes(up.meta)
+
+
+@router.post(
+    "",
+    operation_id="upload_run",
+    status_code=status.HTTP_201_CREATED,
+    openapi_extra=_UPLOAD_BODY,
+    responses={
+        200: {"description": "the same bytes were stored for this DUT and kind already"},
+        413: {"description": "the file is larger than max_upload_bytes"},
+        422: {"description": "bad meta or file; names the file, row and column"},
+    },
+)
+async def upload_run(
+    request: Request, response: Response, session: SessionDep, settings: SettingsDep
+) -> RunOut:
+    """Upload a run file (multipart ``file``) with its ``meta`` JSON.
+
+    201 with the new run; 200 with the existing run when the same bytes were uploaded for the
+    same DUT and kind before.
+    """
+    up, meta = await receive_upload(request, settings)
+    run, created = await run_in_threadpool(
+        functools.partial(
+            service.ingest_run,
+            session=session,
+            settings=settings,
+            upload_path=up.incoming.path,
+            filename=up.filename or "upload",
+            meta=meta,
+            sha256=up.incoming.sha256,
+        )
+    )
+    if not created:
+        response.status_code = status.HTTP_200_OK
+    return RunOut.model_validate(run)
+
+
+@router.get("", operation_id="list_runs")
+def list_runs(
+    session: SessionDep,
+    paging: PageDep,
+    dut: int | None = Query(default=None, description="DUT id"),
+    kind: RunKind | None = None,
+    campaign: int | None = Query(default=None, description="campaign id"),
+    status_: str | None = Query(
+        default=None,
+        alias="status",
+        pattern="^(received|queued|analyzing|analyzed|failed)$",
+        description="received, queued, analyzing, analyzed or failed",
+    ),
+) -> Page[RunOut]:
+    rows, total = runs_repo.list_runs(
+        session,
+        dut_id=dut,
+        kind=kind.value if kind else None,
+        campaign_id=campaign,
+        status=status_,
+        limit=paging.limit,
+        offset=paging.offset,
+    )
+    return Page[RunOut](
+        items=[RunOut.model_validate(r) for r in rows],
+        total=total,
+        limit=paging.limit,
+        offset=paging.offset,
+    )
+
+
+def _detail(session: Any, run: Run) -> RunDetail:
+    out = RunDetail.model_validate(run)
+    out.equipment_ids = [e.equipment_id for e in runs_repo.equipment_of(session, run.id)]
+    out.channels = [
+        ChannelOut(name=c.name, unit=c.unit, n=c.n, min=c.vmin, max=c.vmax)
+        for c in runs_repo.channels_of(session, run.id)
+    ]
+    return out
+
+
+@router.get("/{run_id}", operation_id="get_run")
+def get_run(session: SessionDep, run_id: int) -> RunDetail:
+    """A run with its status, flags, equipment and stored channels."""
+    return _detail(session, service.get_run(session=session, run_id=run_id))
+
+
+@router.get(
+    "/{run_id}/file",
+    operation_id="download_run_file",
+    response_class=FileResponse,
+    responses={200: {"description": "the original bytes, as uploaded"}},
+)
+def download_run_file(session: SessionDep, settings: SettingsDep, run_id: int) -> FileResponse:
+    """The original file, byte-identical, under its uploaded name."""
+    run, path = service.raw_file(session=session, settings=settings, run_id=run_id)
+    return FileResponse(
+        Path(path),
+        media_type=MEDIA_TYPES.get(run.format, "application/octet-stream"),
+        filename=run.filename,
+        headers={"X-Content-SHA256": run.sha256},
+    )
+
+
+@router.get("/{run_id}/data", operation_id="get_run_data")
+def get_run_data(
+    session: SessionDep,
+    run_id: int,
+    channels: str | None = Query(
+        default=None, description="comma-separated channel names (default: all but t)"
+    ),
+    max_points: int = Query(default=2000, ge=2, le=data_service.MAX_POINTS_LIMIT),
+    t0: float | None = Query(default=None, description="window start [s]"),
+    t1: float | None = Query(default=None, description="window end [s]"),
+) -> RunData:
+    """Channels for plotting: a min/max envelope of at most ``max_points`` per channel."""
+    names = [c.strip() for c in channels.split(",") if c.strip()] if channels else None
+    return data_service.run_data(
+        session=session, run_id=run_id, channels=names, max_points=max_points, t0=t0, t1=t1
+    )

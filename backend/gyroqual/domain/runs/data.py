@@ -1,0 +1,126 @@
+"""Reading a run's stored channels back: exact float64 values and plot envelopes."""
+
+from __future__ import annotations
+
+import numpy as np
+from sqlalchemy.orm import Session
+
+from gyroqual.domain.errors import InvalidInput
+from gyroqual.domain.runs.schemas import RunData, Series
+from gyroqual.domain.runs.service import get_run
+from gyroqual.persistence.channels import decode_block
+from gyroqual.persistence.repositories import runs as runs_repo
+
+MAX_POINTS_LIMIT = 200_000
+
+
+def envelope_indices(y: np.ndarray, max_points: int) -> np.ndarray:
+    """Indices of the min and max of each bucket of ``y``, in time order.
+
+    ``y`` is cut into at most ``max_points // 2`` buckets of equal length (the last one may
+    be shorter); each bucket gives its minimum and its maximum sample, ordered by position,
+    so a line through them draws the envelope and no peak is lost. With ``len(y) <=
+    max_points`` every index is returned.
+    """
+    n = len(y)
+    if n <= max_points:
+        return np.arange(n)
+    n_buckets = max(1, max_points // 2)
+    size = -(-n // n_buckets)
+    m = -(-n // size)
+    pad = m * size - n
+    grid = np.concatenate([y, np.full(pad, y[-1])]) if pad else y
+    grid = grid.reshape(m, size)
+    base = np.arange(m) * size
+    imin = np.minimum(grid.argmin(axis=1) + base, n - 1)
+    imax = np.minimum(grid.argmax(axis=1) + base, n - 1)
+    return np.sort(np.stack([imin, imax], axis=1), axis=1).ravel()
+
+
+def read_channel(
+    session: Session, run_id: int, name: str, *, i0: int = 0, i1: int | None = None
+) -> np.ndarray:
+    """Samples [i0, i1) of one stored channel, bit-exact float64."""
+    blocks = runs_repo.channel_blocks(session, run_id, name, i0=i0, i1=i1)
+    if not blocks:
+        return np.empty(0, dtype=np.float64)
+    first = blocks[0][0]
+    last = blocks[-1][0] + blocks[-1][1]
+    out = np.empty(last - first, dtype=np.float64)
+    for start, n, codec, data in blocks:
+        out[start - first : start - first + n] = decode_block(data, n, codec)
+    hi = last if i1 is None else min(i1, last)
+    return out[max(i0, first) - first : hi - first]
+
+
+def read_channels(session: Session, run_id: int) -> dict[str, np.ndarray]:
+    """Every stored channel of a run, whole (the engine's input)."""
+    return {
+        c.name: read_channel(session, run_id, c.name)
+        for c in runs_repo.channels_of(session, run_id)
+    }
+
+
+def run_data(
+    *,
+    session: Session,
+    run_id: int,
+    channels: list[str] | None = None,
+    max_points: int = 2000,
+    t0: float | None = None,
+    t1: float | None = None,
+) -> RunData:
+    """Channels of a run for plotting, decimated to a min/max envelope of ``max_points``.
+
+    ``t0``/``t1`` [s] select a window (zoom) on ``t``; runs without ``t`` are windowed by
+    sample index instead. Within the window at most ``max_points`` points per channel are
+    returned; when the window holds no more samples than that, the values are exact.
+    """
+    run = get_run(session=session, run_id=run_id)
+    if not 2 <= max_points <= MAX_POINTS_LIMIT:
+        raise InvalidInput(
+            f"max_points must be within [2, {MAX_POINTS_LIMIT}], got {max_points}",
+            field="max_points",
+        )
+    stored = {c.name: c for c in runs_repo.channels_of(session, run.id)}
+    wanted = channels or [c for c in stored if c != "t"]
+    for name in wanted:
+        if name not in stored:
+            raise InvalidInput(
+                f"run {run.id} has no channel {name!r}; it has {', '.join(stored)}",
+                field="channels",
+            )
+    n = run.n_samples
+    has_t = "t" in stored
+    if t0 is not None and t1 is not None and t1 <= t0:
+        raise InvalidInput(f"t1 ({t1}) must be greater than t0 ({t0})", field="t1")
+    if has_t:
+        t = read_channel(session, run.id, "t")
+        i0 = 0 if t0 is None else int(np.searchsorted(t, t0, side="left"))
+        i1 = n if t1 is None else int(np.searchsorted(t, t1, side="right"))
+    else:
+        t = None
+        i0 = 0 if t0 is None else max(0, int(np.ceil(t0)))
+        i1 = n if t1 is None else min(n, int(np.floor(t1)) + 1)
+    i0, i1 = min(i0, n), max(min(i1, n), min(i0, n))
+    series: dict[str, Series] = {}
+    decimated = (i1 - i0) > max_points
+    for name in wanted:
+        if name == "t" and t is not None:
+            y = t[i0:i1]
+        else:
+            y = read_channel(session, run.id, name, i0=i0, i1=i1)
+        idx = envelope_indices(y, max_points)
+        x = t[i0:i1][idx] if t is not None else (idx + i0).astype(np.float64)
+        series[name] = Series(unit=stored[name].unit, x=x.tolist(), y=y[idx].tolist())
+    return RunData(
+        run_id=run.id,
+        n_samples=n,
+        i0=i0,
+        i1=i1,
+        x_channel="t" if has_t else "index",
+        x_unit="s" if has_t else "-",
+        decimated=decimated,
+        max_points=max_points,
+        series=series,
+    )

@@ -1,0 +1,467 @@
+"""Run ingestion: one station file plus its meta become a stored, readable run (issue 2).
+
+``ingest_run`` validates the meta (DUT, kind, campaign, plan measurement, conditions,
+equipment, station, import profile), parses the file block by block with the one run-file
+parser, stores the channels as compressed float64 blocks, moves the original bytes into the
+content-addressed raw store, and registers the after-commit hooks of :data:`on_run_accepted`.
+On any error nothing is stored: the database work runs in a savepoint that is rolled back and
+the uploaded file is deleted. Services never commit; the caller owns the transaction.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import logging
+from collections.abc import Callable, Mapping
+from datetime import UTC, date, datetime
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
+from gyroqual.persistence.channels import BlockWriter, EncodedBlock
+from gyroqual.persistence.models import (
+    Campaign,
+    Dut,
+    Equipment,
+    ImportProfileRow,
+    PlanMeasurement,
+    Run,
+    Station,
+)
+from gyroqual.persistence.rawstore import CHUNK_BYTES, RawStore
+from gyroqual.persistence.repositories import campaigns as campaigns_repo
+from gyroqual.persistence.repositories import duts as duts_repo
+from gyroqual.persistence.repositories import equipment as equipment_repo
+from gyroqual.persistence.repositories import plans as plans_repo
+from gyroqual.persistence.repositories import runs as runs_repo
+from gyroqual.persistence.repositories import stations as stations_repo
+from gyroqual.runfiles.kinds import COLUMNS
+from gyroqual.runfiles.meta import RunMeta, conditions_adapter
+from gyroqual.runfiles.parser import RunFileError, open_run_file
+from gyroqual.runfiles.profile import ImportProfile
+from gyroqual.settings import Settings
+
+log = logging.getLogger(__name__)
+
+#: Called with the run id of each newly accepted run, after the commit (the engine enqueues
+#: ``analyze_run`` here). A re-upload of the same bytes (200) calls nothing.
+on_run_accepted: list[Callable[[int], None]] = []
+
+#: Blocks are inserted in groups of this many, so memory holds few encoded blocks at once.
+_INSERT_GROUP = 8
+
+
+def raw_store(settings: Settings) -> RawStore:
+    return RawStore(settings.data_dir)
+
+
+# -- meta ------------------------------------------------------------------------------
+
+
+def parse_meta(meta: RunMeta | Mapping[str, Any] | str | bytes) -> tuple[RunMeta, dict[str, Any]]:
+    """The validated meta and the raw object; errors name the field (``meta.conditions.x``)."""
+    if isinstance(meta, RunMeta):
+        return meta, meta.model_dump(mode="json", exclude_unset=True)
+    raw: Any = meta
+    if isinstance(meta, str | bytes):
+        try:
+            raw = json.loads(meta)
+        except json.JSONDecodeError as exc:
+            raise InvalidInput(
+                f"meta is not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}",
+                field="meta",
+            ) from None
+    if not isinstance(raw, Mapping):
+        raise InvalidInput("meta must be a JSON object", field="meta")
+    try:
+        return RunMeta.model_validate(dict(raw)), dict(raw)
+    except ValidationError as exc:
+        errors = [
+            {
+                "field": ".".join(["meta", *(str(p) for p in e["loc"])]),
+                "message": e["msg"],
+            }
+            for e in exc.errors()
+        ]
+        first = errors[0]
+        detail = "; ".join(f"{e['field']}: {e['message']}" for e in errors)
+        raise InvalidInput(f"invalid meta: {detail}", field=first["field"], errors=errors) from None
+
+
+def _resolve_campaign(session: Session, ref: int | str | None) -> Campaign | None:
+    if ref is None:
+        return None
+    found = campaigns_repo.get(session, ref) if isinstance(ref, int) else None
+    if found is None:
+        found = campaigns_repo.by_code(session, str(ref))
+    if found is None:
+        raise InvalidInput(
+            f"unknown campaign {ref!r} (no campaign with that id or code)", field="meta.campaign"
+        )
+    return found
+
+
+def _resolve_dut(session: Session, serial: str, campaign: Campaign | None) -> Dut:
+    found = list(duts_repo.by_serial(session, serial))
+    if campaign is not None:
+        in_lot = [d for d in found if d.lot_id == campaign.lot_id]
+        if found and not in_lot:
+            raise InvalidInput(
+                f"DUT {serial!r} is not in the lot of campaign {campaign.code!r}",
+                field="meta.dut",
+            )
+        found = in_lot
+    if not found:
+        raise InvalidInput(
+            f"unknown DUT {serial!r} (no DUT with that serial number)", field="meta.dut"
+        )
+    if len(found) > 1:
+        raise InvalidInput(
+            f"DUT serial {serial!r} exists for {len(found)} models; give meta.campaign to choose",
+            field="meta.dut",
+        )
+    return found[0]
+
+
+def _resolve_plan_measurement(
+    session: Session, meta: RunMeta, campaign: Campaign | None
+) -> PlanMeasurement | None:
+    if meta.plan_measurement is not None:
+        pm = plans_repo.get_measurement(session, meta.plan_measurement)
+        if pm is None:
+            raise InvalidInput(
+                f"unknown plan measurement {meta.plan_measurement}", field="meta.plan_measurement"
+            )
+        if campaign is not None and pm.plan_id != campaign.plan_id:
+            raise InvalidInput(
+                f"plan measurement {pm.id} is not in the plan of campaign {campaign.code!r}",
+                field="meta.plan_measurement",
+            )
+        if pm.kind != meta.kind.value:
+            raise InvalidInput(
+                f"plan measurement {pm.id} is a {pm.kind} measurement, not {meta.kind.value}",
+                field="meta.plan_measurement",
+            )
+        return pm
+    if campaign is None:
+        return None
+    of_kind = list(
+        plans_repo.measurements_of_kind(session, plan_id=campaign.plan_id, kind=meta.kind.value)
+    )
+    if not of_kind:
+        raise InvalidInput(
+            f"the plan of campaign {campaign.code!r} has no {meta.kind.value} measurement",
+            field="meta.kind",
+        )
+    if len(of_kind) > 1:
+        ids = ", ".join(str(p.id) for p in of_kind)
+        raise InvalidInput(
+            f"the plan of campaign {campaign.code!r} has {len(of_kind)} {meta.kind.value} "
+            f"measurements (ids {ids}); give meta.plan_measurement",
+            field="meta.plan_measurement",
+        )
+    return of_kind[0]
+
+
+def _resolve_equipment(session: Session, refs: list[int | str]) -> list[Equipment]:
+    out: list[Equipment] = []
+    for i, ref in enumerate(refs):
+        eq = equipment_repo.get(session, ref) if isinstance(ref, int) else None
+        if eq is None and isinstance(ref, str):
+            matches = list(equipment_repo.by_serial(session, ref))
+            if len(matches) > 1:
+                raise InvalidInput(
+                    f"equipment serial {ref!r} is ambiguous ({len(matches)} instruments); "
+                    "give the id",
+                    field=f"meta.equipment[{i}]",
+                )
+            eq = matches[0] if matches else None
+        if eq is None:
+            raise InvalidInput(f"unknown equipment {ref!r}", field=f"meta.equipment[{i}]")
+        if any(e.id == eq.id for e in out):
+            raise InvalidInput(f"equipment {ref!r} is listed twice", field=f"meta.equipment[{i}]")
+        out.append(eq)
+    return out
+
+
+def equipment_flags(equipment: list[Equipment], on_date: date) -> list[dict[str, Any]]:
+    """One flag per instrument past its calibration due date on ``on_date`` (Annex A)."""
+    return [
+        {
+            "code": "equipment_past_due",
+            "equipment_id": e.id,
+            "kind": e.kind,
+            "serial_number": e.serial_number,
+            "calibration_due_on": e.calibration_due_on.isoformat()
+            if e.calibration_due_on
+            else None,
+            "message": f"{e.kind} {e.serial_number} was past its calibration due date "
+            f"{e.calibration_due_on} on {on_date}",
+        }
+        for e in equipment
+        if e.is_past_due(on_date)
+    ]
+
+
+def _resolve_station(
+    session: Session, ref: int | str | None, equipment: list[Equipment]
+) -> Station | None:
+    if ref is None:
+        stations = {e.station_id for e in equipment if e.station_id is not None}
+        return stations_repo.get(session, stations.pop()) if len(stations) == 1 else None
+    st = stations_repo.get(session, ref) if isinstance(ref, int) else None
+    if st is None:
+        st = stations_repo.by_name(session, str(ref))
+    if st is None:
+        raise InvalidInput(f"unknown station {ref!r}", field="meta.station")
+    return st
+
+
+def profile_from_row(row: ImportProfileRow) -> ImportProfile:
+    p = row.profile
+    return ImportProfile(
+        name=row.name,
+        delimiter=p.get("delimiter"),
+        decimal=p.get("decimal"),
+        renames=dict(p.get("renames", {})),
+        scale=dict(p.get("scale", {})),
+        offset=dict(p.get("offset", {})),
+        ignore=tuple(p.get("ignore", ())),
+    )
+
+
+def _resolve_profile(
+    session: Session, name: str | None, station: Station | None
+) -> ImportProfile | None:
+    if name is None:
+        return None
+    if station is not None:
+        row = runs_repo.get_profile(session, station_id=station.id, name=name)
+        if row is None:
+            raise InvalidInput(
+                f"station {station.name!r} has no import profile {name!r}", field="meta.profile"
+            )
+        return profile_from_row(row)
+    rows = list(runs_repo.profiles_named(session, name))
+    if not rows:
+        raise InvalidInput(f"unknown import profile {name!r}", field="meta.profile")
+    if len(rows) > 1:
+        raise InvalidInput(
+            f"import profile {name!r} exists at {len(rows)} stations; give meta.station",
+            field="meta.profile",
+        )
+    return profile_from_row(rows[0])
+
+
+# -- ingestion -------------------------------------------------------------------------
+
+
+def sha256_of(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        while chunk := fh.read(CHUNK_BYTES):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def ingest_run(
+    *,
+    session: Session,
+    settings: Settings,
+    upload_path: Path,
+    filename: str,
+    meta: RunMeta | Mapping[str, Any] | str | bytes,
+    sha256: str | None = None,
+) -> tuple[Run, bool]:
+    """Store one uploaded run file; returns ``(run, created)``.
+
+    Parameters
+    ----------
+    upload_path
+        The uploaded bytes on disk. The service owns it: it is moved into the raw store
+        (atomic rename when it lies under ``settings.data_dir``) or deleted.
+    filename
+        The client's file name (kept for download, named in errors).
+    meta
+        The run's meta (``runfiles.meta.RunMeta``, or its JSON).
+    sha256
+        The file's SHA-256 when the caller hashed it while streaming.
+
+    Returns
+    -------
+    (Run, bool)
+        ``created`` is False when the same bytes were stored for this DUT and kind already:
+        the existing run is returned and nothing is added.
+
+    Raises
+    ------
+    InvalidInput
+        Bad meta (field named) or a bad file (``file``, ``row``, ``column`` named).
+    """
+    upload_path = Path(upload_path)
+    try:
+        return _ingest(session, settings, upload_path, filename, meta, sha256)
+    finally:
+        upload_path.unlink(missing_ok=True)
+
+
+def _ingest(
+    session: Session,
+    settings: Settings,
+    upload_path: Path,
+    filename: str,
+    meta_in: RunMeta | Mapping[str, Any] | str | bytes,
+    sha256: str | None,
+) -> tuple[Run, bool]:
+    meta, raw_meta = parse_meta(meta_in)
+    campaign = _resolve_campaign(session, meta.campaign)
+    dut = _resolve_dut(session, meta.dut, campaign)
+    pm = _resolve_plan_measurement(session, meta, campaign)
+    equipment = _resolve_equipment(session, meta.equipment)
+    station = _resolve_station(session, meta.station, equipment)
+    profile = _resolve_profile(session, meta.profile, station)
+    if meta.output_unit != "dps" and meta.scale_factor is not None and meta.scale_factor == 0:
+        raise InvalidInput("scale_factor must not be 0", field="meta.scale_factor")
+
+    size = upload_path.stat().st_size
+    digest = sha256 or sha256_of(upload_path)
+    existing = runs_repo.find_same_bytes(
+        session, dut_id=dut.id, kind=meta.kind.value, sha256=digest
+    )
+    if existing is not None:
+        return existing, False
+
+    if "conditions" not in raw_meta and pm is not None and pm.conditions:
+        conditions = dict(pm.conditions)
+    else:
+        conditions = conditions_adapter.dump_python(meta.conditions, mode="json")
+    today = datetime.now(UTC).date()
+    flags = equipment_flags(equipment, today)
+    attempt = 1 + runs_repo.count_attempts(
+        session,
+        dut_id=dut.id,
+        kind=meta.kind.value,
+        plan_measurement_id=pm.id if pm else None,
+    )
+    store = raw_store(settings)
+    try:
+        with session.begin_nested():
+            reader = open_run_file(upload_path, kind=meta.kind, profile=profile, filename=filename)
+            run = runs_repo.add(
+                session,
+                Run(
+                    dut_id=dut.id,
+                    kind=meta.kind.value,
+                    campaign_id=campaign.id if campaign else None,
+                    plan_measurement_id=pm.id if pm else None,
+                    station_id=station.id if station else None,
+                    attempt=attempt,
+                    attempt_reason=meta.attempt_reason,
+                    status="received",
+                    sha256=digest,
+                    filename=filename[:255],
+                    format=reader.format,
+                    size_bytes=size,
+                    n_samples=0,
+                    output_unit=meta.output_unit,
+                    scale_factor=meta.scale_factor,
+                    conditions=conditions,
+                    meta=meta.model_dump(mode="json"),
+                    notes=meta.notes,
+                    equipment_flags=flags,
+                ),
+            )
+            units = {
+                c: (meta.output_unit if COLUMNS[c].unit == "output_unit" else COLUMNS[c].unit)
+                for c in reader.columns
+            }
+            _store_channels(session, run.id, reader.columns, reader.batches(), units)
+            run.n_samples = reader.n_rows
+            runs_repo.add_equipment(
+                session, run.id, [(e.id, e.is_past_due(today)) for e in equipment]
+            )
+            session.flush()
+    except RunFileError as exc:
+        raise InvalidInput(
+            str(exc), file=exc.file or filename, row=exc.row, column=exc.column
+        ) from None
+    except IntegrityError:
+        # The same bytes were stored by a concurrent upload between our check and insert.
+        existing = runs_repo.find_same_bytes(
+            session, dut_id=dut.id, kind=meta.kind.value, sha256=digest
+        )
+        if existing is None:
+            raise
+        return existing, False
+    _move_into_store(store, upload_path, digest)
+    hooks = session.info.setdefault("after_commit", [])
+    for cb in on_run_accepted:
+        hooks.append(functools.partial(cb, run.id))
+    return run, True
+
+
+def _store_channels(
+    session: Session,
+    run_id: int,
+    columns: tuple[str, ...],
+    batches: Any,
+    units: dict[str, str],
+) -> None:
+    writer = BlockWriter(columns)
+    start = dict.fromkeys(columns, 0)
+    pending: list[tuple[EncodedBlock, int]] = []
+
+    def take(block: EncodedBlock) -> None:
+        pending.append((block, start[block.channel]))
+        start[block.channel] += block.n_values
+        if len(pending) >= _INSERT_GROUP:
+            runs_repo.add_blocks(session, run_id, pending, units)
+            pending.clear()
+
+    for batch in batches:
+        for block in writer.push(batch):
+            take(block)
+    for block in writer.finish():
+        take(block)
+    runs_repo.add_blocks(session, run_id, pending, units)
+
+
+def _move_into_store(store: RawStore, upload_path: Path, digest: str) -> None:
+    """Put the upload under its SHA-256 (rename on the same file system, else a copy)."""
+    target = store.path(digest)
+    if target.exists():
+        return
+    target.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        upload_path.replace(target)
+    except OSError:
+        sha, _ = store.put_file(upload_path)
+        if sha != digest:
+            store.delete(sha)
+            raise Conflict("the uploaded file changed while it was being stored") from None
+
+
+# -- reading ---------------------------------------------------------------------------
+
+
+def get_run(*, session: Session, run_id: int) -> Run:
+    run = runs_repo.get(session, run_id)
+    if run is None:
+        raise NotFound(f"run {run_id} not found", field="run_id")
+    return run
+
+
+def raw_file(*, session: Session, settings: Settings, run_id: int) -> tuple[Run, Path]:
+    """The run and the path of its original bytes."""
+    run = get_run(session=session, run_id=run_id)
+    try:
+        return run, raw_store(settings).get(run.sha256)
+    except FileNotFoundError:
+        log.error("raw file %s of run %s is missing from the store", run.sha256, run.id)
+        raise NotFound(f"the original file of run {run_id} is missing from the store") from None

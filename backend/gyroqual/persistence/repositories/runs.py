@@ -1,0 +1,201 @@
+"""Queries on ``runs``, ``run_equipment``, ``run_channels`` and ``import_profiles``."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+from sqlalchemy import delete, func, insert, select
+from sqlalchemy.orm import Session
+
+from gyroqual.persistence.channels import EncodedBlock
+from gyroqual.persistence.models import ImportProfileRow, Run, RunChannel, RunEquipment
+
+
+def get(session: Session, run_id: int) -> Run | None:
+    return session.get(Run, run_id)
+
+
+def find_same_bytes(session: Session, *, dut_id: int, kind: str, sha256: str) -> Run | None:
+    """The run holding these bytes for this DUT and kind (there is at most one)."""
+    return session.scalar(
+        select(Run).where(Run.dut_id == dut_id, Run.kind == kind, Run.sha256 == sha256)
+    )
+
+
+def count_attempts(
+    session: Session, *, dut_id: int, kind: str, plan_measurement_id: int | None
+) -> int:
+    """Runs already stored for the same measurement of a DUT (attempts so far)."""
+    stmt = select(func.count(Run.id)).where(Run.dut_id == dut_id, Run.kind == kind)
+    if plan_measurement_id is None:
+        stmt = stmt.where(Run.plan_measurement_id.is_(None))
+    else:
+        stmt = stmt.where(Run.plan_measurement_id == plan_measurement_id)
+    return int(session.scalar(stmt) or 0)
+
+
+def list_runs(
+    session: Session,
+    *,
+    dut_id: int | None = None,
+    kind: str | None = None,
+    campaign_id: int | None = None,
+    status: str | None = None,
+    limit: int = 50,
+    offset: int = 0,
+) -> tuple[Sequence[Run], int]:
+    """A page of runs, newest first, and the total matching the filters."""
+    conds = []
+    if dut_id is not None:
+        conds.append(Run.dut_id == dut_id)
+    if kind is not None:
+        conds.append(Run.kind == kind)
+    if campaign_id is not None:
+        conds.append(Run.campaign_id == campaign_id)
+    if status is not None:
+        conds.append(Run.status == status)
+    total = int(session.scalar(select(func.count(Run.id)).where(*conds)) or 0)
+    rows = session.scalars(
+        select(Run).where(*conds).order_by(Run.id.desc()).limit(limit).offset(offset)
+    ).all()
+    return rows, total
+
+
+def add(session: Session, run: Run) -> Run:
+    session.add(run)
+    session.flush()
+    return run
+
+
+def add_equipment(session: Session, run_id: int, links: Iterable[tuple[int, bool]]) -> None:
+    """Link equipment (id, past_due) to a run."""
+    rows = [{"run_id": run_id, "equipment_id": e, "past_due": p} for e, p in links]
+    if rows:
+        session.execute(insert(RunEquipment), rows)
+
+
+def equipment_of(session: Session, run_id: int) -> Sequence[RunEquipment]:
+    return session.scalars(
+        select(RunEquipment)
+        .where(RunEquipment.run_id == run_id)
+        .order_by(RunEquipment.equipment_id)
+    ).all()
+
+
+# -- channel blocks --------------------------------------------------------------------
+
+
+def add_blocks(
+    session: Session,
+    run_id: int,
+    blocks: Sequence[tuple[EncodedBlock, int]],
+    units: dict[str, str],
+) -> None:
+    """Insert encoded blocks given as (block, first sample index).
+
+    Core insert, so the bytes are not kept in the session's identity map.
+    """
+    if not blocks:
+        return
+    session.execute(
+        insert(RunChannel),
+        [
+            {
+                "run_id": run_id,
+                "name": b.channel,
+                "unit": units[b.channel],
+                "block_index": b.index,
+                "start": start,
+                "n": b.n_values,
+                "codec": b.codec,
+                "vmin": b.vmin,
+                "vmax": b.vmax,
+                "data": b.data,
+            }
+            for b, start in blocks
+        ],
+    )
+
+
+@dataclass(frozen=True)
+class ChannelInfo:
+    name: str
+    unit: str
+    n: int
+    vmin: float
+    vmax: float
+    blocks: int
+
+
+def channels_of(session: Session, run_id: int) -> list[ChannelInfo]:
+    """Each stored channel of a run: name, unit, values, range, number of blocks."""
+    rows = session.execute(
+        select(
+            RunChannel.name,
+            func.min(RunChannel.unit),
+            func.sum(RunChannel.n),
+            func.min(RunChannel.vmin),
+            func.max(RunChannel.vmax),
+            func.count(RunChannel.id),
+            func.min(RunChannel.id),
+        )
+        .where(RunChannel.run_id == run_id)
+        .group_by(RunChannel.name)
+        .order_by(func.min(RunChannel.id))
+    ).all()
+    return [ChannelInfo(r[0], r[1], int(r[2]), float(r[3]), float(r[4]), int(r[5])) for r in rows]
+
+
+def channel_blocks(
+    session: Session, run_id: int, name: str, *, i0: int = 0, i1: int | None = None
+) -> list[tuple[int, int, str, bytes]]:
+    """(start, n, codec, data) of a channel's blocks overlapping samples [i0, i1), in order."""
+    stmt = select(RunChannel.start, RunChannel.n, RunChannel.codec, RunChannel.data).where(
+        RunChannel.run_id == run_id,
+        RunChannel.name == name,
+        RunChannel.start + RunChannel.n > i0,
+    )
+    if i1 is not None:
+        stmt = stmt.where(RunChannel.start < i1)
+    rows = session.execute(stmt.order_by(RunChannel.block_index)).all()
+    return [(int(r[0]), int(r[1]), str(r[2]), bytes(r[3])) for r in rows]
+
+
+# -- import profiles -------------------------------------------------------------------
+
+
+def get_profile(session: Session, *, station_id: int, name: str) -> ImportProfileRow | None:
+    return session.scalar(
+        select(ImportProfileRow).where(
+            ImportProfileRow.station_id == station_id, ImportProfileRow.name == name
+        )
+    )
+
+
+def profiles_named(session: Session, name: str) -> Sequence[ImportProfileRow]:
+    """Profiles of that name at any station."""
+    return session.scalars(
+        select(ImportProfileRow)
+        .where(ImportProfileRow.name == name)
+        .order_by(ImportProfileRow.station_id)
+    ).all()
+
+
+def list_profiles(session: Session, station_id: int) -> Sequence[ImportProfileRow]:
+    return session.scalars(
+        select(ImportProfileRow)
+        .where(ImportProfileRow.station_id == station_id)
+        .order_by(ImportProfileRow.name)
+    ).all()
+
+
+def add_profile(session: Session, row: ImportProfileRow) -> ImportProfileRow:
+    session.add(row)
+    session.flush()
+    return row
+
+
+def delete_profile(session: Session, row: ImportProfileRow) -> None:
+    session.execute(delete(ImportProfileRow).where(ImportProfileRow.id == row.id))
+    session.expunge(row)
