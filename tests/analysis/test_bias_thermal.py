@@ -1,0 +1,173 @@
+"""Bias family, thermal loop (IEC 62047-20 5.3.4.4): temperature sensitivity and coefficient
+(5.3.3.6), hysteresis (5.3.3.7) over TBASE-TMAX-TBASE-TMIN-TBASE."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from gyroqual.analysis.bias import analyze_thermal
+from gyroqual.analysis.conditions import Conditions, Device
+
+RTOL = 1e-10
+
+# Hand loop, TBASE = 25 degC, step 10 degC (m = 2 per half range), TMAX 45, TMIN 5; 1 Hz.
+# Each plateau: 20 samples at exactly its temperature; the first 5 (settle_time 5 s) and the
+# 4 ramp samples between plateaus (strictly between the levels, beyond the 1 degC tolerance)
+# carry output 99 so that a wrong window shows. Biases (deg/s) by plateau:
+#   P0 25 start  0.00 | P1 35 up  0.12 | P2 45 up  0.25 | P3 35 down  0.08 | P4 25 down -0.03
+#   P5 15 down -0.14  | P6  5 down -0.22 | P7 15 up -0.08 | P8 25 up  0.02
+# 5.3.3.6 a, against P0 (the profile starts at TBASE): min -0.22 (at 5), max +0.25 (at 45).
+# 5.3.3.7: |up - down| at 35: |0.12 - 0.08| = 0.04; at 25: |0.02 - (-0.03)| = 0.05;
+#   at 15: |-0.08 - (-0.14)| = 0.06 -> hysteresis 0.06 at 15 degC.
+# 5.3.3.6 b: T - 25 = [0, 10, 20, 10, 0, -10, -20, -10, 0] (mean T = 225/9 = 25),
+#   Sxx = 4 * 100 + 2 * 400 = 1200, sum (T - 25) b = 1.2 + 5 + 0.8 + 1.4 + 4.4 + 0.8 = 13.6
+#   -> slope 13.6 / 1200 (deg/s)/degC.
+LEVELS = (25, 35, 45, 35, 25, 15, 5, 15, 25)
+BIASES = (0.0, 0.12, 0.25, 0.08, -0.03, -0.14, -0.22, -0.08, 0.02)
+LEGS = (0, 1, 1, -1, -1, -1, -1, 1, 1)
+COND = Conditions(t_base_degc=25.0, temp_step_degc=10.0, settle_time_s=5.0, hold_time_s=20.0)
+
+
+def loop_record(
+    levels: tuple[float, ...] = LEVELS, biases: tuple[float, ...] = BIASES
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    temp: list[float] = []
+    out: list[float] = []
+    for i, (lv, b) in enumerate(zip(levels, biases, strict=True)):
+        if i:
+            prev = levels[i - 1]
+            temp += list(np.linspace(prev, lv, 6)[1:-1])  # 4 ramp samples
+            out += [99.0] * 4
+        temp += [float(lv)] * 20
+        out += [99.0] * 5 + [b] * 15
+    return np.arange(len(temp), dtype=float), np.array(out), np.array(temp)
+
+
+def test_thermal_loop_hand_case() -> None:
+    t, y, temp = loop_record()
+    res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=COND, device=Device())
+    lo, hi = res.result("bias_temp_sensitivity_min"), res.result("bias_temp_sensitivity_max")
+    assert lo.status == hi.status == "ok"
+    assert (lo.item, lo.clause, lo.unit) == ("4.4.12", "5.3.3.6", "deg/s")
+    assert_allclose(lo.value, -0.22, rtol=RTOL)
+    assert lo.inputs["level_degc"] == 5.0
+    assert_allclose(hi.value, 0.25, rtol=RTOL)
+    assert hi.inputs["level_degc"] == 45.0
+    co = res.result("bias_temp_coefficient")
+    assert co.status == "ok"
+    assert (co.item, co.clause, co.unit) == ("4.4.12", "5.3.3.6", "(deg/s)/degC")
+    assert_allclose(co.value, 13.6 / 1200, rtol=RTOL)
+    hy = res.result("bias_hysteresis")
+    assert hy.status == "ok"
+    assert (hy.item, hy.clause, hy.unit) == ("4.4.15", "5.3.3.7", "deg/s")
+    assert_allclose(hy.value, 0.06, rtol=RTOL)
+    assert hy.inputs["level_degc"] == 15.0
+    assert_allclose(hy.inputs["differences_dps"]["35"], 0.04, rtol=RTOL)
+    assert_allclose(hy.inputs["differences_dps"]["25"], 0.05, rtol=RTOL)
+    loop = res.series["thermal_loop"]
+    assert_allclose(loop.columns["temp_degc"], LEVELS)
+    assert_allclose(loop.columns["bias_dps"], BIASES, atol=1e-15)
+    assert_allclose(loop.columns["leg"], LEGS)
+    assert loop.units["bias_dps"] == "deg/s"
+    for r in res.results:
+        json.dumps(r.inputs)
+    json.dumps(loop.to_json())
+
+
+def test_v_output_is_converted_with_the_scale_factor() -> None:
+    # out = 2.5 + 0.0067 * b V with a = 0.0067 V/(deg/s): the deg/s results are the same
+    # (the constant 2.5/0.0067 deg/s cancels in every difference and slope).
+    t, y, temp = loop_record()
+    device = Device(output_unit="V", scale_factor=0.0067)
+    res = analyze_thermal(
+        t_s=t, out=2.5 + 0.0067 * y, temp_degc=temp, conditions=COND, device=device
+    )
+    assert_allclose(res.result("bias_hysteresis").value, 0.06, rtol=1e-8)
+    assert_allclose(res.result("bias_temp_coefficient").value, 13.6 / 1200, rtol=1e-8)
+    assert res.result("bias_hysteresis").inputs["scale_factor"] == 0.0067
+    with pytest.raises(ValueError, match="scale_factor"):
+        analyze_thermal(
+            t_s=t, out=y, temp_degc=temp, conditions=COND, device=Device(output_unit="LSB")
+        )
+
+
+def test_profile_without_a_tbase_plateau() -> None:
+    # Only the up leg 35 -> 45: no TBASE plateau and no level visited both ways; the slope
+    # still exists: (0.25 - 0.12) / 10.
+    t, y, temp = loop_record((35, 45), (0.12, 0.25))
+    res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=COND, device=Device())
+    lo = res.result("bias_temp_sensitivity_min")
+    assert lo.status == "inconclusive"
+    assert "t_base_degc = 25.0" in (lo.reason or "")
+    hy = res.result("bias_hysteresis")
+    assert hy.status == "inconclusive"
+    assert "ascending and descending" in (hy.reason or "")
+    assert_allclose(res.result("bias_temp_coefficient").value, 0.013, rtol=1e-9)
+
+
+def test_required_conditions_are_named() -> None:
+    t, y, temp = loop_record()
+    with pytest.raises(ValueError, match=r"conditions\.temp_step_degc is required"):
+        analyze_thermal(
+            t_s=t, out=y, temp_degc=temp, conditions=Conditions(t_base_degc=25.0), device=Device()
+        )
+    with pytest.raises(ValueError, match=r"conditions\.t_base_degc is required"):
+        analyze_thermal(
+            t_s=t,
+            out=y,
+            temp_degc=temp,
+            conditions=Conditions(temp_step_degc=10.0),
+            device=Device(),
+        )
+    bad = temp.copy()
+    bad[3] = np.nan
+    with pytest.raises(ValueError, match="temp_degc must be finite; row 3"):
+        analyze_thermal(t_s=t, out=y, temp_degc=bad, conditions=COND, device=Device())
+
+
+def test_noisy_thermal_loop() -> None:
+    # Truth: b(T) = 0.01 (T - 25) deg/s plus hysteresis h/2 = +0.015 after a rise and -0.015
+    # after a fall (the start counts as after a rise); chamber temperature noise 0.1 degC
+    # rms around each set point, 30 s ramps, 120 s plateaus at 10 Hz of which 20 s settle;
+    # white output noise 0.02 deg/s. Each plateau mean: 1000 samples, 0.02/sqrt(1000) =
+    # 6.3e-4 deg/s; a difference of two means 8.9e-4: every value is allowed 6e-3 deg/s
+    # (about 6 of those). Measured plateau temperatures differ from the set points by
+    # 0.1/sqrt(1000) degC: negligible against the 10 degC steps.
+    rng = np.random.default_rng(11)
+    fs, hold, ramp, h, slope = 10.0, 120.0, 30.0, 0.03, 0.01
+    temps: list[np.ndarray] = []
+    outs: list[np.ndarray] = []
+    direction = 1.0
+    for i, lv in enumerate(LEVELS):
+        if i:
+            prev = LEVELS[i - 1]
+            direction = 1.0 if lv > prev else -1.0
+            ramp_t = np.linspace(prev, lv, int(ramp * fs) + 2)[1:-1]
+            temps.append(ramp_t)
+            outs.append(slope * (ramp_t - 25) + 0.5 * rng.standard_normal(ramp_t.size))
+        n = int(hold * fs)
+        temps.append(lv + 0.1 * rng.standard_normal(n))
+        outs.append(slope * (lv - 25) + direction * h / 2 + 0.02 * rng.standard_normal(n))
+    temp, y = np.concatenate(temps), np.concatenate(outs)
+    t = np.arange(y.size) / fs
+    cond = Conditions(t_base_degc=25.0, temp_step_degc=10.0, settle_time_s=20.0, hold_time_s=hold)
+    res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=cond, device=Device())
+    tol = 6e-3
+    # min: at 5 degC (after a fall) -0.2 - 0.015 minus the start's +0.015 -> -0.23;
+    # max: at 45 degC (after a rise) +0.2 (same hysteresis sign as the start).
+    assert abs(res.result("bias_temp_sensitivity_min").value + 0.23) < tol  # type: ignore[operator]
+    assert abs(res.result("bias_temp_sensitivity_max").value - 0.20) < tol  # type: ignore[operator]
+    assert abs(res.result("bias_hysteresis").value - h) < tol  # type: ignore[operator]
+    # Coefficient: the hysteresis term is -h/2 on the down-leg points (35, 25, 15, 5) and +h/2
+    # elsewhere; its least-squares slope over T is sum((T - 25) s) h/2 / Sxx
+    # = (0 + 10 + 20 - 10 - 0 + 10 + 20 - 10 + 0) * 0.015 / 1200 = 40 * 0.015 / 1200 = 5e-4.
+    # Noise on the slope: 0.02/sqrt(1000) / sqrt(1200) = 1.8e-5; allowed 1e-4.
+    co = res.result("bias_temp_coefficient")
+    assert abs(co.value - (slope + 5e-4)) < 1e-4  # type: ignore[operator]
+    assert math.isfinite(co.uncertainty or math.nan)
+    assert_allclose(res.series["thermal_loop"].columns["leg"], LEGS)
