@@ -377,26 +377,32 @@ def noise_truth(
         f = np.logspace(math.log10(f_lo), math.log10(f_hi), 20_000)
         return math.sqrt(float(np.trapezoid(_one_sided_psd(p, f), f)))
 
+    bi_reading = adev_min / FLICKER_PLATEAU * 3600.0
     return {
-        "arw": _truth(p.arw_deg_per_sqrt_h, "deg/sqrt(h)", "model N (IEEE 952 white rate noise)"),
-        "bias_instability": _truth(
-            adev_min / FLICKER_PLATEAU * 3600.0,
-            "deg/h",
-            f"minimum of the model Allan deviation (tau {tau_min:.3g} s, up to record/10) / 0.664 "
-            f"(5.4.5.3); the model's B is {p.bias_instability_deg_per_h} deg/h",
+        "arw": _truth(
+            {"": p.arw_deg_per_sqrt_h, "model_fit": p.arw_deg_per_sqrt_h},
+            "deg/sqrt(h)",
+            "model N (IEEE 952 white rate noise), for the -1/2 line reading and the model fit",
         ),
-        "bias_instability_min": _truth(
-            adev_min * 3600.0, "deg/h", "raw minimum of the model Allan deviation"
+        "bias_instability": _truth(
+            {"": bi_reading, "model_fit": p.bias_instability_deg_per_h},
+            "deg/h",
+            f"5.4.5.3 reading: minimum of the model Allan deviation (tau {tau_min:.3g} s, up to "
+            f"record/10) / 0.664 = {bi_reading:.4g} deg/h; model fit: the model's B",
+        ),
+        "bias_instability_allan_minimum": _truth(
+            {"raw_minimum": adev_min * 3600.0},
+            "deg/h",
+            "raw minimum of the model Allan deviation (up to record/10)",
         ),
         "rate_random_walk": _truth(
             p.rate_random_walk_deg_per_h_per_sqrt_h, "deg/h/sqrt(h)", "model K (IEEE 952)"
         ),
         "quantization_noise": _truth(p.quantization_noise_deg, "deg", "model Q (IEEE 952)"),
         "noise_density": _truth(
-            math.sqrt(2.0) * p.arw_dps_per_sqrt_hz * 60.0,
-            "deg/sqrt(h)",
-            "sqrt(2) N, one-sided density of the white rate noise; 1 (deg/s)/sqrt(Hz) = "
-            "60 deg/sqrt(h)",
+            math.sqrt(2.0) * p.arw_dps_per_sqrt_hz,
+            "(deg/s)/sqrt(Hz)",
+            "sqrt(2) N, one-sided density of the white rate noise (guide 5.4.5.1)",
         ),
         "in_band_noise": _truth(
             rms(band), "deg/s", f"rms of the model PSD from 1/record to {band:g} Hz"

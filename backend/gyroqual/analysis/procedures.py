@@ -1,0 +1,252 @@
+"""One entry point for every run kind of IEC 62047-20 clause 5: :func:`analyze_run`.
+
+Dispatches a run's canonical channels (``t``, ``out``, ``rate``, ``temp``, ``vdd``, ``tilt``,
+``axis``, ``power``, ``ref``; units fixed by the run-file contract) to the family entry
+point of its kind and returns one :class:`~gyroqual.analysis.results.RunAnalysis`:
+
+=====================  ====================================================  ===========
+kind                   family entry point(s)                                 clause
+=====================  ====================================================  ===========
+rate_sweep             scale_factor.analyze_rate_sweep                       5.1.4.1
+rate_hold              scale_factor.analyze_rate_hold                        5.1.4.2
+cross_axis             cross_axis.analyze_cross_axis                         5.2.5
+static                 bias.analyze_static_bias + noise.analyze_noise        5.3.4.1, 5.4.5
+power_cycles           bias.analyze_power_cycles                             5.3.4.2
+power_on               bias.analyze_power_on                                 5.3.4.3
+thermal                bias.analyze_thermal                                  5.3.4.4
+supply_steps           bias.analyze_supply_steps                             5.3.4.4 f
+tilt                   bias.analyze_tilt                                     5.3.4.5
+frequency_response     frequency_response.analyze_frequency_response         5.5.5
+resolution             resolution.analyze_resolution                         5.6.4
+=====================  ====================================================  ===========
+
+For ``static`` the noise family gets the record after ``conditions.warmup_time_s`` (for
+``data_length_s`` when stated), converted to deg/s with
+:func:`~gyroqual.analysis.scale_factor.conversion_scale_factor` (never guessed: a V or LSB
+output without a scale factor raises ``ValueError``).
+
+Pure: numpy arrays and frozen dataclasses in, a frozen dataclass out.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from gyroqual.analysis import bias, cross_axis, frequency_response, noise, resolution, scale_factor
+from gyroqual.analysis.conditions import Conditions, Device
+from gyroqual.analysis.results import Result, RunAnalysis, Series
+
+#: Version of the analysis algorithms as a whole; stored with every result set.
+ALGORITHM_VERSION = "1.0"
+
+#: The run kinds, named after the standard's procedures (the run-file contract, issue 2).
+RUN_KINDS: tuple[str, ...] = (
+    "rate_sweep",
+    "rate_hold",
+    "cross_axis",
+    "static",
+    "power_cycles",
+    "power_on",
+    "thermal",
+    "supply_steps",
+    "tilt",
+    "frequency_response",
+    "resolution",
+)
+
+#: Channels each kind cannot do without (``t`` may be replaced by ``sample_rate_hz``).
+REQUIRED: dict[str, tuple[str, ...]] = {
+    "rate_sweep": ("out", "rate"),
+    "rate_hold": ("out", "rate"),
+    "cross_axis": ("out", "rate", "axis"),
+    "static": ("out",),
+    "power_cycles": ("out", "power"),
+    "power_on": ("out",),
+    "thermal": ("out", "temp"),
+    "supply_steps": ("out", "vdd"),
+    "tilt": ("out", "tilt"),
+    "frequency_response": ("out", "ref"),
+    "resolution": ("out", "rate"),
+}
+#: Kinds whose analysis needs a time axis (``t``, or ``conditions.sample_rate_hz``).
+NEEDS_TIME = frozenset(REQUIRED) - {"rate_sweep", "cross_axis"}
+
+
+def _channel(channels: Mapping[str, np.ndarray], name: str, kind: str) -> np.ndarray:
+    if name not in channels:
+        raise ValueError(f"a {kind} run needs the channel {name!r}; it has {sorted(channels)}")
+    return np.asarray(channels[name], dtype=float)
+
+
+def _time(
+    channels: Mapping[str, np.ndarray], conditions: Conditions, kind: str, n: int
+) -> np.ndarray | None:
+    if "t" in channels:
+        return np.asarray(channels["t"], dtype=float)
+    if conditions.sample_rate_hz is not None:
+        return np.arange(n, dtype=float) / conditions.sample_rate_hz
+    if kind in NEEDS_TIME:
+        raise ValueError(
+            f"a {kind} run needs the channel 't' (or conditions.sample_rate_hz); "
+            f"it has {sorted(channels)}"
+        )
+    return None
+
+
+def static_noise_window(t_s: np.ndarray, conditions: Conditions) -> tuple[slice, dict[str, Any]]:
+    """The samples of a static record the noise family analyses (5.4.5.2: after warm-up)."""
+    warmup = float(conditions.warmup_time_s or 0.0)
+    lo = int(np.searchsorted(t_s, t_s[0] + warmup - 1e-9, side="left"))
+    hi = t_s.size
+    if conditions.data_length_s is not None:
+        hi = int(np.searchsorted(t_s, t_s[0] + warmup + conditions.data_length_s, side="left"))
+    return slice(lo, hi), {
+        "noise_window_s": [float(t_s[lo] - t_s[0]), float(t_s[hi - 1] - t_s[0])]
+        if hi > lo
+        else None,
+        "noise_samples": hi - lo,
+        "noise_window": "after warmup_time_s, for data_length_s when stated (5.4.5.2)",
+    }
+
+
+def _static(
+    ch: Mapping[str, np.ndarray], t: np.ndarray, conditions: Conditions, device: Device
+) -> tuple[list[Result], dict[str, Series]]:
+    out = _channel(ch, "out", "static")
+    b = bias.analyze_static_bias(t_s=t, out=out, conditions=conditions, device=device)
+    a, a_src = scale_factor.conversion_scale_factor(device, None, None)
+    window, w_inputs = static_noise_window(t, conditions)
+    seg_t = t[window]
+    if seg_t.size < 3:
+        raise ValueError(
+            f"static: {seg_t.size} sample(s) after warmup_time_s; the noise analysis needs more"
+        )
+    dt = float(np.median(np.diff(seg_t)))
+    n = noise.analyze_noise(
+        out[window] / a,
+        dt_s=dt,
+        frequency_band_hz=device.frequency_band_hz,
+        arw_tau_range_s=conditions.arw_tau_range_s,
+        bias_instability_tau_range_s=conditions.bias_instability_tau_range_s,
+    )
+    extra = {**w_inputs, "conversion_scale_factor": a, "conversion_source": a_src}
+    noise_results = [replace(r, inputs={**r.inputs, **extra}) for r in n.results]
+    return [*b.results, *noise_results], {**b.series, **n.series}
+
+
+def _dispatch(
+    kind: str, ch: Mapping[str, np.ndarray], conditions: Conditions, device: Device
+) -> tuple[list[Result], dict[str, Series]]:
+    out = _channel(ch, "out", kind)
+    t = _time(ch, conditions, kind, out.size)
+    vdd = ch.get("vdd")
+    tt = t if t is not None else np.empty(0)  # kinds in NEEDS_TIME always have t here
+    calls: dict[str, Callable[[], Any]] = {
+        "rate_sweep": lambda: scale_factor.analyze_rate_sweep(
+            rate_dps=_channel(ch, "rate", kind),
+            out=out,
+            t_s=t,
+            vdd_v=vdd,
+            conditions=conditions,
+            device=device,
+        ),
+        "rate_hold": lambda: scale_factor.analyze_rate_hold(
+            rate_dps=_channel(ch, "rate", kind),
+            out=out,
+            t_s=t,
+            vdd_v=vdd,
+            conditions=conditions,
+            device=device,
+        ),
+        "cross_axis": lambda: cross_axis.analyze_cross_axis(
+            rate_dps=_channel(ch, "rate", kind),
+            out=out,
+            axis=_channel(ch, "axis", kind),
+            t_s=t,
+            vdd_v=vdd,
+            conditions=conditions,
+            device=device,
+        ),
+        "power_cycles": lambda: bias.analyze_power_cycles(
+            t_s=tt, out=out, power=_channel(ch, "power", kind), conditions=conditions, device=device
+        ),
+        "power_on": lambda: bias.analyze_power_on(
+            t_s=tt,
+            out=out,
+            conditions=conditions,
+            device=device,
+            power=_channel(ch, "power", kind) if "power" in ch else None,
+        ),
+        "thermal": lambda: bias.analyze_thermal(
+            t_s=tt,
+            out=out,
+            temp_degc=_channel(ch, "temp", kind),
+            conditions=conditions,
+            device=device,
+        ),
+        "supply_steps": lambda: bias.analyze_supply_steps(
+            t_s=tt, out=out, vdd_v=_channel(ch, "vdd", kind), conditions=conditions, device=device
+        ),
+        "tilt": lambda: bias.analyze_tilt(
+            t_s=tt,
+            out=out,
+            tilt_deg=_channel(ch, "tilt", kind),
+            conditions=conditions,
+            device=device,
+        ),
+        "frequency_response": lambda: frequency_response.analyze_frequency_response(
+            t_s=tt, out=out, ref_dps=_channel(ch, "ref", kind), conditions=conditions, device=device
+        ),
+        "resolution": lambda: resolution.analyze_resolution(
+            rate_dps=_channel(ch, "rate", kind),
+            out=out,
+            t_s=t,
+            vdd_v=vdd,
+            conditions=conditions,
+            device=device,
+        ),
+    }
+    if kind == "static":
+        assert t is not None
+        return _static(ch, t, conditions, device)
+    family = calls[kind]()
+    return list(family.results), dict(family.series)
+
+
+def analyze_run(
+    kind: str,
+    channels: Mapping[str, np.ndarray],
+    *,
+    conditions: Conditions,
+    device: Device,
+) -> RunAnalysis:
+    """Every result of one run of ``kind`` (IEC 62047-20 clause 5, see the module table).
+
+    Parameters
+    ----------
+    kind : run kind (``rate_sweep`` ... ``resolution``).
+    channels : canonical channel name -> 1-D float array in the contract's units (``out``
+        in ``device.output_unit``; ``axis`` as codes x = 0, y = 1, z = 2).
+    conditions : the run's specified conditions (Tables 5 to 8).
+    device : device facts (output unit, scale factor for conversion, datasheet values).
+
+    Returns
+    -------
+    RunAnalysis with the family's results and series and :data:`ALGORITHM_VERSION`.
+
+    Raises
+    ------
+    ValueError naming an unknown kind, a missing channel, or what the family rejects.
+    """
+    if kind not in REQUIRED:
+        raise ValueError(f"unknown run kind {kind!r}; known: {', '.join(RUN_KINDS)}")
+    for name in REQUIRED[kind]:
+        _channel(channels, name, kind)
+    results, series = _dispatch(kind, channels, conditions, device)
+    return RunAnalysis(
+        kind=kind, results=tuple(results), series=series, algorithm_version=ALGORITHM_VERSION
+    )
