@@ -202,3 +202,39 @@ def lag1_autocorrelation(x: np.ndarray, m: int, order: int) -> float:  # pragma:
     if den == 0.0:
         return np.nan
     return num / den
+
+
+@njit(cache=True, fastmath=False, nogil=True)
+def lag1_autocorrelation_detrended(x: np.ndarray, m: int) -> float:  # pragma: no cover
+    """Lag-1 autocorrelation of the m-sample rate averages after a least-squares line is removed.
+
+    The averages (times m) are ``z[k] = x[(k+1) m] - x[k m]``; the line ``a + b k`` fitted to
+    them is removed before the autocorrelation (Riley and Greenhall remove the frequency drift
+    before identifying the noise). Three passes over the decimated phase, no temporary array.
+    NaN when fewer than 3 averages.
+    """
+    n = (x.size - 1) // m
+    if n < 3:
+        return np.nan
+    sz = 0.0
+    skz = 0.0
+    for k in range(n):
+        z = x[(k + 1) * m] - x[k * m]
+        sz += z
+        skz += k * z
+    kbar = (n - 1) / 2.0
+    zbar = sz / n
+    skk = n * (n * n - 1.0) / 12.0  # sum (k - kbar)^2
+    b = (skz - kbar * sz) / skk
+    num = 0.0
+    den = 0.0
+    prev = (x[m] - x[0]) - zbar - b * (0.0 - kbar)
+    den += prev * prev
+    for k in range(1, n):
+        cur = (x[(k + 1) * m] - x[k * m]) - zbar - b * (k - kbar)
+        num += prev * cur
+        den += cur * cur
+        prev = cur
+    if den == 0.0:
+        return np.nan
+    return num / den
