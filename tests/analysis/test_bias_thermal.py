@@ -34,15 +34,15 @@ COND = Conditions(t_base_degc=25.0, temp_step_degc=10.0, settle_time_s=5.0, hold
 
 
 def loop_record(
-    levels: tuple[float, ...] = LEVELS, biases: tuple[float, ...] = BIASES
+    levels: tuple[float, ...] = LEVELS, biases: tuple[float, ...] = BIASES, ramp_samples: int = 4
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     temp: list[float] = []
     out: list[float] = []
     for i, (lv, b) in enumerate(zip(levels, biases, strict=True)):
         if i:
             prev = levels[i - 1]
-            temp += list(np.linspace(prev, lv, 6)[1:-1])  # 4 ramp samples
-            out += [99.0] * 4
+            temp += list(np.linspace(prev, lv, ramp_samples + 2)[1:-1])
+            out += [99.0] * ramp_samples
         temp += [float(lv)] * 20
         out += [99.0] * 5 + [b] * 15
     return np.arange(len(temp), dtype=float), np.array(out), np.array(temp)
@@ -77,6 +77,16 @@ def test_thermal_loop_hand_case() -> None:
     for r in res.results:
         json.dumps(r.inputs)
     json.dumps(loop.to_json())
+
+
+def test_slow_ramp_samples_inside_the_tolerance_are_not_averaged() -> None:
+    # 10 ramp samples per 10 degC step: the first and last are 10/11 = 0.91 degC from a
+    # level, inside the 1 degC tolerance, and carry output 99. The plateau is trimmed to its
+    # core (within tolerance/4 of its median), so they stay out and the hand values hold.
+    t, y, temp = loop_record(ramp_samples=10)
+    res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=COND, device=Device())
+    assert_allclose(res.series["thermal_loop"].columns["bias_dps"], BIASES, atol=1e-15)
+    assert_allclose(res.result("bias_hysteresis").value, 0.06, rtol=RTOL)
 
 
 def test_v_output_is_converted_with_the_scale_factor() -> None:

@@ -49,6 +49,7 @@ from gyroqual.analysis._fit import fit_line
 from gyroqual.analysis._segments import Plateau, find_plateaus
 from gyroqual.analysis.conditions import Conditions, Device
 from gyroqual.analysis.results import Result, Series, Unit
+from gyroqual.analysis.scale_factor import conversion_scale_factor
 
 #: Number of contiguous batches for the batch-means uncertainty of a mean.
 N_BATCHES = 10
@@ -129,21 +130,23 @@ def _required(conditions: Conditions, name: str, kind: str) -> float:
 
 
 def _conversion(device: Device, *, required: bool) -> tuple[float | None, dict[str, Any]]:
-    """Divisor from output units to deg/s (None: stay in output units) and its inputs."""
-    if device.output_unit == "dps":
-        return 1.0, {"output_unit": "dps", "conversion": "output already in deg/s"}
-    if device.scale_factor is None:
+    """Divisor from output units to deg/s (None: stay in output units) and its inputs.
+
+    The scale factor is the one :func:`scale_factor.conversion_scale_factor` gives (the
+    device's, or unity for a deg/s output without one); it is never guessed.
+    """
+    try:
+        a, source = conversion_scale_factor(device, None, None)
+    except ValueError:
         if required:
-            raise ValueError(
-                f"scale_factor is required to convert {device.output_unit} output to deg/s "
-                "(device.scale_factor, output unit per deg/s; never guessed)"
-            )
+            raise
         return None, {"output_unit": device.output_unit, "conversion": "none: no scale_factor"}
-    return float(device.scale_factor), {
+    unit = "deg/s" if device.output_unit == "dps" else device.output_unit
+    return a, {
         "output_unit": device.output_unit,
-        "conversion": f"out / scale_factor ({device.output_unit}/(deg/s))",
-        "scale_factor": float(device.scale_factor),
-        "scale_factor_source": device.scale_factor_source,
+        "conversion": f"out / scale_factor ({unit}/(deg/s))",
+        "scale_factor": a,
+        "scale_factor_source": source,
     }
 
 
@@ -261,10 +264,32 @@ def _level_plateaus(
             kept.append((p.start, p.stop, k))
     plateaus: list[tuple[Plateau, int]] = []
     for start, stop, k in kept:
+        start, stop = _trim_to_core(channel, start, stop, tolerance)
         settled = int(np.searchsorted(t, t[start] + settle_time_s, side="left"))
         if stop - settled >= 1:
             plateaus.append((Plateau(start, stop, settled, float(levels[k])), k))
     return plateaus
+
+
+def _trim_to_core(channel: np.ndarray, start: int, stop: int, tolerance: float) -> tuple[int, int]:
+    """Trim a plateau to the samples where the channel really holds still.
+
+    A slow ramp (a chamber at a few degC/min) spends a while inside ``tolerance`` of a level
+    while arriving and leaving; those samples would enter the steady part at its end (the
+    settling time only trims the start) with the bias of the next leg. The core band is
+    ``max(tolerance / 4, 4 * 1.4826 * MAD)`` of the channel around its median over the
+    plateau (MAD: the median absolute deviation, 1.4826 MAD = the standard deviation of
+    Gaussian noise), at most ``tolerance``; the plateau runs from its first to its last
+    sample inside the band.
+    """
+    seg = channel[start:stop]
+    med = float(np.median(seg))
+    mad = float(np.median(np.abs(seg - med)))
+    band = min(tolerance, max(tolerance / 4.0, 4.0 * 1.4826 * mad))
+    inside = np.flatnonzero(np.abs(seg - med) <= band)
+    if inside.size == 0:
+        return start, stop
+    return start + int(inside[0]), start + int(inside[-1]) + 1
 
 
 def _step_plateaus(
