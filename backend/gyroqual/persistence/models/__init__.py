@@ -8,21 +8,26 @@ from gyroqual.persistence.models.equipment import EQUIPMENT_KINDS, Equipment
 from gyroqual.persistence.models.gyro_model import IEC_CATEGORIES, OUTPUT_KINDS, GyroModel
 from gyroqual.persistence.models.lot import Lot
 from gyroqual.persistence.models.plan_measurement import PlanMeasurement
+from gyroqual.persistence.models.result import RESULT_STATUSES, ResultRow
 from gyroqual.persistence.models.run import RUN_FORMATS, RUN_STATUSES, Run
 from gyroqual.persistence.models.run_channel import RunChannel
 from gyroqual.persistence.models.run_equipment import RunEquipment
 from gyroqual.persistence.models.run_import_profile import ImportProfileRow
 from gyroqual.persistence.models.station import Station
 from gyroqual.persistence.models.test_plan import TestPlan
+from gyroqual.persistence.models.verdict import DECISION_RULES, VERDICT_VALUES, VerdictRow
 
 __all__ = [
     "CAMPAIGN_STATUSES",
+    "DECISION_RULES",
     "EQUIPMENT_KINDS",
     "IEC_CATEGORIES",
     "INPUT_AXES",
     "OUTPUT_KINDS",
+    "RESULT_STATUSES",
     "RUN_FORMATS",
     "RUN_STATUSES",
+    "VERDICT_VALUES",
     "Base",
     "Campaign",
     "DatasheetLimit",
@@ -32,9 +37,11 @@ __all__ = [
     "ImportProfileRow",
     "Lot",
     "PlanMeasurement",
+    "ResultRow",
     "Run",
     "RunChannel",
     "RunEquipment",
     "Station",
     "TestPlan",
+    "VerdictRow",
 ]
