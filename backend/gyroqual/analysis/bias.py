@@ -1307,8 +1307,8 @@ def analyze_tilt(
     per ``conditions.gravity_orientation``, signed, in (deg/s)/g, with its standard error.
     The Earth-rate component along a tilting input axis changes with the angle (at most
     4.2e-3 deg/s); it is not corrected. With 3 or more angles, ``inputs`` also hold a fit of
-    the bias over both ``sin(gamma)`` and ``cos(gamma)``: in the parallel set-up the
-    acceleration along the input axis is ``g0 cos(gamma)`` (see :func:`_two_axis_fit`).
+    the bias over both ``sin(gamma)`` and ``cos(gamma)``: with the input axis facing up at
+    ``gamma = 0`` the acceleration along it is ``g0 cos(gamma)`` (see :func:`_two_axis_fit`).
 
     Parameters
     ----------
@@ -1414,13 +1414,14 @@ def analyze_tilt(
 def _two_axis_fit(angles_deg: np.ndarray, bias: np.ndarray, orientation: str) -> dict[str, Any]:
     """Least-squares ``bias = b + k_sin sin(gamma) + k_cos cos(gamma)``, for ``inputs``.
 
-    (28) takes ``Alin = g0 sin(gamma)`` for both set-ups. With the input axis parallel to
-    gravity and facing up at ``gamma = 0`` (5.3.4.5.2 e), turning the table by ``gamma``
-    leaves ``g0 cos(gamma)`` along the input axis and puts ``g0 sin(gamma)`` across it, so
-    the slope over ``sin(gamma)`` of (28) is then the sensitivity to the cross component and
-    ``k_cos`` the one to the along-axis component. The two regressors are orthogonal over a
-    set of angles symmetric about 0, so the (28) slope is unchanged by the cos term. Needs at
-    least 3 distinct angles with ``cos(gamma)`` varying by more than 1e-3.
+    (28) takes ``Alin = g0 sin(gamma)`` for both set-ups, which is the acceleration along
+    the input axis when the axis is horizontal at ``gamma = 0`` and the table tilts it
+    toward the vertical. If instead the input axis faces up at ``gamma = 0`` (the reading
+    of 5.3.4.5.2 e), the along-axis acceleration is ``g0 cos(gamma)`` and ``g0 sin(gamma)``
+    lies across it. The two-term fit separates the two components whichever convention
+    the station used; the two regressors are orthogonal over angles symmetric about 0, so
+    the (28) slope is unchanged by the cos term there. Needs at least 3 distinct angles
+    with ``cos(gamma)`` varying by more than 1e-3.
     """
     rad = np.radians(angles_deg)
     if np.unique(np.round(angles_deg, 6)).size < 3 or float(np.ptp(np.cos(rad))) <= 1e-3:
@@ -1428,8 +1429,8 @@ def _two_axis_fit(angles_deg: np.ndarray, bias: np.ndarray, orientation: str) ->
     design = np.column_stack((np.ones_like(rad), np.sin(rad), np.cos(rad)))
     coef, *_ = np.linalg.lstsq(design, bias, rcond=None)
     note = (
-        "input axis up at gamma = 0 (5.3.4.5.2 e): g0 cos(gamma) lies along the input axis, "
-        "g0 sin(gamma) across it; k_cos is the along-axis (physically parallel) sensitivity"
+        "k_sin is (28)'s Out,gp when the input axis is horizontal at gamma = 0; if it faces "
+        "up at gamma = 0 (5.3.4.5.2 e), k_cos is the along-axis sensitivity instead"
         if orientation == "parallel"
         else "table axis along the input axis (5.3.4.5.3 b): g0 sin(gamma) and g0 cos(gamma) "
         "are the two cross components"
