@@ -37,4 +37,6 @@ def get_session(request: Request) -> Iterator[Session]:
 
 
 SettingsDep = Annotated[Settings, Depends(get_app_settings)]
-SessionDep = Annotated[Session, Depends(get_session)]
+# scope="function": commit (and the after-commit jobs) before the response is sent, so a
+# client that got 201 can read the row at once and a failed commit is answered as an error.
+SessionDep = Annotated[Session, Depends(get_session, scope="function")]
