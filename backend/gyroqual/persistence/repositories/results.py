@@ -1,0 +1,75 @@
+"""Queries on ``results`` (versioned: the current rows have ``superseded_at`` NULL)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from datetime import datetime
+
+from sqlalchemy import func, select, update
+from sqlalchemy.orm import Session
+
+from gyroqual.persistence.models import ResultRow
+
+
+def current_for_run(session: Session, *, run_id: int) -> Sequence[ResultRow]:
+    """The current result set of one run, by key then qualifier."""
+    stmt = (
+        select(ResultRow)
+        .where(ResultRow.run_id == run_id, ResultRow.superseded_at.is_(None))
+        .order_by(ResultRow.key, ResultRow.qualifier, ResultRow.id)
+    )
+    return session.scalars(stmt).all()
+
+
+def current_for_dut(
+    session: Session, *, dut_id: int, dut_level_only: bool = False
+) -> Sequence[ResultRow]:
+    """Every current result of a DUT (of its runs and DUT-level ones), by key."""
+    stmt = select(ResultRow).where(ResultRow.dut_id == dut_id, ResultRow.superseded_at.is_(None))
+    if dut_level_only:
+        stmt = stmt.where(ResultRow.run_id.is_(None))
+    return session.scalars(stmt.order_by(ResultRow.key, ResultRow.qualifier, ResultRow.id)).all()
+
+
+def history_for_run(session: Session, *, run_id: int) -> Sequence[ResultRow]:
+    """Every version of every result of a run, oldest version first."""
+    stmt = (
+        select(ResultRow)
+        .where(ResultRow.run_id == run_id)
+        .order_by(ResultRow.version, ResultRow.key, ResultRow.qualifier)
+    )
+    return session.scalars(stmt).all()
+
+
+def max_version(session: Session, *, dut_id: int, run_id: int | None) -> int:
+    """The highest version stored for a run (or for a DUT's DUT-level results); 0 if none."""
+    stmt = select(func.max(ResultRow.version))
+    if run_id is None:
+        stmt = stmt.where(ResultRow.dut_id == dut_id, ResultRow.run_id.is_(None))
+    else:
+        stmt = stmt.where(ResultRow.run_id == run_id)
+    return int(session.scalar(stmt) or 0)
+
+
+def supersede(session: Session, *, ids: Iterable[int], at: datetime) -> int:
+    """Stamp ``superseded_at`` on the rows ``ids``; the number of rows stamped."""
+    id_list = list(ids)
+    if not id_list:
+        return 0
+    res = session.execute(
+        update(ResultRow)
+        .where(ResultRow.id.in_(id_list), ResultRow.superseded_at.is_(None))
+        .values(superseded_at=at)
+        .execution_options(synchronize_session="fetch")
+    )
+    return int(getattr(res, "rowcount", 0) or 0)
+
+
+def add_all(session: Session, rows: Sequence[ResultRow]) -> Sequence[ResultRow]:
+    session.add_all(rows)
+    session.flush()
+    return rows
+
+
+def get(session: Session, result_id: int) -> ResultRow | None:
+    return session.get(ResultRow, result_id)
