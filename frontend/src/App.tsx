@@ -1,0 +1,78 @@
+/** Layout and routes: one route folder per user task; every page is reachable by URL. */
+
+import { useEffect } from "react";
+import { Link, Navigate, NavLink, Route, Routes, useLocation } from "react-router";
+import { LotsPage } from "./routes/lots/LotsPage";
+import { LotPage } from "./routes/lot/LotPage";
+import { ModelsPage } from "./routes/models/ModelsPage";
+import { ModelPage } from "./routes/models/ModelPage";
+import { PlansPage } from "./routes/plans/PlansPage";
+import { PlanPage } from "./routes/plans/PlanPage";
+import { UploadPage } from "./routes/runs/UploadPage";
+
+const NAV = [
+  { to: "/lots", label: "Lots" },
+  { to: "/models", label: "Models & limits" },
+  { to: "/plans", label: "Plans" },
+  { to: "/runs/upload", label: "Upload runs" },
+];
+
+/** Moves focus to the main content after a route change, for keyboard and screen readers. */
+function FocusOnNavigate() {
+  const { pathname } = useLocation();
+  useEffect(() => {
+    document.getElementById("main")?.focus({ preventScroll: true });
+  }, [pathname]);
+  return null;
+}
+
+function NotFound() {
+  const { pathname } = useLocation();
+  return (
+    <section>
+      <h1>Page not found</h1>
+      <p>
+        There is no page at <code>{pathname}</code>. <Link to="/lots">Go to the lots</Link>.
+      </p>
+    </section>
+  );
+}
+
+export function App() {
+  return (
+    <>
+      <a className="skip" href="#main">
+        Skip to content
+      </a>
+      <header className="top">
+        <Link to="/lots" className="brand" aria-label="gyroqual home">
+          gyroqual
+        </Link>
+        <span className="tagline">IEC 62047-20 gyroscope qualification</span>
+        <nav aria-label="Main">
+          <ul>
+            {NAV.map((n) => (
+              <li key={n.to}>
+                <NavLink to={n.to}>{n.label}</NavLink>
+              </li>
+            ))}
+          </ul>
+        </nav>
+      </header>
+      <FocusOnNavigate />
+      <main id="main" tabIndex={-1}>
+        <Routes>
+          <Route path="/" element={<Navigate to="/lots" replace />} />
+          <Route path="/lots" element={<LotsPage />} />
+          <Route path="/lots/:lotId" element={<LotPage />} />
+          <Route path="/models" element={<ModelsPage />} />
+          <Route path="/models/:modelId" element={<ModelPage />} />
+          <Route path="/plans" element={<PlansPage />} />
+          <Route path="/plans/:planId" element={<PlanPage />} />
+          <Route path="/runs/upload" element={<UploadPage />} />
+          <Route path="*" element={<NotFound />} />
+        </Routes>
+      </main>
+    </>
+  );
+}

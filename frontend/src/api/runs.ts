@@ -1,0 +1,158 @@
+/**
+ * Run upload: `POST /api/v1/runs`, multipart with `file` (the data) and `meta` (JSON), per the
+ * platform contract of issue 2 (docs/run-files.md). 201: a new run; 200: the same bytes for the
+ * same DUT and kind were already stored, the existing run is returned.
+ *
+ * The meta and answer shapes are written here after backend/gyroqual/runfiles/meta.py
+ * (RunMeta) until the route is in the OpenAPI; then they come from schema.ts.
+ */
+
+import { ApiError } from "./problem";
+
+export const RUN_KINDS = [
+  { kind: "rate_sweep", clause: "5.1.4.1", title: "Scale factor: stepped rates" },
+  { kind: "rate_hold", clause: "5.1.4.2", title: "Scale factor stability at held rates" },
+  { kind: "cross_axis", clause: "5.2.5", title: "Cross axis sensitivity" },
+  { kind: "static", clause: "5.3.4.1, 5.4.5", title: "Static: bias and noise (Allan)" },
+  { kind: "power_cycles", clause: "5.3.4.2", title: "Bias repeatability: power cycles" },
+  { kind: "power_on", clause: "5.3.4.3", title: "Bias drift after power on, start-up" },
+  { kind: "thermal", clause: "5.3.4.4", title: "Bias over temperature" },
+  { kind: "supply_steps", clause: "5.3.4.4 f", title: "Bias ratiometric error: supply steps" },
+  { kind: "tilt", clause: "5.3.4.5", title: "Linear g sensitivity: tilt" },
+  { kind: "frequency_response", clause: "5.5.5", title: "Frequency response" },
+  { kind: "resolution", clause: "5.6.4", title: "Resolution" },
+] as const;
+
+export type RunKind = (typeof RUN_KINDS)[number]["kind"];
+export type OutputUnit = "V" | "LSB" | "dps";
+
+export interface RunMeta {
+  dut: string;
+  kind: RunKind;
+  campaign?: number | string;
+  output_unit: OutputUnit;
+  scale_factor?: number;
+  conditions: Record<string, unknown>;
+  equipment: (number | string)[];
+  notes: string;
+  station?: number | string;
+  plan_measurement?: number;
+}
+
+/** What the API answers for an accepted upload (fields read defensively until typed). */
+export interface RunAccepted {
+  id: number;
+  sha256: string;
+  status: string;
+  created: boolean;
+  raw: Record<string, unknown>;
+}
+
+export interface UploadProgress {
+  loaded: number;
+  total: number;
+}
+
+/**
+ * The meta JSON from the form's fields; empty optional fields are left out, and a campaign
+ * given as digits is sent as its id. Throws an Error naming the field that is wrong.
+ */
+export function buildRunMeta(form: {
+  dut: string;
+  kind: string;
+  campaign: string;
+  outputUnit: string;
+  scaleFactor: string;
+  conditionsJson: string;
+  equipment: string;
+  notes: string;
+  planMeasurement?: number | null;
+}): RunMeta {
+  const dut = form.dut.trim();
+  if (!dut) throw new Error("DUT serial: required");
+  if (!RUN_KINDS.some((k) => k.kind === form.kind)) throw new Error(`Kind: unknown run kind "${form.kind}"`);
+  if (!["V", "LSB", "dps"].includes(form.outputUnit)) throw new Error("Output unit: V, LSB or dps");
+  let conditions: unknown = {};
+  if (form.conditionsJson.trim()) {
+    try {
+      conditions = JSON.parse(form.conditionsJson);
+    } catch (e) {
+      throw new Error(`Conditions: not valid JSON (${(e as Error).message})`);
+    }
+    if (typeof conditions !== "object" || conditions === null || Array.isArray(conditions)) {
+      throw new Error("Conditions: must be a JSON object of condition fields");
+    }
+  }
+  const meta: RunMeta = {
+    dut,
+    kind: form.kind as RunKind,
+    output_unit: form.outputUnit as OutputUnit,
+    conditions: conditions as Record<string, unknown>,
+    equipment: form.equipment
+      .split(/[\s,;]+/)
+      .filter(Boolean)
+      .map((e) => (/^\d+$/.test(e) ? Number(e) : e)),
+    notes: form.notes,
+  };
+  const campaign = form.campaign.trim();
+  if (campaign) meta.campaign = /^\d+$/.test(campaign) ? Number(campaign) : campaign;
+  const sf = form.scaleFactor.trim();
+  if (sf) {
+    const v = Number(sf);
+    if (!Number.isFinite(v) || v === 0) throw new Error("Scale factor: a non-zero number");
+    meta.scale_factor = v;
+  }
+  if (form.planMeasurement) meta.plan_measurement = form.planMeasurement;
+  return meta;
+}
+
+function accepted(status: number, body: unknown): RunAccepted {
+  const b = (typeof body === "object" && body !== null ? body : {}) as Record<string, unknown>;
+  const run = (typeof b.run === "object" && b.run !== null ? b.run : b) as Record<string, unknown>;
+  return {
+    id: Number(run.id ?? run.run_id),
+    sha256: String(run.sha256 ?? run.file_sha256 ?? ""),
+    status: String(run.status ?? ""),
+    created: status === 201,
+    raw: b,
+  };
+}
+
+/**
+ * Upload one file with its meta, reporting progress (XMLHttpRequest: fetch has no upload
+ * progress). Resolves with the accepted run, rejects with an ApiError (problem text).
+ */
+export function uploadRun(
+  file: File,
+  meta: RunMeta,
+  onProgress?: (p: UploadProgress) => void,
+  signal?: AbortSignal,
+): Promise<RunAccepted> {
+  return new Promise((resolve, reject) => {
+    const xhr = new XMLHttpRequest();
+    xhr.open("POST", "/api/v1/runs");
+    xhr.setRequestHeader("Accept", "application/json, application/problem+json");
+    xhr.upload.onprogress = (e) => {
+      if (onProgress && e.lengthComputable) onProgress({ loaded: e.loaded, total: e.total });
+    };
+    xhr.onerror = () => reject(new TypeError("network error during upload"));
+    xhr.onabort = () => reject(new DOMException("upload cancelled", "AbortError"));
+    xhr.onload = () => {
+      let body: unknown = xhr.responseText;
+      if ((xhr.getResponseHeader("content-type") ?? "").includes("json")) {
+        try {
+          body = JSON.parse(xhr.responseText);
+        } catch {
+          /* keep the text */
+        }
+      }
+      if (xhr.status >= 200 && xhr.status < 300) resolve(accepted(xhr.status, body));
+      else reject(new ApiError(xhr.status, body, xhr.statusText));
+    };
+    signal?.addEventListener("abort", () => xhr.abort());
+    const form = new FormData();
+    form.append("meta", JSON.stringify(meta));
+    form.append("file", file, file.name);
+    xhr.send(form);
+  });
+}

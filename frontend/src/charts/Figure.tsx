@@ -1,0 +1,85 @@
+/**
+ * <Figure>: renders plotly figure JSON served by the API. It owns its plotly instance through
+ * a ref (no global DOM ids, so a page can hold several), loads plotly.js on first use (the
+ * bundle is large; pages without charts do not pay for it) and purges it on unmount.
+ */
+
+import { useEffect, useRef, useState } from "react";
+import { errorText } from "../api/problem";
+import { request } from "../api/client";
+import { axesWithoutUnits, isFigureJson, prepareFigure, type FigureJson } from "./figure";
+import { ErrorBox } from "../components/ErrorBox";
+
+type PlotlyModule = typeof import("plotly.js-dist-min");
+let plotly: Promise<PlotlyModule> | null = null;
+function loadPlotly(): Promise<PlotlyModule> {
+  plotly ??= import("plotly.js-dist-min").then(
+    (m) => ((m as unknown as { default?: PlotlyModule }).default ?? m) as PlotlyModule,
+  );
+  return plotly;
+}
+
+export interface FigureProps {
+  /** Figure JSON ({data, layout}) as the API serves it. */
+  figure: FigureJson;
+  /** Accessible name of the chart (what it shows). */
+  label: string;
+  height?: number;
+}
+
+export function Figure({ figure, label, height }: FigureProps) {
+  const ref = useRef<HTMLDivElement>(null);
+  const [error, setError] = useState<string | null>(null);
+  const missingUnits = axesWithoutUnits(figure);
+
+  useEffect(() => {
+    const el = ref.current;
+    if (!el) return;
+    let cancelled = false;
+    const prepared = prepareFigure(figure, { height });
+    loadPlotly()
+      .then((Plotly) => {
+        if (cancelled) return;
+        // Plotly's own types are stricter than served JSON; the API builds valid figures.
+        return Plotly.react(el, prepared.data as never, prepared.layout as never, prepared.config as never);
+      })
+      .catch((e: unknown) => setError(`Could not draw the chart: ${errorText(e)}`));
+    return () => {
+      cancelled = true;
+      void loadPlotly().then((Plotly) => Plotly.purge(el));
+    };
+  }, [figure, height]);
+
+  return (
+    <figure className="figure">
+      <div ref={ref} role="img" aria-label={label} className="figure-plot" />
+      <figcaption>{label}</figcaption>
+      {missingUnits.length > 0 && (
+        <p className="warn">Axis without a unit in its title: {missingUnits.join(", ")}</p>
+      )}
+      {error && <ErrorBox message={error} />}
+    </figure>
+  );
+}
+
+/** A figure fetched from an API route (e.g. /api/v1/duts/{id}/figures/allan). */
+export function RemoteFigure({ src, label, height }: { src: string; label: string; height?: number }) {
+  const [fig, setFig] = useState<FigureJson | null>(null);
+  const [error, setError] = useState<string | null>(null);
+  useEffect(() => {
+    const ctrl = new AbortController();
+    setError(null);
+    request(src, { signal: ctrl.signal })
+      .then((body) => {
+        if (isFigureJson(body)) setFig(body);
+        else setError(`${src} did not answer a plotly figure ({data, layout}).`);
+      })
+      .catch((e: unknown) => {
+        if (!ctrl.signal.aborted) setError(errorText(e));
+      });
+    return () => ctrl.abort();
+  }, [src]);
+  if (error) return <ErrorBox message={error} />;
+  if (!fig) return <p className="loading">Loading chart…</p>;
+  return <Figure figure={fig} label={label} height={height} />;
+}

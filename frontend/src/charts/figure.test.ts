@@ -1,0 +1,42 @@
+import { describe, expect, it } from "vitest";
+import { axesWithoutUnits, axisTitle, isFigureJson, prepareFigure, type FigureJson } from "./figure";
+
+// The shape plotly's Python `fig.to_json()` serves for an Allan deviation plot (log-log).
+const allan: FigureJson = {
+  data: [
+    { type: "scatter", x: [0.01, 0.1, 1, 10], y: [0.1, 0.03, 0.01, 0.006], name: "ADEV" },
+  ],
+  layout: {
+    xaxis: { type: "log", title: { text: "tau [s]" } },
+    yaxis: { type: "log", title: { text: "Allan deviation [deg/h]" } },
+    annotations: [{ text: "N = 0.08 deg/sqrt(h)" }],
+  },
+};
+
+describe("figure JSON", () => {
+  it("recognises a plotly figure", () => {
+    expect(isFigureJson(allan)).toBe(true);
+    expect(isFigureJson({ data: "x" })).toBe(false);
+    expect(isFigureJson(null)).toBe(false);
+  });
+  it("keeps the served log axes, titles and annotations, adds display defaults", () => {
+    const p = prepareFigure(allan, { height: 300 });
+    const x = p.layout.xaxis as { type: string };
+    expect(x.type).toBe("log");
+    expect((p.layout.yaxis as { type: string }).type).toBe("log");
+    expect(p.layout.annotations).toEqual([{ text: "N = 0.08 deg/sqrt(h)" }]);
+    expect(p.layout.height).toBe(300);
+    expect(p.config).toMatchObject({ responsive: true, displaylogo: false });
+  });
+  it("lets the served layout win over the defaults", () => {
+    const p = prepareFigure({ data: [], layout: { height: 600, margin: { l: 1 } } });
+    expect(p.layout.height).toBe(600);
+    expect(p.layout.margin).toEqual({ l: 1 });
+  });
+  it("finds the axes whose title states no unit", () => {
+    expect(axesWithoutUnits(allan)).toEqual([]);
+    const bode: FigureJson = { data: [], layout: { xaxis: { title: "frequency (Hz)" }, yaxis2: { title: { text: "phase" } } } };
+    expect(axisTitle((bode.layout as Record<string, unknown>).xaxis)).toBe("frequency (Hz)");
+    expect(axesWithoutUnits(bode)).toEqual(["yaxis2"]);
+  });
+});

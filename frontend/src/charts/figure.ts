@@ -1,0 +1,70 @@
+/**
+ * Figure JSON as the API serves it (plotly's `fig.to_json()` from the Python plotly package:
+ * {data, layout, frames?}), prepared for the page: responsive, our font, no plotly logo,
+ * axis types (log for Allan and Bode frequency) and titles (with units) kept as served.
+ */
+
+export interface FigureJson {
+  data: Record<string, unknown>[];
+  layout?: Record<string, unknown>;
+  frames?: Record<string, unknown>[];
+  config?: Record<string, unknown>;
+}
+
+export interface PreparedFigure {
+  data: Record<string, unknown>[];
+  layout: Record<string, unknown>;
+  config: Record<string, unknown>;
+}
+
+/** True when `v` has the shape of a plotly figure (a `data` array of trace objects). */
+export function isFigureJson(v: unknown): v is FigureJson {
+  if (typeof v !== "object" || v === null) return false;
+  const d = (v as { data?: unknown }).data;
+  return Array.isArray(d) && d.every((t) => typeof t === "object" && t !== null);
+}
+
+/** Axis keys of a layout (xaxis, xaxis2, yaxis, ...). */
+export function axisKeys(layout: Record<string, unknown>): string[] {
+  return Object.keys(layout).filter((k) => /^[xy]axis\d*$/.test(k));
+}
+
+/** The text of an axis title, whether given as a string or as {text}. */
+export function axisTitle(axis: unknown): string {
+  if (typeof axis !== "object" || axis === null) return "";
+  const t = (axis as { title?: unknown }).title;
+  if (typeof t === "string") return t;
+  if (typeof t === "object" && t !== null && typeof (t as { text?: unknown }).text === "string") {
+    return (t as { text: string }).text;
+  }
+  return "";
+}
+
+/**
+ * Axes whose title states no unit ("[unit]" or "(unit)"): a chart without units is a bug, so
+ * the Figure component shows these next to the plot instead of hiding the problem.
+ */
+export function axesWithoutUnits(fig: FigureJson): string[] {
+  const layout = fig.layout ?? {};
+  return axisKeys(layout).filter((k) => !/[[(].+[\])]/.test(axisTitle(layout[k])));
+}
+
+/** The served figure with our display defaults; the served layout wins where it says. */
+export function prepareFigure(fig: FigureJson, opts: { height?: number; title?: string } = {}): PreparedFigure {
+  const served = fig.layout ?? {};
+  const layout: Record<string, unknown> = {
+    autosize: true,
+    height: opts.height ?? 420,
+    margin: { l: 70, r: 20, t: 40, b: 60 },
+    font: { family: "system-ui, -apple-system, Segoe UI, Roboto, sans-serif", size: 13 },
+    paper_bgcolor: "rgba(0,0,0,0)",
+    ...served,
+  };
+  if (opts.title && !served.title) layout.title = { text: opts.title };
+  // plotly's template from Python is large and sets a dark-on-grey theme; keep it if served.
+  return {
+    data: fig.data,
+    layout,
+    config: { responsive: true, displaylogo: false, ...(fig.config ?? {}) },
+  };
+}

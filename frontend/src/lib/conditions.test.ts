@@ -1,0 +1,49 @@
+import { describe, expect, it } from "vitest";
+import { conditionLabel, conditionRows, conditionUnit, conditionValue } from "./conditions";
+import { sortRows } from "./sort";
+
+describe("conditions: labels and units from the field names", () => {
+  it("reads the unit from the suffix, the longest first", () => {
+    expect(conditionUnit("t_base_degc")).toBe("degC");
+    expect(conditionUnit("temp_ramp_degc_per_min")).toBe("degC/min");
+    expect(conditionUnit("rates_dps")).toBe("deg/s");
+    expect(conditionUnit("tilt_step_deg")).toBe("deg");
+    expect(conditionUnit("hold_time_s")).toBe("s");
+    expect(conditionUnit("v_base_v")).toBe("V");
+    expect(conditionUnit("frequencies_hz")).toBe("Hz");
+    expect(conditionUnit("repeats")).toBe("");
+  });
+  it("labels fields in the standard's terms, and humanises unknown ones", () => {
+    expect(conditionLabel("t_base_degc")).toBe("TBASE, reference temperature");
+    expect(conditionLabel("chamber_soak_time_s")).toBe("Chamber soak time");
+  });
+  it("writes values with their unit", () => {
+    expect(conditionValue("rates_dps", [-300, 0, 300])).toBe("-300, 0, 300 deg/s");
+    expect(conditionValue("arw_tau_range_s", [0.1, 10])).toBe("0.1 … 10 s");
+    expect(conditionValue("warmup_time_s", 1800)).toBe("1800 s");
+    expect(conditionValue("input_axis", "up")).toBe("up");
+    expect(conditionValue("repeats", 5)).toBe("5");
+    expect(conditionValue("latitude_deg", null)).toBe("—");
+  });
+  it("orders rows as the standard's tables list them, absent values left out", () => {
+    const rows = conditionRows({ hold_time_s: 600, t_base_degc: 25, azimuth_deg: null, zz_extra: 1 });
+    expect(rows.map((r) => r.field)).toEqual(["t_base_degc", "hold_time_s", "zz_extra"]);
+    expect(rows[0]).toEqual({ field: "t_base_degc", label: "TBASE, reference temperature", where: "Tables 5, 7, 8", value: "25 degC" });
+  });
+});
+
+describe("sortRows", () => {
+  const rows = [
+    { code: "L10", n: 3 },
+    { code: "L9", n: null },
+    { code: "L2", n: 12 },
+    { code: "l2", n: 1 },
+  ];
+  it("sorts text naturally (L2 < L9 < L10) and keeps ties in order", () => {
+    expect(sortRows(rows, (r) => r.code, "asc").map((r) => r.code)).toEqual(["L2", "l2", "L9", "L10"]);
+  });
+  it("puts absent values last in both directions", () => {
+    expect(sortRows(rows, (r) => r.n, "asc").map((r) => r.n)).toEqual([1, 3, 12, null]);
+    expect(sortRows(rows, (r) => r.n, "desc").map((r) => r.n)).toEqual([12, 3, 1, null]);
+  });
+});

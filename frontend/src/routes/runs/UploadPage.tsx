@@ -1,0 +1,342 @@
+/**
+ * Runs upload: drop files (or choose them), fill the meta form (prefilled from the campaign's
+ * plan), and send each file as POST /api/v1/runs (multipart `file` + `meta` JSON). A rejected
+ * file shows the API's problem text next to it; nothing is retried behind the user's back.
+ */
+
+import { useEffect, useId, useRef, useState, type DragEvent, type KeyboardEvent } from "react";
+import { Link, useSearchParams } from "react-router";
+import { apiGet } from "../../api/client";
+import { errorText } from "../../api/problem";
+import { buildRunMeta, RUN_KINDS, uploadRun, type RunAccepted } from "../../api/runs";
+import { useLoad } from "../../api/useApi";
+import { ErrorBox } from "../../components/ErrorBox";
+import { conditionRows } from "../../lib/conditions";
+import { formatBytes } from "../../lib/format";
+
+type FileState =
+  | { state: "queued" }
+  | { state: "uploading"; loaded: number; total: number }
+  | { state: "accepted"; run: RunAccepted }
+  | { state: "rejected"; message: string };
+
+interface QueuedFile {
+  key: string;
+  file: File;
+  status: FileState;
+}
+
+const ACCEPT = ".csv,.txt,.gz,.parquet,text/csv,application/gzip,application/vnd.apache.parquet";
+
+export function UploadPage() {
+  const [search] = useSearchParams();
+  const [dut, setDut] = useState(search.get("dut") ?? "");
+  const [kind, setKind] = useState(search.get("kind") ?? "static");
+  const [campaign, setCampaign] = useState(search.get("campaign") ?? "");
+  const [outputUnit, setOutputUnit] = useState("dps");
+  const [scaleFactor, setScaleFactor] = useState("");
+  const [conditionsJson, setConditionsJson] = useState("{}");
+  const [equipment, setEquipment] = useState("");
+  const [notes, setNotes] = useState("");
+  const [planMeasurement, setPlanMeasurement] = useState<number | null>(null);
+  const [files, setFiles] = useState<QueuedFile[]>([]);
+  const [formError, setFormError] = useState<string | null>(null);
+  const [dragging, setDragging] = useState(false);
+  const [busy, setBusy] = useState(false);
+  const input = useRef<HTMLInputElement>(null);
+  const ids = useId();
+
+  const campaigns = useLoad("campaigns", (signal) => apiGet("/api/v1/campaigns", { signal }));
+  const chosen = campaigns.data?.find((c) => String(c.id) === campaign || c.code === campaign);
+  const plan = useLoad(chosen ? `plan:${chosen.plan_id}` : null, (signal) =>
+    apiGet("/api/v1/plans/{plan_id}", { path: { plan_id: chosen!.plan_id }, signal }),
+  );
+  const dutTrim = dut.trim();
+  const dutCheck = useLoad(dutTrim ? `dut:${dutTrim}` : null, (signal) =>
+    apiGet("/api/v1/duts", { query: { serial: dutTrim }, signal }),
+  );
+
+  // Prefill the conditions from the plan's measurement of the chosen kind.
+  const measurements = plan.data?.measurements.filter((m) => m.kind === kind) ?? [];
+  const firstMeasurement = measurements[0];
+  useEffect(() => {
+    if (firstMeasurement) {
+      setPlanMeasurement(firstMeasurement.id);
+      setConditionsJson(JSON.stringify(firstMeasurement.conditions, null, 2));
+    } else {
+      setPlanMeasurement(null);
+    }
+  }, [firstMeasurement?.id]); // eslint-disable-line react-hooks/exhaustive-deps
+
+  const addFiles = (list: FileList | null) => {
+    if (!list) return;
+    const added = Array.from(list).map((file, i) => ({
+      key: `${file.name}-${file.size}-${Date.now()}-${i}`,
+      file,
+      status: { state: "queued" } as FileState,
+    }));
+    setFiles((f) => [...f, ...added]);
+  };
+  const setStatus = (key: string, status: FileState) =>
+    setFiles((all) => all.map((f) => (f.key === key ? { ...f, status } : f)));
+
+  const onDrop = (e: DragEvent) => {
+    e.preventDefault();
+    setDragging(false);
+    addFiles(e.dataTransfer.files);
+  };
+  const onZoneKey = (e: KeyboardEvent) => {
+    if (e.key === "Enter" || e.key === " ") {
+      e.preventDefault();
+      input.current?.click();
+    }
+  };
+
+  const upload = async () => {
+    setFormError(null);
+    let meta;
+    try {
+      meta = buildRunMeta({ dut, kind, campaign, outputUnit, scaleFactor, conditionsJson, equipment, notes, planMeasurement });
+    } catch (e) {
+      setFormError((e as Error).message);
+      return;
+    }
+    const pending = files.filter((f) => f.status.state === "queued" || f.status.state === "rejected");
+    if (!pending.length) {
+      setFormError("Add a file first: drop it on the area or choose it.");
+      return;
+    }
+    setBusy(true);
+    for (const f of pending) {
+      setStatus(f.key, { state: "uploading", loaded: 0, total: f.file.size });
+      try {
+        const run = await uploadRun(f.file, meta, (p) => setStatus(f.key, { state: "uploading", ...p }));
+        setStatus(f.key, { state: "accepted", run });
+      } catch (e) {
+        setStatus(f.key, { state: "rejected", message: errorText(e) });
+      }
+    }
+    setBusy(false);
+  };
+
+  const preview = (() => {
+    try {
+      const c = JSON.parse(conditionsJson) as unknown;
+      return typeof c === "object" && c && !Array.isArray(c) ? conditionRows(c as Record<string, unknown>) : null;
+    } catch {
+      return null;
+    }
+  })();
+
+  return (
+    <section aria-labelledby="upload-title">
+      <h1 id="upload-title">Upload runs</h1>
+      <p className="hint">
+        One file is one raw recording of one DUT for one measurement: CSV (comma or semicolon), the same gzip-compressed,
+        or Parquet, with the canonical columns <code>t</code> [s], <code>out</code> [output unit], <code>rate</code>{" "}
+        [deg/s], <code>temp</code> [degC], <code>vdd</code> [V], … (docs/run-files.md). Uploading the same bytes again
+        returns the stored run.
+      </p>
+      <div className="upload-grid">
+        <form
+          className="meta-form"
+          aria-label="Run meta"
+          onSubmit={(e) => {
+            e.preventDefault();
+            void upload();
+          }}
+        >
+          <label>
+            DUT serial number (required)
+            <input name="dut" value={dut} onChange={(e) => setDut(e.target.value)} required autoComplete="off" />
+          </label>
+          {dutTrim && dutCheck.data && (
+            <p className={dutCheck.data.length ? "ok-text" : "warn"} aria-live="polite">
+              {dutCheck.data.length
+                ? `✓ Known DUT${dutCheck.data[0]?.lot_id ? ` (lot #${dutCheck.data[0].lot_id})` : ""}`
+                : "⚠ No DUT with this serial number is registered: the upload will be refused."}
+            </p>
+          )}
+          {dutCheck.error && <ErrorBox message={dutCheck.error} />}
+          <label>
+            Measurement (run kind)
+            <select name="kind" value={kind} onChange={(e) => setKind(e.target.value)}>
+              {RUN_KINDS.map((k) => (
+                <option key={k.kind} value={k.kind}>
+                  {k.kind} — {k.title} ({k.clause})
+                </option>
+              ))}
+            </select>
+          </label>
+          <label>
+            Campaign (optional)
+            <select name="campaign" value={chosen ? String(chosen.id) : campaign} onChange={(e) => setCampaign(e.target.value)}>
+              <option value="">No campaign</option>
+              {(campaigns.data ?? []).map((c) => (
+                <option key={c.id} value={String(c.id)}>
+                  {c.code} ({c.status})
+                </option>
+              ))}
+            </select>
+          </label>
+          {campaigns.error && <ErrorBox message={campaigns.error} />}
+          {plan.error && <ErrorBox message={plan.error} />}
+          {chosen && plan.data && (
+            <p className="hint" aria-live="polite">
+              {measurements.length
+                ? `Conditions prefilled from plan “${plan.data.name}”, measurement ${firstMeasurement?.ordinal}.`
+                : `Plan “${plan.data.name}” has no ${kind} measurement.`}{" "}
+              <Link to={`/plans/${plan.data.id}`}>See the plan</Link>
+            </p>
+          )}
+          <fieldset>
+            <legend>Output</legend>
+            <label>
+              Output unit
+              <select name="output_unit" value={outputUnit} onChange={(e) => setOutputUnit(e.target.value)}>
+                <option value="dps">deg/s</option>
+                <option value="V">V (analogue)</option>
+                <option value="LSB">LSB (digital)</option>
+              </select>
+            </label>
+            <label>
+              Scale factor [{outputUnit === "dps" ? "—" : `${outputUnit}/(deg/s)`}]
+              <input
+                name="scale_factor"
+                inputMode="decimal"
+                value={scaleFactor}
+                onChange={(e) => setScaleFactor(e.target.value)}
+                placeholder={outputUnit === "dps" ? "not needed for deg/s" : "e.g. 0.0067"}
+                disabled={outputUnit === "dps"}
+              />
+            </label>
+          </fieldset>
+          <label>
+            Specified conditions (JSON; field names carry their unit)
+            <textarea
+              name="conditions"
+              rows={8}
+              spellCheck={false}
+              value={conditionsJson}
+              onChange={(e) => setConditionsJson(e.target.value)}
+            />
+          </label>
+          {preview && preview.length > 0 && (
+            <table className="data conditions compact" aria-label="Conditions as read">
+              <tbody>
+                {preview.map((r) => (
+                  <tr key={r.field}>
+                    <th scope="row">{r.label}</th>
+                    <td>{r.value}</td>
+                  </tr>
+                ))}
+              </tbody>
+            </table>
+          )}
+          <label>
+            Equipment ids (comma separated)
+            <input name="equipment" value={equipment} onChange={(e) => setEquipment(e.target.value)} />
+          </label>
+          <label>
+            Notes
+            <textarea name="notes" rows={2} value={notes} onChange={(e) => setNotes(e.target.value)} />
+          </label>
+          {formError && <ErrorBox message={formError} />}
+          <button type="submit" className="primary" disabled={busy}>
+            {busy ? "Uploading…" : "Upload"}
+          </button>
+        </form>
+
+        <div>
+          <div
+            className={dragging ? "dropzone dragging" : "dropzone"}
+            role="button"
+            tabIndex={0}
+            aria-describedby={`${ids}-drop`}
+            onKeyDown={onZoneKey}
+            onClick={() => input.current?.click()}
+            onDragOver={(e) => {
+              e.preventDefault();
+              setDragging(true);
+            }}
+            onDragLeave={() => setDragging(false)}
+            onDrop={onDrop}
+            data-testid="dropzone"
+          >
+            <p id={`${ids}-drop`}>Drop run files here, or press Enter to choose files</p>
+            <p className="sub">.csv, .csv.gz, .parquet</p>
+          </div>
+          <label className="file-label">
+            Or choose files
+            <input
+              ref={input}
+              type="file"
+              name="file"
+              multiple
+              accept={ACCEPT}
+              onChange={(e) => {
+                addFiles(e.target.files);
+                e.target.value = "";
+              }}
+            />
+          </label>
+          <ul className="files" aria-label="Files to upload">
+            {files.map((f) => (
+              <li key={f.key} className={`file file-${f.status.state}`}>
+                <div className="file-head">
+                  <strong>{f.file.name}</strong> <span className="sub">{formatBytes(f.file.size)}</span>
+                  {(f.status.state === "queued" || f.status.state === "rejected") && (
+                    <button
+                      type="button"
+                      className="link"
+                      onClick={() => setFiles((all) => all.filter((x) => x.key !== f.key))}
+                      aria-label={`Remove ${f.file.name}`}
+                    >
+                      Remove
+                    </button>
+                  )}
+                </div>
+                <FileStatus status={f.status} />
+              </li>
+            ))}
+          </ul>
+        </div>
+      </div>
+    </section>
+  );
+}
+
+function FileStatus({ status }: { status: FileState }) {
+  switch (status.state) {
+    case "queued":
+      return <p className="sub">Ready to upload</p>;
+    case "uploading": {
+      const pct = status.total ? Math.round((100 * status.loaded) / status.total) : 0;
+      return (
+        <p>
+          <progress max={100} value={pct} aria-label="Upload progress" /> {pct} % ({formatBytes(status.loaded)} of{" "}
+          {formatBytes(status.total)})
+        </p>
+      );
+    }
+    case "accepted":
+      return (
+        <p className="ok-text" role="status">
+          ✓ {status.run.created ? "Stored as" : "Already stored:"} run #{status.run.id}
+          {status.run.status ? `, status ${status.run.status}` : ""}
+          {status.run.sha256 && (
+            <>
+              {" "}
+              — SHA-256 <code className="hash">{status.run.sha256}</code>
+            </>
+          )}
+        </p>
+      );
+    case "rejected":
+      return (
+        <p className="error file-error" role="alert">
+          ✗ Rejected: {status.message}
+        </p>
+      );
+  }
+}
