@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from gyroqual.analysis._earth_rate import OMEGA_E_DPS
 from gyroqual.analysis.bias import analyze_supply_steps, analyze_tilt, combine_g_sensitivity
 from gyroqual.analysis.conditions import Conditions, Device
 from gyroqual.analysis.results import Result
@@ -162,6 +163,38 @@ def test_tilt_hand_case_parallel() -> None:
     assert_allclose(series.columns["tilt_deg"], ANGLES)
     json.dumps(r.inputs)
     json.dumps(series.to_json())
+
+
+def test_tilt_parallel_removes_the_earth_rate_along_the_tilting_axis() -> None:
+    # Site at 30 deg N, input axis horizontal facing north (az = 0) at gamma = 0 and raised
+    # toward the zenith by gamma: its Earth-rate component is
+    # OMEGA (cos 30 cos(gamma) + sin 30 sin(gamma)). Output = 0.1 + 0.02 sin(gamma) + that.
+    # Removed per angle: slope 0.02 exactly. Not removed (no latitude): the sin part adds
+    # OMEGA sin 30 = OMEGA/2 to the slope (the cos part is even in gamma and drops out over
+    # the symmetric angles), so the slope is 0.02 + OMEGA/2.
+    g = np.radians(np.repeat(ANGLES, 10))
+    earth = OMEGA_E_DPS * (math.cos(math.radians(30)) * np.cos(g) + 0.5 * np.sin(g))
+    y = 0.1 + 0.02 * np.sin(g) + earth
+    t, tilt = np.arange(y.size, dtype=float), np.degrees(g)
+    cond = Conditions(
+        gravity_orientation="parallel",
+        tilt_step_deg=45.0,
+        latitude_deg=30.0,
+        input_axis="horizontal",
+        azimuth_deg=0.0,
+    )
+    r = analyze_tilt(t_s=t, out=y, tilt_deg=tilt, conditions=cond, device=Device()).result(
+        "g_sensitivity_parallel"
+    )
+    assert_allclose(r.value, 0.02, rtol=1e-9)
+    assert_allclose(r.inputs["intercept_dps"], 0.1, rtol=1e-9)
+    assert "sin(lat)*sin(gamma)" in r.inputs["earth_rate_formula"]
+    bare = Conditions(gravity_orientation="parallel", tilt_step_deg=45.0)
+    r = analyze_tilt(t_s=t, out=y, tilt_deg=tilt, conditions=bare, device=Device()).result(
+        "g_sensitivity_parallel"
+    )
+    assert_allclose(r.value, 0.02 + OMEGA_E_DPS / 2, rtol=1e-9)
+    assert r.inputs["earth_rate_formula"].startswith("none")
 
 
 def test_tilt_orthogonal_in_lsb_and_without_a_step() -> None:

@@ -1306,7 +1306,8 @@ def analyze_tilt(
     parallel to gravity, 5.3.4.5.2) or ``Out,gv`` (``g_sensitivity_orthogonal``, 5.3.4.5.3)
     per ``conditions.gravity_orientation``, signed, in (deg/s)/g, with its standard error.
     The Earth-rate component along a tilting input axis changes with the angle (at most
-    4.2e-3 deg/s); it is not corrected. With 3 or more angles, ``inputs`` also hold a fit of
+    4.2e-3 deg/s); in the parallel set-up it is removed per angle when the site and the
+    axis direction are stated (see :func:`_tilt_earth_rate`). With 3 or more angles, ``inputs`` also hold a fit of
     the bias over both ``sin(gamma)`` and ``cos(gamma)``: with the input axis facing up at
     ``gamma = 0`` the acceleration along it is ``g0 cos(gamma)`` (see :func:`_two_axis_fit`).
 
@@ -1356,11 +1357,13 @@ def analyze_tilt(
     rows = _plateau_biases(plats, tilt, y / divisor, t)
     angles = np.array([r.measured for r in rows])
     alin = np.sin(np.radians(angles))
-    bias = np.array([r.bias for r in rows])
+    earth_dps, earth_inputs = _tilt_earth_rate(angles, conditions, orientation)
+    bias = np.array([r.bias for r in rows]) - earth_dps
     key = f"g_sensitivity_{orientation}"
     inputs: dict[str, Any] = {
         **conv,
         **s_inputs,
+        **earth_inputs,
         "gravity_orientation": orientation,
         "tilt_step_deg": step,
         "plateaus_found_by": found_by,
@@ -1368,7 +1371,6 @@ def analyze_tilt(
         "alin_g": alin.tolist(),
         "bias_dps": bias.tolist(),
         "formula": "(28) Alin = g0 sin(gamma); slope of bias over Alin",
-        "earth_rate_note": "Earth-rate change with the tilt angle not corrected",
     }
     fit_col = np.full(len(rows), np.nan)
     if len(rows) < 2 or float(np.ptp(alin)) <= 0:
@@ -1409,6 +1411,51 @@ def analyze_tilt(
         )
     }
     return BiasAnalysis(results=(result,), series=series)
+
+
+def _tilt_earth_rate(
+    angles_deg: np.ndarray, conditions: Conditions, orientation: str
+) -> tuple[np.ndarray, dict[str, Any]]:
+    """Earth-rate component along the input axis at each tilt angle (deg/s), for removal.
+
+    Parallel set-up read so that (28) is the acceleration along the input axis: the axis is
+    horizontal at azimuth ``az`` for ``gamma = 0`` and positive ``gamma`` raises it toward
+    the zenith. Its Earth-rate component is then ``OMEGA (cos(lat) cos(az) cos(gamma) +
+    sin(lat) sin(gamma))`` (the physical components of the (24) erratum, rotated); the
+    ``sin(gamma)`` part alone would add ``OMEGA sin(lat)`` to the slope, up to 4.2e-3
+    (deg/s)/g. It is removed when ``latitude_deg``, ``input_axis = "horizontal"`` and
+    ``azimuth_deg`` are stated. Orthogonal set-up: the table turns about the input axis, so
+    the component is constant and cancels in the slope.
+    """
+    zero = np.zeros(angles_deg.size)
+    if orientation == "orthogonal":
+        return zero, {
+            "earth_rate_formula": "none: constant about the input axis, cancels in the slope"
+        }
+    lat, axis, az = conditions.latitude_deg, conditions.input_axis, conditions.azimuth_deg
+    if lat is None or axis != "horizontal" or az is None:
+        return zero, {
+            "earth_rate_formula": "none: not corrected",
+            "earth_rate_note": (
+                "needs latitude_deg, input_axis = 'horizontal' (the axis at gamma = 0) and "
+                "azimuth_deg; uncorrected, the slope may carry up to OMEGA sin(lat) "
+                "= 4.2e-3 (deg/s)/g"
+            ),
+        }
+    lat_r, az_r = math.radians(lat), math.radians(az)
+    g = np.radians(angles_deg)
+    earth = OMEGA_E_DPS * (
+        math.cos(lat_r) * math.cos(az_r) * np.cos(g) + math.sin(lat_r) * np.sin(g)
+    )
+    return earth, {
+        "earth_rate_formula": (
+            "OMEGA*(cos(lat)*cos(az)*cos(gamma) + sin(lat)*sin(gamma)): axis horizontal at "
+            "azimuth az for gamma = 0, raised toward the zenith by gamma; subtracted per angle"
+        ),
+        "latitude_deg": float(lat),
+        "azimuth_deg": float(az),
+        "earth_rate_dps_per_angle": earth.tolist(),
+    }
 
 
 def _two_axis_fit(angles_deg: np.ndarray, bias: np.ndarray, orientation: str) -> dict[str, Any]:
