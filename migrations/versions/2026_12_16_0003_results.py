@@ -1,4 +1,4 @@
-"""Engine tables: results (versioned characteristics of runs and DUTs) and verdicts.
+"""Engine tables: results (versioned characteristics of runs and DUTs), result_series, verdicts.
 
 Revision ID: 0003
 Revises: 0002
@@ -78,6 +78,36 @@ def upgrade() -> None:
         )
 
     op.create_table(
+        "result_series",
+        sa.Column("id", sa.Integer(), nullable=False),
+        sa.Column("run_id", sa.Integer(), nullable=False),
+        sa.Column("name", sa.String(length=64), nullable=False),
+        sa.Column("version", sa.Integer(), nullable=False),
+        sa.Column("algorithm_version", sa.String(length=32), nullable=False),
+        sa.Column(
+            "data",
+            sa.JSON().with_variant(postgresql.JSONB(astext_type=sa.Text()), "postgresql"),
+            nullable=False,
+        ),
+        sa.Column("superseded_at", sa.DateTime(timezone=True), nullable=True),
+        sa.Column(
+            "created_at", sa.DateTime(timezone=True), server_default=sa.func.now(), nullable=False
+        ),
+        sa.ForeignKeyConstraint(
+            ["run_id"],
+            ["runs.id"],
+            name=op.f("fk_result_series_run_id_runs"),
+            ondelete="CASCADE",
+        ),
+        sa.PrimaryKeyConstraint("id", name=op.f("pk_result_series")),
+        sa.UniqueConstraint(
+            "run_id", "name", "version", name=op.f("uq_result_series_run_id_name_version")
+        ),
+    )
+    with op.batch_alter_table("result_series", schema=None) as batch_op:
+        batch_op.create_index(batch_op.f("ix_result_series_run_id"), ["run_id"], unique=False)
+
+    op.create_table(
         "verdicts",
         sa.Column("id", sa.Integer(), nullable=False),
         sa.Column("dut_id", sa.Integer(), nullable=False),
@@ -136,6 +166,10 @@ def downgrade() -> None:
         batch_op.drop_index("ix_verdicts_current")
 
     op.drop_table("verdicts")
+    with op.batch_alter_table("result_series", schema=None) as batch_op:
+        batch_op.drop_index(batch_op.f("ix_result_series_run_id"))
+
+    op.drop_table("result_series")
     with op.batch_alter_table("results", schema=None) as batch_op:
         batch_op.drop_index(
             "uq_results_dut_level",

@@ -17,7 +17,7 @@ from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, ResultRo
 from gyroqual.persistence.repositories import results as results_repo
 from gyroqual.persistence.repositories import verdicts as verdicts_repo
 
-ENGINE_TABLES = {"results", "verdicts"}
+ENGINE_TABLES = {"results", "result_series", "verdicts"}
 
 
 def _tables(url: str) -> set[str]:
