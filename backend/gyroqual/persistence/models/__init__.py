@@ -9,6 +9,7 @@ from gyroqual.persistence.models.gyro_model import IEC_CATEGORIES, OUTPUT_KINDS,
 from gyroqual.persistence.models.lot import Lot
 from gyroqual.persistence.models.plan_measurement import PlanMeasurement
 from gyroqual.persistence.models.result import RESULT_STATUSES, ResultRow
+from gyroqual.persistence.models.result_series import ResultSeriesRow
 from gyroqual.persistence.models.run import RUN_FORMATS, RUN_STATUSES, Run
 from gyroqual.persistence.models.run_channel import RunChannel
 from gyroqual.persistence.models.run_equipment import RunEquipment
@@ -38,6 +39,7 @@ __all__ = [
     "Lot",
     "PlanMeasurement",
     "ResultRow",
+    "ResultSeriesRow",
     "Run",
     "RunChannel",
     "RunEquipment",
