@@ -226,12 +226,21 @@ def sweep_truth(p: GyroParams, x: np.ndarray, y: np.ndarray) -> dict[str, dict[s
     }
 
 
-def _one_sided_psd(p: GyroParams, f: np.ndarray) -> np.ndarray:
-    """One-sided rate PSD of the noise model, (deg/s)^2/Hz (IEEE 952 C)."""
+def _one_sided_psd(p: GyroParams, f: np.ndarray, dt_s: float | None = None) -> np.ndarray:
+    """One-sided rate PSD of the noise model, (deg/s)^2/Hz (IEEE 952 C).
+
+    White ``2 N^2``, flicker ``B^2 / (pi f)``, random walk ``K^2 / (2 pi^2 f^2)`` and, when
+    ``dt_s`` is given, the angle quantisation of :func:`~gyroqual.simulate.model.
+    angle_quantization_noise` as sampled, ``(2 Q^2 / dt) 4 sin^2(pi f dt)``.
+    """
     n = p.arw_dps_per_sqrt_hz
     b = p.bias_instability_dps
     k = p.rate_random_walk_dps_per_sqrt_s
-    return 2.0 * n**2 + b**2 / (math.pi * f) + k**2 / (2.0 * math.pi**2 * f**2)
+    psd = 2.0 * n**2 + b**2 / (math.pi * f) + k**2 / (2.0 * math.pi**2 * f**2)
+    if dt_s is not None and p.quantization_noise_deg > 0:
+        q = p.quantization_noise_deg
+        psd = psd + 2.0 * q**2 / dt_s * 4.0 * np.sin(math.pi * f * dt_s) ** 2
+    return psd
 
 
 def expected_rms_of_interval_means(p: GyroParams, r_s: float, s: int, fs: float) -> float:
@@ -375,7 +384,7 @@ def noise_truth(
 
     def rms(f_hi: float) -> float:
         f = np.logspace(math.log10(f_lo), math.log10(f_hi), 20_000)
-        return math.sqrt(float(np.trapezoid(_one_sided_psd(p, f), f)))
+        return math.sqrt(float(np.trapezoid(_one_sided_psd(p, f, 1.0 / fs), f)))
 
     bi_reading = adev_min / FLICKER_PLATEAU * 3600.0
     return {
@@ -396,13 +405,17 @@ def noise_truth(
             "raw minimum of the model Allan deviation (up to record/10)",
         ),
         "rate_random_walk": _truth(
-            p.rate_random_walk_deg_per_h_per_sqrt_h, "deg/h/sqrt(h)", "model K (IEEE 952)"
+            {"": p.rate_random_walk_deg_per_h_per_sqrt_h},
+            "deg/h/sqrt(h)",
+            "model K (IEEE 952), for the model fit; the one-point tangent reading at tau = 3 s "
+            "is biased on short records and has no truth here",
         ),
         "quantization_noise": _truth(p.quantization_noise_deg, "deg", "model Q (IEEE 952)"),
         "noise_density": _truth(
-            math.sqrt(2.0) * p.arw_dps_per_sqrt_hz,
+            rms(band) / math.sqrt(band),
             "(deg/s)/sqrt(Hz)",
-            "sqrt(2) N, one-sided density of the white rate noise (guide 5.4.5.1)",
+            "in-band rms / sqrt(band) (guide 5.4.5.1); for white noise alone this is sqrt(2) N "
+            f"= {math.sqrt(2.0) * p.arw_dps_per_sqrt_hz:.4g}",
         ),
         "in_band_noise": _truth(
             rms(band), "deg/s", f"rms of the model PSD from 1/record to {band:g} Hz"
