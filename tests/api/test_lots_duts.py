@@ -127,3 +127,20 @@ def test_duts_unique_per_model_and_bulk_add_all_or_none(
     assert client.get(f"/api/v1/duts/{created[0]['id']}").json()["serial_number"] == "S1"
     assert problem(client.get("/api/v1/duts/999999"), 404)["field"] == "dut_id"
     assert problem(client.get("/api/v1/lots/999999/duts"), 404)["field"] == "lot_id"
+
+
+def test_dut_update_and_utc_timestamps(client: Any) -> None:
+    m = post(client, "/api/v1/models", BMI088)
+    d = post(client, "/api/v1/duts", {"serial_number": "G1", "model_id": m["id"]})
+    # Both backends answer timestamps with their UTC offset (SQLite stores them naive).
+    assert d["created_at"].endswith(("Z", "+00:00"))
+    r = client.patch(f"/api/v1/duts/{d['id']}", json={"golden": True, "input_axis": "x"})
+    assert r.status_code == 200, r.text
+    assert (r.json()["golden"], r.json()["input_axis"]) == (True, "x")
+    assert r.json()["input_axis_definition"] == ""  # not given: unchanged
+    r = client.patch(f"/api/v1/duts/{d['id']}", json={"golden": None})
+    assert problem(r, 422)["field"] == "golden"
+    r = client.patch(f"/api/v1/duts/{d['id']}", json={"serial_number": "G2"})
+    assert "body.serial_number" in problem(r, 422)["detail"]
+    assert client.get(f"/api/v1/duts/{d['id']}").json()["serial_number"] == "G1"
+    assert problem(client.patch("/api/v1/duts/999999", json={}), 404)["field"] == "dut_id"

@@ -7,7 +7,7 @@ from fastapi import APIRouter, Query, status
 from gyroqual.api.deps import SessionDep
 from gyroqual.api.paging import PageDep
 from gyroqual.domain.duts import service
-from gyroqual.domain.duts.schemas import DutCreate, DutOut
+from gyroqual.domain.duts.schemas import DutCreate, DutOut, DutUpdate
 from gyroqual.domain.pagination import Page
 
 router = APIRouter(prefix="/duts", tags=["duts"])
@@ -46,3 +46,9 @@ def create_dut(session: SessionDep, body: DutCreate) -> DutOut:
 @router.get("/{dut_id}", operation_id="get_dut")
 def get_dut(session: SessionDep, dut_id: int) -> DutOut:
     return DutOut.model_validate(service.get_dut(session=session, dut_id=dut_id))
+
+
+@router.patch("/{dut_id}", operation_id="update_dut")
+def update_dut(session: SessionDep, dut_id: int, body: DutUpdate) -> DutOut:
+    """Flag a golden (reference) unit or correct its input-axis definition."""
+    return DutOut.model_validate(service.update_dut(session=session, dut_id=dut_id, data=body))

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from datetime import datetime
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
+
+from gyroqual.domain.timestamps import UtcDatetime
 
 CampaignStatus = Literal["planned", "active", "complete", "closed"]
 
@@ -33,4 +34,4 @@ class CampaignOut(BaseModel):
     lot_id: int
     status: str
     notes: str
-    created_at: datetime | None
+    created_at: UtcDatetime | None

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from datetime import datetime
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
+
+from gyroqual.domain.timestamps import UtcDatetime
 
 
 class DutFields(BaseModel):
@@ -25,6 +26,15 @@ class DutCreate(DutFields):
     lot_id: int | None = None
 
 
+class DutUpdate(BaseModel):
+    """Fields of a DUT that may change; the serial number and model never do."""
+
+    model_config = ConfigDict(extra="forbid")
+    input_axis: Literal["x", "y", "z"] | None = None
+    input_axis_definition: str | None = Field(default=None, max_length=200)
+    golden: bool | None = Field(default=None, description="a reference unit (excluded from yield)")
+
+
 class DutOut(BaseModel):
     model_config = ConfigDict(from_attributes=True)
     id: int
@@ -34,4 +44,4 @@ class DutOut(BaseModel):
     input_axis: str
     input_axis_definition: str
     golden: bool
-    created_at: datetime | None
+    created_at: UtcDatetime | None

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 from sqlalchemy.orm import Session
 
-from gyroqual.domain.duts.schemas import DutCreate, DutFields
+from gyroqual.domain.duts.schemas import DutCreate, DutFields, DutUpdate
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
 from gyroqual.domain.models.service import get_model
 from gyroqual.persistence.models import Dut
@@ -83,6 +83,17 @@ def list_duts(
         limit=limit,
         offset=offset,
     )
+
+
+def update_dut(*, session: Session, dut_id: int, data: DutUpdate) -> Dut:
+    """Change a DUT's input-axis definition or golden flag (the fields given)."""
+    dut = get_dut(session=session, dut_id=dut_id)
+    for name, value in data.model_dump(exclude_unset=True).items():
+        if value is None:
+            raise InvalidInput(f"{name} may not be null", field=name)
+        setattr(dut, name, value)
+    session.flush()
+    return dut
 
 
 def get_dut_by_serial(*, session: Session, serial_number: str, model_id: int | None = None) -> Dut:

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from datetime import date, datetime
+from datetime import date
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from gyroqual.domain.pagination import Page
+from gyroqual.domain.timestamps import UtcDatetime
 from gyroqual.persistence.repositories.lots import LotRow
 
 LotState = Literal["none", "planned", "active", "complete", "closed"]
@@ -32,7 +33,7 @@ class LotOut(BaseModel):
     size: int | None
     manufactured_on: date | None
     received_on: date | None
-    created_at: datetime | None
+    created_at: UtcDatetime | None
     state: LotState = Field(description="status of the lot's newest campaign, 'none' without")
     dut_count: int
 

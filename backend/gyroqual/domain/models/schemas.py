@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from datetime import date, datetime
+from datetime import date
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from gyroqual.domain.catalogue.schemas import MissingItemOut
+from gyroqual.domain.timestamps import UtcDatetime
 
 
 class GyroModelCreate(BaseModel):
@@ -29,7 +30,7 @@ class GyroModelOut(BaseModel):
     output_kind: str
     ratiometric: bool
     notes: str
-    created_at: datetime | None
+    created_at: UtcDatetime | None
 
 
 class LimitValues(BaseModel):
@@ -70,7 +71,7 @@ class LimitOut(BaseModel):
     warning_band_pct: float | None
     version: int
     effective_from: date
-    superseded_at: datetime | None
+    superseded_at: UtcDatetime | None
     unused_columns: list[str] = Field(
         default_factory=list,
         description="columns given that the catalogue says this item does not use",

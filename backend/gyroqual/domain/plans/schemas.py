@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from datetime import datetime
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from gyroqual.domain.catalogue.schemas import MissingItemOut
+from gyroqual.domain.timestamps import UtcDatetime
 from gyroqual.runfiles.kinds import RunKind
 
 
@@ -46,7 +46,7 @@ class PlanOut(BaseModel):
     model_id: int
     version: int
     notes: str
-    created_at: datetime | None
+    created_at: UtcDatetime | None
     measurements: list[MeasurementOut]
     missing_items: list[MissingItemOut] = Field(
         description="items mandatory for the model's category that no measurement produces"
