@@ -180,3 +180,37 @@ def test_bad_limits_are_named_and_nothing_stored(
     assert [(x["version"], x["superseded_at"]) for x in rows] == [(1, None)]
     assert _count(session_factory, DatasheetLimit) == 1
     assert client.post("/api/v1/models/999999/limits", json=ok).status_code == 404
+
+
+def test_limit_version_effective_dates(client: Any) -> None:
+    m = _model(client)
+    url = f"/api/v1/models/{m['id']}/limits"
+    body = {
+        "item_code": "4.4.2",
+        "typ": 10.0,
+        "unit": "LSB/(deg/s)",
+        "effective_from": "2025-01-01",
+    }
+    assert client.post(url, json=body).status_code == 201
+    r = client.put(
+        f"{url}/4.4.2", json={"typ": 10.1, "unit": "LSB/(deg/s)", "effective_from": "2024-12-31"}
+    )
+    assert r.status_code == 422 and r.json()["field"] == "effective_from"
+    assert r.json()["detail"] == (
+        "effective_from 2024-12-31 is before version 1's effective_from 2025-01-01"
+    )
+    r = client.put(
+        f"{url}/4.4.2", json={"typ": 10.1, "unit": "LSB/(deg/s)", "effective_from": "2026-03-01"}
+    )
+    assert r.status_code == 201 and r.json()["effective_from"] == "2026-03-01"
+
+
+def test_catalogue_routes(client: Any) -> None:
+    # Guide section 2: the Table 4 items mandatory for category 1 are 4.4.1, 4.4.2, 4.4.10, 4.4.23.
+    r = client.get("/api/v1/catalogue/items?category=1&table=4")
+    assert [i["code"] for i in r.json()] == ["4.4.1", "4.4.2", "4.4.10", "4.4.23"]
+    assert len(client.get("/api/v1/catalogue/items").json()) == 11 + 8 + 25
+    r = client.get("/api/v1/catalogue/items?category=4")
+    assert r.status_code == 422 and "query.category" in r.json()["detail"]
+    defs = client.get("/api/v1/catalogue/definitions?item_code=4.4.21").json()
+    assert {d["definition"] for d in defs} == {"allan_min_over_0664", "allan_min_raw"}
