@@ -32,7 +32,11 @@ Conventions shared by every function here:
   standard deviation of the batch means divided by sqrt(10)), which accounts for correlated
   noise (flicker, random walk) on the time scale of a tenth of the averaging window; below
   20 samples the white-noise ``std / sqrt(n)`` is used instead. The method is named in
-  ``inputs["uncertainty_method"]``.
+  ``inputs["uncertainty_method"]``. A difference of two windows far apart in time (thermal
+  plateaus an hour apart, say) also carries the bias wander of flicker noise and rate random
+  walk between them, which no single window shows: on the simulator's category-2 part
+  (B = 6 deg/h, K = 2 deg/h/sqrt(h)) the thermal results scatter about 5 times their
+  stated uncertainty. That share is left to the noise family's Allan deviation.
 """
 
 from __future__ import annotations
@@ -60,7 +64,9 @@ MAX_SERIES_POINTS = 2000
 
 BATCH_METHOD = (
     f"batch means: {N_BATCHES} contiguous batches, std of the batch means / sqrt({N_BATCHES})"
-    " (covers noise correlated over up to a tenth of the window)"
+    " (covers noise correlated over up to a tenth of the window; not the bias wander of"
+    " flicker or random walk between windows far apart in time, which the Allan deviation"
+    " at that time scale gives)"
 )
 WHITE_METHOD = f"white noise: std / sqrt(n) (fewer than {MIN_SAMPLES_BATCH} samples)"
 
@@ -231,6 +237,7 @@ def _level_plateaus(
     t: np.ndarray,
     settle_time_s: float,
     min_duration_s: float,
+    max_duration_s: float | None = None,
 ) -> list[tuple[Plateau, int]]:
     """Plateaus where ``channel`` stays within ``tolerance`` of one of the sorted ``levels``.
 
@@ -238,7 +245,10 @@ def _level_plateaus(
     otherwise with a half-integer (between two levels: a ramp). :func:`find_plateaus` then
     splits the label sequence; plateaus on a half-integer label, or lasting less than
     ``min_duration_s``, are dropped, and neighbours on the same level are merged (a ramp that
-    touched the band edge). Returns ``(plateau, level index)`` in time order.
+    touched the band edge). Each plateau is then trimmed to its core (:func:`_trim_to_core`)
+    and, when ``max_duration_s`` is given (the stated hold time), cut to that long from its
+    first core sample, so that the start of the next ramp stays out. Returns
+    ``(plateau, level index)`` in time order.
     """
     idx = np.clip(np.searchsorted(levels, channel), 1, levels.size - 1) if levels.size > 1 else None
     if idx is None:
@@ -265,6 +275,8 @@ def _level_plateaus(
     plateaus: list[tuple[Plateau, int]] = []
     for start, stop, k in kept:
         start, stop = _trim_to_core(channel, start, stop, tolerance)
+        if max_duration_s is not None:
+            stop = min(stop, int(np.searchsorted(t, t[start] + max_duration_s, side="left")))
         settled = int(np.searchsorted(t, t[start] + settle_time_s, side="left"))
         if stop - settled >= 1:
             plateaus.append((Plateau(start, stop, settled, float(levels[k])), k))
@@ -914,8 +926,10 @@ def analyze_thermal(
 
     Plateaus: samples within ``temp_tolerance_degc`` (default ``min(temp_step_degc / 4, 1)``
     degC) of a level ``t_base_degc + k * temp_step_degc`` (5.3.4.4 e: steps of 1/m of the
-    range), lasting at least half of ``hold_time_s`` (when stated); ``settle_time_s`` is
-    dropped at the start of each. The bias of a plateau is its mean output in deg/s (Earth
+    range), lasting at least half of ``hold_time_s`` (when stated), trimmed to the samples
+    where the temperature holds still and cut to ``hold_time_s`` from the arrival (5.3.4.4 e:
+    "keep the temperature for specified time"); ``settle_time_s`` is dropped at the start
+    of each. The bias of a plateau is its mean output in deg/s (Earth
     rate subtracted when stated: it is constant and cancels in every result). A plateau's
     leg is the direction it was approached from: +1 up (from a lower level), -1 down; the
     first plateau has leg 0 (approached from neither side).
@@ -972,6 +986,7 @@ def analyze_thermal(
         t=t,
         settle_time_s=settle,
         min_duration_s=0.5 * hold if hold is not None else 0.0,
+        max_duration_s=hold,
     )
     earth = _earth(conditions)
     offset = earth.value_dps if earth is not None else 0.0
