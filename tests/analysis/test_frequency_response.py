@@ -81,11 +81,16 @@ def gyro_filter(zeta: float = ZETA, fn_hz: float = FN_HZ) -> tuple[np.ndarray, n
 
 
 def stepped_sine(
-    freqs: tuple[float, ...], zeta: float = ZETA, seed: int = 1
+    freqs: tuple[float, ...],
+    zeta: float = ZETA,
+    seed: int = 1,
+    amplitudes_dps: tuple[float, ...] | None = None,
 ) -> dict[str, np.ndarray]:
     """Phase-continuous stepped sine, each step max(3 s, 12 periods), gyro output in LSB."""
-    f_inst = np.concatenate([np.full(round(max(3.0, 12 / f) * FS_HZ), f) for f in freqs])
-    ref_true = AMPLITUDE_DPS * np.sin(2 * np.pi * np.cumsum(f_inst) / FS_HZ)
+    lengths = [round(max(3.0, 12 / f) * FS_HZ) for f in freqs]
+    f_inst = np.concatenate([np.full(n, f) for n, f in zip(lengths, freqs, strict=True)])
+    amp = np.repeat(amplitudes_dps or [AMPLITUDE_DPS] * len(freqs), lengths)
+    ref_true = amp * np.sin(2 * np.pi * np.cumsum(f_inst) / FS_HZ)
     b, a = gyro_filter(zeta)
     rng = np.random.default_rng(seed)
     w = signal.lfilter(b, a, ref_true) + OUT_NOISE_DPS * rng.standard_normal(ref_true.size)
@@ -198,6 +203,28 @@ def test_negative_scale_factor_restores_the_phase() -> None:
     neg = Device(output_unit="LSB", scale_factor=-A_LSB)
     r = results(analyze_frequency_response(**rec, conditions=STEP_CONDITIONS, device=neg))
     assert_allclose(r["bandwidth_90deg"].value, FN_HZ, atol=0.01)
+
+
+def test_table_amplitude_falling_at_high_frequency() -> None:
+    # A table that reaches 20 deg/s up to 10 Hz and only 4 deg/s above (5.5.4: torque). The
+    # response of a linear gyro does not depend on the amplitude: the same bandwidths. The
+    # amplitude check of 5.5.4 (1/10..1/2 of a 100 deg/s range) fails at 4 deg/s.
+    amps = tuple(AMPLITUDE_DPS if f <= 10 else 4.0 for f in FREQS_HZ)
+    dev = Device(output_unit="LSB", scale_factor=A_LSB, measurement_range_dps=100.0)
+    res = analyze_frequency_response(
+        **stepped_sine(FREQS_HZ, amplitudes_dps=amps), conditions=STEP_CONDITIONS, device=dev
+    )
+    r = results(res)
+    assert res.series["bode"].columns["f_hz"].size == len(FREQS_HZ)
+    tr = truth(FREQS_HZ[0])
+    # Noise relative to a 4 deg/s sine is 5 times larger than at 20: u about 5e-3 Hz, and the
+    # interpolation error of these brackets is below 0.01 Hz (first test): 0.04 Hz.
+    assert_allclose(r["bandwidth_3db"].value, tr["bandwidth_3db"], atol=0.04)
+    assert_allclose(r["bandwidth_90deg"].value, FN_HZ, atol=0.04)
+    assert_allclose(
+        r["bandwidth_3db"].inputs["ref_amplitude_fraction_of_range"], [0.04, 0.2], rtol=1e-3
+    )
+    assert r["bandwidth_3db"].inputs["amplitude_as_5_5_4"] is False
 
 
 def log_chirp(seconds: float = 60.0, seed: int = 2) -> dict[str, np.ndarray]:

@@ -38,7 +38,7 @@ import numpy as np
 from scipy import signal
 
 from gyroqual.analysis.conditions import Conditions, Device
-from gyroqual.analysis.results import Result, Series
+from gyroqual.analysis.results import Result, Series, Unit
 from gyroqual.analysis.scale_factor import as_column, conversion_scale_factor, time_axis
 
 Excitation = Literal["stepped_sine", "chirp"]
@@ -59,6 +59,10 @@ EDGE_TOLERANCE = 0.01
 #: Stepped sine without a frequency list: a new step starts where a period differs from the
 #: previous one by more than 1 % (steps closer than 1 % need ``frequencies_hz``).
 STEP_JUMP = 0.01
+#: Zero crossings of the reference count with a hysteresis of this fraction of its largest
+#: amplitude (so a table that cannot reach the full amplitude at high frequencies, 5.5.4,
+#: still has its steps found down to a tenth of it).
+HYSTERESIS = 0.1
 #: Gain peak: least-squares parabola over the contiguous points within 0.5 dB of the maximum.
 PEAK_WINDOW_DB = 0.5
 _DB_PER_NEPER = 20.0 / math.log(10.0)
@@ -195,14 +199,15 @@ def refine_frequency(t_s: np.ndarray, y: np.ndarray, f0_hz: float, iterations: i
 def _upward_zero_crossings(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Times and sample indices ``m`` (x[m] <= 0 < x[m+1]) of upward zero crossings of ``x``.
 
-    A Schmitt trigger at +/- a quarter of the amplitude keeps noise near zero from
+    A Schmitt trigger at +/- 1/10 of the record's amplitude (half the span from its 1st to
+    its 99th percentile) keeps noise near zero from
     counting: a crossing counts only between a sample below -h and the next above +h, and
     it is the last sign change between them, interpolated linearly in time.
     """
     amp = 0.5 * float(np.percentile(x, 99) - np.percentile(x, 1))
     if not amp > 0:
         return np.empty(0), np.empty(0, dtype=int)
-    h = 0.25 * amp
+    h = HYSTERESIS * amp
     armed = np.flatnonzero(np.abs(x) > h)
     if armed.size < 2:
         return np.empty(0), np.empty(0, dtype=int)
@@ -238,7 +243,8 @@ def find_frequency_steps(
     tc, m = _upward_zero_crossings(t_s, x)
     record: dict[str, Any] = {
         "segmentation": (
-            "upward zero crossings of ref (hysteresis +/- 1/4 amplitude); cycles matched to "
+            "upward zero crossings of ref (hysteresis +/- 1/10 of its amplitude); "
+            "cycles matched to "
             + (
                 "conditions.frequencies_hz within 10 %"
                 if frequencies_hz
@@ -680,11 +686,13 @@ def _finite(v: float) -> float | None:
     return float(v) if np.isfinite(v) else None
 
 
-def _inconclusive(key: str, item: str, unit: Any, inputs: Mapping[str, Any], reason: str) -> Result:
+def _inconclusive(
+    key: str, item: str, unit: Unit, inputs: Mapping[str, Any], reason: str
+) -> Result:
     return Result(key, item, "5.5", None, unit, inputs=inputs, status="inconclusive", reason=reason)
 
 
-_KEYS: tuple[tuple[str, str, Any], ...] = (
+_KEYS: tuple[tuple[str, str, Unit], ...] = (
     ("bandwidth_3db", "4.4.23", "Hz"),
     ("bandwidth_90deg", "4.4.23", "Hz"),
     ("gain_peak", "4.4.24", "dB"),
@@ -759,6 +767,11 @@ def analyze_frequency_response(
             tuple(_inconclusive(k, item, unit, common, bode) for k, item, unit in _KEYS)
         )
     common["method"] = dict(bode.inputs)
+    steps = bode.inputs.get("steps")
+    if steps and device.measurement_range_dps is not None:
+        frac = [s["ref_amplitude_dps"] / device.measurement_range_dps for s in steps]
+        common["ref_amplitude_fraction_of_range"] = [min(frac), max(frac)]
+        common["amplitude_as_5_5_4"] = bool(min(frac) >= 0.1 - 1e-9 and max(frac) <= 0.5 + 1e-9)
     columns: dict[str, np.ndarray] = {
         "f_hz": bode.f_hz,
         "gain_db": bode.gain_db,
