@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -87,6 +88,18 @@ def test_slow_ramp_samples_inside_the_tolerance_are_not_averaged() -> None:
     res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=COND, device=Device())
     assert_allclose(res.series["thermal_loop"].columns["bias_dps"], BIASES, atol=1e-15)
     assert_allclose(res.result("bias_hysteresis").value, 0.06, rtol=RTOL)
+
+
+def test_plateau_is_cut_to_the_hold_time() -> None:
+    # 40 ramp samples per 10 degC: the first one leaving a level is 10/41 = 0.24 degC away,
+    # inside the core band (tolerance/4 = 0.25 degC), with output 99. The plateau is cut to
+    # hold_time_s = 20 s from its first core sample, which ends it before that sample. (The
+    # arriving ramp sample, 0.24 degC short, is inside the band too: the plateau starts
+    # there, one sample early, so the settle time is 6 s here to drop it and the five 99s.)
+    t, y, temp = loop_record(ramp_samples=40)
+    cond = replace(COND, settle_time_s=6.0)
+    res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=cond, device=Device())
+    assert_allclose(res.series["thermal_loop"].columns["bias_dps"], BIASES, atol=1e-15)
 
 
 def test_v_output_is_converted_with_the_scale_factor() -> None:
