@@ -33,7 +33,9 @@ def install_problem_handlers(app: FastAPI) -> None:
             for e in exc.errors()
         ]
         detail = "; ".join(f"{e['field']}: {e['message']}" for e in errors)
-        return problem(422, "Invalid input", detail, errors=errors)
+        # ``field`` names the first offending input, as domain InvalidInput errors do.
+        first = errors[0]["field"] if errors else None
+        return problem(422, "Invalid input", detail, field=first, errors=errors)
 
     @app.exception_handler(StarletteHTTPException)
     async def _http(_request: Request, exc: StarletteHTTPException) -> JSONResponse:
