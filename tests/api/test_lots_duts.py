@@ -144,3 +144,10 @@ def test_dut_update_and_utc_timestamps(client: Any) -> None:
     assert "body.serial_number" in problem(r, 422)["detail"]
     assert client.get(f"/api/v1/duts/{d['id']}").json()["serial_number"] == "G1"
     assert problem(client.patch("/api/v1/duts/999999", json={}), 404)["field"] == "dut_id"
+
+
+def test_request_validation_names_the_first_field(client: Any) -> None:
+    r = client.post("/api/v1/lots", json={"model_id": "one", "lot_code": "X"})
+    body = problem(r, 422)
+    assert body["field"] == "body.model_id"
+    assert body["errors"][0]["field"] == "body.model_id"
