@@ -248,7 +248,7 @@ def find_frequency_steps(
             + (
                 "conditions.frequencies_hz within 10 %"
                 if frequencies_hz
-                else "runs of periods within 10 %"
+                else "runs of consecutive periods within 1 %"
             )
             + "; edge cycles > 1 % off the step's median period and the settling time dropped"
         ),
@@ -302,9 +302,9 @@ def find_frequency_steps(
     if frequencies_hz:
         best: dict[float, FrequencyStep] = {}
         for s in steps:
-            assert s.listed_hz is not None
-            if s.listed_hz not in best or s.periods > best[s.listed_hz].periods:
-                best[s.listed_hz] = s
+            key = float(s.listed_hz) if s.listed_hz is not None else s.f_hz
+            if key not in best or s.periods > best[key].periods:
+                best[key] = s
         dropped = len(steps) - len(best)
         steps = sorted(best.values(), key=lambda s: s.start)
         record["frequencies_missing_hz"] = [
@@ -353,7 +353,12 @@ def stepped_sine_bode(
         f[k] = f_k
         g[k] = fo.phasor / fr.phasor
         ref_amp[k] = abs(fr.phasor)
-        g_rel_u[k] = math.hypot(fo.amplitude_u / abs(fo.phasor), fr.amplitude_u / abs(fr.phasor))
+        # A dead output (zero amplitude) has no relative uncertainty: inf, and gain -inf dB.
+        g_rel_u[k] = (
+            math.hypot(fo.amplitude_u / abs(fo.phasor), fr.amplitude_u / abs(fr.phasor))
+            if abs(fo.phasor) > 0
+            else math.inf
+        )
         ph_u[k] = math.hypot(fo.phase_u_rad, fr.phase_u_rad)
     order = np.argsort(f)
     steps_sorted = [steps[i] for i in order]
@@ -404,8 +409,9 @@ def chirp_bode(
     spectrum Pxy. The sine window is chosen because its square sums to a constant at 50 %
     overlap: along a sweep, the output lags the reference by the gyro's group delay, and with
     a Hann window that lag ripples the estimate by about (delay / 2) d/dt ln(sum w^2), some
-    0.1 dB near a resonance; with the sine window the ripple cancels. Bins are kept when excited (Pxx within 30 dB of its maximum), inside
-    ``band_hz`` when given, and coherent (|Pxy|^2 / (Pxx Pyy) >= 0.9). Standard
+    0.1 dB near a resonance; with the sine window the ripple cancels. Bins are kept when
+    excited (Pxx within 30 dB of its maximum), inside ``band_hz`` when given, and coherent
+    (|Pxy|^2 / (Pxx Pyy) >= 0.9). Standard
     uncertainties from the coherence (Bendat and Piersol, random error of H1):
     relative u(|G|) = u(arg G) [rad] = sqrt(1 - g^2) / (|g| sqrt(2 n_d)), n_d = number of
     segments. The low-frequency reference gain is the median |G| over the kept bins from the
