@@ -16,6 +16,7 @@ from __future__ import annotations
 import struct
 import zlib
 from collections.abc import Iterator, Mapping
+from concurrent.futures import Executor, Future
 from dataclasses import dataclass
 
 import numpy as np
@@ -152,6 +153,65 @@ class BlockWriter:
         self.raw_bytes += 8 * n
         self.stored_bytes += len(data)
         return block
+
+
+def _encode(name: str, index: int, values: np.ndarray) -> EncodedBlock:
+    return EncodedBlock(
+        channel=name,
+        index=index,
+        n_values=len(values),
+        vmin=float(values.min()),
+        vmax=float(values.max()),
+        data=encode_block(values),
+    )
+
+
+class ParallelBlockWriter:
+    """Like :class:`BlockWriter`, but each full block is encoded on ``executor``.
+
+    zlib and the byte shuffle release the GIL, so blocks compress on other cores while the
+    caller parses the next chunk. :meth:`push` and :meth:`finish` return futures in block
+    order per channel; the caller bounds memory by waiting for the oldest ones (each holds
+    its own copy of one block's values until it is done).
+    """
+
+    def __init__(
+        self, channels: tuple[str, ...], executor: Executor, block_values: int = BLOCK_VALUES
+    ) -> None:
+        if block_values <= 0:
+            raise ValueError("block_values must be > 0")
+        self.block_values = block_values
+        self._executor = executor
+        self._parts: dict[str, list[np.ndarray]] = {c: [] for c in channels}
+        self._fill = dict.fromkeys(channels, 0)
+        self._index = dict.fromkeys(channels, 0)
+
+    def push(self, chunk: Mapping[str, np.ndarray]) -> list[Future[EncodedBlock]]:
+        """Add a chunk; returns the futures of the blocks it completed."""
+        out: list[Future[EncodedBlock]] = []
+        for name, values in chunk.items():
+            pos = 0
+            while pos < len(values):
+                take = min(self.block_values - self._fill[name], len(values) - pos)
+                self._parts[name].append(values[pos : pos + take])
+                self._fill[name] += take
+                pos += take
+                if self._fill[name] == self.block_values:
+                    out.append(self._emit(name))
+        return out
+
+    def finish(self) -> list[Future[EncodedBlock]]:
+        """The futures of the last, partly filled blocks."""
+        return [self._emit(name) for name, fill in self._fill.items() if fill]
+
+    def _emit(self, name: str) -> Future[EncodedBlock]:
+        parts = self._parts[name]
+        values = np.concatenate(parts) if len(parts) > 1 else np.array(parts[0], dtype=np.float64)
+        self._parts[name] = []
+        self._fill[name] = 0
+        index = self._index[name]
+        self._index[name] += 1
+        return self._executor.submit(_encode, name, index, values)
 
 
 def encode_channel(

@@ -14,17 +14,20 @@ import functools
 import hashlib
 import json
 import logging
-from collections.abc import Callable, Mapping
+from collections import deque
+from collections.abc import Callable, Iterator, Mapping
+from concurrent.futures import Future, ThreadPoolExecutor
 from datetime import UTC, date, datetime
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from pydantic import ValidationError
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
-from gyroqual.persistence.channels import BlockWriter, EncodedBlock
+from gyroqual.persistence.channels import EncodedBlock, ParallelBlockWriter
 from gyroqual.persistence.models import (
     Campaign,
     Dut,
@@ -53,8 +56,9 @@ log = logging.getLogger(__name__)
 #: ``analyze_run`` here). A re-upload of the same bytes (200) calls nothing.
 on_run_accepted: list[Callable[[int], None]] = []
 
-#: Blocks are inserted in groups of this many, so memory holds few encoded blocks at once.
-_INSERT_GROUP = 8
+#: Threads compressing channel blocks while the file is parsed, and blocks held at once.
+_ENCODE_THREADS = 2
+_MAX_PENDING = 8
 
 
 def raw_store(settings: Settings) -> RawStore:
@@ -410,26 +414,37 @@ def _store_channels(
     session: Session,
     run_id: int,
     columns: tuple[str, ...],
-    batches: Any,
+    batches: Iterator[dict[str, np.ndarray]],
     units: dict[str, str],
 ) -> None:
-    writer = BlockWriter(columns)
+    """Encode the parsed blocks on worker threads while parsing goes on; insert in order.
+
+    At most ``_MAX_PENDING`` encoded or encoding blocks are held (8 MiB of values each).
+    """
     start = dict.fromkeys(columns, 0)
-    pending: list[tuple[EncodedBlock, int]] = []
+    pending: deque[Future[EncodedBlock]] = deque()
 
-    def take(block: EncodedBlock) -> None:
-        pending.append((block, start[block.channel]))
-        start[block.channel] += block.n_values
-        if len(pending) >= _INSERT_GROUP:
-            runs_repo.add_blocks(session, run_id, pending, units)
-            pending.clear()
+    def insert_done(keep: int) -> None:
+        ready: list[tuple[EncodedBlock, int]] = []
+        while len(pending) > keep:
+            block = pending.popleft().result()
+            ready.append((block, start[block.channel]))
+            start[block.channel] += block.n_values
+        runs_repo.add_blocks(session, run_id, ready, units)
 
-    for batch in batches:
-        for block in writer.push(batch):
-            take(block)
-    for block in writer.finish():
-        take(block)
-    runs_repo.add_blocks(session, run_id, pending, units)
+    with ThreadPoolExecutor(max_workers=_ENCODE_THREADS, thread_name_prefix="encode") as pool:
+        writer = ParallelBlockWriter(columns, pool)
+        try:
+            for batch in batches:
+                pending.extend(writer.push(batch))
+                if len(pending) > _MAX_PENDING:
+                    insert_done(_MAX_PENDING // 2)
+            pending.extend(writer.finish())
+            insert_done(0)
+        except BaseException:
+            for f in pending:
+                f.cancel()
+            raise
 
 
 def _move_into_store(store: RawStore, upload_path: Path, digest: str) -> None:

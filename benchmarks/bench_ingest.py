@@ -1,0 +1,207 @@
+"""Ingestion throughput (issue 2 "Tests, CI, benchmark"): a 1 h, 1 kHz run, 4 columns.
+
+Prints MB/s and rows/s of
+- the whole upload path: HTTP POST to a uvicorn server in a subprocess (embedded mode,
+  SQLite) until the 201 answer (run committed), then until its data is readable
+  (``GET /runs/{id}/data``);
+- our parse step alone (``parse_run_file``);
+- ``numpy.loadtxt`` and ``pandas.read_csv`` on the same file as baselines;
+and the server process's peak RSS (``VmHWM``) against the parsed arrays' size.
+
+Goals: upload path faster than loadtxt; parse >= 3x loadtxt; peak memory < 3x arrays.
+Run: ``python -m benchmarks bench_ingest`` (``make bench`` runs every benchmark).
+Environment: ``BENCH_INGEST_SECONDS`` (default 3600) shortens the record for a quick look.
+"""
+
+from __future__ import annotations
+
+import gc
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.csv as pacsv
+
+RATE_HZ = 1000
+
+
+def make_csv(path: Path, seconds: int, seed: int = 1) -> int:
+    """Write t,out,temp,vdd for ``seconds`` at 1 kHz; returns the number of rows."""
+    n = seconds * RATE_HZ
+    rng = np.random.default_rng(seed)
+    chunk = 1 << 20
+    with open(path, "wb") as fh:
+        fh.write(b"t,out,temp,vdd\n")
+        opts = pacsv.WriteOptions(include_header=False)
+        for start in range(0, n, chunk):
+            m = min(chunk, n - start)
+            i = np.arange(start, start + m)
+            t = np.round(i / RATE_HZ, 3)
+            out = np.round(0.02 + 0.05 * rng.standard_normal(m), 6)
+            temp = np.round(25.0 + 0.5 * np.sin(2 * np.pi * i / (n or 1)), 3)
+            vdd = np.round(3.3 + 0.001 * rng.standard_normal(m), 5)
+            table = pa.table({"t": t, "out": out, "temp": temp, "vdd": vdd})
+            sink = pa.BufferOutputStream()
+            pacsv.write_csv(table, sink, opts)
+            fh.write(sink.getvalue().to_pybytes())
+    return n
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _vm(pid: int, key: str) -> int:
+    """A ``/proc/<pid>/status`` memory figure in bytes (Linux)."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith(key + ":"):
+            return int(line.split()[1]) * 1024
+    return 0
+
+
+def _seed_dut(url: str) -> None:
+    from gyroqual.persistence.db import make_engine, make_session_factory
+    from gyroqual.persistence.migrate import upgrade_head
+    from gyroqual.persistence.models import Dut, GyroModel
+
+    upgrade_head(url)
+    engine = make_engine(url)
+    with make_session_factory(engine)() as s:
+        model = GyroModel(
+            part_number="BENCH", manufacturer="bench", iec_category=3, output_kind="dps"
+        )
+        s.add(model)
+        s.flush()
+        s.add(Dut(model_id=model.id, serial_number="BENCH-1"))
+        s.commit()
+    engine.dispose()
+
+
+def upload_path_timing(csv: Path, work: Path) -> dict[str, float]:
+    """Start uvicorn, POST the file, read it back; timings and the server's memory."""
+    import httpx
+
+    url = f"sqlite:///{work / 'bench.db'}"
+    _seed_dut(url)
+    port = _free_port()
+    env = dict(
+        os.environ,
+        GYROQUAL_MODE="embedded",
+        GYROQUAL_DATABASE_URL=url,
+        GYROQUAL_DATA_DIR=str(work / "data"),
+    )
+    cmd = [
+        sys.executable, "-m", "uvicorn", "--factory", "gyroqual.api.app:create_app",
+        "--host", "127.0.0.1", "--port", str(port), "--log-level", "warning",
+    ]  # fmt: skip
+    server = subprocess.Popen(cmd, env=env)
+    base = f"http://127.0.0.1:{port}/api/v1"
+    try:
+        for _ in range(300):
+            try:
+                if httpx.get(f"{base}/health", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                time.sleep(0.1)
+        else:
+            raise RuntimeError("the server did not start")
+        rss_idle = _vm(server.pid, "VmRSS")
+        meta = '{"dut": "BENCH-1", "kind": "static"}'
+        with httpx.Client(timeout=600) as client, open(csv, "rb") as fh:
+            t0 = time.perf_counter()
+            resp = client.post(
+                f"{base}/runs", files={"file": (csv.name, fh, "text/csv")}, data={"meta": meta}
+            )
+            t_stored = time.perf_counter() - t0
+            if resp.status_code != 201:
+                raise RuntimeError(f"upload failed: {resp.status_code} {resp.text[:500]}")
+            run_id = resp.json()["id"]
+            data = client.get(f"{base}/runs/{run_id}/data", params={"channels": "out"})
+            t_readable = time.perf_counter() - t0
+            if data.status_code != 200 or not data.json()["series"]["out"]["y"]:
+                raise RuntimeError(f"data not readable: {data.status_code}")
+        return {
+            "stored_s": t_stored,
+            "readable_s": t_readable,
+            "rss_idle": rss_idle,
+            "rss_peak": _vm(server.pid, "VmHWM"),
+        }
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+
+
+def _time(fn: object) -> float:
+    gc.collect()
+    t0 = time.perf_counter()
+    fn()  # type: ignore[operator]
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    from gyroqual.runfiles.parser import parse_run_file
+
+    seconds = int(os.environ.get("BENCH_INGEST_SECONDS", "3600"))
+    with tempfile.TemporaryDirectory(prefix="gq-bench-ingest-") as tmp:
+        work = Path(tmp)
+        csv = work / "static_1h_1khz.csv"
+        t0 = time.perf_counter()
+        n = make_csv(csv, seconds)
+        size = csv.stat().st_size
+        mb = size / 1e6
+        arrays = n * 4 * 8
+        print(
+            f"file: {n} rows x 4 columns, {mb:.1f} MB (generated in {time.perf_counter() - t0:.1f} s)"
+        )
+
+        def row(label: str, secs: float) -> None:
+            print(
+                f"  {label:<34} {secs:7.2f} s  {mb / secs:7.1f} MB/s  {n / secs / 1e6:6.2f} M rows/s"
+            )
+
+        t_parse = _time(lambda: parse_run_file(csv, kind="static"))
+        row("parse_run_file (parse step)", t_parse)
+        t_loadtxt = _time(lambda: np.loadtxt(csv, delimiter=",", skiprows=1))
+        row("numpy.loadtxt", t_loadtxt)
+        try:
+            import pandas as pd
+
+            t_pandas = _time(lambda: pd.read_csv(csv))
+            row("pandas.read_csv", t_pandas)
+        except ImportError:
+            print(
+                "  pandas.read_csv                    (pandas not installed: pip install .[bench])"
+            )
+        up = upload_path_timing(csv, work)
+        row("upload: POST until 201 (stored)", up["stored_s"])
+        row("upload: until data readable", up["readable_s"])
+        peak = up["rss_peak"]
+        print(
+            f"  server RSS idle {up['rss_idle'] / 1e6:.0f} MB, peak {peak / 1e6:.0f} MB; "
+            f"parsed arrays {arrays / 1e6:.0f} MB; peak/arrays = {peak / arrays:.2f}"
+        )
+        print("goals:")
+        print(
+            f"  upload path faster than loadtxt: {t_loadtxt / up['readable_s']:.2f}x "
+            f"({'met' if up['readable_s'] < t_loadtxt else 'NOT met'})"
+        )
+        print(
+            f"  parse >= 3x loadtxt:             {t_loadtxt / t_parse:.2f}x "
+            f"({'met' if t_loadtxt / t_parse >= 3 else 'NOT met'})"
+        )
+        print(
+            f"  peak memory < 3x arrays:         {peak / arrays:.2f}x "
+            f"({'met' if peak < 3 * arrays else 'NOT met'})"
+        )
+
+
+if __name__ == "__main__":
+    main()
