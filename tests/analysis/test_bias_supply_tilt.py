@@ -289,3 +289,17 @@ def test_combine_with_one_missing_is_a_lower_bound() -> None:
 def test_combine_rejects_another_key() -> None:
     with pytest.raises(ValueError, match="parallel must be a g_sensitivity_parallel result"):
         combine_g_sensitivity(parallel=g("g_sensitivity_orthogonal", 0.02), orthogonal=None)
+
+
+def test_a_tilt_that_never_holds_has_no_plateau() -> None:
+    # A continuous sweep -90 -> 90 deg, one sample per angle, no tilt_step_deg.
+    t = np.arange(100.0)
+    r = analyze_tilt(
+        t_s=t,
+        out=np.zeros(100),
+        tilt_deg=np.linspace(-90.0, 90.0, 100),
+        conditions=Conditions(gravity_orientation="parallel"),
+        device=Device(),
+    ).result("g_sensitivity_parallel")
+    assert r.status == "inconclusive"
+    assert "0 tilt plateau(s)" in (r.reason or "")

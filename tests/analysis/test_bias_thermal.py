@@ -194,3 +194,17 @@ def test_noisy_thermal_loop() -> None:
     assert abs(co.value - (slope + 5e-4)) < 1e-4  # type: ignore[operator]
     assert math.isfinite(co.uncertainty or math.nan)
     assert_allclose(res.series["thermal_loop"].columns["leg"], LEGS)
+
+
+def test_a_temperature_that_never_holds_gives_inconclusive_results() -> None:
+    # A continuous ramp 20 -> 60 degC over 100 s with hold_time 50 s: no plateau at all.
+    t = np.arange(100.0)
+    res = analyze_thermal(
+        t_s=t,
+        out=np.zeros(100),
+        temp_degc=np.linspace(20.0, 60.0, 100),
+        conditions=Conditions(t_base_degc=25.0, temp_step_degc=10.0, hold_time_s=50.0),
+        device=Device(),
+    )
+    assert all(r.status == "inconclusive" and r.value is None for r in res.results)
+    assert res.series["thermal_loop"].columns["bias_dps"].size == 0

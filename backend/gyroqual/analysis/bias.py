@@ -309,7 +309,8 @@ def _step_plateaus(
 ) -> list[tuple[Plateau, int]]:
     """Plateaus of a channel that steps instantly (no stated levels): neighbour differences.
 
-    Plateaus shorter than a tenth of the longest one are dropped (transitions); neighbours
+    Plateaus of one sample, or shorter than a tenth of the longest one, are dropped
+    (transitions; a channel that never holds still has no plateau); neighbours
     on the same level (within ``tolerance``) are merged. The level index is the rank of the
     plateau's level among the distinct levels found.
     """
@@ -318,7 +319,7 @@ def _step_plateaus(
     longest = float(durations.max()) if durations.size else 0.0
     kept: list[tuple[int, int, float]] = []
     for p, d in zip(raw, durations, strict=True):
-        if d < 0.1 * longest:
+        if d < 0.1 * longest or p.stop - p.start < 2:
             continue
         if kept and abs(kept[-1][2] - p.level) <= tolerance:
             kept[-1] = (kept[-1][0], p.stop, kept[-1][2])
@@ -992,7 +993,9 @@ def analyze_thermal(
     offset = earth.value_dps if earth is not None else 0.0
     rows = _plateau_biases(plats, temp, y / divisor - offset, t)
     base_k = int(np.flatnonzero(ks == 0)[0])
-    legs = [0] + [int(np.sign(rows[i].level - rows[i - 1].level)) for i in range(1, len(rows))]
+    legs = [
+        0 if i == 0 else int(np.sign(rows[i].level - rows[i - 1].level)) for i in range(len(rows))
+    ]
     inputs: dict[str, Any] = {
         **conv,
         **s_inputs,
