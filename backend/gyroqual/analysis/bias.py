@@ -17,9 +17,11 @@ series):
 
 Conventions shared by every function here:
 
-- The output is converted to deg/s with ``device.scale_factor`` (output unit per deg/s)
-  wherever a result is in deg/s and the output is V or LSB; without it a ``ValueError``
-  names ``scale_factor`` (it is never guessed). The one exception is ``nominal_bias``, whose
+- The output is converted to deg/s with the scale factor of
+  :func:`~gyroqual.analysis.scale_factor.conversion_scale_factor` (``device.scale_factor``,
+  output unit per deg/s; unity for a deg/s output without one) wherever a result is in
+  deg/s; for V or LSB output without it a ``ValueError`` names ``scale_factor`` (it is
+  never guessed). The scale factor and its source are in ``inputs``. The one exception is ``nominal_bias``, whose
   Table 4 unit is V or LSB: it is reported in the output unit (its deg/s value in
   ``inputs``), and a scale factor is needed only to subtract the Earth rate.
 - A field of :class:`Conditions` that a run kind cannot do without raises ``ValueError``
