@@ -119,6 +119,12 @@ def test_campaign_applies_plan_to_lot_and_moves_forward(
         client, "/api/v1/campaigns", {"code": "C-1", "plan_id": plan["id"], "lot_id": lot["id"]}
     )
     assert c["status"] == "planned"
+    assert (c["lot_code"], c["model_id"], c["plan_name"], c["plan_version"]) == (
+        "L1",
+        m["id"],
+        "qual",
+        1,
+    )
     assert client.get(f"/api/v1/lots/{lot['id']}").json()["state"] == "planned"
     r = client.patch(f"/api/v1/campaigns/{c['id']}", json={"status": "active", "notes": "go"})
     assert r.status_code == 200 and r.json()["status"] == "active"
@@ -134,6 +140,7 @@ def test_campaign_applies_plan_to_lot_and_moves_forward(
     assert problem(r, 422)["field"] == "plan_id"
     page = client.get(f"/api/v1/campaigns?lot_id={lot['id']}&status=active").json()
     assert page["total"] == 1 and page["items"][0]["code"] == "C-1"
+    assert page["items"][0]["lot_code"] == "L1"
 
     # Bad input: a plan of another model, unknown ids, a duplicate code; nothing stored.
     other = post(client, "/api/v1/models", {**BMI088, "part_number": "BMI085"})

@@ -35,7 +35,7 @@ def list_campaigns(
         offset=paging.offset,
     )
     return Page[CampaignOut](
-        items=[CampaignOut.model_validate(c) for c in rows],
+        items=service.describe(session=session, campaigns=rows),
         total=total,
         limit=paging.limit,
         offset=paging.offset,
@@ -44,18 +44,18 @@ def list_campaigns(
 
 @router.post("", operation_id="create_campaign", status_code=status.HTTP_201_CREATED)
 def create_campaign(session: SessionDep, body: CampaignCreate) -> CampaignOut:
-    return CampaignOut.model_validate(service.create_campaign(session=session, data=body))
+    c = service.create_campaign(session=session, data=body)
+    return service.describe(session=session, campaigns=[c])[0]
 
 
 @router.get("/{campaign_id}", operation_id="get_campaign")
 def get_campaign(session: SessionDep, campaign_id: int) -> CampaignOut:
-    return CampaignOut.model_validate(
-        service.get_campaign(session=session, campaign_id=campaign_id)
-    )
+    c = service.get_campaign(session=session, campaign_id=campaign_id)
+    return service.describe(session=session, campaigns=[c])[0]
 
 
 @router.patch("/{campaign_id}", operation_id="update_campaign")
 def update_campaign(session: SessionDep, campaign_id: int, body: CampaignUpdate) -> CampaignOut:
     """Change notes, or move the status forward (planned, active, complete, closed)."""
     c = service.update_campaign(session=session, campaign_id=campaign_id, data=body)
-    return CampaignOut.model_validate(c)
+    return service.describe(session=session, campaigns=[c])[0]

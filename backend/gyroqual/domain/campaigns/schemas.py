@@ -7,6 +7,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from gyroqual.domain.timestamps import UtcDatetime
+from gyroqual.persistence.models import Campaign, Lot, TestPlan
 
 CampaignStatus = Literal["planned", "active", "complete", "closed"]
 
@@ -34,4 +35,18 @@ class CampaignOut(BaseModel):
     lot_id: int
     status: str
     notes: str
+    lot_code: str = ""
+    model_id: int | None = None
+    plan_name: str = ""
+    plan_version: int | None = None
     created_at: UtcDatetime | None
+
+
+def campaign_out(campaign: Campaign, lot: Lot | None, plan: TestPlan | None) -> CampaignOut:
+    """The campaign with its lot code, model and plan name/version."""
+    out = CampaignOut.model_validate(campaign)
+    if lot is not None:
+        out.lot_code, out.model_id = lot.lot_code, lot.model_id
+    if plan is not None:
+        out.plan_name, out.plan_version = plan.name, plan.version
+    return out

@@ -6,7 +6,12 @@ from collections.abc import Sequence
 
 from sqlalchemy.orm import Session
 
-from gyroqual.domain.campaigns.schemas import CampaignCreate, CampaignUpdate
+from gyroqual.domain.campaigns.schemas import (
+    CampaignCreate,
+    CampaignOut,
+    CampaignUpdate,
+    campaign_out,
+)
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
 from gyroqual.persistence.models import CAMPAIGN_STATUSES, Campaign
 from gyroqual.persistence.repositories import campaigns as campaigns_repo
@@ -87,3 +92,10 @@ def update_campaign(*, session: Session, campaign_id: int, data: CampaignUpdate)
         c.notes = data.notes
     session.flush()
     return c
+
+
+def describe(*, session: Session, campaigns: Sequence[Campaign]) -> list[CampaignOut]:
+    """Campaigns as API shapes with their lot code and plan name (two queries per page)."""
+    lots = {lot.id: lot for lot in lots_repo.get_many(session, {c.lot_id for c in campaigns})}
+    plans = {p.id: p for p in plans_repo.get_many(session, {c.plan_id for c in campaigns})}
+    return [campaign_out(c, lots.get(c.lot_id), plans.get(c.plan_id)) for c in campaigns]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from datetime import date
 
@@ -66,6 +66,13 @@ def get_row(session: Session, lot_id: int) -> LotRow | None:
 
 def get(session: Session, lot_id: int) -> Lot | None:
     return session.get(Lot, lot_id)
+
+
+def get_many(session: Session, ids: Iterable[int]) -> Sequence[Lot]:
+    wanted = sorted(set(ids))
+    if not wanted:
+        return []
+    return session.scalars(select(Lot).where(Lot.id.in_(wanted))).all()
 
 
 def find(session: Session, *, model_id: int, lot_code: str) -> Lot | None:

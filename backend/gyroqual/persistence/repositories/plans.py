@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session, selectinload
@@ -16,6 +16,14 @@ def get(session: Session, plan_id: int, *, with_measurements: bool = True) -> Te
     if with_measurements:
         stmt = stmt.options(selectinload(TestPlan.measurements))
     return session.scalars(stmt).one_or_none()
+
+
+def get_many(session: Session, ids: Iterable[int]) -> Sequence[TestPlan]:
+    """Plans by id, without their measurements."""
+    wanted = sorted(set(ids))
+    if not wanted:
+        return []
+    return session.scalars(select(TestPlan).where(TestPlan.id.in_(wanted))).all()
 
 
 def list_all(
