@@ -8,7 +8,7 @@ from datetime import datetime
 from sqlalchemy import func, select, update
 from sqlalchemy.orm import Session
 
-from gyroqual.persistence.models import ResultRow
+from gyroqual.persistence.models import ResultRow, ResultSeriesRow
 
 
 def current_for_run(session: Session, *, run_id: int) -> Sequence[ResultRow]:
@@ -73,3 +73,29 @@ def add_all(session: Session, rows: Sequence[ResultRow]) -> Sequence[ResultRow]:
 
 def get(session: Session, result_id: int) -> ResultRow | None:
     return session.get(ResultRow, result_id)
+
+
+def current_series(session: Session, *, run_id: int) -> Sequence[ResultSeriesRow]:
+    """The plot series of the current analysis version of a run, by name."""
+    stmt = (
+        select(ResultSeriesRow)
+        .where(ResultSeriesRow.run_id == run_id, ResultSeriesRow.superseded_at.is_(None))
+        .order_by(ResultSeriesRow.name)
+    )
+    return session.scalars(stmt).all()
+
+
+def supersede_series(session: Session, *, run_id: int, at: datetime) -> int:
+    res = session.execute(
+        update(ResultSeriesRow)
+        .where(ResultSeriesRow.run_id == run_id, ResultSeriesRow.superseded_at.is_(None))
+        .values(superseded_at=at)
+        .execution_options(synchronize_session="fetch")
+    )
+    return int(getattr(res, "rowcount", 0) or 0)
+
+
+def add_series(session: Session, rows: Sequence[ResultSeriesRow]) -> Sequence[ResultSeriesRow]:
+    session.add_all(rows)
+    session.flush()
+    return rows

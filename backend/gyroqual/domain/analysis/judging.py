@@ -1,0 +1,252 @@
+"""Judge a DUT's stored results against its model's datasheet limits and keep the verdicts.
+
+Issue 4 "Verdicts" and "Retests": the results judged are the current versions of the
+latest valid attempt of each measurement (runs grouped by kind and plan measurement; the
+highest attempt that ended ``analyzed``) plus the DUT-level results; earlier attempts stay
+stored and visible. Each current datasheet limit of an item with a measuring method in
+clause 5 is judged with :func:`gyroqual.domain.verdicts.judge_item`; items of Tables 2 and 3
+and 4.4.1 are datasheet statements and get no verdict. The DUT verdict follows
+:func:`gyroqual.domain.verdicts.judge_dut`. A verdict row is added only when it differs
+from the current one (another result version, limit version, rule or outcome), the old row
+being stamped superseded, so re-judging unchanged data adds nothing. Never commits.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Literal
+
+from sqlalchemy.orm import Session
+
+from gyroqual.analysis.results import Result
+from gyroqual.domain.catalogue.items import get_item
+from gyroqual.domain.errors import NotFound
+from gyroqual.domain.statistics import DutOutcome, ItemLimits, LotSummary, lot_summary
+from gyroqual.domain.verdicts import (
+    DecisionRule,
+    DutVerdict,
+    ItemVerdict,
+    Limit,
+    LimitError,
+    judge_dut,
+    judge_item,
+)
+from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, ResultRow, Run, VerdictRow
+from gyroqual.persistence.repositories import datasheet_limits as limits_repo
+from gyroqual.persistence.repositories import duts as duts_repo
+from gyroqual.persistence.repositories import gyro_models as models_repo
+from gyroqual.persistence.repositories import results as results_repo
+from gyroqual.persistence.repositories import runs as runs_repo
+from gyroqual.persistence.repositories import verdicts as verdicts_repo
+
+Attempts = Literal["latest", "first"]
+
+
+def limit_of(row: DatasheetLimit) -> Limit:
+    """The plain values of a datasheet limit row."""
+    return Limit(
+        item_code=row.item_code,
+        unit=row.unit,
+        min=row.min,
+        typ=row.typ,
+        max=row.max,
+        definition=row.definition,
+        warning_band_pct=row.warning_band_pct,
+        limit_id=row.id,
+        version=row.version,
+    )
+
+
+def result_of(row: ResultRow) -> Result:
+    """The analysis ``Result`` of a stored row."""
+    return Result(
+        key=row.key,
+        item=row.item,
+        clause=row.clause,
+        value=row.value,
+        unit=row.unit,  # type: ignore[arg-type]
+        uncertainty=row.uncertainty,
+        inputs=row.inputs or {},
+        status=row.status,  # type: ignore[arg-type]
+        reason=row.reason,
+        qualifier=row.qualifier or None,
+    )
+
+
+def chosen_runs(runs: Sequence[Run], attempts: Attempts = "latest") -> list[Run]:
+    """Per measurement (kind, plan measurement) the latest (or first) analysed attempt."""
+    groups: dict[tuple[str, int | None], list[Run]] = {}
+    for r in runs:
+        if r.status == "analyzed":
+            groups.setdefault((r.kind, r.plan_measurement_id), []).append(r)
+    pick = max if attempts == "latest" else min
+    return [pick(g, key=lambda r: (r.attempt, r.id)) for g in groups.values()]
+
+
+@dataclass(frozen=True)
+class _Context:
+    dut: Dut
+    model: GyroModel
+    limits: Sequence[DatasheetLimit]
+    runs: Sequence[Run]
+
+
+def _context(session: Session, dut_id: int) -> _Context:
+    dut = duts_repo.get(session, dut_id)
+    if dut is None:
+        raise NotFound(f"DUT {dut_id} not found", field="dut_id")
+    model = models_repo.get(session, dut.model_id)
+    if model is None:
+        raise NotFound(f"DUT {dut_id}: model {dut.model_id} not found", field="dut_id")
+    limits = limits_repo.list_for_model(session, model_id=model.id)
+    runs, _ = runs_repo.list_runs(session, dut_id=dut.id, limit=100_000)
+    return _Context(dut, model, limits, runs)
+
+
+def item_verdicts(
+    session: Session,
+    ctx: _Context,
+    *,
+    rule: DecisionRule,
+    attempts: Attempts = "latest",
+) -> tuple[list[ItemVerdict], list[ResultRow]]:
+    """The item verdicts of a DUT and the result rows they index (``result_index``)."""
+    run_ids = {r.id for r in chosen_runs(ctx.runs, attempts)}
+    rows = [
+        r
+        for r in results_repo.current_for_dut(session, dut_id=ctx.dut.id)
+        if r.run_id is None or r.run_id in run_ids
+    ]
+    results = [result_of(r) for r in rows]
+    out: list[ItemVerdict] = []
+    for lim_row in ctx.limits:
+        item = get_item(lim_row.item_code)
+        if item is None or not item.measurable:
+            continue
+        lim = limit_of(lim_row)
+        try:
+            out.append(judge_item(lim, results, rule=rule))
+        except LimitError as exc:
+            out.append(
+                ItemVerdict(
+                    item=lim.item_code,
+                    verdict="inconclusive",
+                    reason=f"the limit cannot be used: {exc}",
+                    decision_rule=rule,
+                    limit_id=lim.limit_id,
+                    limit_version=lim.version,
+                    definition=lim.definition,
+                )
+            )
+    return out, rows
+
+
+def _same(row: VerdictRow, v: ItemVerdict, result_id: int | None) -> bool:
+    return (
+        row.result_id == result_id
+        and row.limit_id == v.limit_id
+        and row.limit_version == v.limit_version
+        and row.verdict == v.verdict
+        and row.decision_rule == v.decision_rule
+        and row.reason == v.reason
+    )
+
+
+def judge_dut_service(
+    *,
+    session: Session,
+    dut_id: int,
+    rule: DecisionRule = "simple",
+    now: datetime | None = None,
+) -> DutVerdict:
+    """Judge DUT ``dut_id`` (latest valid attempts), store changed verdicts, return the DUT
+    verdict (see module doc).
+
+    Raises
+    ------
+    NotFound
+        No such DUT (or its model).
+    """
+    ctx = _context(session, dut_id)
+    ivs, rows = item_verdicts(session, ctx, rule=rule)
+    at = now or datetime.now(UTC)
+    current = {v.item: v for v in verdicts_repo.current_for_dut(session, dut_id=dut_id)}
+    new_rows: list[VerdictRow] = []
+    stale: list[int] = []
+    judged_items = set()
+    for v in ivs:
+        judged_items.add(v.item)
+        result_id = rows[v.result_index].id if v.result_index is not None else None
+        old = current.get(v.item)
+        if old is not None and _same(old, v, result_id):
+            continue
+        if old is not None:
+            stale.append(old.id)
+        assert v.limit_id is not None and v.limit_version is not None
+        new_rows.append(
+            VerdictRow(
+                dut_id=dut_id,
+                item=v.item,
+                result_id=result_id,
+                limit_id=v.limit_id,
+                limit_version=v.limit_version,
+                verdict=v.verdict,
+                reason=v.reason,
+                decision_rule=v.decision_rule,
+                value=v.value,
+                unit=v.unit,
+                expanded_uncertainty=v.expanded_uncertainty,
+            )
+        )
+    stale += [row.id for item, row in current.items() if item not in judged_items]
+    verdicts_repo.supersede(session, ids=stale, at=at)
+    verdicts_repo.add_all(session, new_rows)
+    return judge_dut(
+        category=ctx.model.iec_category, output_kind=ctx.model.output_kind, item_verdicts=ivs
+    )
+
+
+def dut_verdict(
+    *, session: Session, dut_id: int, rule: DecisionRule = "simple", attempts: Attempts = "latest"
+) -> DutVerdict:
+    """The DUT verdict computed from stored results, storing nothing (``first`` attempts
+    give the first-pass verdict of the yield)."""
+    ctx = _context(session, dut_id)
+    ivs, _ = item_verdicts(session, ctx, rule=rule, attempts=attempts)
+    return judge_dut(
+        category=ctx.model.iec_category, output_kind=ctx.model.output_kind, item_verdicts=ivs
+    )
+
+
+def lot_summary_service(
+    *, session: Session, lot_id: int, rule: DecisionRule = "simple"
+) -> LotSummary:
+    """Counts, first-pass and final yield and item statistics of a lot (golden excluded),
+    computed from the stored results of its DUTs."""
+    duts, _ = duts_repo.list_all(session, lot_id=lot_id, limit=100_000)
+    outcomes: list[DutOutcome] = []
+    values: dict[str, list[tuple[int, float]]] = {}
+    limits: dict[str, ItemLimits] = {}
+    for dut in duts:
+        ctx = _context(session, dut.id)
+        ivs, _ = item_verdicts(session, ctx, rule=rule)
+        final = judge_dut(
+            category=ctx.model.iec_category, output_kind=ctx.model.output_kind, item_verdicts=ivs
+        )
+        retested = any(r.attempt > 1 for r in ctx.runs)
+        first = None
+        if retested:
+            first_ivs, _ = item_verdicts(session, ctx, rule=rule, attempts="first")
+            first = judge_dut(
+                category=ctx.model.iec_category,
+                output_kind=ctx.model.output_kind,
+                item_verdicts=first_ivs,
+            ).verdict
+        outcomes.append(DutOutcome(dut.id, final.verdict, first, golden=bool(dut.golden)))
+        for v in ivs:
+            if v.value is not None and v.verdict in ("pass", "marginal", "fail"):
+                values.setdefault(v.item, []).append((dut.id, v.value))
+                limits.setdefault(v.item, ItemLimits(v.lower, v.upper, v.unit or ""))
+    return lot_summary(outcomes, values, limits)

@@ -1,0 +1,248 @@
+"""Analyse a stored run and keep its results, versioned (issue 4 "Work flow").
+
+:func:`analyze_run_service` loads a run's channels and conditions, builds the device facts
+(the run's own scale factor, else the DUT's measured one, else the datasheet nominal, and
+records which), calls :func:`gyroqual.analysis.procedures.analyze_run` (IEC 62047-20
+clause 5) and stores the results and plot series as a new version, stamping the previous
+version superseded. It is idempotent: when the run's current result set was produced by the
+current algorithm version, nothing is added (unless ``force``). The service never commits;
+the caller (a task, a request) owns the transaction.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import ValidationError
+from sqlalchemy.orm import Session
+
+from gyroqual.analysis.conditions import Device
+from gyroqual.analysis.procedures import ALGORITHM_VERSION, analyze_run
+from gyroqual.analysis.results import RunAnalysis
+from gyroqual.domain.errors import NotFound
+from gyroqual.domain.runs.data import read_channels
+from gyroqual.domain.verdicts.units import IncompatibleUnits, convert
+from gyroqual.persistence.models import (
+    DatasheetLimit,
+    Dut,
+    GyroModel,
+    ResultRow,
+    ResultSeriesRow,
+    Run,
+)
+from gyroqual.persistence.repositories import datasheet_limits as limits_repo
+from gyroqual.persistence.repositories import duts as duts_repo
+from gyroqual.persistence.repositories import gyro_models as models_repo
+from gyroqual.persistence.repositories import results as results_repo
+from gyroqual.persistence.repositories import runs as runs_repo
+from gyroqual.runfiles.meta import conditions_adapter
+
+ScaleFactorSource = Literal["meta", "measured", "datasheet"]
+
+
+@dataclass(frozen=True)
+class AnalyzeOutcome:
+    """What :func:`analyze_run_service` did."""
+
+    run_id: int
+    status: Literal["analyzed", "failed"]
+    version: int | None
+    algorithm_version: str
+    n_results: int
+    reused: bool
+    """True when the current result set already had this algorithm version (idempotent)."""
+    error: str | None = None
+
+
+def jsonable(obj: Any) -> Any:
+    """``obj`` with numpy scalars / arrays as python values and non-finite floats as None."""
+    if isinstance(obj, Mapping):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, np.ndarray):
+        return [jsonable(v) for v in obj.tolist()]
+    if isinstance(obj, list | tuple):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, bool | np.bool_):
+        return bool(obj)
+    if isinstance(obj, int | np.integer):
+        return int(obj)
+    if isinstance(obj, float | np.floating):
+        return float(obj) if math.isfinite(float(obj)) else None
+    if obj is None or isinstance(obj, str):
+        return obj
+    return str(obj)
+
+
+def _limit_value(lim: DatasheetLimit | None, column: str, unit: str) -> float | None:
+    if lim is None:
+        return None
+    v = getattr(lim, column)
+    if v is None:
+        return None
+    try:
+        return convert(float(v), lim.unit, unit)
+    except IncompatibleUnits:
+        return None
+
+
+def measured_scale_factor(session: Session, *, dut_id: int, output_unit: str) -> float | None:
+    """The DUT's current ``scale_factor`` result in ``output_unit``/(deg/s), if one exists
+    (5.1.3.1; the newest when several rate sweeps were analysed)."""
+    want = {"V": "V/(deg/s)", "LSB": "LSB/(deg/s)", "dps": "(deg/s)/(deg/s)"}.get(output_unit)
+    rows = [
+        r
+        for r in results_repo.current_for_dut(session, dut_id=dut_id)
+        if r.key == "scale_factor" and r.status == "ok" and r.unit == want and r.value
+    ]
+    if not rows:
+        return None
+    return float(max(rows, key=lambda r: r.id).value or 0.0) or None
+
+
+def device_for_run(session: Session, *, run: Run, dut: Dut, model: GyroModel) -> Device:
+    """Device facts of 5.x for one run: output unit, conversion scale factor (with its
+    source), aTYP (4.4.2 typ), nominal bias (4.4.10 typ), measurement range (4.4.1 max) and
+    frequency band (4.4.23 min) from the model's current datasheet limits; meta ``device``
+    facts override the datasheet."""
+    limits = {lim.item_code: lim for lim in limits_repo.list_for_model(session, model_id=model.id)}
+    out = run.output_unit
+    sf_unit = {"V": "V/(deg/s)", "LSB": "LSB/(deg/s)"}.get(out)
+    a_typ = _limit_value(limits.get("4.4.2"), "typ", sf_unit) if sf_unit else None
+    facts: dict[str, Any] = {
+        "nominal_scale_factor": a_typ,
+        "nominal_bias": _limit_value(limits.get("4.4.10"), "typ", out if out != "dps" else "deg/s"),
+        "ratiometric": bool(model.ratiometric),
+        "measurement_range_dps": _limit_value(limits.get("4.4.1"), "max", "deg/s"),
+        "frequency_band_hz": _limit_value(limits.get("4.4.23"), "min", "Hz"),
+    }
+    meta_device = (run.meta or {}).get("device") or {}
+    facts.update({k: v for k, v in meta_device.items() if v is not None and k in facts})
+    if facts["measurement_range_dps"] is not None and facts["measurement_range_dps"] <= 0:
+        facts["measurement_range_dps"] = None
+    if facts["frequency_band_hz"] is not None and facts["frequency_band_hz"] <= 0:
+        facts["frequency_band_hz"] = None
+    if not facts["nominal_scale_factor"]:
+        facts["nominal_scale_factor"] = None
+    sf: float | None = None
+    source: ScaleFactorSource | None = None
+    if out != "dps":
+        if run.scale_factor:
+            sf, source = float(run.scale_factor), "meta"
+        else:
+            sf = measured_scale_factor(session, dut_id=dut.id, output_unit=out)
+            source = "measured" if sf else None
+            if not sf and a_typ:
+                sf, source = a_typ, "datasheet"
+    return Device(output_unit=out, scale_factor=sf, scale_factor_source=source, **facts)  # type: ignore[arg-type]
+
+
+def store_run_analysis(
+    session: Session, *, run: Run, analysis: RunAnalysis, at: datetime, device: Device | None = None
+) -> tuple[int, list[ResultRow]]:
+    """Store ``analysis`` as the next version of ``run``'s results and series."""
+    version = results_repo.max_version(session, dut_id=run.dut_id, run_id=run.id) + 1
+    old = results_repo.current_for_run(session, run_id=run.id)
+    results_repo.supersede(session, ids=[r.id for r in old], at=at)
+    results_repo.supersede_series(session, run_id=run.id, at=at)
+    extra = {}
+    if device is not None and device.scale_factor_source:
+        extra = {"conversion_scale_factor_source": device.scale_factor_source}
+    rows = [
+        ResultRow(
+            dut_id=run.dut_id,
+            run_id=run.id,
+            key=r.key,
+            item=r.item,
+            clause=r.clause,
+            qualifier=r.qualifier or "",
+            value=None if r.value is None or not math.isfinite(r.value) else float(r.value),
+            unit=r.unit,
+            uncertainty=(
+                None
+                if r.uncertainty is None or not math.isfinite(r.uncertainty)
+                else float(r.uncertainty)
+            ),
+            status=r.status,
+            reason=r.reason,
+            inputs=jsonable({**extra, **dict(r.inputs)}),
+            algorithm_version=analysis.algorithm_version,
+            version=version,
+        )
+        for r in analysis.results
+    ]
+    results_repo.add_all(session, rows)
+    results_repo.add_series(
+        session,
+        [
+            ResultSeriesRow(
+                run_id=run.id,
+                name=name,
+                version=version,
+                algorithm_version=analysis.algorithm_version,
+                data=jsonable(s.to_json()),
+            )
+            for name, s in analysis.series.items()
+        ],
+    )
+    return version, rows
+
+
+def analyze_run_service(
+    *, session: Session, run_id: int, force: bool = False, now: datetime | None = None
+) -> AnalyzeOutcome:
+    """Analyse run ``run_id`` and store its results as a new version (see module doc).
+
+    A run whose data the analysis rejects (a missing channel, bad conditions, a method not
+    implemented) ends ``failed`` with the message in ``run.error_message``; that is bad
+    input, returned (not raised) so the caller commits the status and does not retry.
+
+    Raises
+    ------
+    NotFound
+        No run ``run_id`` (or its DUT / model vanished).
+    """
+    run = runs_repo.get(session, run_id)
+    if run is None:
+        raise NotFound(f"run {run_id} not found", field="run_id")
+    current = results_repo.current_for_run(session, run_id=run.id)
+    if current and not force and all(r.algorithm_version == ALGORITHM_VERSION for r in current):
+        run.status = "analyzed"
+        run.progress = 1.0
+        return AnalyzeOutcome(
+            run.id, "analyzed", current[0].version, ALGORITHM_VERSION, len(current), True
+        )
+    dut = duts_repo.get(session, run.dut_id)
+    model = models_repo.get(session, dut.model_id) if dut else None
+    if dut is None or model is None:
+        raise NotFound(f"run {run_id}: its DUT or model is missing", field="run_id")
+    run.status = "analyzing"
+    try:
+        conditions = conditions_adapter.validate_python(run.conditions or {})
+        device = device_for_run(session, run=run, dut=dut, model=model)
+        channels = read_channels(session, run.id)
+        analysis = analyze_run(run.kind, channels, conditions=conditions, device=device)
+    except (ValueError, ValidationError, NotImplementedError) as exc:
+        msg = str(exc) or type(exc).__name__
+        if isinstance(exc, NotImplementedError):
+            msg = f"the analysis of {run.kind} runs is not implemented yet"
+        run.status = "failed"
+        run.error_message = msg
+        return AnalyzeOutcome(run.id, "failed", None, ALGORITHM_VERSION, 0, False, msg)
+    at = now or datetime.now(UTC)
+    version, rows = store_run_analysis(session, run=run, analysis=analysis, at=at, device=device)
+    run.status = "analyzed"
+    run.error_message = None
+    run.progress = 1.0
+    session.flush()
+    return AnalyzeOutcome(run.id, "analyzed", version, analysis.algorithm_version, len(rows), False)
+
+
+def analyzed_runs(session: Session, *, dut_id: int) -> Sequence[Run]:
+    """Every run of a DUT, oldest first."""
+    rows, _ = runs_repo.list_runs(session, dut_id=dut_id, limit=100_000)
+    return sorted(rows, key=lambda r: r.id)

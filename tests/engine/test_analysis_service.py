@@ -1,0 +1,251 @@
+"""Stored run -> versioned results -> verdicts, on PostgreSQL and SQLite.
+
+A rate sweep of the virtual gyro (simulate, default industrial analogue part, seeded) is
+ingested through the run service, analysed by ``analyze_run_service`` and judged by
+``judge_dut_service``; every expected verdict follows from the simulator's known truth
+against the limit set here, with the margin stated.
+"""
+
+from __future__ import annotations
+
+from datetime import UTC, date, datetime, timedelta
+from pathlib import Path
+
+import numpy as np
+import pytest
+from sqlalchemy.orm import Session
+
+from gyroqual.domain.analysis.judging import (
+    chosen_runs,
+    dut_verdict,
+    judge_dut_service,
+    lot_summary_service,
+)
+from gyroqual.domain.analysis.service import analyze_run_service
+from gyroqual.domain.errors import NotFound
+from gyroqual.domain.runs.service import ingest_run
+from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Lot, Run
+from gyroqual.persistence.repositories import results as results_repo
+from gyroqual.persistence.repositories import verdicts as verdicts_repo
+from gyroqual.settings import Settings
+from gyroqual.simulate.procedures import simulate
+
+SWEEP = simulate("rate_sweep", seed=7, dut="SN-0001")
+
+
+def _csv(tmp: Path, run: object, name: str) -> Path:
+    ch = run.channels  # type: ignore[attr-defined]
+    cols = list(ch)
+    data = np.column_stack([ch[c] for c in cols])
+    path = tmp / name
+    np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.17g")
+    return path
+
+
+def _bench(session: Session, lim_3: tuple[float, float]) -> tuple[GyroModel, Dut, Lot]:
+    model = GyroModel(part_number="SIM-A", manufacturer="Virtual", iec_category=2, output_kind="V")
+    session.add(model)
+    session.flush()
+    lot = Lot(model_id=model.id, lot_code="L-SIM", size=2)
+    session.add(lot)
+    session.flush()
+    dut = Dut(model_id=model.id, lot_id=lot.id, serial_number="SN-0001")
+    lin_truth = SWEEP.truth["linearity_error_max"]["value"]
+    d = date(2025, 1, 1)
+    session.add_all(
+        [
+            dut,
+            DatasheetLimit(
+                model_id=model.id, item_code="4.4.2", typ=0.0066, unit="V/(deg/s)", effective_from=d
+            ),
+            DatasheetLimit(
+                model_id=model.id,
+                item_code="4.4.3",
+                min=lim_3[0],
+                max=lim_3[1],
+                unit="%",
+                effective_from=d,
+            ),
+            # linearity limit at twice the true worst error: passes whatever the noise
+            DatasheetLimit(
+                model_id=model.id,
+                item_code="4.4.6",
+                max=2 * lin_truth,
+                unit="%",
+                definition="pct_full_scale",
+                effective_from=d,
+            ),
+            # a Table 2 statement: no verdict is asked of it
+            DatasheetLimit(
+                model_id=model.id, item_code="4.2.8", max=2000, unit="deg/s", effective_from=d
+            ),
+        ]
+    )
+    session.flush()
+    return model, dut, lot
+
+
+def _ingest(session: Session, settings: Settings, tmp_path: Path, run: object, name: str) -> Run:
+    created, _ = ingest_run(
+        session=session,
+        settings=settings,
+        upload_path=_csv(tmp_path, run, name),
+        filename=name,
+        meta=run.meta,  # type: ignore[attr-defined]
+    )
+    return created
+
+
+def test_truth_of_the_sweep() -> None:
+    # aBASE 0.0067 against aTYP 0.0066 V/(deg/s): (0.0067 - 0.0066) / 0.0066 = +1.52 %; the
+    # cubic nonlinearity steepens the fitted slope to +1.72 %. The tests below judge it
+    # against +/-1 % (fail) and +/-2.5 % (pass); the measured slope is within 0.1 % of the
+    # noise-free one (0.0017 percentage points), far inside both margins.
+    v = SWEEP.truth["initial_scale_factor_variation"]["value"]
+    assert 1.6 < v < 1.8
+
+
+def test_analyze_store_version_and_judge(
+    session: Session, settings: Settings, tmp_path: Path
+) -> None:
+    _, dut, lot = _bench(session, (-1.0, 1.0))  # +1.72 % is outside +/-1 %: 4.4.3 fails
+    run = _ingest(session, settings, tmp_path, SWEEP, "sweep.csv")
+    out = analyze_run_service(session=session, run_id=run.id)
+    assert (out.status, out.version, out.reused) == ("analyzed", 1, False), out.error
+    assert run.status == "analyzed"
+    rows = results_repo.current_for_run(session, run_id=run.id)
+    keys = {r.key for r in rows}
+    assert {"scale_factor", "linearity_error_max", "initial_scale_factor_variation"} <= keys
+    sf = next(r for r in rows if r.key == "scale_factor")
+    # noise on 11 step means of 800 samples: the slope is within 0.1 % of the noise-free fit
+    assert sf.value == pytest.approx(SWEEP.truth["scale_factor"]["value"], rel=1e-3)
+    assert sf.inputs["conversion_scale_factor_source"] == "meta"
+    assert [s.name for s in results_repo.current_series(session, run_id=run.id)] == ["sweep"]
+
+    # idempotent: the same algorithm version leaves one result set
+    again = analyze_run_service(session=session, run_id=run.id)
+    assert again.reused and again.version == 1
+    assert len(results_repo.history_for_run(session, run_id=run.id)) == len(rows)
+    # forced re-analysis adds version 2 and supersedes version 1
+    forced = analyze_run_service(session=session, run_id=run.id, force=True)
+    assert forced.version == 2 and not forced.reused
+    hist = results_repo.history_for_run(session, run_id=run.id)
+    assert len(hist) == 2 * len(rows)
+    assert all(r.superseded_at is not None for r in hist if r.version == 1)
+    assert {r.version for r in results_repo.current_for_run(session, run_id=run.id)} == {2}
+
+    verdict = judge_dut_service(session=session, dut_id=dut.id)
+    by_item = {v.item: v for v in verdict.items}
+    assert set(by_item) == {"4.4.2", "4.4.3", "4.4.6"}  # 4.2.8 is a datasheet statement
+    assert by_item["4.4.3"].verdict == "fail"
+    assert by_item["4.4.6"].verdict == "pass"
+    assert by_item["4.4.2"].verdict == "pass" and "no acceptance limit" in by_item["4.4.2"].reason
+    assert verdict.verdict == "fail"
+    # mandatory for category 2 and not measured by a sweep: bias, band, temperature items
+    assert any("4.4.10" in r for r in verdict.reasons)
+    stored = {v.item: v for v in verdicts_repo.current_for_dut(session, dut_id=dut.id)}
+    assert stored["4.4.3"].verdict == "fail" and stored["4.4.3"].limit_version == 1
+    judged = results_repo.get(session, stored["4.4.3"].result_id or 0)
+    assert judged is not None and judged.version == 2  # the verdict names the version it used
+    # re-judging unchanged data adds no verdict row
+    judge_dut_service(session=session, dut_id=dut.id)
+    assert len(verdicts_repo.history_for_item(session, dut_id=dut.id, item="4.4.3")) == 1
+    # the guarded rule is a different judgement: a new row, the old one superseded
+    judge_dut_service(session=session, dut_id=dut.id, rule="guarded")
+    hist3 = verdicts_repo.history_for_item(session, dut_id=dut.id, item="4.4.3")
+    assert len(hist3) == 2 and hist3[0].superseded_at is not None
+    assert hist3[1].decision_rule == "guarded"
+
+    summary = lot_summary_service(session=session, lot_id=lot.id)
+    assert (summary.n_duts, summary.n_fail, summary.final_yield) == (1, 1, 0.0)
+    st = summary.items["4.4.3"]
+    assert st.n == 1 and st.mean == pytest.approx(by_item["4.4.3"].value)
+
+
+def test_limit_change_rejudges(session: Session, settings: Settings, tmp_path: Path) -> None:
+    model, dut, _ = _bench(session, (-1.0, 1.0))
+    run = _ingest(session, settings, tmp_path, SWEEP, "sweep.csv")
+    analyze_run_service(session=session, run_id=run.id)
+    assert dut_verdict(session=session, dut_id=dut.id).verdict == "fail"
+    judge_dut_service(session=session, dut_id=dut.id)
+    # the vendor widens 4.4.3 to +/-2.5 % (version 2): +1.72 % now passes
+    old = next(
+        lim for lim in session.query(DatasheetLimit).filter_by(model_id=model.id, item_code="4.4.3")
+    )
+    old.superseded_at = datetime.now(UTC) - timedelta(seconds=1)
+    session.add(
+        DatasheetLimit(
+            model_id=model.id,
+            item_code="4.4.3",
+            min=-2.5,
+            max=2.5,
+            unit="%",
+            version=2,
+            effective_from=date(2026, 1, 1),
+        )
+    )
+    session.flush()
+    v = judge_dut_service(session=session, dut_id=dut.id)
+    assert {i.item: i.verdict for i in v.items}["4.4.3"] == "pass"
+    (cur,) = [r for r in verdicts_repo.current_for_dut(session, dut_id=dut.id) if r.item == "4.4.3"]
+    assert cur.limit_version == 2
+
+
+def test_retest_latest_attempt_and_first_pass_yield(
+    session: Session, settings: Settings, tmp_path: Path
+) -> None:
+    _, dut, lot = _bench(session, (-2.5, 2.5))
+    # attempt 1: aBASE 0.0068, (0.0068 - 0.0066) / 0.0066 = +3.0 % (+3.2 % with the cubic term)
+    # fails +/-2.5 %; attempt 2 (the retest, +1.72 %) passes
+    from dataclasses import replace
+
+    from gyroqual.simulate.model import GyroParams
+
+    bad = simulate(
+        "rate_sweep",
+        seed=8,
+        dut="SN-0001",
+        params=replace(GyroParams(), scale_factor_out_per_dps=0.0068),
+    )
+    assert bad.truth["initial_scale_factor_variation"]["value"] > 2.5
+    r1 = _ingest(session, settings, tmp_path, bad, "a1.csv")
+    retest = dict(SWEEP.meta, attempt_reason="table encoder re-seated")
+    r2, _ = ingest_run(
+        session=session,
+        settings=settings,
+        upload_path=_csv(tmp_path, SWEEP, "a2.csv"),
+        filename="a2.csv",
+        meta=retest,
+    )
+    assert (r1.attempt, r2.attempt) == (1, 2)
+    for r in (r1, r2):
+        assert analyze_run_service(session=session, run_id=r.id).status == "analyzed"
+    assert [r.id for r in chosen_runs([r1, r2])] == [r2.id]
+    assert [r.id for r in chosen_runs([r1, r2], "first")] == [r1.id]
+    latest = {i.item: i.verdict for i in judge_dut_service(session=session, dut_id=dut.id).items}
+    first = {
+        i.item: i.verdict
+        for i in dut_verdict(session=session, dut_id=dut.id, attempts="first").items
+    }
+    assert (latest["4.4.3"], first["4.4.3"]) == ("pass", "fail")
+    # the DUT stays incomplete (mandatory category-2 items not measured) on both attempts;
+    # earlier attempts stay stored
+    assert len(results_repo.current_for_run(session, run_id=r1.id)) > 0
+    s = lot_summary_service(session=session, lot_id=lot.id)
+    assert s.n_duts == 1 and s.first_pass_yield == 0.0
+
+
+def test_failed_analysis_is_stored_not_raised(
+    session: Session, settings: Settings, tmp_path: Path
+) -> None:
+    _bench(session, (-1.0, 1.0))
+    run = _ingest(session, settings, tmp_path, SWEEP, "sweep.csv")
+    # conditions the analysis rejects (a negative settle time, Conditions.__post_init__)
+    run.conditions = {**run.conditions, "settle_time_s": -1.0}
+    session.flush()
+    out = analyze_run_service(session=session, run_id=run.id)
+    assert out.status == "failed" and "settle_time_s" in (out.error or "")
+    assert run.status == "failed" and "settle_time_s" in (run.error_message or "")
+    assert results_repo.current_for_run(session, run_id=run.id) == []
+    with pytest.raises(NotFound):
+        analyze_run_service(session=session, run_id=10**9)
