@@ -94,5 +94,7 @@ def test_every_bias_result_matches_its_catalogue_row() -> None:
         assert r.clause == item.clause, r.key
         assert r.unit in CATALOGUE_UNITS[item.unit], (r.key, r.unit, item.unit)
         json.dumps(r.inputs)
+        # Every bias result names the Earth-rate formula it used (or why none).
+        assert r.inputs["earth_rate_formula"], r.key
     clause_53 = {k for item in items() if item.clause.startswith("5.3") for k in item.result_keys}
     assert clause_53 == {r.key for r in results}

@@ -1010,6 +1010,7 @@ def analyze_thermal(
         "legs": legs,
         "uncertainty_method": BATCH_METHOD,
         "earth_rate_subtracted": earth is not None,
+        "earth_rate_formula": "none: constant over the loop, cancels in every result",
     }
     if earth is not None:
         inputs.update(earth.as_inputs())
@@ -1234,6 +1235,10 @@ def analyze_supply_steps(
         "bias_per_step": [r.bias for r in rows],
         "ratiometric_device": device.ratiometric,
         "formula": "(26) numerator: b_Vi - bBASE * Vi / VBASE (V); ratio (26) in inputs",
+        "earth_rate_formula": (
+            "none: not subtracted (it leaves a*E*(1 - Vi/VBASE), below 1e-5 V for a "
+            "mV/(deg/s) part)"
+        ),
         "uncertainty_method": BATCH_METHOD,
     }
     err_v = np.full(len(rows), np.nan)
@@ -1542,6 +1547,7 @@ def combine_g_sensitivity(*, parallel: Result | None, orthogonal: Result | None)
         "g_sensitivity_parallel": None if parallel is None else parallel.value,
         "g_sensitivity_orthogonal": None if orthogonal is None else orthogonal.value,
         "formula": "5.3.3.8: the greater of |Out,gp| and |Out,gv|",
+        "earth_rate_formula": "as in the tilt results combined",
     }
     if len(ok) == 2:
         name = max(ok, key=lambda n: abs(float(ok[n].value or 0.0)))
