@@ -58,6 +58,19 @@ def test_bias_instability_limit_in_deg_per_s() -> None:
     assert "converted from 0.4 deg/h" in v.reason
 
 
+def test_alternative_readings_beyond_the_standard_are_not_judged() -> None:
+    # the noise family gives arw twice: the IEC 5.4.5.2 reading and the IEEE 952 model fit
+    results = (
+        Result("arw", "4.4.20", "IEEE 952 C", 0.5, "deg/sqrt(h)", qualifier="model_fit"),
+        Result("arw", "4.4.20", "5.4.5.2", 0.1, "deg/sqrt(h)"),
+    )
+    v = judge_item(Limit("4.4.20", "deg/sqrt(h)", max=0.15), results)
+    assert v.verdict == "pass" and v.result_index == 1 and "worst of" not in v.reason
+    # only the alternative present: it is judged rather than nothing
+    v = judge_item(Limit("4.4.20", "deg/sqrt(h)", max=0.15), results[:1])
+    assert v.verdict == "fail" and v.result_qualifier == "model_fit"
+
+
 def test_unknown_definition_is_an_error_naming_it() -> None:
     with pytest.raises(LimitError, match="allan_min_over_2"):
         judge_item(Limit("4.4.21", "deg/h", max=1.0, definition="allan_min_over_2"), BI_RESULTS)

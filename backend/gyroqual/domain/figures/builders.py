@@ -91,10 +91,10 @@ def _col(series: Series, names: Sequence[str], *, required: bool = True) -> tupl
 
 
 def _find(results: Iterable[Result], key: str) -> Result | None:
-    for r in results:
-        if r.key == key and r.status == "ok" and r.value is not None:
-            return r
-    return None
+    """The ok result of ``key``; the standard's reading before an alternative one."""
+    found = [r for r in results if r.key == key and r.status == "ok" and r.value is not None]
+    found.sort(key=lambda r: r.clause.startswith("IEEE") or r.qualifier in ("model_fit", "tangent"))
+    return found[0] if found else None
 
 
 def _in(value: float, unit: str, target: str) -> float | None:

@@ -226,6 +226,15 @@ def _classify(
     return "pass", f"{v:.6g} inside {rng}"
 
 
+#: Qualifiers of alternative readings beyond IEC 62047-20 (the IEEE 952 noise-model fit, the
+#: tangent reading of K): judged only when a limit's definition names them.
+ALTERNATIVE_QUALIFIERS = frozenset({"model_fit", "tangent"})
+
+
+def _beyond(r: Result) -> bool:
+    return r.clause.startswith("IEEE") or (r.qualifier or "") in ALTERNATIVE_QUALIFIERS
+
+
 def _select(limit: Limit, keys: Sequence[str], results: Sequence[Result]) -> list[int]:
     chosen = [i for i, r in enumerate(results) if r.key in keys]
     # A definition may also be carried as a result qualifier: prefer those results.
@@ -233,7 +242,10 @@ def _select(limit: Limit, keys: Sequence[str], results: Sequence[Result]) -> lis
         tagged = [i for i in chosen if results[i].qualifier == limit.definition]
         if tagged:
             return tagged
-    return chosen
+    # Like with like: the reading of the standard's clause is judged, not an alternative
+    # reading of the same key beyond the standard (arw / bias_instability "model_fit").
+    standard = [i for i in chosen if not _beyond(results[i])]
+    return standard or chosen
 
 
 def full_scale_dps(results: Iterable[Result]) -> float | None:
