@@ -344,7 +344,7 @@ def _ingest(
     if "conditions" not in raw_meta and pm is not None and pm.conditions:
         conditions = dict(pm.conditions)
     else:
-        conditions = conditions_adapter.dump_python(meta.conditions, mode="json")
+        conditions = conditions_adapter.dump_python(meta.conditions, mode="json", exclude_none=True)
     today = datetime.now(UTC).date()
     flags = equipment_flags(equipment, today)
     attempt = 1 + runs_repo.count_attempts(
