@@ -176,6 +176,31 @@ def test_stepped_sine_bandwidths_and_gain_peak_against_closed_form() -> None:
         json.dumps(dict(x.inputs))
 
 
+def test_coarse_grid_interpolation_error_is_inside_the_uncertainty() -> None:
+    # A coarser grid (10 to 15 % steps) around the crossings: the linear interpolation of the
+    # noise-free curve misses the exact -3 dB point by about 0.011 Hz (hand rule below). The
+    # result's interpolation part of the uncertainty (linear against quadratic and cubic
+    # interpolation through the neighbours) is meant to be conservative: at least that error.
+    freqs = (0.5, 2.0, 5.0, 10.0, 15.0, 17.0, 18.2, 19.0, 21.0, 24.0, 27.0, 31.0, 35.0)
+    res = analyze_frequency_response(
+        **stepped_sine(freqs), conditions=Conditions(frequencies_hz=freqs), device=LSB
+    )
+    r = results(res)
+    tr = truth(freqs[0])
+    f = np.asarray(freqs)
+    h = h_analytic(f)
+    gain_true = 20 * np.log10(np.abs(h) / abs(h[0]))
+    phase_true = np.degrees(np.unwrap(np.angle(h)))
+    for key, y, level in (
+        ("bandwidth_3db", gain_true, -3.0),
+        ("bandwidth_90deg", phase_true, -90.0),
+    ):
+        interp_err = abs(interp_crossing(f, y, level) - tr[key])
+        assert r[key].inputs["uncertainty_interpolation_hz"] >= interp_err
+        assert r[key].uncertainty is not None
+        assert abs(r[key].value - tr[key]) <= 3 * r[key].uncertainty
+
+
 def test_steps_are_found_without_the_frequency_list() -> None:
     rec = stepped_sine(FREQS_HZ)
     with_list = results(analyze_frequency_response(**rec, conditions=STEP_CONDITIONS, device=LSB))

@@ -520,19 +520,40 @@ def _bode(
 @dataclass(frozen=True)
 class Crossing:
     """Where a curve first falls below ``level``: the frequency, its standard uncertainty
-    and the bracketing points; ``f_hz`` is None (with ``reason``) when it does not."""
+    and the bracketing points; ``f_hz`` is None (with ``reason``) when it does not.
+
+    ``u_hz`` combines ``u_noise_hz`` (the points' noise through the interpolation) and
+    ``u_interpolation_hz`` (the linear interpolation against quadratic and cubic ones through
+    the neighbouring points, a conservative estimate of the interpolation error).
+    """
 
     f_hz: float | None
     u_hz: float | None
     bracket: tuple[int, int] | None
     reason: str | None = None
+    u_noise_hz: float | None = None
+    u_interpolation_hz: float | None = None
+
+
+def _polynomial_crossing(
+    x: np.ndarray, y: np.ndarray, level: float, lo: float, hi: float
+) -> float | None:
+    """log10 f where the interpolating polynomial through the (log10 f, y) points meets
+    ``level`` in [lo, hi]; None if it does not there exactly once."""
+    coef = np.polyfit(x, y - level, x.size - 1)
+    roots = np.roots(coef)
+    inside = [float(r.real) for r in roots if abs(r.imag) < 1e-9 and lo <= r.real <= hi]
+    return inside[0] if len(inside) == 1 else None
 
 
 def first_crossing(f_hz: np.ndarray, y: np.ndarray, u: np.ndarray, level: float) -> Crossing:
     """First frequency where ``y`` falls below ``level``, linear in log10(f) (5.5.5 b).
 
     The uncertainty propagates the standard uncertainties ``u`` of the two bracketing
-    points through the interpolation (noise only; the interpolation error is not included).
+    points through the interpolation and adds, in quadrature, the largest difference between
+    the linear interpolation and the quadratic (with the previous or the next point) or cubic
+    (with both) ones, a conservative estimate of the interpolation error; with no
+    neighbouring point, that part is not assessed.
     """
     below = np.flatnonzero(y < level)
     if below.size == 0:
@@ -549,8 +570,27 @@ def first_crossing(f_hz: np.ndarray, y: np.ndarray, u: np.ndarray, level: float)
     d1 = -(x1 - x0) * frac / (y1 - y0)
     ux = math.hypot(d0 * float(u[i - 1]), d1 * float(u[i]))
     fc = 10.0**xc
-    uf = fc * math.log(10.0) * ux
-    return Crossing(fc, uf if np.isfinite(uf) else None, (i - 1, i))
+    u_noise = fc * math.log(10.0) * ux
+    u_interp: float | None = None
+    diffs = []
+    for idx in ((i - 2, i - 1, i), (i - 1, i, i + 1), (i - 2, i - 1, i, i + 1)):
+        if idx[0] < 0 or idx[-1] >= f_hz.size or not np.all(np.isfinite(y[list(idx)])):
+            continue
+        sel = list(idx)
+        xq = _polynomial_crossing(np.log10(f_hz[sel]), y[sel], level, x0, x1)
+        if xq is not None:
+            diffs.append(abs(10.0**xq - fc))
+    if diffs:
+        u_interp = max(diffs)
+    parts = [v for v in (u_noise, u_interp) if v is not None and np.isfinite(v)]
+    u_total = math.sqrt(sum(v * v for v in parts)) if parts else None
+    return Crossing(
+        fc,
+        u_total,
+        (i - 1, i),
+        u_noise_hz=u_noise if np.isfinite(u_noise) else None,
+        u_interpolation_hz=u_interp,
+    )
 
 
 def peak_window(y: np.ndarray, i_pk: int, window: float = PEAK_WINDOW_DB) -> slice:
@@ -599,8 +639,9 @@ def bode_results(bode: BodePoints, common: Mapping[str, Any]) -> tuple[Result, .
         "low_frequency_phase_deg": bode.reference_phase_deg,
         "gain_reference": "gain in dB relative to the low-frequency gain (5.5.5 a)",
         "interpolation": "linear in log10(f) between the two points around the crossing",
-        "uncertainty_kind": "standard uncertainty from the noise of the bracketing points; "
-        "the interpolation error is not included",
+        "uncertainty_kind": "standard uncertainty: noise of the bracketing points through "
+        "the interpolation, and linear against quadratic/cubic interpolation (bandwidths); noise "
+        "of the peak point (gain peak)",
     }
     c3 = first_crossing(f, gdb, bode.gain_u_db, GAIN_LEVEL_DB)
     c90 = first_crossing(f, ph, bode.phase_u_deg, PHASE_LEVEL_DEG)
@@ -627,6 +668,8 @@ def bode_results(bode: BodePoints, common: Mapping[str, Any]) -> tuple[Result, .
             continue
         assert c.bracket is not None
         i0, i1 = c.bracket
+        inputs["uncertainty_noise_hz"] = c.u_noise_hz
+        inputs["uncertainty_interpolation_hz"] = c.u_interpolation_hz
         inputs["bracket"] = [{"f_hz": float(f[i]), what: float(y[i])} for i in (i0, i1)]
         out.append(Result(key, "4.4.23", "5.5", c.f_hz, "Hz", uncertainty=c.u_hz, inputs=inputs))
     # Gain peak (5.5.5 c).
