@@ -303,3 +303,14 @@ def test_a_tilt_that_never_holds_has_no_plateau() -> None:
     ).result("g_sensitivity_parallel")
     assert r.status == "inconclusive"
     assert "0 tilt plateau(s)" in (r.reason or "")
+
+
+def test_a_stated_voltage_without_plateau_makes_the_error_inconclusive() -> None:
+    t, y, vdd = supply_record()
+    cond = Conditions(v_base_v=5.0, voltages_v=(*VOLTS, 6.0), settle_time_s=2.0)
+    r = analyze_supply_steps(
+        t_s=t, out=y, vdd_v=vdd, conditions=cond, device=Device(output_unit="V")
+    ).result("bias_ratiometric_error")
+    assert r.status == "inconclusive"
+    assert "6.0" in (r.reason or "") and "voltages_v" in (r.reason or "")
+    assert_allclose(r.value, 0.015, rtol=1e-9)

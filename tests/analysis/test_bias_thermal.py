@@ -208,3 +208,22 @@ def test_a_temperature_that_never_holds_gives_inconclusive_results() -> None:
     )
     assert all(r.status == "inconclusive" and r.value is None for r in res.results)
     assert res.series["thermal_loop"].columns["bias_dps"].size == 0
+
+
+def test_a_stated_temperature_without_plateau_makes_the_extremes_inconclusive() -> None:
+    # The plan states 55 degC too, the loop never reached it: min/max and hysteresis keep
+    # their hand values but are inconclusive (an extreme may be missed); the slope stands.
+    t, y, temp = loop_record()
+    cond = replace(COND, temperatures_degc=(5.0, 15.0, 25.0, 35.0, 45.0, 55.0))
+    res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=cond, device=Device())
+    for key, value in (
+        ("bias_temp_sensitivity_min", -0.22),
+        ("bias_temp_sensitivity_max", 0.25),
+        ("bias_hysteresis", 0.06),
+    ):
+        r = res.result(key)
+        assert r.status == "inconclusive", key
+        assert "55.0" in (r.reason or "") and "temperatures_degc" in (r.reason or "")
+        assert_allclose(r.value, value, rtol=RTOL)
+        assert r.inputs["missing_levels"] == [55.0]
+    assert res.result("bias_temp_coefficient").status == "ok"

@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -1148,7 +1148,39 @@ def analyze_thermal(
         results.append(
             Result("bias_hysteresis", "4.4.15", "5.3.3.7", worst[1], "deg/s", worst[2], h_in)
         )
+    missing = _missing_levels(conditions.temperatures_degc, [r.measured for r in rows], tol)
+    if missing:
+        # The extremes over the range (and the loop) are incomplete without a stated level;
+        # the slope of the plateaus found still stands.
+        reason = (
+            f"no plateau at the stated temperature(s) {missing} degC "
+            f"(conditions.temperatures_degc, tolerance {tol:g} degC)"
+        )
+        results = [
+            r if r.key == "bias_temp_coefficient" else _demote(r, reason, missing) for r in results
+        ]
     return BiasAnalysis(results=tuple(results), series=series)
+
+
+def _missing_levels(
+    stated: tuple[float, ...] | None, measured: list[float], tol: float
+) -> list[float]:
+    """The stated set points that no plateau's mean channel value is within ``tol`` of."""
+    if not stated:
+        return []
+    m = np.asarray(measured, dtype=float)
+    return [float(v) for v in sorted(set(stated)) if not np.any(np.abs(m - v) <= tol)]
+
+
+def _demote(r: Result, reason: str, missing: list[float]) -> Result:
+    """``r`` made inconclusive (value kept) with ``reason``; already-inconclusive ones too."""
+    why = reason if r.status == "ok" else f"{r.reason}; {reason}"
+    return replace(
+        r,
+        status="inconclusive",
+        reason=why,
+        inputs={**r.inputs, "missing_levels": missing},
+    )
 
 
 # --------------------------------------------------------------------------------------
@@ -1301,10 +1333,15 @@ def analyze_supply_steps(
     inputs["worst_signed_v"] = float(err_v[j])
     inputs["worst_ratio_pct"] = float(err_pct[j]) if np.isfinite(err_pct[j]) else None
     u = float(u_err[j]) if np.isfinite(u_err[j]) else None
-    return BiasAnalysis(
-        results=(Result(key, item, clause, float(abs(err_v[j])), "V", u, inputs),),
-        series=series,
-    )
+    result = Result(key, item, clause, float(abs(err_v[j])), "V", u, inputs)
+    missing = _missing_levels(conditions.voltages_v, [r.measured for r in rows], tol)
+    if missing:
+        reason = (
+            f"no plateau at the stated supply voltage(s) {missing} V "
+            f"(conditions.voltages_v, tolerance {tol:g} V): the largest error may be missed"
+        )
+        result = _demote(result, reason, missing)
+    return BiasAnalysis(results=(result,), series=series)
 
 
 # --------------------------------------------------------------------------------------
