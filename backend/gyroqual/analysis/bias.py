@@ -953,7 +953,8 @@ def analyze_thermal(
     out : gyro output in ``device.output_unit``.
     temp_degc : measured DUT temperature, degC.
     conditions : ``t_base_degc`` and ``temp_step_degc`` (required), ``hold_time_s``,
-        ``settle_time_s``, Earth-rate fields.
+        ``settle_time_s``, Earth-rate fields; ``temperatures_degc`` when stated: a stated
+        level with no plateau makes the sensitivity and hysteresis inconclusive.
     device : ``output_unit`` and ``scale_factor`` (required for V or LSB output).
     temp_tolerance_degc : band around a level that counts as being on it (chamber stability).
 
@@ -1220,7 +1221,8 @@ def analyze_supply_steps(
     t_s : sample times, s, strictly increasing.
     out : gyro output in ``device.output_unit`` at zero input rate.
     vdd_v : measured supply voltage, V.
-    conditions : ``v_base_v`` (required), ``voltages_v``, ``settle_time_s``.
+    conditions : ``v_base_v`` (required), ``voltages_v`` (a stated level with no plateau
+        makes the result inconclusive), ``settle_time_s``.
     device : ``output_unit`` (V for a value), ``ratiometric`` (noted).
     vdd_tolerance_v : band around a supply level that counts as being on it, V.
 
@@ -1378,13 +1380,15 @@ def analyze_tilt(
     t_s : sample times, s, strictly increasing.
     out : gyro output in ``device.output_unit`` at zero input rate.
     tilt_deg : table tilt angle gamma, deg.
-    conditions : ``gravity_orientation`` (required), ``tilt_step_deg``, ``settle_time_s``.
+    conditions : ``gravity_orientation`` (required), ``tilt_step_deg``, ``settle_time_s``;
+        ``latitude_deg``, ``input_axis``, ``azimuth_deg`` for the Earth rate (parallel).
     device : ``output_unit`` and ``scale_factor`` (required for V or LSB output).
 
     Returns
     -------
     BiasAnalysis with one of ``g_sensitivity_parallel`` / ``g_sensitivity_orthogonal`` and
-    the series ``tilt`` (tilt_deg, alin_g, bias_dps, u_dps, fit_dps).
+    the series ``tilt`` (tilt_deg, alin_g, bias_dps with the Earth rate removed when it is,
+    u_dps, fit_dps).
 
     Raises
     ------
