@@ -23,6 +23,7 @@ from gyroqual.domain.analysis.judging import (
 )
 from gyroqual.domain.analysis.service import analyze_run_service
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.figures.service import figures_for_run, series_from_json
 from gyroqual.domain.runs.service import ingest_run
 from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Lot, Run
 from gyroqual.persistence.repositories import results as results_repo
@@ -156,6 +157,17 @@ def test_analyze_store_version_and_judge(
     assert len(hist3) == 2 and hist3[0].superseded_at is not None
     assert hist3[1].decision_rule == "guarded"
 
+    figs = figures_for_run(session=session, run_id=run.id)
+    assert list(figs) == ["sweep"]
+    roles = [t["meta"]["role"] for t in figs["sweep"]["data"]]
+    assert roles == ["points", "fit", "cw", "ccw", "residuals"]
+    # the 11 step means of the sweep, and the fitted slope of version 2 in the legend
+    assert len(figs["sweep"]["data"][0]["x"]) == 11
+    sf2 = next(
+        r for r in results_repo.current_for_run(session, run_id=run.id) if r.key == "scale_factor"
+    )
+    assert f"{sf2.value:.6g}" in figs["sweep"]["data"][1]["name"]
+
     summary = lot_summary_service(session=session, lot_id=lot.id)
     assert (summary.n_duts, summary.n_fail, summary.final_yield) == (1, 1, 0.0)
     st = summary.items["4.4.3"]
@@ -249,3 +261,11 @@ def test_failed_analysis_is_stored_not_raised(
     assert results_repo.current_for_run(session, run_id=run.id) == []
     with pytest.raises(NotFound):
         analyze_run_service(session=session, run_id=10**9)
+    with pytest.raises(NotFound):
+        figures_for_run(session=session, run_id=10**9)
+
+
+def test_series_json_round_trip() -> None:
+    series = {"name": "x", "columns": {"a": [1.0, None]}, "units": {"a": "s"}, "meta": {}}
+    s = series_from_json(series)
+    assert np.isnan(s.columns["a"][1]) and s.to_json() == series

@@ -17,6 +17,7 @@ from gyroqual.domain.figures import (
     bode_figure,
     psd_figure,
     scale_factor_figure,
+    series_figure,
     tilt_figure,
 )
 from gyroqual.domain.verdicts import Limit
@@ -242,3 +243,29 @@ def test_psd_figure() -> None:
     assert "(deg/s)^2/Hz" in fig["layout"]["yaxis"]["title"]["text"]
     # rms in band = sqrt(1e-6 * 50) = 0.007071
     assert "in_band_noise = 0.007071 deg/s" in _texts(fig) and "band 50 Hz" in _texts(fig)
+
+
+def test_series_figure_generic() -> None:
+    series = Series(
+        "power_cycles",
+        {"cycle": np.array([1.0, 2.0, 3.0]), "bias_dps": np.array([0.1, 0.12, 0.09])},
+        {"cycle": "-", "bias_dps": "deg/s"},
+    )
+    fig = series_figure(series)
+    assert fig["data"][0]["y"] == [0.1, 0.12, 0.09]
+    assert fig["layout"]["yaxis"]["title"]["text"] == "bias_dps [deg/s]"
+    with pytest.raises(ValueError, match="two columns"):
+        series_figure(Series("one", {"a": np.zeros(2)}, {"a": "s"}))
+
+
+def test_psd_band_from_the_in_band_result() -> None:
+    f = np.linspace(1.0, 100.0, 100)
+    series = Series(
+        "psd",
+        {"f_hz": f, "psd_dps2_per_hz": np.full_like(f, 1e-6)},
+        {"f_hz": "Hz", "psd_dps2_per_hz": "(deg/s)^2/Hz"},
+    )
+    r = Result(
+        "in_band_noise", "4.4.18", "5.4.5.1", 0.007, "deg/s", inputs={"band_hz": [0.0, 40.0]}
+    )
+    assert "band 40 Hz" in _texts(psd_figure(series, [r]))

@@ -9,6 +9,7 @@ from gyroqual.domain.figures.builders import (
     bode_figure,
     psd_figure,
     scale_factor_figure,
+    series_figure,
     tilt_figure,
 )
 
@@ -21,5 +22,6 @@ __all__ = [
     "bode_figure",
     "psd_figure",
     "scale_factor_figure",
+    "series_figure",
     "tilt_figure",
 ]

@@ -584,6 +584,12 @@ def psd_figure(
         if r is not None:
             notes.append(f"{key} = {r.value:.4g} {r.unit}")
     band = (series.meta or {}).get("band_hz")
+    ibn = _find(results, "in_band_noise")
+    if band is None and ibn is not None:
+        # the band the in-band rms was taken over, [f_lo, f_hi] Hz (5.4.5.1)
+        edges = (ibn.inputs or {}).get("band_hz")
+        if isinstance(edges, list | tuple) and edges:
+            band = edges[-1]
     if isinstance(band, int | float) and band > 0:
         fig.add_vline(x=math.log10(band), line_dash="dot", annotation_text=f"band {band:g} Hz")
     if notes:
@@ -595,5 +601,34 @@ def psd_figure(
         title={"text": title},
         xaxis=_axis("frequency", "Hz", log=True),
         yaxis=_axis("one-sided spectral density", punit, log=True),
+    )
+    return _to_json(fig)
+
+
+def series_figure(series: Series, *, title: str | None = None) -> Figure:
+    """A plain plot of a series: its first column on x, every other numeric column on y
+    (power cycles, power-on drift, supply steps, cross axis, rate hold)."""
+    names = list(series.columns)
+    if len(names) < 2:
+        raise ValueError(f"series {series.name!r}: needs at least two columns, has {names}")
+    x_name = names[0]
+    x = np.asarray(series.columns[x_name], dtype=float)
+    fig = go.Figure()
+    for n in names[1:]:
+        fig.add_trace(
+            go.Scatter(
+                x=x,
+                y=np.asarray(series.columns[n], dtype=float),
+                mode="lines+markers",
+                name=f"{n} [{series.units.get(n, '')}]",
+                meta={"role": n},
+            )
+        )
+    y_unit = str(series.units.get(names[1], ""))
+    fig.update_layout(
+        template=TEMPLATE,
+        title={"text": title or series.name},
+        xaxis=_axis(x_name, str(series.units.get(x_name, ""))),
+        yaxis=_axis(names[1], y_unit),
     )
     return _to_json(fig)

@@ -1,0 +1,112 @@
+"""Figures of stored analyses: a run's current series and results, the lot's Allan curves.
+
+The series stored with each analysis version (``result_series``) are turned back into
+:class:`~gyroqual.analysis.results.Series` and drawn by the builders of
+:mod:`gyroqual.domain.figures.builders` with the run's current results and the model's
+current datasheet limits (IEC 62047-20 clause 5 figures; limit lines on the Allan plot).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from sqlalchemy.orm import Session
+
+from gyroqual.analysis.results import Result, Series
+from gyroqual.domain.analysis.judging import chosen_runs, limit_of, result_of
+from gyroqual.domain.errors import NotFound
+from gyroqual.domain.figures.builders import (
+    Figure,
+    allan_figure,
+    allan_overlay_figure,
+    bias_temperature_figure,
+    bode_figure,
+    psd_figure,
+    scale_factor_figure,
+    series_figure,
+    tilt_figure,
+)
+from gyroqual.domain.verdicts.judge import Limit
+from gyroqual.persistence.repositories import datasheet_limits as limits_repo
+from gyroqual.persistence.repositories import duts as duts_repo
+from gyroqual.persistence.repositories import results as results_repo
+from gyroqual.persistence.repositories import runs as runs_repo
+
+Builder = Callable[[Series, Sequence[Result], Sequence[Limit]], Figure]
+
+_BUILDERS: dict[str, Builder] = {
+    "allan": lambda s, r, lim: allan_figure(s, r, lim),
+    "psd": lambda s, r, lim: psd_figure(s, r),
+    "bode": lambda s, r, lim: bode_figure(s, r),
+    "sweep": lambda s, r, lim: scale_factor_figure(s, r),
+    "thermal_loop": lambda s, r, lim: bias_temperature_figure(s, r),
+    "tilt": lambda s, r, lim: tilt_figure(s, r),
+}
+
+
+def series_from_json(data: Mapping[str, Any]) -> Series:
+    """The inverse of ``Series.to_json`` (None back to NaN)."""
+    cols = {
+        k: np.array([np.nan if v is None else v for v in vals], dtype=float)
+        for k, vals in (data.get("columns") or {}).items()
+    }
+    return Series(
+        name=str(data.get("name", "")),
+        columns=cols,
+        units=dict(data.get("units") or {}),
+        meta=dict(data.get("meta") or {}),
+    )
+
+
+def _limits_for_dut(session: Session, dut_id: int) -> list[Limit]:
+    dut = duts_repo.get(session, dut_id)
+    if dut is None:
+        return []
+    return [limit_of(r) for r in limits_repo.list_for_model(session, model_id=dut.model_id)]
+
+
+def figures_for_run(*, session: Session, run_id: int) -> dict[str, Figure]:
+    """Figure JSON per stored series of the run's current analysis version.
+
+    Raises
+    ------
+    NotFound
+        No run ``run_id``.
+    """
+    run = runs_repo.get(session, run_id)
+    if run is None:
+        raise NotFound(f"run {run_id} not found", field="run_id")
+    results = [result_of(r) for r in results_repo.current_for_run(session, run_id=run_id)]
+    limits = _limits_for_dut(session, run.dut_id)
+    out: dict[str, Figure] = {}
+    for row in results_repo.current_series(session, run_id=run_id):
+        s = series_from_json(row.data)
+        build = _BUILDERS.get(row.name)
+        out[row.name] = build(s, results, limits) if build else series_figure(s)
+    return out
+
+
+def lot_allan_overlay(*, session: Session, lot_id: int) -> Figure | None:
+    """The Allan curves of a lot's DUTs (latest analysed static attempt of each), with the
+    model's bias instability and ARW limit lines; None when no DUT has one."""
+    duts, _ = duts_repo.list_all(session, lot_id=lot_id, limit=100_000)
+    curves: list[tuple[str, Series]] = []
+    limits: list[Limit] = []
+    for dut in duts:
+        runs, _ = runs_repo.list_runs(session, dut_id=dut.id, kind="static", limit=100_000)
+        for run in chosen_runs(runs):
+            for row in results_repo.current_series(session, run_id=run.id):
+                if row.name == "allan":
+                    label = dut.serial_number + (" (golden)" if dut.golden else "")
+                    curves.append((label, series_from_json(row.data)))
+        if not limits:
+            limits = [
+                lim
+                for lim in _limits_for_dut(session, dut.id)
+                if lim.item_code in ("4.4.20", "4.4.21")
+            ]
+    if not curves:
+        return None
+    return allan_overlay_figure(curves, limits)
