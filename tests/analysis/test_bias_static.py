@@ -191,3 +191,16 @@ def test_noisy_static_record_recovers_the_bias() -> None:
     assert abs(nb.value - (z + a * b)) < 5 * a * se  # type: ignore[operator]
     assert abs(ibv.value - b) < 5 * se  # type: ignore[operator]
     assert 0.4 * se < ibv.uncertainty < 1.8 * se  # type: ignore[operator]
+
+
+def test_dps_output_with_a_measured_scale_factor_is_divided_by_it() -> None:
+    # A deg/s part whose measured scale factor is 1.25 (deg/s)/(deg/s): Out,ave = 2.5 in
+    # output deg/s -> 2.5 / 1.25 = 2 deg/s of rate; (25) against Out,typ = 1.5 / 1.25 = 1.2:
+    # 2 - OMEGA/2 - 1.2 = 0.8 - OMEGA/2 deg/s. nominal_bias stays in the output unit:
+    # 2.5 - 1.25 * OMEGA/2.
+    device = Device(scale_factor=1.25, scale_factor_source="measured", nominal_bias=1.5)
+    res = analyze_static_bias(t_s=T, out=Y_DPS, conditions=COND, device=device)
+    nb = res.result("nominal_bias")
+    assert_allclose(nb.value, 2.5 - 1.25 * OMEGA_E_DPS / 2, rtol=RTOL)
+    assert nb.inputs["scale_factor_source"] == "measured"
+    assert_allclose(res.result("initial_bias_variation").value, 0.8 - OMEGA_E_DPS / 2, rtol=RTOL)
