@@ -70,6 +70,8 @@ def test_thermal_loop_hand_case() -> None:
     assert hy.inputs["level_degc"] == 15.0
     assert_allclose(hy.inputs["differences_dps"]["35"], 0.04, rtol=RTOL)
     assert_allclose(hy.inputs["differences_dps"]["25"], 0.05, rtol=RTOL)
+    # Loop closure: last TBASE (up, 0.02) minus first TBASE (0.00).
+    assert_allclose(hy.inputs["loop_closure_dps"], 0.02, rtol=RTOL)
     loop = res.series["thermal_loop"]
     assert_allclose(loop.columns["temp_degc"], LEVELS)
     assert_allclose(loop.columns["bias_dps"], BIASES, atol=1e-15)

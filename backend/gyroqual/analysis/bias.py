@@ -1015,6 +1015,16 @@ def analyze_thermal(
     }
     if earth is not None:
         inputs.update(earth.as_inputs())
+    tbase = [i for i, r in enumerate(rows) if r.index == base_k]
+    if len(tbase) >= 2 and tbase[0] == 0 and legs[tbase[-1]] == 1:
+        # First and last TBASE plateaus are both reached from below: same temperature, same
+        # direction, so their difference is the bias wander over the loop (flicker, random
+        # walk, ageing), which the within-plateau uncertainty does not show.
+        inputs["loop_closure_dps"] = rows[tbase[-1]].bias - rows[0].bias
+        inputs["loop_closure_note"] = (
+            "last minus first TBASE plateau (both ascending): bias wander over the loop, "
+            "not included in the uncertainties"
+        )
     series = {
         "thermal_loop": Series(
             name="thermal_loop",
