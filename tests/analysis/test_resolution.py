@@ -66,8 +66,9 @@ def test_quantised_staircase_gives_the_first_step_that_resolves() -> None:
         "deg/s",
         "ok",
     )
-    # The increments are set values: the result is one of them, exactly.
-    assert_allclose(r.value, EXPECTED_DPS, rtol=1e-9)
+    # The increments are set values: the result is one of them, exactly (10.006 - 10.0 is
+    # 0.006000000000000227 in floating point; a datasheet limit of 0.006 must still pass).
+    assert r.value == EXPECTED_DPS
     tested = {round(x["increment_dps"], 6): x for x in r.inputs["increments_tested"]}
     assert [tested[d]["qualifies"] for d in INCREMENTS_DPS] == [
         False,

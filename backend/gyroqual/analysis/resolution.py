@@ -10,6 +10,7 @@ The module is pure (numpy only) and returns frozen dataclasses.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -30,6 +31,20 @@ from gyroqual.analysis.scale_factor import (
 RESPONSE_THRESHOLD = 0.5
 #: A deciding response must lie this many standard errors from the threshold.
 DECISION_SIGMAS = 2.0
+
+
+def _set_value_difference(levels: np.ndarray) -> np.ndarray:
+    """Differences of consecutive set rates, rounded to 12 digits of the largest |rate|.
+
+    Set values such as 1.03 and 1.0 deg/s differ by 0.030000000000000027 in binary floating
+    point; a resolution compared with a datasheet limit of 0.03 deg/s must read 0.03.
+    """
+    dx = np.diff(levels)
+    scale = float(np.max(np.abs(levels)))
+    if scale == 0 or not np.isfinite(scale):
+        return dx
+    # np.round divides by an exact power of ten: the nearest double to the decimal value.
+    return np.round(dx, 12 - math.floor(math.log10(scale)))
 
 
 def _max_or_none(values: np.ndarray) -> float | None:
@@ -176,7 +191,7 @@ def analyze_resolution(
             f"{levels.size} step(s) found after settling and filtering; increments need at least 2"
         )
         return MethodAnalysis((_inconclusive(inputs, reason),))
-    dx = np.diff(levels)
+    dx = _set_value_difference(levels)
     dy = np.diff(means) / a
     # A points file may repeat a rate on consecutive rows: no increment was applied there.
     moved = dx != 0
