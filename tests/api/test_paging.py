@@ -34,3 +34,17 @@ def test_offset_past_the_end_is_an_empty_page(client: Any) -> None:
         assert page["items"] == [] and page["offset"] == 1000, path
     r = client.get("/api/v1/equipment?limit=501")
     assert r.status_code == 422 and r.json()["field"] == "query.limit"
+
+
+def test_ids_beyond_32_bits_are_bad_input_not_server_errors(client: Any) -> None:
+    # 2**40 does not fit PostgreSQL's integer keys: refused before any query, on both backends.
+    big = 2**40
+    r = client.get(f"/api/v1/lots/{big}")
+    assert r.status_code == 422 and r.json()["field"] == "path.lot_id"
+    r = client.get(f"/api/v1/duts?model_id={big}")
+    assert r.status_code == 422 and r.json()["field"] == "query.model_id"
+    r = client.post("/api/v1/lots", json={"model_id": big, "lot_code": "X"})
+    assert r.status_code == 422 and r.json()["field"] == "body.model_id"
+    r = client.post("/api/v1/campaigns", json={"code": "C", "plan_id": 1, "lot_id": big})
+    assert r.status_code == 422 and r.json()["field"] == "body.lot_id"
+    assert client.get("/api/v1/lots?offset=99999999999").status_code == 422

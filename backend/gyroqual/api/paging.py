@@ -1,13 +1,17 @@
-"""The ``limit``/``offset`` query parameters every list route takes."""
+"""The ``limit``/``offset`` query parameters every list route takes, and id parameters."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Annotated
 
-from fastapi import Depends, Query
+from fastapi import Depends, Path, Query
 
-from gyroqual.domain.pagination import DEFAULT_LIMIT, MAX_LIMIT
+from gyroqual.domain.pagination import DEFAULT_LIMIT, MAX_ID, MAX_LIMIT
+
+#: A row id in the path / as a query filter (1 .. 2**31 - 1, see ``MAX_ID``).
+IdPath = Annotated[int, Path(ge=1, le=MAX_ID)]
+IdQuery = Annotated[int | None, Query(ge=1, le=MAX_ID)]
 
 
 @dataclass(frozen=True)
@@ -18,7 +22,7 @@ class PageParams:
 
 def _page_params(
     limit: int = Query(default=DEFAULT_LIMIT, ge=1, le=MAX_LIMIT, description="page size"),
-    offset: int = Query(default=0, ge=0, description="rows to skip"),
+    offset: int = Query(default=0, ge=0, le=MAX_ID, description="rows to skip"),
 ) -> PageParams:
     return PageParams(limit=limit, offset=offset)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, status
 
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import PageDep
+from gyroqual.api.paging import IdPath, IdQuery, PageDep
 from gyroqual.domain.campaigns import service
 from gyroqual.domain.campaigns.schemas import (
     CampaignCreate,
@@ -22,8 +22,8 @@ router = APIRouter(prefix="/campaigns", tags=["campaigns"])
 def list_campaigns(
     session: SessionDep,
     paging: PageDep,
-    lot_id: int | None = None,
-    plan_id: int | None = None,
+    lot_id: IdQuery = None,
+    plan_id: IdQuery = None,
     status: CampaignStatus | None = None,
 ) -> Page[CampaignOut]:
     rows, total = service.list_campaigns(
@@ -49,13 +49,13 @@ def create_campaign(session: SessionDep, body: CampaignCreate) -> CampaignOut:
 
 
 @router.get("/{campaign_id}", operation_id="get_campaign")
-def get_campaign(session: SessionDep, campaign_id: int) -> CampaignOut:
+def get_campaign(session: SessionDep, campaign_id: IdPath) -> CampaignOut:
     c = service.get_campaign(session=session, campaign_id=campaign_id)
     return service.describe(session=session, campaigns=[c])[0]
 
 
 @router.patch("/{campaign_id}", operation_id="update_campaign")
-def update_campaign(session: SessionDep, campaign_id: int, body: CampaignUpdate) -> CampaignOut:
+def update_campaign(session: SessionDep, campaign_id: IdPath, body: CampaignUpdate) -> CampaignOut:
     """Change notes, or move the status forward (planned, active, complete, closed)."""
     c = service.update_campaign(session=session, campaign_id=campaign_id, data=body)
     return service.describe(session=session, campaigns=[c])[0]

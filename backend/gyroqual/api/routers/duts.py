@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Query, status
 
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import PageDep
+from gyroqual.api.paging import IdPath, IdQuery, PageDep
 from gyroqual.domain.duts import service
 from gyroqual.domain.duts.schemas import DutCreate, DutOut, DutUpdate
 from gyroqual.domain.pagination import Page
@@ -18,8 +18,8 @@ def list_duts(
     session: SessionDep,
     paging: PageDep,
     serial: str | None = Query(default=None, min_length=1, description="serial number"),
-    model_id: int | None = None,
-    lot_id: int | None = None,
+    model_id: IdQuery = None,
+    lot_id: IdQuery = None,
 ) -> Page[DutOut]:
     """DUTs matching the filters; a serial number is unique per model, not across models."""
     rows, total = service.list_duts(
@@ -44,11 +44,11 @@ def create_dut(session: SessionDep, body: DutCreate) -> DutOut:
 
 
 @router.get("/{dut_id}", operation_id="get_dut")
-def get_dut(session: SessionDep, dut_id: int) -> DutOut:
+def get_dut(session: SessionDep, dut_id: IdPath) -> DutOut:
     return DutOut.model_validate(service.get_dut(session=session, dut_id=dut_id))
 
 
 @router.patch("/{dut_id}", operation_id="update_dut")
-def update_dut(session: SessionDep, dut_id: int, body: DutUpdate) -> DutOut:
+def update_dut(session: SessionDep, dut_id: IdPath, body: DutUpdate) -> DutOut:
     """Flag a golden (reference) unit or correct its input-axis definition."""
     return DutOut.model_validate(service.update_dut(session=session, dut_id=dut_id, data=body))

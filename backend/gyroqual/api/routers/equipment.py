@@ -7,7 +7,7 @@ from datetime import UTC, date, datetime
 from fastapi import APIRouter, Query, status
 
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import PageDep
+from gyroqual.api.paging import IdPath, IdQuery, PageDep
 from gyroqual.domain.pagination import Page
 from gyroqual.domain.stations import service
 from gyroqual.domain.stations.schemas import (
@@ -28,7 +28,7 @@ def _today() -> date:
 def list_equipment(
     session: SessionDep,
     paging: PageDep,
-    station_id: int | None = None,
+    station_id: IdQuery = None,
     kind: EquipmentKind | None = None,
     past_due: bool = Query(default=False, description="only items past due on on_date"),
     on_date: date | None = Query(default=None, description="status date (default today, UTC)"),
@@ -57,14 +57,16 @@ def create_equipment(session: SessionDep, body: EquipmentCreate) -> EquipmentOut
 
 @router.get("/{equipment_id}", operation_id="get_equipment")
 def get_equipment(
-    session: SessionDep, equipment_id: int, on_date: date | None = None
+    session: SessionDep, equipment_id: IdPath, on_date: date | None = None
 ) -> EquipmentOut:
     e = service.get_equipment(session=session, equipment_id=equipment_id)
     return EquipmentOut.of(e, on_date or _today())
 
 
 @router.put("/{equipment_id}/calibration", operation_id="record_calibration")
-def record_calibration(session: SessionDep, equipment_id: int, body: Calibration) -> EquipmentOut:
+def record_calibration(
+    session: SessionDep, equipment_id: IdPath, body: Calibration
+) -> EquipmentOut:
     """Record a new calibration (certificate, calibrated on, due on)."""
     e = service.record_calibration(session=session, equipment_id=equipment_id, data=body)
     return EquipmentOut.of(e, _today())

@@ -7,12 +7,12 @@ from datetime import date
 from fastapi import APIRouter, Query, status
 
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import PageDep
+from gyroqual.api.paging import IdPath, IdQuery, PageDep
 from gyroqual.domain.duts import service as duts_service
 from gyroqual.domain.duts.schemas import DutFields, DutOut
 from gyroqual.domain.lots import service
 from gyroqual.domain.lots.schemas import LotCreate, LotOut, LotPage, LotState
-from gyroqual.domain.pagination import DEFAULT_LIMIT, MAX_LIMIT, Page
+from gyroqual.domain.pagination import DEFAULT_LIMIT, MAX_ID, MAX_LIMIT, Page
 
 router = APIRouter(prefix="/lots", tags=["lots"])
 
@@ -20,7 +20,7 @@ router = APIRouter(prefix="/lots", tags=["lots"])
 @router.get("", operation_id="list_lots")
 def list_lots(
     session: SessionDep,
-    model_id: int | None = None,
+    model_id: IdQuery = None,
     state: LotState | None = Query(default=None, description="status of the newest campaign"),
     received_from: date | None = None,
     received_to: date | None = None,
@@ -31,7 +31,7 @@ def list_lots(
         description="id, lot_code, received_on, manufactured_on or part_number; - descending",
     ),
     limit: int = Query(default=DEFAULT_LIMIT, ge=1, le=MAX_LIMIT, description="page size"),
-    offset: int = Query(default=0, ge=0, description="rows to skip"),
+    offset: int = Query(default=0, ge=0, le=MAX_ID, description="rows to skip"),
 ) -> LotPage:
     rows, total = service.list_lots(
         session=session,
@@ -54,12 +54,12 @@ def create_lot(session: SessionDep, body: LotCreate) -> LotOut:
 
 
 @router.get("/{lot_id}", operation_id="get_lot")
-def get_lot(session: SessionDep, lot_id: int) -> LotOut:
+def get_lot(session: SessionDep, lot_id: IdPath) -> LotOut:
     return LotOut.of(service.get_lot(session=session, lot_id=lot_id))
 
 
 @router.get("/{lot_id}/duts", operation_id="list_lot_duts")
-def list_lot_duts(session: SessionDep, lot_id: int, paging: PageDep) -> Page[DutOut]:
+def list_lot_duts(session: SessionDep, lot_id: IdPath, paging: PageDep) -> Page[DutOut]:
     rows, total = duts_service.list_lot_duts(
         session=session, lot_id=lot_id, limit=paging.limit, offset=paging.offset
     )
@@ -72,7 +72,7 @@ def list_lot_duts(session: SessionDep, lot_id: int, paging: PageDep) -> Page[Dut
 
 
 @router.post("/{lot_id}/duts", operation_id="add_lot_duts", status_code=status.HTTP_201_CREATED)
-def add_lot_duts(session: SessionDep, lot_id: int, body: list[DutFields]) -> list[DutOut]:
+def add_lot_duts(session: SessionDep, lot_id: IdPath, body: list[DutFields]) -> list[DutOut]:
     """Add several DUTs to the lot at once: all or none."""
     created = duts_service.create_lot_duts(session=session, lot_id=lot_id, duts=body)
     return [DutOut.model_validate(d) for d in created]

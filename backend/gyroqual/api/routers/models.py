@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Query, status
 
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import PageDep
+from gyroqual.api.paging import IdPath, PageDep
 from gyroqual.domain.catalogue import get_item
 from gyroqual.domain.catalogue.schemas import MissingItemOut
 from gyroqual.domain.models import service
@@ -54,12 +54,14 @@ def create_model(session: SessionDep, body: GyroModelCreate) -> GyroModelOut:
 
 
 @router.get("/{model_id}", operation_id="get_model")
-def get_model(session: SessionDep, model_id: int) -> GyroModelOut:
+def get_model(session: SessionDep, model_id: IdPath) -> GyroModelOut:
     return GyroModelOut.model_validate(service.get_model(session=session, model_id=model_id))
 
 
 @router.get("/{model_id}/limits", operation_id="list_model_limits")
-def list_model_limits(session: SessionDep, model_id: int, history: bool = False) -> ModelLimitsOut:
+def list_model_limits(
+    session: SessionDep, model_id: IdPath, history: bool = False
+) -> ModelLimitsOut:
     """The model's current limits (every version with ``history``) and the mandatory items
     of its category that have no current limit (``missing_mandatory``)."""
     model, rows, missing = service.list_limits(session=session, model_id=model_id, history=history)
@@ -74,7 +76,7 @@ def list_model_limits(session: SessionDep, model_id: int, history: bool = False)
 @router.post(
     "/{model_id}/limits", operation_id="add_model_limit", status_code=status.HTTP_201_CREATED
 )
-def add_model_limit(session: SessionDep, model_id: int, body: LimitCreate) -> LimitOut:
+def add_model_limit(session: SessionDep, model_id: IdPath, body: LimitCreate) -> LimitOut:
     return _limit(service.add_limit(session=session, model_id=model_id, data=body))
 
 
@@ -84,7 +86,7 @@ def add_model_limit(session: SessionDep, model_id: int, body: LimitCreate) -> Li
     status_code=status.HTTP_201_CREATED,
 )
 def version_model_limit(
-    session: SessionDep, model_id: int, item_code: str, body: LimitValues
+    session: SessionDep, model_id: IdPath, item_code: str, body: LimitValues
 ) -> LimitOut:
     """Supersede the current limit of an item with a new version (the old one is kept)."""
     return _limit(

@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, status
 
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import PageDep
+from gyroqual.api.paging import IdPath, IdQuery, PageDep
 from gyroqual.domain.catalogue.schemas import MissingItemOut
 from gyroqual.domain.pagination import Page
 from gyroqual.domain.plans import service
@@ -29,7 +29,7 @@ def _out(view: service.PlanView) -> PlanOut:
 
 
 @router.get("", operation_id="list_plans")
-def list_plans(session: SessionDep, paging: PageDep, model_id: int | None = None) -> Page[PlanOut]:
+def list_plans(session: SessionDep, paging: PageDep, model_id: IdQuery = None) -> Page[PlanOut]:
     views, total = service.list_plans(
         session=session, model_id=model_id, limit=paging.limit, offset=paging.offset
     )
@@ -48,7 +48,7 @@ def create_plan(session: SessionDep, body: PlanCreate) -> PlanOut:
 
 
 @router.get("/{plan_id}", operation_id="get_plan")
-def get_plan(session: SessionDep, plan_id: int) -> PlanOut:
+def get_plan(session: SessionDep, plan_id: IdPath) -> PlanOut:
     return _out(service.get_plan(session=session, plan_id=plan_id))
 
 
@@ -57,5 +57,5 @@ def get_plan(session: SessionDep, plan_id: int) -> PlanOut:
     operation_id="add_plan_measurement",
     status_code=status.HTTP_201_CREATED,
 )
-def add_plan_measurement(session: SessionDep, plan_id: int, body: MeasurementIn) -> PlanOut:
+def add_plan_measurement(session: SessionDep, plan_id: IdPath, body: MeasurementIn) -> PlanOut:
     return _out(service.add_measurement(session=session, plan_id=plan_id, data=body))

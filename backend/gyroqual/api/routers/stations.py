@@ -7,7 +7,7 @@ from datetime import UTC, date, datetime
 from fastapi import APIRouter, Query, status
 
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import PageDep
+from gyroqual.api.paging import IdPath, PageDep
 from gyroqual.domain.pagination import Page
 from gyroqual.domain.stations import service
 from gyroqual.domain.stations.schemas import EquipmentOut, StationCreate, StationDetail, StationOut
@@ -34,7 +34,7 @@ def create_station(session: SessionDep, body: StationCreate) -> StationOut:
 @router.get("/{station_id}", operation_id="get_station")
 def get_station(
     session: SessionDep,
-    station_id: int,
+    station_id: IdPath,
     on_date: date | None = Query(default=None, description="status date (default today, UTC)"),
 ) -> StationDetail:
     """The station and its equipment, calibration status on ``on_date``."""

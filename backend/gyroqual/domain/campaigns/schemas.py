@@ -6,6 +6,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from gyroqual.domain.pagination import DbId
 from gyroqual.domain.timestamps import UtcDatetime
 from gyroqual.persistence.models import Campaign, Lot, TestPlan
 
@@ -15,8 +16,8 @@ CampaignStatus = Literal["planned", "active", "complete", "closed"]
 class CampaignCreate(BaseModel):
     model_config = ConfigDict(extra="forbid")
     code: str = Field(min_length=1, max_length=100)
-    plan_id: int
-    lot_id: int
+    plan_id: DbId
+    lot_id: DbId
     status: CampaignStatus = "planned"
     notes: str = ""
 

@@ -6,6 +6,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from gyroqual.domain.pagination import DbId
 from gyroqual.domain.timestamps import UtcDatetime
 
 
@@ -22,8 +23,8 @@ class DutFields(BaseModel):
 
 
 class DutCreate(DutFields):
-    model_id: int | None = Field(default=None, description="taken from the lot when omitted")
-    lot_id: int | None = None
+    model_id: DbId | None = Field(default=None, description="taken from the lot when omitted")
+    lot_id: DbId | None = None
 
 
 class DutUpdate(BaseModel):

@@ -7,7 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from gyroqual.domain.pagination import Page
+from gyroqual.domain.pagination import DbId, Page
 from gyroqual.domain.timestamps import UtcDatetime
 from gyroqual.persistence.repositories.lots import LotRow
 
@@ -16,7 +16,7 @@ LotState = Literal["none", "planned", "active", "complete", "closed"]
 
 class LotCreate(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    model_id: int
+    model_id: DbId
     lot_code: str = Field(min_length=1, max_length=100)
     size: int | None = Field(default=None, ge=1, description="number of DUTs in the lot")
     manufactured_on: date | None = None

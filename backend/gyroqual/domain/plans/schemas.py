@@ -7,6 +7,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from gyroqual.domain.catalogue.schemas import MissingItemOut
+from gyroqual.domain.pagination import DbId
 from gyroqual.domain.timestamps import UtcDatetime
 from gyroqual.runfiles.kinds import RunKind
 
@@ -25,7 +26,7 @@ class MeasurementIn(BaseModel):
 class PlanCreate(BaseModel):
     model_config = ConfigDict(extra="forbid")
     name: str = Field(min_length=1, max_length=100)
-    model_id: int
+    model_id: DbId
     notes: str = ""
     measurements: list[MeasurementIn] = Field(default_factory=list)
 

@@ -7,6 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from gyroqual.domain.pagination import DbId
 from gyroqual.persistence.models import Equipment
 
 EquipmentKind = Literal[
@@ -35,7 +36,7 @@ class Calibration(BaseModel):
 
 
 class EquipmentCreate(Calibration):
-    station_id: int | None = None
+    station_id: DbId | None = None
     kind: EquipmentKind
     manufacturer: str = Field(default="", max_length=100)
     model: str = Field(default="", max_length=100)
