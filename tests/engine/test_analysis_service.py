@@ -269,3 +269,72 @@ def test_series_json_round_trip() -> None:
     series = {"name": "x", "columns": {"a": [1.0, None]}, "units": {"a": "s"}, "meta": {}}
     s = series_from_json(series)
     assert np.isnan(s.columns["a"][1]) and s.to_json() == series
+
+
+def test_static_run_noise_verdicts_and_allan_figure(
+    session: Session, settings: Settings, tmp_path: Path
+) -> None:
+    # 60 s warm-up then 600 s at 100 Hz of the default virtual gyro: N = 0.15 deg/sqrt(h),
+    # one-sided noise density sqrt(2) N / 60 = 0.0035355 (deg/s)/sqrt(Hz) (READING-GUIDE 5.4.5.1;
+    # the simulator's truth with its filter is 0.003585)
+    model, dut, _ = _bench(session, (-1.0, 1.0))
+    d = date(2025, 1, 1)
+    session.add_all(
+        [
+            DatasheetLimit(
+                model_id=model.id,
+                item_code="4.4.20",
+                max=0.2,
+                unit="deg/sqrt(h)",
+                definition="allan_tau1",
+                effective_from=d,
+            ),
+            DatasheetLimit(
+                model_id=model.id,
+                item_code="4.4.18",
+                max=4.0,
+                unit="(mdeg/s)/sqrt(Hz)",
+                definition="noise_density",
+                effective_from=d,
+            ),
+            DatasheetLimit(
+                model_id=model.id,
+                item_code="4.4.21",
+                max=10.0,
+                unit="deg/h",
+                definition="allan_min_over_0664",
+                effective_from=d,
+            ),
+        ]
+    )
+    session.flush()
+    static = simulate("static", seed=11, dut="SN-0001", warmup_s=60.0, data_length_s=600.0)
+    assert static.truth["arw"]["value"][""] == 0.15
+    run = _ingest(session, settings, tmp_path, static, "static.csv")
+    out = analyze_run_service(session=session, run_id=run.id)
+    assert out.status == "analyzed", out.error
+    v = {i.item: i for i in judge_dut_service(session=session, dut_id=dut.id).items}
+    # ARW: the IEC reading (not the model fit) within 10 % of 0.15 on 600 s, below 0.2
+    assert v["4.4.20"].verdict == "pass" and v["4.4.20"].result_qualifier is None
+    assert v["4.4.20"].value == pytest.approx(0.15, rel=0.1)
+    # density 0.003585 (deg/s)/sqrt(Hz) = 3.585 (mdeg/s)/sqrt(Hz) < 4.0
+    assert v["4.4.18"].verdict == "pass" and v["4.4.18"].result_key == "noise_density"
+    assert v["4.4.18"].value == pytest.approx(3.585, rel=0.05)
+    # bias instability: whatever the record supports, the verdict carries the result's state
+    bi = next(
+        r
+        for r in results_repo.current_for_run(session, run_id=run.id)
+        if r.key == "bias_instability" and r.qualifier == ""
+    )
+    if bi.status == "inconclusive":
+        assert v["4.4.21"].verdict == "inconclusive" and (bi.reason or "") in v["4.4.21"].reason
+    else:
+        assert v["4.4.21"].verdict == ("pass" if (bi.value or 0) <= 10.0 else "fail")
+    figs = figures_for_run(session=session, run_id=run.id)
+    assert set(figs) == {"allan", "psd"}
+    allan = figs["allan"]
+    assert allan["layout"]["xaxis"]["type"] == "log" and allan["layout"]["yaxis"]["type"] == "log"
+    text = " | ".join(a["text"] for a in allan["layout"]["annotations"])
+    assert f"N = {v['4.4.20'].value:.4g} deg/sqrt(h)" in text
+    roles = [t["meta"]["role"] for t in allan["data"]]
+    assert "confidence_band" in roles and roles.count("limit") == 2
