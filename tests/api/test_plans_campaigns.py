@@ -166,3 +166,20 @@ def test_campaign_applies_plan_to_lot_and_moves_forward(
     assert "body.status" in b["detail"]
     assert count(session_factory, Campaign) == 1
     assert problem(client.get("/api/v1/campaigns/999999"), 404)["field"] == "campaign_id"
+
+
+def test_non_finite_numbers_are_refused(client: Any) -> None:
+    # JSON has no NaN, but Python's parser reads the NaN / Infinity tokens: refuse them.
+    m, _ = _setup(client)
+    body = '{"name": "p", "model_id": %d, "measurements": [{"kind": "static", "conditions": {"t_base_degc": NaN}}]}'
+    r = client.post(
+        "/api/v1/plans", content=body % m["id"], headers={"Content-Type": "application/json"}
+    )
+    assert problem(r, 422)["field"] == "measurements[0].conditions.t_base_degc"
+    r = client.post(
+        f"/api/v1/models/{m['id']}/limits",
+        content='{"item_code": "4.4.11", "max": Infinity, "unit": "deg/s"}',
+        headers={"Content-Type": "application/json"},
+    )
+    assert "body.max" in problem(r, 422)["detail"]
+    assert client.get(f"/api/v1/plans?model_id={m['id']}").json()["total"] == 0

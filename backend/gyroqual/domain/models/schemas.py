@@ -37,9 +37,9 @@ class LimitValues(BaseModel):
     """The values of one limit version; at least one of min, typ, max."""
 
     model_config = ConfigDict(extra="forbid")
-    min: float | None = None
-    typ: float | None = None
-    max: float | None = None
+    min: float | None = Field(default=None, allow_inf_nan=False)
+    typ: float | None = Field(default=None, allow_inf_nan=False)
+    max: float | None = Field(default=None, allow_inf_nan=False)
     unit: str = Field(min_length=1, max_length=32)
     note: str = ""
     definition: str | None = Field(

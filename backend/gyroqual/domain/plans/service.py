@@ -7,6 +7,7 @@ of the model's category that none of its measurements can produce are listed.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -45,6 +46,12 @@ def validate_conditions(raw: Mapping[str, Any], *, where: str = "conditions") ->
             f"{where}.{unknown[0]}: not a specified condition of Tables 5-8",
             field=f"{where}.{unknown[0]}",
         )
+    for name, value in raw.items():
+        values = value if isinstance(value, list | tuple) else [value]
+        if any(isinstance(v, float) and not math.isfinite(v) for v in values):
+            raise InvalidInput(
+                f"{where}.{name}: must be a finite number, got {value!r}", field=f"{where}.{name}"
+            )
     try:
         cond = conditions_adapter.validate_python(dict(raw))
     except ValidationError as exc:
