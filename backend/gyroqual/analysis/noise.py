@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
-from scipy import optimize, stats
+from scipy import optimize, special, stats
 
 from gyroqual.analysis import _allan_kernel as _k
 from gyroqual.analysis.results import Result, Series, Unit
@@ -643,7 +643,7 @@ def arw_reading(
 
     A line of slope -1/2 is fitted to the short-tau part of the log-log Allan deviation
     (``curve`` in deg/s) and read at tau = 1 s: N = sigma(1 s) [deg/s] * 60. The range is the
-    longest run of points of local slope -1/2 +/- 0.1 (the slope of the fitted IEEE 952 model
+    longest run of points of local slope -1/2 +/- 0.05 (the slope of the fitted IEEE 952 model
     ``fit`` when given, else of the data over a factor 2 in tau) unless ``tau_range_s`` is
     given. Inconclusive when no point has that slope or the range holds no
     point; the value is then None.
@@ -653,7 +653,7 @@ def arw_reading(
         idx = _in_range(curve, tau_range_s, "arw_tau_range_s")
         inputs["tau_range_source"] = "given"
     else:
-        idx = _slope_run(curve, -0.5, 0.1, fit)
+        idx = _slope_run(curve, -0.5, 0.05, fit)
         inputs["tau_range_source"] = "automatic (slope -1/2)"
     if idx.size == 0:
         why = (
@@ -858,6 +858,7 @@ class NoiseModelFit:
     chi2_reduced: float
     n_points: int
     tau_range_s: tuple[float, float]
+    terms: tuple[str, ...] = MODEL_TERMS
 
 
 def _model_basis(tau: np.ndarray) -> np.ndarray:
@@ -866,13 +867,96 @@ def _model_basis(tau: np.ndarray) -> np.ndarray:
     )
 
 
-def fit_noise_model(curve: AllanCurve, *, iterations: int = 8) -> NoiseModelFit:
+def _correlation_inflation(tau: np.ndarray) -> float:
+    """Variance factor for the correlation of neighbouring Allan points (fit covariance).
+
+    Calibrated by simulation (white + flicker + rate random walk, 40 records of 4 h): the
+    spread of the fitted N, B, K is 1.37 times the nominal standard deviation on an octave
+    grid and 2.36 times on a 10-per-decade grid, i.e. about 1.37 sqrt(points per octave).
+    """
+    if tau.size < 2:
+        return 1.0
+    per_octave = (tau.size - 1) / max(math.log2(float(tau[-1] / tau[0])), 1e-12)
+    return 1.37**2 * max(1.0, per_octave)
+
+
+def fit_noise_model(
+    curve: AllanCurve,
+    *,
+    terms: Sequence[str] = MODEL_TERMS,
+    iterations: int = 8,
+) -> NoiseModelFit:
     """Fit sigma^2 = 3Q^2/tau^2 + N^2/tau + (2 ln2/pi) B^2 + K^2 tau/3 + R^2 tau^2/2 (IEEE 952 C).
 
-    Beyond IEC 62047-20 (which reads N and B graphically, 5.4.5.2, 5.4.5.3). Non-negative
-    weighted least squares on the Allan variance, each point weighted by the variance of its
-    estimate ``2 sigma_model^4 / edf`` (iterated from the model so that noisy points do not
-    weight themselves). Points without an EDF get the EDF of white noise on ``n_terms``.
+    Beyond IEC 62047-20 (which reads N and B graphically, 5.4.5.2, 5.4.5.3). Each Allan
+    variance estimate is ``model * chi2_nu / nu`` with nu its EDF, so the fit is made on
+    the logarithm, where its law is known: ``ln avar - (psi(nu/2) - ln(nu/2)) = ln model +
+    e`` with ``var e = psi'(nu/2)`` (psi the digamma function). Weighted non-linear least
+    squares with every coefficient Q^2..R^2 >= 0, started from a non-negative linear fit.
+    Unlike the tangent readings it does not take the other terms' share of the curve for
+    the one read. The edge terms Q and R, when the first fit does not resolve them
+    (coefficient below two standard deviations), are dropped and the fit repeated (a free,
+    unresolved R takes a share of K at the longest taus and biases it low); a dropped term
+    keeps the variance of the first fit, as the bound of its interval. Points without an EDF
+    get the EDF of white noise on ``n_terms / 2``.
+
+    The covariance is that of the fit (Jacobian at the solution), scaled by the reduced
+    chi-square when it exceeds 1 and by :func:`_correlation_inflation` for the data shared
+    by neighbouring taus.
+
+    Parameters
+    ----------
+    curve : AllanCurve
+        The Allan deviation (any rate unit; the coefficients are in that unit).
+    terms : sequence of "Q", "N", "B", "K", "R"
+        The terms to fit (others are fixed at zero).
+
+    Raises
+    ------
+    ValueError
+        Fewer than 3 points on the curve, or an unknown term.
+    """
+    first = _fit_once(curve, terms, iterations)
+
+    def resolved(fit: NoiseModelFit, term: str) -> bool:
+        j = MODEL_TERMS.index(term)
+        return bool(fit.coefficients[j] > 2.0 * math.sqrt(max(fit.covariance[j, j], 0.0)))
+
+    drop = [t for t in ("Q", "R") if t in first.terms and not resolved(first, t)]
+    if not drop or len(drop) == len(first.terms):
+        return first
+    second = _fit_once(curve, [t for t in first.terms if t not in drop], iterations)
+    cov = second.covariance.copy()
+    for t in drop:
+        j = MODEL_TERMS.index(t)
+        cov[j, j] = first.covariance[j, j]
+    bound = np.sqrt(np.sqrt(np.clip(np.diag(cov), 0.0, None)))
+    return NoiseModelFit(
+        coefficients=second.coefficients,
+        covariance=cov,
+        values=second.values,
+        sd=np.where(second.values > 0, second.sd, bound),
+        chi2_reduced=second.chi2_reduced,
+        n_points=second.n_points,
+        tau_range_s=second.tau_range_s,
+        terms=second.terms,
+    )
+
+
+def _fit_once(curve: AllanCurve, terms: Sequence[str], iterations: int) -> NoiseModelFit:
+    """Fit sigma^2 = 3Q^2/tau^2 + N^2/tau + (2 ln2/pi) B^2 + K^2 tau/3 + R^2 tau^2/2 (IEEE 952 C).
+
+    Beyond IEC 62047-20 (which reads N and B graphically, 5.4.5.2, 5.4.5.3). Each Allan
+    variance estimate is ``model * chi2_nu / nu`` with nu its EDF, so the fit is made on
+    the logarithm, where its law is known: ``ln avar - (psi(nu/2) - ln(nu/2)) = ln model +
+    e`` with ``var e = psi'(nu/2)`` (psi the digamma function). Weighted non-linear least
+    squares with every coefficient Q^2..R^2 >= 0, started from a non-negative linear fit.
+    Unlike a least-squares fit of the variances themselves (whose weights follow the noisy
+    estimates) or the tangent readings, it is not biased by the skew of the few-EDF points at
+    long tau. Points without an EDF get the EDF of white noise on ``n_terms / 2``.
+
+    The covariance is that of the fit (Jacobian at the solution), scaled by the reduced
+    chi-square when it exceeds 1; neighbouring taus share data, so it is indicative.
 
     Raises
     ------
@@ -887,28 +971,62 @@ def fit_noise_model(curve: AllanCurve, *, iterations: int = 8) -> NoiseModelFit:
     edf = np.where(
         np.isfinite(curve.edf[ok]), curve.edf[ok], np.maximum(curve.n_terms[ok] / 2.0, 1.0)
     )
-    basis = _model_basis(tau)
-    scale = 1.0 / np.sqrt(np.sum((basis / avar[:, None]) ** 2, axis=0))
-    model = avar.copy()
-    coef = np.zeros(basis.shape[1])
-    for _ in range(max(1, iterations)):
-        sigma = model * np.sqrt(2.0 / edf)
-        a = basis * scale / sigma[:, None]
-        c_scaled, _ = optimize.nnls(a, avar / sigma)
-        coef = c_scaled * scale
-        new_model = basis @ coef
-        new_model = np.where(new_model > 0, new_model, avar)
-        if np.allclose(new_model, model, rtol=1e-10, atol=0):
-            model = new_model
-            break
-        model = new_model
-    sigma = model * np.sqrt(2.0 / edf)
-    a = basis * scale / sigma[:, None]
-    resid = (avar - basis @ coef) / sigma
+    unknown = set(terms) - set(MODEL_TERMS)
+    if unknown or not terms:
+        raise ValueError(f"terms: expected a non-empty subset of {MODEL_TERMS}, got {terms!r}")
+    keep = np.array([t in terms for t in MODEL_TERMS])
+    basis = _model_basis(tau) * keep
+    basis[:, ~keep] = 0.0
+    # column scale: each term's largest share of an estimate is about 1 in these units
+    scale = np.where(keep, 1.0 / np.maximum(np.max(basis / avar[:, None], axis=0), 1e-300), 0.0)
+    bs = basis * scale
+    # start: non-negative linear fit of the variances, weights 2 avar^2 / edf
+    sigma = avar * np.sqrt(2.0 / edf)
+    c0, _ = optimize.nnls(bs / sigma[:, None], avar / sigma)
+    half = 0.5 * edf
+    target = np.log(avar) - (special.digamma(half) - np.log(half))
+    w = 1.0 / np.sqrt(special.polygamma(1, half))
+    floor = 1e-300
+
+    def resid(c: np.ndarray) -> np.ndarray:
+        return w * (np.log(np.maximum(bs @ c, floor)) - target)
+
+    def jac(c: np.ndarray) -> np.ndarray:
+        return (w / np.maximum(bs @ c, floor))[:, None] * bs
+
+    x0 = np.where(keep, np.maximum(c0, 1e-6 * max(float(np.max(c0)), 1.0)), 0.0)
+    sol = optimize.least_squares(
+        resid,
+        x0,
+        jac=jac,
+        bounds=(0.0, np.inf),
+        method="trf",
+        x_scale="jac",
+        xtol=1e-12,
+        ftol=1e-12,
+        gtol=1e-12,
+        max_nfev=200 * max(1, iterations),
+    )
+    c_scaled = np.where(keep & (sol.x > 1e-9 * max(float(np.max(sol.x)), 1e-300)), sol.x, 0.0)
+    coef = c_scaled * scale
+    r = resid(c_scaled)
     dof = max(tau.size - int(np.count_nonzero(coef > 0)), 1)
-    chi2_red = float(np.sum(resid**2) / dof)
-    cov_scaled = np.linalg.pinv(a.T @ a)
-    cov = cov_scaled * np.outer(scale, scale) * max(1.0, chi2_red)
+    chi2_red = float(np.sum(r**2) / dof)
+    jm = jac(c_scaled)
+    # covariance of the terms the fit kept (at a bound a term is not free); a term at zero
+    # gets the variance it would have if it alone were freed beside the kept ones
+    active = c_scaled > 0
+    cov_scaled = np.zeros((c_scaled.size, c_scaled.size))
+    if np.any(active):
+        ja = jm[:, active]
+        cov_scaled[np.ix_(active, active)] = np.linalg.pinv(ja.T @ ja)
+    for j in np.flatnonzero(~active & keep):
+        sel = active.copy()
+        sel[j] = True
+        js = jm[:, sel]
+        sub = np.linalg.pinv(js.T @ js)
+        cov_scaled[j, j] = sub[int(np.count_nonzero(sel[:j])), int(np.count_nonzero(sel[:j]))]
+    cov = cov_scaled * np.outer(scale, scale) * max(1.0, chi2_red) * _correlation_inflation(tau)
     values = np.sqrt(coef)
     var_c = np.clip(np.diag(cov), 0.0, None)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -921,6 +1039,7 @@ def fit_noise_model(curve: AllanCurve, *, iterations: int = 8) -> NoiseModelFit:
         chi2_reduced=chi2_red,
         n_points=int(tau.size),
         tau_range_s=(float(tau[0]), float(tau[-1])),
+        terms=tuple(t for t in MODEL_TERMS if t in terms),
     )
 
 
