@@ -1,8 +1,9 @@
 """Judge a DUT's stored results against its model's datasheet limits and keep the verdicts.
 
 Issue 4 "Verdicts" and "Retests": the results judged are the current versions of the
-latest valid attempt of each measurement (runs grouped by kind and plan measurement; the
-highest attempt that ended ``analyzed``) plus the DUT-level results; earlier attempts stay
+latest valid attempt of each measurement (runs grouped by kind, plan measurement and the
+temperature / supply level of a multi-level measurement; the highest attempt that ended
+``analyzed``) plus the DUT-level results; earlier attempts stay
 stored and visible. Each current datasheet limit of an item with a measuring method in
 clause 5 is judged with :func:`gyroqual.domain.verdicts.judge_item`; items of Tables 2 and 3
 and 4.4.1 are datasheet statements and get no verdict. The DUT verdict follows
@@ -75,12 +76,30 @@ def result_of(row: ResultRow) -> Result:
     )
 
 
+def measurement_key(run: Run) -> tuple[str, int | None, float | None, float | None]:
+    """What makes two runs attempts of one measurement: kind, plan measurement, and the
+    chamber temperature / supply level of a multi-level measurement (``ambient_temp_degc``,
+    ``nominal_supply_v`` of the run's conditions; Table 5 T1..T(m+1), V1..V(p+1))."""
+    cond = run.conditions or {}
+
+    def level(name: str) -> float | None:
+        v = cond.get(name)
+        return None if v is None else round(float(v), 2)
+
+    return (
+        run.kind,
+        run.plan_measurement_id,
+        level("ambient_temp_degc"),
+        level("nominal_supply_v"),
+    )
+
+
 def chosen_runs(runs: Sequence[Run], attempts: Attempts = "latest") -> list[Run]:
-    """Per measurement (kind, plan measurement) the latest (or first) analysed attempt."""
-    groups: dict[tuple[str, int | None], list[Run]] = {}
+    """Per measurement (:func:`measurement_key`) the latest (or first) analysed attempt."""
+    groups: dict[tuple[str, int | None, float | None, float | None], list[Run]] = {}
     for r in runs:
         if r.status == "analyzed":
-            groups.setdefault((r.kind, r.plan_measurement_id), []).append(r)
+            groups.setdefault(measurement_key(r), []).append(r)
     pick = max if attempts == "latest" else min
     return [pick(g, key=lambda r: (r.attempt, r.id)) for g in groups.values()]
 

@@ -149,9 +149,12 @@ def store_run_analysis(
     old = results_repo.current_for_run(session, run_id=run.id)
     results_repo.supersede(session, ids=[r.id for r in old], at=at)
     results_repo.supersede_series(session, run_id=run.id, at=at)
-    extra = {}
+    extra: dict[str, Any] = {}
     if device is not None and device.scale_factor_source:
-        extra = {"conversion_scale_factor_source": device.scale_factor_source}
+        extra = {
+            "conversion_scale_factor_source": device.scale_factor_source,
+            "conversion_scale_factor": device.scale_factor,
+        }
     rows = [
         ResultRow(
             dut_id=run.dut_id,

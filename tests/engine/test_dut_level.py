@@ -1,0 +1,143 @@
+"""DUT-level characteristics from several rate sweeps (IEC 62047-20 5.1.3.3 to 5.1.3.5)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from datetime import date
+from pathlib import Path
+
+import numpy as np
+import pytest
+from sqlalchemy.orm import Session
+
+from gyroqual.domain.analysis.dut import (
+    SweepPoint,
+    compute_dut_service,
+    dut_level_results,
+    process_run,
+)
+from gyroqual.domain.runs.service import ingest_run
+from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel
+from gyroqual.persistence.repositories import results as results_repo
+from gyroqual.settings import Settings
+from gyroqual.simulate.model import GyroParams
+from gyroqual.simulate.procedures import simulate
+
+A0 = 0.0067  # V/(deg/s) at TBASE 25 degC, VBASE 5 V
+TC = -2e-4  # per degC
+
+
+def _pt(run_id: int, a: float, t: float, v: float, normalised: bool = False) -> SweepPoint:
+    return SweepPoint(run_id, 100 + run_id, 1, a, "V/(deg/s)", t, v, 25.0, 5.0, normalised)
+
+
+def _by_key(results):  # type: ignore[no-untyped-def]
+    return {r.key: r for r in results}
+
+
+def test_over_temperature_by_hand() -> None:
+    # aT = A0 (1 + TC (T - 25)): at -40 degC +1.3 %, at 85 degC -1.2 %; slope A0 TC per degC,
+    # / A0 * 100 = -0.02 %/degC (5.1.3.3 (4), 5.1.3.4 (6))
+    pts = [_pt(i, A0 * (1 + TC * (t - 25)), t, 5.0) for i, t in enumerate((-40.0, 25.0, 85.0))]
+    res, used = dut_level_results(pts)
+    r = _by_key(res)
+    assert r["scale_factor_temp_variation_min"].value == pytest.approx(-1.2, rel=1e-12)
+    assert r["scale_factor_temp_variation_max"].value == pytest.approx(1.3, rel=1e-12)
+    assert r["scale_factor_temp_coefficient"].value == pytest.approx(-0.02, rel=1e-12)
+    assert "scale_factor_ratiometric_error" not in r  # one supply level only
+    assert [p.run_id for p in used] == [0, 1, 2]
+
+
+def test_ratiometric_by_hand() -> None:
+    # raw aV = A0 V / VBASE except at 5.5 V, 0.1 % high: e = 0.1 % x 1.1 = 0.11 % (5.1.3.5 (7))
+    volts = (4.5, 5.0, 5.5)
+    raw = [A0 * v / 5.0 * (1.001 if v == 5.5 else 1.0) for v in volts]
+    res, _ = dut_level_results(
+        [_pt(i, a, 25.0, v) for i, (a, v) in enumerate(zip(raw, volts, strict=True))]
+    )
+    assert _by_key(res)["scale_factor_ratiometric_error"].value == pytest.approx(0.11, rel=1e-9)
+    # the same sweeps normalised by (18) y = yRAW VBASE / V measured a_norm = a_raw 5 / V:
+    # the raw scale factor is recovered before (7)
+    norm = [
+        _pt(i, a * 5.0 / v, 25.0, v, True) for i, (a, v) in enumerate(zip(raw, volts, strict=True))
+    ]
+    res, _ = dut_level_results(norm)
+    assert _by_key(res)["scale_factor_ratiometric_error"].value == pytest.approx(0.11, rel=1e-9)
+
+
+def test_nothing_without_a_base_sweep() -> None:
+    assert dut_level_results([_pt(1, A0, 85.0, 5.0)]) == ([], [])
+    assert dut_level_results([]) == ([], [])
+
+
+def _sweep_at(temp: float, seed: int):  # type: ignore[no-untyped-def]
+    p = replace(GyroParams(), scale_factor_out_per_dps=A0 * (1 + TC * (temp - 25.0)))
+    run = simulate("rate_sweep", seed=seed, dut="SN-T", params=p)
+    run.channels["temp"] = np.full_like(run.channels["temp"], temp)
+    run.meta["conditions"]["ambient_temp_degc"] = temp
+    return run
+
+
+def test_process_runs_over_temperature(
+    session: Session, settings: Settings, tmp_path: Path
+) -> None:
+    model = GyroModel(part_number="SIM-T", manufacturer="Virtual", iec_category=2, output_kind="V")
+    session.add(model)
+    session.flush()
+    dut = Dut(model_id=model.id, serial_number="SN-T")
+    session.add_all(
+        [
+            dut,
+            # 4.4.4 +/-1.5 %: the sweeps vary by -1.2 .. +1.3 % (+/- slope noise ~0.01 %)
+            DatasheetLimit(
+                model_id=model.id,
+                item_code="4.4.4",
+                min=-1.5,
+                max=1.5,
+                unit="%",
+                definition="variation_pct",
+                effective_from=date(2025, 1, 1),
+            ),
+        ]
+    )
+    session.flush()
+    outcomes = []
+    for i, temp in enumerate((25.0, -40.0, 85.0)):
+        path = tmp_path / f"sweep_{i}.csv"
+        sim = _sweep_at(temp, seed=20 + i)
+        cols = list(sim.channels)
+        np.savetxt(
+            path,
+            np.column_stack([sim.channels[c] for c in cols]),
+            delimiter=",",
+            header=",".join(cols),
+            comments="",
+            fmt="%.17g",
+        )
+        run, _ = ingest_run(
+            session=session, settings=settings, upload_path=path, filename=path.name, meta=sim.meta
+        )
+        outcomes.append(process_run(session=session, run_id=run.id))
+    assert all(o.run.status == "analyzed" for o in outcomes)
+    # after the second sweep there are two temperatures: the DUT-level results appear
+    assert outcomes[0].dut_results == 0 and outcomes[2].dut_results == 3
+    rows = {
+        r.key: r for r in results_repo.current_for_dut(session, dut_id=dut.id, dut_level_only=True)
+    }
+    # the fitted slopes share the cubic nonlinearity's contribution, so the ratio differs from
+    # A0 TC (T - 25) by about 0.3 %; slope noise adds ~1e-4 relative
+    assert rows["scale_factor_temp_variation_min"].value == pytest.approx(-1.2, abs=0.02)
+    assert rows["scale_factor_temp_variation_max"].value == pytest.approx(1.3, abs=0.02)
+    assert rows["scale_factor_temp_coefficient"].value == pytest.approx(-0.02, abs=0.0005)
+    assert len(rows["scale_factor_temp_coefficient"].inputs["sources"]) == 3
+    version = rows["scale_factor_temp_coefficient"].version
+    # idempotent: unchanged sources add no version
+    compute_dut_service(session=session, dut_id=dut.id)
+    again = results_repo.current_for_dut(session, dut_id=dut.id, dut_level_only=True)
+    assert {r.version for r in again} == {version}
+    v = {i.item: i for i in outcomes[-1].dut_verdict.items}  # type: ignore[union-attr]
+    assert v["4.4.4"].verdict == "pass"
+    assert v["4.4.4"].result_key in (
+        "scale_factor_temp_variation_min",
+        "scale_factor_temp_variation_max",
+    )
