@@ -151,3 +151,11 @@ def test_request_validation_names_the_first_field(client: Any) -> None:
     body = problem(r, 422)
     assert body["field"] == "body.model_id"
     assert body["errors"][0]["field"] == "body.model_id"
+
+
+def test_nul_in_text_is_bad_input(client: Any, session_factory: sessionmaker[Session]) -> None:
+    m = post(client, "/api/v1/models", BMI088)
+    r = client.post("/api/v1/lots", json={"model_id": m["id"], "lot_code": "L\u00001"})
+    body = problem(r, 422)
+    assert body["field"] == "body.lot_code" and "NUL" in body["detail"]
+    assert count(session_factory, Lot) == 0

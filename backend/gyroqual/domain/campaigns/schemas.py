@@ -6,6 +6,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId
 from gyroqual.domain.timestamps import UtcDatetime
 from gyroqual.persistence.models import Campaign, Lot, TestPlan
@@ -13,7 +14,7 @@ from gyroqual.persistence.models import Campaign, Lot, TestPlan
 CampaignStatus = Literal["planned", "active", "complete", "closed"]
 
 
-class CampaignCreate(BaseModel):
+class CampaignCreate(InputModel):
     model_config = ConfigDict(extra="forbid")
     code: str = Field(min_length=1, max_length=100)
     plan_id: DbId
@@ -22,7 +23,7 @@ class CampaignCreate(BaseModel):
     notes: str = ""
 
 
-class CampaignUpdate(BaseModel):
+class CampaignUpdate(InputModel):
     model_config = ConfigDict(extra="forbid")
     status: CampaignStatus | None = None
     notes: str | None = None

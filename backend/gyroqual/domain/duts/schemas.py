@@ -6,11 +6,12 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId
 from gyroqual.domain.timestamps import UtcDatetime
 
 
-class DutFields(BaseModel):
+class DutFields(InputModel):
     model_config = ConfigDict(extra="forbid")
     serial_number: str = Field(min_length=1, max_length=100)
     input_axis: Literal["x", "y", "z"] = Field(
@@ -27,7 +28,7 @@ class DutCreate(DutFields):
     lot_id: DbId | None = None
 
 
-class DutUpdate(BaseModel):
+class DutUpdate(InputModel):
     """Fields of a DUT that may change; the serial number and model never do."""
 
     model_config = ConfigDict(extra="forbid")

@@ -7,6 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId, Page
 from gyroqual.domain.timestamps import UtcDatetime
 from gyroqual.persistence.repositories.lots import LotRow
@@ -14,7 +15,7 @@ from gyroqual.persistence.repositories.lots import LotRow
 LotState = Literal["none", "planned", "active", "complete", "closed"]
 
 
-class LotCreate(BaseModel):
+class LotCreate(InputModel):
     model_config = ConfigDict(extra="forbid")
     model_id: DbId
     lot_code: str = Field(min_length=1, max_length=100)

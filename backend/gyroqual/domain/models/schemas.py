@@ -8,10 +8,11 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from gyroqual.domain.catalogue.schemas import MissingItemOut
+from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.timestamps import UtcDatetime
 
 
-class GyroModelCreate(BaseModel):
+class GyroModelCreate(InputModel):
     model_config = ConfigDict(extra="forbid")
     part_number: str = Field(min_length=1, max_length=100)
     manufacturer: str = Field(min_length=1, max_length=100)
@@ -33,7 +34,7 @@ class GyroModelOut(BaseModel):
     created_at: UtcDatetime | None
 
 
-class LimitValues(BaseModel):
+class LimitValues(InputModel):
     """The values of one limit version; at least one of min, typ, max."""
 
     model_config = ConfigDict(extra="forbid")

@@ -7,12 +7,13 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from gyroqual.domain.catalogue.schemas import MissingItemOut
+from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId
 from gyroqual.domain.timestamps import UtcDatetime
 from gyroqual.runfiles.kinds import RunKind
 
 
-class MeasurementIn(BaseModel):
+class MeasurementIn(InputModel):
     model_config = ConfigDict(extra="forbid")
     kind: RunKind
     label: str = Field(default="", max_length=200)
@@ -23,7 +24,7 @@ class MeasurementIn(BaseModel):
     repeats: int = Field(default=1, ge=1, description="runs of this measurement per DUT")
 
 
-class PlanCreate(BaseModel):
+class PlanCreate(InputModel):
     model_config = ConfigDict(extra="forbid")
     name: str = Field(min_length=1, max_length=100)
     model_id: DbId

@@ -7,6 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId
 from gyroqual.persistence.models import Equipment
 
@@ -21,14 +22,14 @@ EquipmentKind = Literal[
 CalibrationStatus = Literal["valid", "past_due", "no_due_date"]
 
 
-class StationCreate(BaseModel):
+class StationCreate(InputModel):
     model_config = ConfigDict(extra="forbid")
     name: str = Field(min_length=1, max_length=100)
     location: str = Field(default="", max_length=200)
     notes: str = ""
 
 
-class Calibration(BaseModel):
+class Calibration(InputModel):
     model_config = ConfigDict(extra="forbid")
     calibration_certificate: str | None = Field(default=None, max_length=100)
     calibrated_on: date | None = None
