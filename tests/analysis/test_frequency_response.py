@@ -252,6 +252,50 @@ def test_table_amplitude_falling_at_high_frequency() -> None:
     assert r["bandwidth_3db"].inputs["amplitude_as_5_5_4"] is False
 
 
+def test_continuous_time_system_as_lsim_computes_it() -> None:
+    # The analogue H(s) itself (no warping), simulated exactly for a piecewise-linear input:
+    # the first-order-hold discretisation, which is what scipy.signal.lsim computes (equal to
+    # it to 1e-14; lsim itself loops in Python and takes seconds). fs = 2 kHz.
+    fs = 2000.0
+    wn = 2 * math.pi * FN_HZ
+    num, den, _ = signal.cont2discrete(([wn**2], [1.0, 2 * ZETA * wn, wn**2]), 1 / fs, method="foh")
+    freqs = (0.5, 5.0, 10.0, 15.0, 17.6, 18.2, 18.8, 19.5, 20.5, 24.0, 28.6, 29.4, 35.0)
+    f_inst = np.concatenate([np.full(round(max(3.0, 12 / f) * fs), f) for f in freqs])
+    ref = AMPLITUDE_DPS * np.sin(2 * np.pi * np.cumsum(f_inst) / fs)
+    out = signal.lfilter(np.ravel(num), den, ref)
+    t = np.arange(ref.size) / fs
+    res = analyze_frequency_response(
+        t_s=t,
+        out=out,
+        ref_dps=ref,
+        conditions=Conditions(frequencies_hz=freqs, settle_time_s=0.5),
+        device=Device(),
+    )
+    r = results(res)
+    # (0.5 s of settling: the transient after a frequency step decays as exp(-zeta wn t),
+    # time constant 27 ms; without it a 3 s step's fit is off by about 0.2 %.)
+    # Analogue closed form: r = f / fn exactly (no tan).
+    h0 = 1 / abs(1 - (0.5 / FN_HZ) ** 2 + 2j * ZETA * 0.5 / FN_HZ)
+    c = 1 - 2 * ZETA**2
+    f3 = FN_HZ * math.sqrt(c + math.sqrt(c**2 + 10**0.3 / h0**2 - 1))
+    # The gyro sees the piecewise-linear interpolation of the samples: at f its amplitude is
+    # sinc(f / fs)^2 of the sine's (the triangle kernel's transform, zero phase): -0.006 dB
+    # at 29 Hz. So the expected Bode is |H(f)| sinc(f/fs)^2, relative to 0.5 Hz, and the
+    # hand rule of 5.5.5 b on it gives the expected reading (noise-free record: only the
+    # residual of the transients after 0.5 s and of the fit, well under 1e-4 Hz).
+    f = np.asarray(freqs)
+    h = 1 / (1 - (f / FN_HZ) ** 2 + 2j * ZETA * f / FN_HZ) * np.sinc(f / fs) ** 2
+    gain = 20 * np.log10(np.abs(h) / abs(h[0]))
+    expected = interp_crossing(f, gain, -3.0)
+    assert abs(expected - f3) < 0.01  # sinc and interpolation together move it < 0.01 Hz
+    assert_allclose(r["bandwidth_3db"].value, expected, atol=1e-4)
+    # The phase is not touched by the triangle kernel: -90 deg at fn (the linear
+    # interpolation of the phase between 19.5 and 20.5 Hz, antisymmetric about fn on log f,
+    # misses it by 3e-5 Hz).
+    assert_allclose(r["bandwidth_90deg"].value, FN_HZ, atol=1e-4)
+    assert_allclose(r["gain_peak_frequency"].value, FN_HZ * math.sqrt(c), atol=0.01)
+
+
 def log_chirp(seconds: float = 60.0, seed: int = 2) -> dict[str, np.ndarray]:
     t = np.arange(round(seconds * FS_HZ)) / FS_HZ
     # Logarithmic chirp 0.5 -> 60 Hz, starting at zero rate (phi = -90: a sine).
