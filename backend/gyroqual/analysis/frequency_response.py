@@ -768,7 +768,9 @@ def analyze_frequency_response(
     conditions : ``excitation`` ("stepped_sine", the default, or "chirp");
         ``frequencies_hz`` the step frequencies (stepped sine; optional, steps are found
         from the reference otherwise) or the band whose min and max bound a chirp;
-        ``settle_time_s`` dropped at the start of each frequency step.
+        ``settle_time_s`` dropped at the start of each frequency step (none by default:
+        then the gyro's transient after a frequency change, time constant 1/(zeta wn) for
+        a second-order response, is inside the fit; state it).
     device : output unit and scale factor.
 
     Returns
