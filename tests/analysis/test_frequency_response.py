@@ -332,6 +332,30 @@ def test_chirp_h1_with_coherence_against_closed_form() -> None:
     json.dumps(res.series["bode"].to_json())
 
 
+def test_chirp_band_found_from_the_excitation() -> None:
+    # No band stated: the excited bins (reference PSD within 30 dB of its maximum) bound it.
+    # A log chirp 0.5..60 Hz has a PSD falling as 1/f, 21 dB over its band, so all of it is
+    # kept, and nothing far above 60 Hz is (the PSD drops by orders of magnitude there).
+    res = analyze_frequency_response(
+        **log_chirp(), conditions=Conditions(excitation="chirp"), device=Device()
+    )
+    f = res.series["bode"].columns["f_hz"]
+    assert f.min() < 1.0 and 55.0 < f.max() < 70.0
+    tr = truth(1e-6)
+    assert_allclose(results(res)["bandwidth_90deg"].value, tr["bandwidth_90deg"], rtol=5e-3)
+
+
+def test_chirp_without_a_coherent_response_is_inconclusive() -> None:
+    # The output is noise unrelated to the reference: no bin reaches a coherence of 0.9.
+    rec = log_chirp()
+    rec["out"] = np.random.default_rng(5).standard_normal(rec["out"].size)
+    res = analyze_frequency_response(
+        **rec, conditions=Conditions(excitation="chirp"), device=Device()
+    )
+    assert [x.status for x in res.results] == ["inconclusive"] * 4
+    assert "squared coherence >= 0.9" in (res.results[0].reason or "")
+
+
 def test_sweep_that_stops_short_is_inconclusive() -> None:
     freqs = (0.5, 2.0, 5.0, 10.0, 15.0)  # below the peak (18 Hz), fn (20) and -3 dB (29)
     res = analyze_frequency_response(
