@@ -48,3 +48,10 @@ def test_ids_beyond_32_bits_are_bad_input_not_server_errors(client: Any) -> None
     r = client.post("/api/v1/campaigns", json={"code": "C", "plan_id": 1, "lot_id": big})
     assert r.status_code == 422 and r.json()["field"] == "body.lot_id"
     assert client.get("/api/v1/lots?offset=99999999999").status_code == 422
+
+
+def test_nul_in_a_text_filter_is_bad_input(client: Any) -> None:
+    r = client.get("/api/v1/lots?lot_code=a%00b")
+    assert r.status_code == 422 and r.json()["field"] == "query.lot_code"
+    r = client.get("/api/v1/duts?serial=%00")
+    assert r.status_code == 422 and r.json()["field"] == "query.serial"

@@ -13,6 +13,9 @@ from gyroqual.domain.pagination import DEFAULT_LIMIT, MAX_ID, MAX_LIMIT
 IdPath = Annotated[int, Path(ge=1, le=MAX_ID)]
 IdQuery = Annotated[int | None, Query(ge=1, le=MAX_ID)]
 
+#: Text filters: no NUL character (PostgreSQL text cannot hold one), at most 100 characters.
+TEXT_FILTER = r"^[^\x00]*$"
+
 
 @dataclass(frozen=True)
 class PageParams:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Query, status
 
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import IdPath, IdQuery, PageDep
+from gyroqual.api.paging import TEXT_FILTER, IdPath, IdQuery, PageDep
 from gyroqual.domain.duts import service
 from gyroqual.domain.duts.schemas import DutCreate, DutOut, DutUpdate
 from gyroqual.domain.pagination import Page
@@ -17,7 +17,9 @@ router = APIRouter(prefix="/duts", tags=["duts"])
 def list_duts(
     session: SessionDep,
     paging: PageDep,
-    serial: str | None = Query(default=None, min_length=1, description="serial number"),
+    serial: str | None = Query(
+        default=None, min_length=1, max_length=100, pattern=TEXT_FILTER, description="serial number"
+    ),
     model_id: IdQuery = None,
     lot_id: IdQuery = None,
 ) -> Page[DutOut]:

@@ -7,7 +7,7 @@ from datetime import date
 from fastapi import APIRouter, Query, status
 
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import IdPath, IdQuery, PageDep
+from gyroqual.api.paging import TEXT_FILTER, IdPath, IdQuery, PageDep
 from gyroqual.domain.duts import service as duts_service
 from gyroqual.domain.duts.schemas import DutFields, DutOut
 from gyroqual.domain.lots import service
@@ -24,8 +24,12 @@ def list_lots(
     state: LotState | None = Query(default=None, description="status of the newest campaign"),
     received_from: date | None = None,
     received_to: date | None = None,
-    lot_code: str | None = Query(default=None, description="substring of the lot code"),
-    dut_serial: str | None = Query(default=None, description="lots holding this DUT serial"),
+    lot_code: str | None = Query(
+        default=None, max_length=100, pattern=TEXT_FILTER, description="substring of the lot code"
+    ),
+    dut_serial: str | None = Query(
+        default=None, max_length=100, pattern=TEXT_FILTER, description="lots holding this serial"
+    ),
     sort: str = Query(
         default="-id",
         description="id, lot_code, received_on, manufactured_on or part_number; - descending",
