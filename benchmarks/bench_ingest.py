@@ -43,8 +43,8 @@ def make_csv(path: Path, seconds: int, seed: int = 1) -> int:
             m = min(chunk, n - start)
             i = np.arange(start, start + m)
             t = np.round(i / RATE_HZ, 3)
-            out = np.round(0.02 + 0.05 * rng.standard_normal(m), 6)
-            temp = np.round(25.0 + 0.5 * np.sin(2 * np.pi * i / (n or 1)), 3)
+            out = np.round(0.02 + 0.05 * rng.standard_normal(m), 9)
+            temp = np.round(25.0 + 0.5 * np.sin(2 * np.pi * i / (n or 1)), 4)
             vdd = np.round(3.3 + 0.001 * rng.standard_normal(m), 5)
             table = pa.table({"t": t, "out": out, "temp": temp, "vdd": vdd})
             sink = pa.BufferOutputStream()
@@ -124,6 +124,7 @@ def upload_path_timing(csv: Path, work: Path) -> dict[str, float]:
             if resp.status_code != 201:
                 raise RuntimeError(f"upload failed: {resp.status_code} {resp.text[:500]}")
             run_id = resp.json()["id"]
+            rss_post = _vm(server.pid, "VmHWM")
             data = client.get(f"{base}/runs/{run_id}/data", params={"channels": "out"})
             t_readable = time.perf_counter() - t0
             if data.status_code != 200 or not data.json()["series"]["out"]["y"]:
@@ -132,6 +133,7 @@ def upload_path_timing(csv: Path, work: Path) -> dict[str, float]:
             "stored_s": t_stored,
             "readable_s": t_readable,
             "rss_idle": rss_idle,
+            "rss_peak_post": rss_post,
             "rss_peak": _vm(server.pid, "VmHWM"),
         }
     finally:
@@ -183,10 +185,11 @@ def main() -> None:
         up = upload_path_timing(csv, work)
         row("upload: POST until 201 (stored)", up["stored_s"])
         row("upload: until data readable", up["readable_s"])
-        peak = up["rss_peak"]
+        peak = up["rss_peak_post"]
         print(
-            f"  server RSS idle {up['rss_idle'] / 1e6:.0f} MB, peak {peak / 1e6:.0f} MB; "
-            f"parsed arrays {arrays / 1e6:.0f} MB; peak/arrays = {peak / arrays:.2f}"
+            f"  server RSS: idle {up['rss_idle'] / 1e6:.0f} MB, peak during the upload "
+            f"{peak / 1e6:.0f} MB (+{(peak - up['rss_idle']) / 1e6:.0f} MB), peak after the data "
+            f"read {up['rss_peak'] / 1e6:.0f} MB; parsed arrays {arrays / 1e6:.0f} MB"
         )
         print("goals:")
         print(

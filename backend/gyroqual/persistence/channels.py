@@ -170,9 +170,10 @@ class ParallelBlockWriter:
     """Like :class:`BlockWriter`, but each full block is encoded on ``executor``.
 
     zlib and the byte shuffle release the GIL, so blocks compress on other cores while the
-    caller parses the next chunk. :meth:`push` and :meth:`finish` return futures in block
-    order per channel; the caller bounds memory by waiting for the oldest ones (each holds
-    its own copy of one block's values until it is done).
+    caller parses the next chunk. Chunks are copied into a per-channel block buffer at once
+    (the caller's chunk can be freed); a full buffer is handed to the encoder and a new one
+    started. :meth:`push` and :meth:`finish` return futures in block order per channel; the
+    caller bounds memory by waiting for the oldest ones.
     """
 
     def __init__(
@@ -182,7 +183,7 @@ class ParallelBlockWriter:
             raise ValueError("block_values must be > 0")
         self.block_values = block_values
         self._executor = executor
-        self._parts: dict[str, list[np.ndarray]] = {c: [] for c in channels}
+        self._buf: dict[str, np.ndarray | None] = dict.fromkeys(channels)
         self._fill = dict.fromkeys(channels, 0)
         self._index = dict.fromkeys(channels, 0)
 
@@ -192,9 +193,13 @@ class ParallelBlockWriter:
         for name, values in chunk.items():
             pos = 0
             while pos < len(values):
-                take = min(self.block_values - self._fill[name], len(values) - pos)
-                self._parts[name].append(values[pos : pos + take])
-                self._fill[name] += take
+                buf = self._buf[name]
+                if buf is None:
+                    buf = self._buf[name] = np.empty(self.block_values, dtype=np.float64)
+                fill = self._fill[name]
+                take = min(self.block_values - fill, len(values) - pos)
+                buf[fill : fill + take] = values[pos : pos + take]
+                self._fill[name] = fill + take
                 pos += take
                 if self._fill[name] == self.block_values:
                     out.append(self._emit(name))
@@ -205,9 +210,10 @@ class ParallelBlockWriter:
         return [self._emit(name) for name, fill in self._fill.items() if fill]
 
     def _emit(self, name: str) -> Future[EncodedBlock]:
-        parts = self._parts[name]
-        values = np.concatenate(parts) if len(parts) > 1 else np.array(parts[0], dtype=np.float64)
-        self._parts[name] = []
+        buf = self._buf[name]
+        assert buf is not None
+        values = buf[: self._fill[name]]
+        self._buf[name] = None
         self._fill[name] = 0
         index = self._index[name]
         self._index[name] += 1

@@ -41,7 +41,7 @@ RunFormat = Literal["csv", "csv.gz", "parquet"]
 
 #: Rows per Parquet batch and bytes per CSV block read at once.
 PARQUET_BATCH_ROWS = 1 << 20
-CSV_BLOCK_BYTES = 4 << 20
+CSV_BLOCK_BYTES = 1 << 20
 _SNIFF_LINES = 20
 _AXIS_VALUES = pa.array(sorted(AXIS_CODES, key=AXIS_CODES.__getitem__))
 

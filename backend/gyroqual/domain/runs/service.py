@@ -58,7 +58,7 @@ on_run_accepted: list[Callable[[int], None]] = []
 
 #: Threads compressing channel blocks while the file is parsed, and blocks held at once.
 _ENCODE_THREADS = 2
-_MAX_PENDING = 8
+_MAX_PENDING = 4
 
 
 def raw_store(settings: Settings) -> RawStore:
@@ -425,8 +425,9 @@ def _store_channels(
     pending: deque[Future[EncodedBlock]] = deque()
 
     def insert_done(keep: int) -> None:
+        """Insert finished blocks in order; wait while more than ``keep`` are in flight."""
         ready: list[tuple[EncodedBlock, int]] = []
-        while len(pending) > keep:
+        while pending and (len(pending) > keep or pending[0].done()):
             block = pending.popleft().result()
             ready.append((block, start[block.channel]))
             start[block.channel] += block.n_values
@@ -437,8 +438,7 @@ def _store_channels(
         try:
             for batch in batches:
                 pending.extend(writer.push(batch))
-                if len(pending) > _MAX_PENDING:
-                    insert_done(_MAX_PENDING // 2)
+                insert_done(_MAX_PENDING)
             pending.extend(writer.finish())
             insert_done(0)
         except BaseException:
