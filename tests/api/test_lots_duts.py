@@ -68,6 +68,8 @@ def test_bad_lot_input_is_named_and_nothing_stored(
     r = client.post("/api/v1/lots", json={"model_id": m["id"], "lot_code": "", "size": 0})
     detail = problem(r, 422)["detail"]
     assert "body.lot_code" in detail and "body.size" in detail
+    r = client.post("/api/v1/lots", json={"model_id": m["id"], "lot_code": "X", "size": 2**40})
+    assert problem(r, 422)["field"] == "body.size"
     assert count(session_factory, Lot) == 0
     _lot(client, m["id"], "X")
     r = client.post("/api/v1/lots", json={"model_id": m["id"], "lot_code": "X"})

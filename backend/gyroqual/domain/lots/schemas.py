@@ -19,7 +19,9 @@ class LotCreate(InputModel):
     model_config = ConfigDict(extra="forbid")
     model_id: DbId
     lot_code: str = Field(min_length=1, max_length=100)
-    size: int | None = Field(default=None, ge=1, description="number of DUTs in the lot")
+    size: int | None = Field(
+        default=None, ge=1, le=1_000_000, description="number of DUTs in the lot"
+    )
     manufactured_on: date | None = None
     received_on: date | None = None
 

@@ -21,7 +21,7 @@ class MeasurementIn(InputModel):
         default_factory=dict,
         description="specified conditions of IEC 62047-20 Tables 5 to 8 (Conditions fields)",
     )
-    repeats: int = Field(default=1, ge=1, description="runs of this measurement per DUT")
+    repeats: int = Field(default=1, ge=1, le=1000, description="runs of this measurement per DUT")
 
 
 class PlanCreate(InputModel):
