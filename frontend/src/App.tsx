@@ -1,6 +1,6 @@
 /** Layout and routes: one route folder per user task; every page is reachable by URL. */
 
-import { useEffect } from "react";
+import { useEffect, useRef } from "react";
 import { Link, Navigate, NavLink, Route, Routes, useLocation } from "react-router";
 import { LotsPage } from "./routes/lots/LotsPage";
 import { LotPage } from "./routes/lot/LotPage";
@@ -20,7 +20,13 @@ const NAV = [
 /** Moves focus to the main content after a route change, for keyboard and screen readers. */
 function FocusOnNavigate() {
   const { pathname } = useLocation();
+  const first = useRef(true);
   useEffect(() => {
+    // Not on the first load: there the skip link stays the first Tab stop.
+    if (first.current) {
+      first.current = false;
+      return;
+    }
     document.getElementById("main")?.focus({ preventScroll: true });
   }, [pathname]);
   return null;

@@ -99,14 +99,20 @@ export interface Page<T> {
   offset: number;
 }
 
+/** Paths whose GET answers a page ({items, total, limit, offset}). */
+export type PagedPath = { [P in GetPath]: GetResult<P> extends Page<unknown> ? P : never }[GetPath];
+/** The row type of a paged GET. */
+export type PageItem<P extends PagedPath> = GetResult<P> extends Page<infer I> ? I : never;
+
 /**
- * Every row of a paginated GET, reading `pageSize` rows per request (the API caps `limit`),
- * the later pages in parallel once the first has told the total.
+ * Every row of a paginated GET, reading `pageSize` rows per request (the API caps `limit` at
+ * 500), the later pages in parallel once the first has told the total.
  */
-export async function fetchAllPages<P extends GetPath, T>(
+export async function fetchAllPages<P extends PagedPath>(
   path: P,
-  opts: RequestOptions<GetOp<P>> & { pageSize?: number },
-): Promise<{ items: T[]; total: number }> {
+  opts: RequestOptions<GetOp<P>> & { pageSize?: number } = {},
+): Promise<{ items: PageItem<P>[]; total: number }> {
+  type T = PageItem<P>;
   const pageSize = opts.pageSize ?? 500;
   const query = { ...(opts.query as object), limit: pageSize, offset: 0 };
   const first = (await request(url(path, { path: opts.path, query }), { signal: opts.signal })) as Page<T>;

@@ -32,6 +32,20 @@ describe("problemText: problem+json (RFC 9457) in words", () => {
     const body = { title: "Bad run file", status: 422, detail: "file run.csv, row 3: NaN", file: "run.csv", row: 3 };
     expect(problemText(body, 422)).toBe("Bad run file (HTTP 422): file run.csv, row 3: NaN");
   });
+  it("does not repeat the location of the API's run-file errors", () => {
+    // as POST /api/v1/runs answers a non-numeric cell (docs/run-files.md)
+    const body = {
+      title: "Invalid input",
+      status: 422,
+      detail: "non-numeric cell 'abc' (file 'bad-run.csv', row 3, column 'out')",
+      file: "bad-run.csv",
+      row: 3,
+      column: "out",
+    };
+    expect(problemText(body, 422)).toBe(
+      "Invalid input (HTTP 422): non-numeric cell 'abc' (file 'bad-run.csv', row 3, column 'out')",
+    );
+  });
   it("reduces a non-problem body (a proxy's HTML) to its status and text", () => {
     expect(problemText("<html><body><h1>502 Bad Gateway</h1></body></html>", 502, "Bad Gateway")).toBe(
       "HTTP 502 Bad Gateway: 502 Bad Gateway",

@@ -64,7 +64,11 @@ export function problemText(body: unknown, status: number, statusText = ""): str
   const where = problemLocation(body);
   let text = `${title} (HTTP ${body.status ?? status})`;
   if (detail && detail !== title) text += `: ${detail}`;
-  if (where && !detail.includes(where)) text += ` [${where}]`;
+  // The API often names the place in the detail already ("(file 'a.csv', row 3, column 'out')").
+  const stated = [body.file, typeof body.row === "number" ? `row ${body.row}` : null, body.column]
+    .filter((x): x is string => typeof x === "string" && x !== "")
+    .every((x) => detail.includes(x));
+  if (where && !stated) text += ` [${where}]`;
   return text;
 }
 

@@ -3,10 +3,12 @@
  * platform contract of issue 2 (docs/run-files.md). 201: a new run; 200: the same bytes for the
  * same DUT and kind were already stored, the existing run is returned.
  *
- * The meta and answer shapes are written here after backend/gyroqual/runfiles/meta.py
- * (RunMeta) until the route is in the OpenAPI; then they come from schema.ts.
+ * The answer is typed from the OpenAPI (RunOut). The `meta` part is a JSON string inside the
+ * multipart body, so the OpenAPI cannot describe it: its shape is written here after
+ * backend/gyroqual/runfiles/meta.py (RunMeta); keep the two in step.
  */
 
+import type { Schemas } from "./client";
 import { ApiError } from "./problem";
 
 export const RUN_KINDS = [
@@ -39,13 +41,10 @@ export interface RunMeta {
   plan_measurement?: number;
 }
 
-/** What the API answers for an accepted upload (fields read defensively until typed). */
+/** An accepted upload: the stored run, and whether it is new (201) or already stored (200). */
 export interface RunAccepted {
-  id: number;
-  sha256: string;
-  status: string;
+  run: Schemas["RunOut"];
   created: boolean;
-  raw: Record<string, unknown>;
 }
 
 export interface UploadProgress {
@@ -106,18 +105,6 @@ export function buildRunMeta(form: {
   return meta;
 }
 
-function accepted(status: number, body: unknown): RunAccepted {
-  const b = (typeof body === "object" && body !== null ? body : {}) as Record<string, unknown>;
-  const run = (typeof b.run === "object" && b.run !== null ? b.run : b) as Record<string, unknown>;
-  return {
-    id: Number(run.id ?? run.run_id),
-    sha256: String(run.sha256 ?? run.file_sha256 ?? ""),
-    status: String(run.status ?? ""),
-    created: status === 201,
-    raw: b,
-  };
-}
-
 /**
  * Upload one file with its meta, reporting progress (XMLHttpRequest: fetch has no upload
  * progress). Resolves with the accepted run, rejects with an ApiError (problem text).
@@ -146,7 +133,7 @@ export function uploadRun(
           /* keep the text */
         }
       }
-      if (xhr.status >= 200 && xhr.status < 300) resolve(accepted(xhr.status, body));
+      if (xhr.status >= 200 && xhr.status < 300) resolve({ run: body as Schemas["RunOut"], created: xhr.status === 201 });
       else reject(new ApiError(xhr.status, body, xhr.statusText));
     };
     signal?.addEventListener("abort", () => xhr.abort());

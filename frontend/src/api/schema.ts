@@ -102,10 +102,10 @@ export interface paths {
             cookie?: never;
         };
         /**
-         * Find Duts
-         * @description DUTs with a serial number (unique per model, so at most one per model).
+         * List Duts
+         * @description DUTs matching the filters; a serial number is unique per model, not across models.
          */
-        get: operations["find_duts"];
+        get: operations["list_duts"];
         put?: never;
         /** Create Dut */
         post: operations["create_dut"];
@@ -129,7 +129,11 @@ export interface paths {
         delete?: never;
         options?: never;
         head?: never;
-        patch?: never;
+        /**
+         * Update Dut
+         * @description Flag a golden (reference) unit or correct its input-axis definition.
+         */
+        patch: operations["update_dut"];
         trace?: never;
     };
     "/api/v1/equipment": {
@@ -182,6 +186,43 @@ export interface paths {
         put: operations["record_calibration"];
         post?: never;
         delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/stations/{station_id}/profiles": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** List Import Profiles */
+        get: operations["list_import_profiles"];
+        put?: never;
+        /** Create Import Profile */
+        post: operations["create_import_profile"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/stations/{station_id}/profiles/{name}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Get Import Profile */
+        get: operations["get_import_profile"];
+        /** Replace Import Profile */
+        put: operations["replace_import_profile"];
+        post?: never;
+        /** Delete Import Profile */
+        delete: operations["delete_import_profile"];
         options?: never;
         head?: never;
         patch?: never;
@@ -285,7 +326,11 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        /** List Model Limits */
+        /**
+         * List Model Limits
+         * @description The model's current limits (every version with ``history``) and the mandatory items
+         *     of its category that have no current limit (``missing_mandatory``).
+         */
         get: operations["list_model_limits"];
         put?: never;
         /** Add Model Limit */
@@ -373,6 +418,90 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/runs": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** List Runs */
+        get: operations["list_runs"];
+        put?: never;
+        /**
+         * Upload Run
+         * @description Upload a run file (multipart ``file``) with its ``meta`` JSON.
+         *
+         *     201 with the new run; 200 with the existing run when the same bytes were uploaded for the
+         *     same DUT and kind before.
+         */
+        post: operations["upload_run"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/runs/{run_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Run
+         * @description A run with its status, flags, equipment and stored channels.
+         */
+        get: operations["get_run"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/runs/{run_id}/file": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Download Run File
+         * @description The original file, byte-identical, under its uploaded name.
+         */
+        get: operations["download_run_file"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/runs/{run_id}/data": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Run Data
+         * @description Channels for plotting: a min/max envelope of at most ``max_points`` per channel.
+         */
+        get: operations["get_run_data"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/stations": {
         parameters: {
             query?: never;
@@ -400,7 +529,7 @@ export interface paths {
         };
         /**
          * Get Station
-         * @description The station and its equipment, calibration status on ``on_date`` (default today, UTC).
+         * @description The station and its equipment, calibration status on ``on_date``.
          */
         get: operations["get_station"];
         put?: never;
@@ -458,6 +587,20 @@ export interface components {
             status: string;
             /** Notes */
             notes: string;
+            /**
+             * Lot Code
+             * @default
+             */
+            lot_code: string;
+            /** Model Id */
+            model_id?: number | null;
+            /**
+             * Plan Name
+             * @default
+             */
+            plan_name: string;
+            /** Plan Version */
+            plan_version?: number | null;
             /** Created At */
             created_at: string | null;
         };
@@ -496,6 +639,19 @@ export interface components {
             applies_to: string;
             /** Note */
             note: string;
+        };
+        /** ChannelOut */
+        ChannelOut: {
+            /** Name */
+            name: string;
+            /** Unit */
+            unit: string;
+            /** N */
+            n: number;
+            /** Min */
+            min: number;
+            /** Max */
+            max: number;
         };
         /** DutCreate */
         DutCreate: {
@@ -570,6 +726,21 @@ export interface components {
             golden: boolean;
             /** Created At */
             created_at: string | null;
+        };
+        /**
+         * DutUpdate
+         * @description Fields of a DUT that may change; the serial number and model never do.
+         */
+        DutUpdate: {
+            /** Input Axis */
+            input_axis?: ("x" | "y" | "z") | null;
+            /** Input Axis Definition */
+            input_axis_definition?: string | null;
+            /**
+             * Golden
+             * @description a reference unit (excluded from yield)
+             */
+            golden?: boolean | null;
         };
         /** EquipmentCreate */
         EquipmentCreate: {
@@ -857,17 +1028,6 @@ export interface components {
             /** Dut Count */
             dut_count: number;
         };
-        /** LotPage */
-        LotPage: {
-            /** Items */
-            items: components["schemas"]["LotOut"][];
-            /** Total */
-            total: number;
-            /** Limit */
-            limit: number;
-            /** Offset */
-            offset: number;
-        };
         /** MeasurementIn */
         MeasurementIn: {
             kind: components["schemas"]["RunKind"];
@@ -937,6 +1097,118 @@ export interface components {
              */
             missing_mandatory: components["schemas"]["MissingItemOut"][];
         };
+        /** Page[CampaignOut] */
+        Page_CampaignOut_: {
+            /** Items */
+            items: components["schemas"]["CampaignOut"][];
+            /**
+             * Total
+             * @description rows matching the filters, over all pages
+             */
+            total: number;
+            /** Limit */
+            limit: number;
+            /** Offset */
+            offset: number;
+        };
+        /** Page[DutOut] */
+        Page_DutOut_: {
+            /** Items */
+            items: components["schemas"]["DutOut"][];
+            /**
+             * Total
+             * @description rows matching the filters, over all pages
+             */
+            total: number;
+            /** Limit */
+            limit: number;
+            /** Offset */
+            offset: number;
+        };
+        /** Page[EquipmentOut] */
+        Page_EquipmentOut_: {
+            /** Items */
+            items: components["schemas"]["EquipmentOut"][];
+            /**
+             * Total
+             * @description rows matching the filters, over all pages
+             */
+            total: number;
+            /** Limit */
+            limit: number;
+            /** Offset */
+            offset: number;
+        };
+        /** Page[GyroModelOut] */
+        Page_GyroModelOut_: {
+            /** Items */
+            items: components["schemas"]["GyroModelOut"][];
+            /**
+             * Total
+             * @description rows matching the filters, over all pages
+             */
+            total: number;
+            /** Limit */
+            limit: number;
+            /** Offset */
+            offset: number;
+        };
+        /** Page[LotOut] */
+        Page_LotOut_: {
+            /** Items */
+            items: components["schemas"]["LotOut"][];
+            /**
+             * Total
+             * @description rows matching the filters, over all pages
+             */
+            total: number;
+            /** Limit */
+            limit: number;
+            /** Offset */
+            offset: number;
+        };
+        /** Page[PlanOut] */
+        Page_PlanOut_: {
+            /** Items */
+            items: components["schemas"]["PlanOut"][];
+            /**
+             * Total
+             * @description rows matching the filters, over all pages
+             */
+            total: number;
+            /** Limit */
+            limit: number;
+            /** Offset */
+            offset: number;
+        };
+        /** Page[RunOut] */
+        Page_RunOut_: {
+            /** Items */
+            items: components["schemas"]["RunOut"][];
+            /**
+             * Total
+             * @description rows matching the filters, over all pages
+             */
+            total: number;
+            /** Limit */
+            limit: number;
+            /** Offset */
+            offset: number;
+        };
+        /** Page[StationOut] */
+        Page_StationOut_: {
+            /** Items */
+            items: components["schemas"]["StationOut"][];
+            /**
+             * Total
+             * @description rows matching the filters, over all pages
+             */
+            total: number;
+            /** Limit */
+            limit: number;
+            /** Offset */
+            offset: number;
+        };
         /** PlanCreate */
         PlanCreate: {
             /** Name */
@@ -974,10 +1246,294 @@ export interface components {
             missing_items: components["schemas"]["MissingItemOut"][];
         };
         /**
+         * ProfileFields
+         * @description An import profile's settings; see ``runfiles.profile.ImportProfile``.
+         */
+        ProfileFields: {
+            /** Delimiter */
+            delimiter?: ("," | ";" | "\t") | null;
+            /** Decimal */
+            decimal?: ("." | ",") | null;
+            /**
+             * Renames
+             * @description file column -> canonical
+             */
+            renames?: {
+                [key: string]: string;
+            };
+            /**
+             * Scale
+             * @description canonical column -> factor
+             */
+            scale?: {
+                [key: string]: number;
+            };
+            /**
+             * Offset
+             * @description canonical column -> offset
+             */
+            offset?: {
+                [key: string]: number;
+            };
+            /**
+             * Ignore
+             * @description file columns to drop
+             */
+            ignore?: string[];
+        };
+        /** ProfileIn */
+        ProfileIn: {
+            /** Delimiter */
+            delimiter?: ("," | ";" | "\t") | null;
+            /** Decimal */
+            decimal?: ("." | ",") | null;
+            /**
+             * Renames
+             * @description file column -> canonical
+             */
+            renames?: {
+                [key: string]: string;
+            };
+            /**
+             * Scale
+             * @description canonical column -> factor
+             */
+            scale?: {
+                [key: string]: number;
+            };
+            /**
+             * Offset
+             * @description canonical column -> offset
+             */
+            offset?: {
+                [key: string]: number;
+            };
+            /**
+             * Ignore
+             * @description file columns to drop
+             */
+            ignore?: string[];
+            /** Name */
+            name: string;
+        };
+        /** ProfileOut */
+        ProfileOut: {
+            /** Delimiter */
+            delimiter?: ("," | ";" | "\t") | null;
+            /** Decimal */
+            decimal?: ("." | ",") | null;
+            /**
+             * Renames
+             * @description file column -> canonical
+             */
+            renames?: {
+                [key: string]: string;
+            };
+            /**
+             * Scale
+             * @description canonical column -> factor
+             */
+            scale?: {
+                [key: string]: number;
+            };
+            /**
+             * Offset
+             * @description canonical column -> offset
+             */
+            offset?: {
+                [key: string]: number;
+            };
+            /**
+             * Ignore
+             * @description file columns to drop
+             */
+            ignore?: string[];
+            /** Id */
+            id: number;
+            /** Station Id */
+            station_id: number;
+            /** Name */
+            name: string;
+            /** Created At */
+            created_at: string | null;
+            /** Updated At */
+            updated_at: string | null;
+        };
+        /**
+         * RunData
+         * @description Channel data for plotting: exact values, or a min/max envelope when decimated.
+         */
+        RunData: {
+            /** Run Id */
+            run_id: number;
+            /**
+             * N Samples
+             * @description samples in the whole run
+             */
+            n_samples: number;
+            /**
+             * I0
+             * @description first sample of the window (0-based)
+             */
+            i0: number;
+            /**
+             * I1
+             * @description one past the last sample of the window
+             */
+            i1: number;
+            /**
+             * X Channel
+             * @enum {string}
+             */
+            x_channel: "t" | "index";
+            /** X Unit */
+            x_unit: string;
+            /**
+             * Decimated
+             * @description true: each bucket of samples is shown by its min and max (in time order)
+             */
+            decimated: boolean;
+            /** Max Points */
+            max_points: number;
+            /** Series */
+            series: {
+                [key: string]: components["schemas"]["Series"];
+            };
+        };
+        /** RunDetail */
+        RunDetail: {
+            /** Id */
+            id: number;
+            /** Dut Id */
+            dut_id: number;
+            /** Kind */
+            kind: string;
+            /** Campaign Id */
+            campaign_id: number | null;
+            /** Plan Measurement Id */
+            plan_measurement_id: number | null;
+            /** Station Id */
+            station_id: number | null;
+            /** Attempt */
+            attempt: number;
+            /** Attempt Reason */
+            attempt_reason: string | null;
+            /** Status */
+            status: string;
+            /** Error Message */
+            error_message: string | null;
+            /** Error Id */
+            error_id: string | null;
+            /** Progress */
+            progress: number | null;
+            /** Sha256 */
+            sha256: string;
+            /** Filename */
+            filename: string;
+            /** Format */
+            format: string;
+            /** Size Bytes */
+            size_bytes: number;
+            /** N Samples */
+            n_samples: number;
+            /** Output Unit */
+            output_unit: string;
+            /** Scale Factor */
+            scale_factor: number | null;
+            /** Conditions */
+            conditions: {
+                [key: string]: unknown;
+            };
+            /** Notes */
+            notes: string;
+            /** Flags */
+            flags: {
+                [key: string]: unknown;
+            }[];
+            /** Created At */
+            created_at: string | null;
+            /** Meta */
+            meta: {
+                [key: string]: unknown;
+            };
+            /** Equipment Ids */
+            equipment_ids?: number[];
+            /** Channels */
+            channels?: components["schemas"]["ChannelOut"][];
+        };
+        /**
          * RunKind
          * @enum {string}
          */
         RunKind: "rate_sweep" | "rate_hold" | "cross_axis" | "static" | "power_cycles" | "power_on" | "thermal" | "supply_steps" | "tilt" | "frequency_response" | "resolution";
+        /**
+         * RunOut
+         * @description A run as stored. ``flags`` lists what was accepted but flagged (equipment past due).
+         */
+        RunOut: {
+            /** Id */
+            id: number;
+            /** Dut Id */
+            dut_id: number;
+            /** Kind */
+            kind: string;
+            /** Campaign Id */
+            campaign_id: number | null;
+            /** Plan Measurement Id */
+            plan_measurement_id: number | null;
+            /** Station Id */
+            station_id: number | null;
+            /** Attempt */
+            attempt: number;
+            /** Attempt Reason */
+            attempt_reason: string | null;
+            /** Status */
+            status: string;
+            /** Error Message */
+            error_message: string | null;
+            /** Error Id */
+            error_id: string | null;
+            /** Progress */
+            progress: number | null;
+            /** Sha256 */
+            sha256: string;
+            /** Filename */
+            filename: string;
+            /** Format */
+            format: string;
+            /** Size Bytes */
+            size_bytes: number;
+            /** N Samples */
+            n_samples: number;
+            /** Output Unit */
+            output_unit: string;
+            /** Scale Factor */
+            scale_factor: number | null;
+            /** Conditions */
+            conditions: {
+                [key: string]: unknown;
+            };
+            /** Notes */
+            notes: string;
+            /** Flags */
+            flags: {
+                [key: string]: unknown;
+            }[];
+            /** Created At */
+            created_at: string | null;
+        };
+        /**
+         * Series
+         * @description One channel's points: ``x`` is ``t`` [s] when the run has it, else the sample index.
+         */
+        Series: {
+            /** Unit */
+            unit: string;
+            /** X */
+            x: number[];
+            /** Y */
+            y: number[];
+        };
         /** StationCreate */
         StationCreate: {
             /** Name */
@@ -1067,6 +1623,10 @@ export interface operations {
                 lot_id?: number | null;
                 plan_id?: number | null;
                 status?: ("planned" | "active" | "complete" | "closed") | null;
+                /** @description page size */
+                limit?: number;
+                /** @description rows to skip */
+                offset?: number;
             };
             header?: never;
             path?: never;
@@ -1080,7 +1640,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["CampaignOut"][];
+                    "application/json": components["schemas"]["Page_CampaignOut_"];
                 };
             };
             /** @description Validation Error */
@@ -1197,10 +1757,11 @@ export interface operations {
         parameters: {
             query?: {
                 /** @description with it, only the items mandatory for that category */
-                category?: (1 | 2 | 3) | null;
+                category?: number | null;
                 /** @description drops analogue-only items (4.4.13) for LSB/dps output */
                 output_kind?: ("V" | "LSB" | "dps") | null;
-                table?: (2 | 3 | 4) | null;
+                /** @description IEC table 2, 3 or 4 */
+                table?: number | null;
             };
             header?: never;
             path?: never;
@@ -1259,12 +1820,17 @@ export interface operations {
             };
         };
     };
-    find_duts: {
+    list_duts: {
         parameters: {
-            query: {
+            query?: {
                 /** @description serial number */
-                serial: string;
+                serial?: string | null;
                 model_id?: number | null;
+                lot_id?: number | null;
+                /** @description page size */
+                limit?: number;
+                /** @description rows to skip */
+                offset?: number;
             };
             header?: never;
             path?: never;
@@ -1278,7 +1844,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["DutOut"][];
+                    "application/json": components["schemas"]["Page_DutOut_"];
                 };
             };
             /** @description Validation Error */
@@ -1356,6 +1922,41 @@ export interface operations {
             };
         };
     };
+    update_dut: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                dut_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["DutUpdate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DutOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     list_equipment: {
         parameters: {
             query?: {
@@ -1365,6 +1966,10 @@ export interface operations {
                 past_due?: boolean;
                 /** @description status date (default today, UTC) */
                 on_date?: string | null;
+                /** @description page size */
+                limit?: number;
+                /** @description rows to skip */
+                offset?: number;
             };
             header?: never;
             path?: never;
@@ -1378,7 +1983,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["EquipmentOut"][];
+                    "application/json": components["schemas"]["Page_EquipmentOut_"];
                 };
             };
             /** @description Validation Error */
@@ -1493,6 +2098,170 @@ export interface operations {
             };
         };
     };
+    list_import_profiles: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                station_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ProfileOut"][];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    create_import_profile: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                station_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ProfileIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ProfileOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_import_profile: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                station_id: number;
+                name: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ProfileOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    replace_import_profile: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                station_id: number;
+                name: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ProfileFields"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ProfileOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    delete_import_profile: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                station_id: number;
+                name: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     list_lots: {
         parameters: {
             query?: {
@@ -1503,7 +2272,13 @@ export interface operations {
                 received_to?: string | null;
                 /** @description substring of the lot code */
                 lot_code?: string | null;
+                /** @description lots holding this DUT serial */
+                dut_serial?: string | null;
+                /** @description id, lot_code, received_on, manufactured_on or part_number; - descending */
+                sort?: string;
+                /** @description page size */
                 limit?: number;
+                /** @description rows to skip */
                 offset?: number;
             };
             header?: never;
@@ -1518,7 +2293,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["LotPage"];
+                    "application/json": components["schemas"]["Page_LotOut_"];
                 };
             };
             /** @description Validation Error */
@@ -1598,7 +2373,12 @@ export interface operations {
     };
     list_lot_duts: {
         parameters: {
-            query?: never;
+            query?: {
+                /** @description page size */
+                limit?: number;
+                /** @description rows to skip */
+                offset?: number;
+            };
             header?: never;
             path: {
                 lot_id: number;
@@ -1613,7 +2393,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["DutOut"][];
+                    "application/json": components["schemas"]["Page_DutOut_"];
                 };
             };
             /** @description Validation Error */
@@ -1665,7 +2445,12 @@ export interface operations {
     list_models: {
         parameters: {
             query?: {
-                category?: (1 | 2 | 3) | null;
+                /** @description IEC Table 1 category */
+                category?: number | null;
+                /** @description page size */
+                limit?: number;
+                /** @description rows to skip */
+                offset?: number;
             };
             header?: never;
             path?: never;
@@ -1679,7 +2464,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["GyroModelOut"][];
+                    "application/json": components["schemas"]["Page_GyroModelOut_"];
                 };
             };
             /** @description Validation Error */
@@ -1865,6 +2650,10 @@ export interface operations {
         parameters: {
             query?: {
                 model_id?: number | null;
+                /** @description page size */
+                limit?: number;
+                /** @description rows to skip */
+                offset?: number;
             };
             header?: never;
             path?: never;
@@ -1878,7 +2667,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["PlanOut"][];
+                    "application/json": components["schemas"]["Page_PlanOut_"];
                 };
             };
             /** @description Validation Error */
@@ -1991,9 +2780,21 @@ export interface operations {
             };
         };
     };
-    list_stations: {
+    list_runs: {
         parameters: {
-            query?: never;
+            query?: {
+                /** @description DUT id */
+                dut?: number | null;
+                kind?: components["schemas"]["RunKind"] | null;
+                /** @description campaign id */
+                campaign?: number | null;
+                /** @description received, queued, analyzing, analyzed or failed */
+                status?: string | null;
+                /** @description page size */
+                limit?: number;
+                /** @description rows to skip */
+                offset?: number;
+            };
             header?: never;
             path?: never;
             cookie?: never;
@@ -2006,7 +2807,202 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["StationOut"][];
+                    "application/json": components["schemas"]["Page_RunOut_"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    upload_run: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "multipart/form-data": {
+                    /**
+                     * Format: binary
+                     * @description the run file: CSV, CSV.gz or Parquet
+                     */
+                    file: string;
+                    /** @description JSON object: dut, kind, campaign, output_unit, scale_factor, conditions, equipment, station, profile, notes, attempt_reason (docs/run-files.md) */
+                    meta: string;
+                };
+            };
+        };
+        responses: {
+            /** @description the same bytes were stored for this DUT and kind already */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RunOut"];
+                };
+            };
+            /** @description the file is larger than max_upload_bytes */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description bad meta or file; names the file, row and column */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+        };
+    };
+    get_run: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                run_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RunDetail"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    download_run_file: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                run_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description the original bytes, as uploaded */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_run_data: {
+        parameters: {
+            query?: {
+                /** @description comma-separated channel names (default: all but t) */
+                channels?: string | null;
+                max_points?: number;
+                /** @description window start [s] */
+                t0?: number | null;
+                /** @description window end [s] */
+                t1?: number | null;
+            };
+            header?: never;
+            path: {
+                run_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RunData"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    list_stations: {
+        parameters: {
+            query?: {
+                /** @description page size */
+                limit?: number;
+                /** @description rows to skip */
+                offset?: number;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Page_StationOut_"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
                 };
             };
         };
@@ -2047,6 +3043,7 @@ export interface operations {
     get_station: {
         parameters: {
             query?: {
+                /** @description status date (default today, UTC) */
                 on_date?: string | null;
             };
             header?: never;

@@ -2,7 +2,7 @@
 
 import { useMemo, useState } from "react";
 import { Link, useParams } from "react-router";
-import { apiGet } from "../../api/client";
+import { apiGet, fetchAllPages } from "../../api/client";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { SortHeader } from "../../components/SortHeader";
@@ -17,10 +17,10 @@ export function LotPage() {
     apiGet("/api/v1/lots/{lot_id}", { path: { lot_id: lotId }, signal }),
   );
   const duts = useLoad(valid ? `duts:${lotId}` : null, (signal) =>
-    apiGet("/api/v1/lots/{lot_id}/duts", { path: { lot_id: lotId }, signal }),
+    fetchAllPages("/api/v1/lots/{lot_id}/duts", { path: { lot_id: lotId }, signal }),
   );
   const campaigns = useLoad(valid ? `campaigns:${lotId}` : null, (signal) =>
-    apiGet("/api/v1/campaigns", { query: { lot_id: lotId }, signal }),
+    fetchAllPages("/api/v1/campaigns", { query: { lot_id: lotId }, signal }),
   );
   const model = useLoad(lot.data ? `model:${lot.data.model_id}` : null, (signal) =>
     apiGet("/api/v1/models/{model_id}", { path: { model_id: lot.data!.model_id }, signal }),
@@ -38,7 +38,7 @@ export function LotPage() {
   };
   const rows = useMemo(() => {
     const needle = filter.trim().toLowerCase();
-    const found = (duts.data ?? []).filter((d) => !needle || d.serial_number.toLowerCase().includes(needle));
+    const found = (duts.data?.items ?? []).filter((d) => !needle || d.serial_number.toLowerCase().includes(needle));
     return sortRows(found, (d) => (d as Record<string, unknown>)[sort], dir);
   }, [duts.data, filter, sort, dir]);
 
@@ -96,10 +96,10 @@ export function LotPage() {
 
       <h2>Campaigns</h2>
       {campaigns.error && <ErrorBox message={campaigns.error} onRetry={campaigns.reload} />}
-      {campaigns.data && campaigns.data.length === 0 && <p className="empty">No campaign applies a plan to this lot yet.</p>}
-      {campaigns.data && campaigns.data.length > 0 && (
+      {campaigns.data && campaigns.data.items.length === 0 && <p className="empty">No campaign applies a plan to this lot yet.</p>}
+      {campaigns.data && campaigns.data.items.length > 0 && (
         <ul className="campaigns">
-          {campaigns.data.map((c) => (
+          {campaigns.data.items.map((c) => (
             <li key={c.id}>
               <strong>{c.code}</strong> <span className={`state state-${c.status}`}>{c.status}</span> — plan{" "}
               <Link to={`/plans/${c.plan_id}`}>#{c.plan_id}</Link>, created {formatDate(c.created_at)}
@@ -152,7 +152,7 @@ export function LotPage() {
               {rows.length === 0 && (
                 <tr>
                   <td colSpan={6} className="empty">
-                    {duts.data.length ? "No DUT matches the filter." : "No DUT registered in this lot."}
+                    {duts.data.items.length ? "No DUT matches the filter." : "No DUT registered in this lot."}
                   </td>
                 </tr>
               )}

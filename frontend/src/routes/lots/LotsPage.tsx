@@ -2,7 +2,7 @@
 
 import { useMemo } from "react";
 import { Link, useSearchParams } from "react-router";
-import { apiGet, fetchAllPages, type Schemas } from "../../api/client";
+import { fetchAllPages, type Schemas } from "../../api/client";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { SortHeader } from "../../components/SortHeader";
@@ -46,19 +46,19 @@ export function LotsPage() {
   const filters = parseLotFilters(search);
   const set = (f: LotFilters) => setSearch(lotFiltersToSearch(f), { replace: true });
 
-  const models = useLoad("models", (signal) => apiGet("/api/v1/models", { signal }));
+  const models = useLoad("models", (signal) => fetchAllPages("/api/v1/models", { signal }));
   const apiQuery = lotsApiQuery(filters);
   const lots = useLoad(JSON.stringify(apiQuery), (signal) =>
-    fetchAllPages<"/api/v1/lots", Lot>("/api/v1/lots", { query: apiQuery, signal }),
+    fetchAllPages("/api/v1/lots", { query: apiQuery, signal }),
   );
   const q = filters.q.trim();
   const serialHits = useLoad(q ? `serial:${q}` : null, (signal) =>
-    apiGet("/api/v1/duts", { query: { serial: q }, signal }),
+    fetchAllPages("/api/v1/duts", { query: { serial: q }, signal }),
   );
 
   const rows = useMemo(() => {
     const withSerial = new Set(
-      (q ? (serialHits.data ?? []) : []).map((d) => d.lot_id).filter((id): id is number => id !== null),
+      (q ? (serialHits.data?.items ?? []) : []).map((d) => d.lot_id).filter((id): id is number => id !== null),
     );
     const found = (lots.data?.items ?? []).filter((l) => matchesSearch(l, q, withSerial));
     return sortRows(found, (l) => sortValue(l, filters.sort), filters.dir);
@@ -91,7 +91,7 @@ export function LotsPage() {
             onChange={(e) => set({ ...filters, model: e.target.value ? Number(e.target.value) : null })}
           >
             <option value="">All models</option>
-            {(models.data ?? []).map((m) => (
+            {(models.data?.items ?? []).map((m) => (
               <option key={m.id} value={m.id}>
                 {m.part_number} ({m.manufacturer}, cat. {m.iec_category})
               </option>

@@ -1,7 +1,7 @@
 /** Models: the gyro models with their IEC category and output; each links to its limits. */
 
 import { Link, useSearchParams } from "react-router";
-import { apiGet } from "../../api/client";
+import { fetchAllPages } from "../../api/client";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { formatDate } from "../../lib/format";
@@ -13,7 +13,7 @@ export function ModelsPage() {
   const c = Number(search.get("category"));
   const category = c === 1 || c === 2 || c === 3 ? c : undefined;
   const models = useLoad(`models:${category ?? ""}`, (signal) =>
-    apiGet("/api/v1/models", { query: { category }, signal }),
+    fetchAllPages("/api/v1/models", { query: { category }, signal }),
   );
   return (
     <section aria-labelledby="models-title">
@@ -50,7 +50,7 @@ export function ModelsPage() {
               </tr>
             </thead>
             <tbody>
-              {models.data.map((m) => (
+              {models.data.items.map((m) => (
                 <tr key={m.id}>
                   <th scope="row">
                     <Link to={`/models/${m.id}`}>{m.part_number}</Link>
@@ -62,7 +62,7 @@ export function ModelsPage() {
                   <td>{formatDate(m.created_at)}</td>
                 </tr>
               ))}
-              {models.data.length === 0 && (
+              {models.data.items.length === 0 && (
                 <tr>
                   <td colSpan={6} className="empty">
                     No model{category ? ` in category ${category}` : ""} yet.

@@ -2,16 +2,16 @@
 
 import { useMemo } from "react";
 import { Link } from "react-router";
-import { apiGet } from "../../api/client";
+import { fetchAllPages } from "../../api/client";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { formatDate } from "../../lib/format";
 
 export function PlansPage() {
-  const plans = useLoad("plans", (signal) => apiGet("/api/v1/plans", { signal }));
-  const models = useLoad("models", (signal) => apiGet("/api/v1/models", { signal }));
+  const plans = useLoad("plans", (signal) => fetchAllPages("/api/v1/plans", { signal }));
+  const models = useLoad("models", (signal) => fetchAllPages("/api/v1/models", { signal }));
   const modelName = useMemo(
-    () => new Map((models.data ?? []).map((m) => [m.id, `${m.part_number} (cat. ${m.iec_category})`])),
+    () => new Map((models.data?.items ?? []).map((m) => [m.id, `${m.part_number} (cat. ${m.iec_category})`])),
     [models.data],
   );
   return (
@@ -36,7 +36,7 @@ export function PlansPage() {
               </tr>
             </thead>
             <tbody>
-              {plans.data.map((p) => (
+              {plans.data.items.map((p) => (
                 <tr key={p.id} className={p.missing_items.length ? "row-missing" : undefined}>
                   <th scope="row">
                     <Link to={`/plans/${p.id}`}>{p.name}</Link>
@@ -56,7 +56,7 @@ export function PlansPage() {
                   <td>{formatDate(p.created_at)}</td>
                 </tr>
               ))}
-              {plans.data.length === 0 && (
+              {plans.data.items.length === 0 && (
                 <tr>
                   <td colSpan={6} className="empty">
                     No test plan yet.

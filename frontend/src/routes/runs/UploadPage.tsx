@@ -6,7 +6,7 @@
 
 import { useEffect, useId, useRef, useState, type DragEvent, type KeyboardEvent } from "react";
 import { Link, useSearchParams } from "react-router";
-import { apiGet } from "../../api/client";
+import { apiGet, fetchAllPages } from "../../api/client";
 import { errorText } from "../../api/problem";
 import { buildRunMeta, RUN_KINDS, uploadRun, type RunAccepted } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
@@ -46,14 +46,14 @@ export function UploadPage() {
   const input = useRef<HTMLInputElement>(null);
   const ids = useId();
 
-  const campaigns = useLoad("campaigns", (signal) => apiGet("/api/v1/campaigns", { signal }));
-  const chosen = campaigns.data?.find((c) => String(c.id) === campaign || c.code === campaign);
+  const campaigns = useLoad("campaigns", (signal) => fetchAllPages("/api/v1/campaigns", { signal }));
+  const chosen = campaigns.data?.items.find((c) => String(c.id) === campaign || c.code === campaign);
   const plan = useLoad(chosen ? `plan:${chosen.plan_id}` : null, (signal) =>
     apiGet("/api/v1/plans/{plan_id}", { path: { plan_id: chosen!.plan_id }, signal }),
   );
   const dutTrim = dut.trim();
   const dutCheck = useLoad(dutTrim ? `dut:${dutTrim}` : null, (signal) =>
-    apiGet("/api/v1/duts", { query: { serial: dutTrim }, signal }),
+    fetchAllPages("/api/v1/duts", { query: { serial: dutTrim }, signal }),
   );
 
   // Prefill the conditions from the plan's measurement of the chosen kind.
@@ -151,9 +151,9 @@ export function UploadPage() {
             <input name="dut" value={dut} onChange={(e) => setDut(e.target.value)} required autoComplete="off" />
           </label>
           {dutTrim && dutCheck.data && (
-            <p className={dutCheck.data.length ? "ok-text" : "warn"} aria-live="polite">
-              {dutCheck.data.length
-                ? `✓ Known DUT${dutCheck.data[0]?.lot_id ? ` (lot #${dutCheck.data[0].lot_id})` : ""}`
+            <p className={dutCheck.data.items.length ? "ok-text" : "warn"} aria-live="polite">
+              {dutCheck.data.items.length
+                ? `✓ Known DUT${dutCheck.data.items[0]?.lot_id ? ` (lot #${dutCheck.data.items[0].lot_id})` : ""}`
                 : "⚠ No DUT with this serial number is registered: the upload will be refused."}
             </p>
           )}
@@ -172,7 +172,7 @@ export function UploadPage() {
             Campaign (optional)
             <select name="campaign" value={chosen ? String(chosen.id) : campaign} onChange={(e) => setCampaign(e.target.value)}>
               <option value="">No campaign</option>
-              {(campaigns.data ?? []).map((c) => (
+              {(campaigns.data?.items ?? []).map((c) => (
                 <option key={c.id} value={String(c.id)}>
                   {c.code} ({c.status})
                 </option>
@@ -319,19 +319,23 @@ function FileStatus({ status }: { status: FileState }) {
         </p>
       );
     }
-    case "accepted":
+    case "accepted": {
+      const { run, created } = status.run;
       return (
         <p className="ok-text" role="status">
-          ✓ {status.run.created ? "Stored as" : "Already stored:"} run #{status.run.id}
-          {status.run.status ? `, status ${status.run.status}` : ""}
-          {status.run.sha256 && (
-            <>
+          ✓ {created ? "Stored as" : "Already stored (same bytes, same DUT and kind):"} run #{run.id}, attempt{" "}
+          {run.attempt}, status {run.status}; {run.n_samples} samples in {run.output_unit}, {run.format}
+          {run.flags.length > 0 && (
+            <span className="warn">
               {" "}
-              — SHA-256 <code className="hash">{status.run.sha256}</code>
-            </>
+              — flagged: {run.flags.map((f) => String(f.message ?? f.detail ?? f.code ?? JSON.stringify(f))).join("; ")}
+            </span>
           )}
+          <br />
+          SHA-256 <code className="hash">{run.sha256}</code>
         </p>
       );
+    }
     case "rejected":
       return (
         <p className="error file-error" role="alert">
