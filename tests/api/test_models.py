@@ -203,6 +203,15 @@ def test_limit_version_effective_dates(client: Any) -> None:
         f"{url}/4.4.2", json={"typ": 10.1, "unit": "LSB/(deg/s)", "effective_from": "2026-03-01"}
     )
     assert r.status_code == 201 and r.json()["effective_from"] == "2026-03-01"
+    hist = client.get(f"{url}/4.4.2").json()
+    assert [(x["version"], x["typ"], x["effective_from"]) for x in hist] == [
+        (1, 10.0, "2025-01-01"),
+        (2, 10.1, "2026-03-01"),
+    ]
+    r = client.get(f"{url}/4.4.20")
+    assert r.status_code == 404 and r.json()["field"] == "item_code"
+    r = client.get(f"{url}/4.9.9")
+    assert r.status_code == 422 and r.json()["field"] == "item_code"
 
 
 def test_catalogue_routes(client: Any) -> None:

@@ -92,3 +92,12 @@ def version_model_limit(
     return _limit(
         service.version_limit(session=session, model_id=model_id, item_code=item_code, data=body)
     )
+
+
+@router.get("/{model_id}/limits/{item_code}", operation_id="get_model_limit_history")
+def get_model_limit_history(
+    session: SessionDep, model_id: IdPath, item_code: str
+) -> list[LimitOut]:
+    """Every version of the model's limit for one item, oldest first (the last is current)."""
+    rows = service.limit_history(session=session, model_id=model_id, item_code=item_code)
+    return [_limit(r) for r in rows]

@@ -178,6 +178,16 @@ def list_limits(
     return model, rows, missing
 
 
+def limit_history(*, session: Session, model_id: int, item_code: str) -> Sequence[DatasheetLimit]:
+    """Every version of one item's limit, oldest first; NotFound when there is none."""
+    get_model(session=session, model_id=model_id)
+    item = _item(item_code)
+    rows = limits_repo.versions(session, model_id=model_id, item_code=item.code)
+    if not rows:
+        raise NotFound(f"model {model_id} has no limit for {item.code}", field="item_code")
+    return rows
+
+
 def current_limit(*, session: Session, model_id: int, item_code: str) -> DatasheetLimit | None:
     """The current limit of one item (the engine compares results with it)."""
     return limits_repo.current(session, model_id=model_id, item_code=item_code)
