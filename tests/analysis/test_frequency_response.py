@@ -201,6 +201,21 @@ def test_coarse_grid_interpolation_error_is_inside_the_uncertainty() -> None:
         assert abs(r[key].value - tr[key]) <= 3 * r[key].uncertainty
 
 
+def test_transient_inside_the_fit_is_flagged() -> None:
+    # Without settling, the 27 ms transient after each frequency change is inside the fit:
+    # the first half of a step then differs from the second (by about 0.05 dB here, against
+    # u of about 7e-4 dB per half), and the results say so. With 0.5 s of settling they agree.
+    rec = stepped_sine(FREQS_HZ)
+    raw = analyze_frequency_response(
+        **rec, conditions=Conditions(frequencies_hz=FREQS_HZ), device=LSB
+    )
+    assert "transient" in raw.results[0].inputs["warning"]
+    assert len(raw.results[0].inputs["method"]["steps_not_settled"]) >= 1
+    settled = analyze_frequency_response(**rec, conditions=STEP_CONDITIONS, device=LSB)
+    assert "warning" not in settled.results[0].inputs
+    assert "steps_not_settled" not in settled.results[0].inputs["method"]
+
+
 def test_steps_are_found_without_the_frequency_list() -> None:
     rec = stepped_sine(FREQS_HZ)
     with_list = results(analyze_frequency_response(**rec, conditions=STEP_CONDITIONS, device=LSB))

@@ -63,6 +63,10 @@ STEP_JUMP = 0.01
 #: amplitude (so a table that cannot reach the full amplitude at high frequencies, 5.5.4,
 #: still has its steps found down to a tenth of it).
 HYSTERESIS = 0.1
+#: Steady-state check of a step: its two halves' G may differ by noise (3 standard
+#: uncertainties) and at least by these before a transient is suspected.
+SETTLED_DB = 0.01
+SETTLED_DEG = 0.1
 #: Gain peak: least-squares parabola over the contiguous points within 0.5 dB of the maximum.
 PEAK_WINDOW_DB = 0.5
 _DB_PER_NEPER = 20.0 / math.log(10.0)
@@ -344,6 +348,7 @@ def stepped_sine_bode(
     g_rel_u = np.empty(len(steps))
     ph_u = np.empty(len(steps))
     ref_amp = np.empty(len(steps))
+    drifts: list[tuple[FrequencyStep, float, float, bool]] = []
     for k, s in enumerate(steps):
         tt = t_s[s.start : s.stop]
         tt = tt - 0.5 * (tt[0] + tt[-1])
@@ -360,6 +365,9 @@ def stepped_sine_bode(
             else math.inf
         )
         ph_u[k] = math.hypot(fo.phase_u_rad, fr.phase_u_rad)
+        drift = _halves_difference(t_s, out_dps, ref_dps, s, f_k)
+        if drift is not None:
+            drifts.append((s, *drift))
     order = np.argsort(f)
     steps_sorted = [steps[i] for i in order]
     f, g, g_rel_u, ph_u, ref_amp = f[order], g[order], g_rel_u[order], ph_u[order], ref_amp[order]
@@ -375,6 +383,21 @@ def stepped_sine_bode(
         for k, s in enumerate(steps_sorted)
     ]
     record["fit"] = "least-squares a sin + b cos + c at the step frequency (IEEE Std 1057)"
+    unsettled = [
+        {"f_hz": d[0].f_hz, "half_difference_db": d[1], "half_difference_deg": d[2]}
+        for d in drifts
+        if d[3]
+    ]
+    record["steady_state_check"] = (
+        "G of the first and second half of each step agree within 3 standard uncertainties "
+        f"(at least {SETTLED_DB:g} dB, {SETTLED_DEG:g} deg)"
+    )
+    if unsettled:
+        record["steps_not_settled"] = unsettled
+        record["warning"] = (
+            f"{len(unsettled)} step(s) change between their halves: a transient after the "
+            "frequency change is inside the fit; state or lengthen conditions.settle_time_s"
+        )
     g0 = abs(g[0])
     gain_u = _DB_PER_NEPER * np.sqrt(g_rel_u**2 + g_rel_u[0] ** 2)
     gain_u[0] = 0.0
@@ -389,6 +412,43 @@ def stepped_sine_bode(
         reference_band=(float(f[0]), float(f[0])),
         inputs=record,
     )
+
+
+def _halves_difference(
+    t_s: np.ndarray, out_dps: np.ndarray, ref_dps: np.ndarray, step: FrequencyStep, f_hz: float
+) -> tuple[float, float, bool] | None:
+    """Steady-state check of one step: G of its first and second half (whole periods).
+
+    Returns (gain difference dB, phase difference deg, significant) or None when the step
+    is too short to split (fewer than 4 periods per half).
+    """
+    n_half = step.periods // 2
+    if n_half < MIN_PERIODS:
+        return None
+    mid = step.start + round((step.stop - step.start) * n_half / step.periods)
+    gs: list[complex] = []
+    us: list[tuple[float, float]] = []
+    for a, b in ((step.start, mid), (mid, step.stop)):
+        tt = t_s[a:b] - 0.5 * (t_s[a] + t_s[b - 1])
+        fo = fit_sine(tt, out_dps[a:b], f_hz)
+        fr = fit_sine(tt, ref_dps[a:b], f_hz)
+        if abs(fo.phasor) == 0 or abs(fr.phasor) == 0:
+            return None
+        gs.append(fo.phasor / fr.phasor)
+        us.append(
+            (
+                math.hypot(fo.amplitude_u / abs(fo.phasor), fr.amplitude_u / abs(fr.phasor)),
+                math.hypot(fo.phase_u_rad, fr.phase_u_rad),
+            )
+        )
+    d_db = 20.0 * math.log10(abs(gs[1]) / abs(gs[0]))
+    d_deg = math.degrees(float(np.angle(gs[1] / gs[0])))
+    u_db = _DB_PER_NEPER * math.hypot(us[0][0], us[1][0])
+    u_deg = math.degrees(math.hypot(us[0][1], us[1][1]))
+    significant = abs(d_db) > max(3.0 * u_db, SETTLED_DB) or abs(d_deg) > max(
+        3.0 * u_deg, SETTLED_DEG
+    )
+    return d_db, d_deg, bool(significant)
 
 
 # --------------------------------------------------------------------------- chirp
@@ -818,6 +878,8 @@ def analyze_frequency_response(
             tuple(_inconclusive(k, item, unit, common, bode) for k, item, unit in _KEYS)
         )
     common["method"] = dict(bode.inputs)
+    if "warning" in bode.inputs:
+        common["warning"] = bode.inputs["warning"]
     steps = bode.inputs.get("steps")
     if steps and device.measurement_range_dps is not None:
         frac = [s["ref_amplitude_dps"] / device.measurement_range_dps for s in steps]
