@@ -9,13 +9,15 @@ function (30) ``G(jw) = Sout / Rref`` is estimated in one of two ways:
   :func:`find_frequency_steps`), and at each step a least-squares sine
   ``a sin(wt) + b cos(wt) + c`` is fitted to the output and to the reference at the step
   frequency (refined on the reference by the four-parameter fit of IEEE Std 1057);
-  G = phasor(out) / phasor(ref);
+  G = phasor(out) / phasor(ref). Each step's two halves are compared (a steady-state check)
+  and a transient left inside the fit is reported as a warning in the inputs;
 - chirp (beyond the standard's stepped procedure; ``conditions.excitation == "chirp"``): the
   H1 estimate ``G = Pxy / Pxx`` from Welch cross and auto spectra, with the coherence
   ``|Pxy|^2 / (Pxx Pyy)``; only bins that are excited and coherent are kept.
 
-The gain is |G| in dB relative to the low-frequency gain (the lowest frequency measured,
-5.5.5 a: calibrated to 0 dB), the phase arg G in degrees, unwrapped over frequency. The
+The output is converted to deg/s with the device's scale factor (its sign matters for the
+phase). The gain is |G| in dB relative to the low-frequency gain (the lowest frequency
+measured, 5.5.5 a: calibrated to 0 dB), the phase arg G in degrees, unwrapped over frequency. The
 bandwidths are the frequencies where the gain first falls to -3 dB and where the phase lag
 first reaches 90 deg (5.5.5 b), each interpolated linearly in log10(f) between the two
 measured points around the crossing; both are reported (the frequency band is whichever
