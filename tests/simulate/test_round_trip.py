@@ -236,7 +236,7 @@ def test_cli_params_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
 
 
 def test_cli_rate_sweep_points_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """A points file (one row per step, columns rate and out, no t) gives the sweep results."""
+    """A points file (one row per step: rate, out, vdd; no t) gives the sweep results."""
     run = simulate("rate_sweep", seed=5)
     t, rate, out = run.channels["t"], run.channels["rate"], run.channels["out"]
     settle = run.meta["conditions"]["settle_time_s"]
@@ -244,9 +244,10 @@ def test_cli_rate_sweep_points_file(tmp_path: Path, capsys: pytest.CaptureFixtur
     for x in run.meta["conditions"]["rates_dps"]:
         on = np.flatnonzero(rate == x)
         keep = on[t[on] >= t[on[0]] + settle]
-        rows.append(f"{x!r},{float(out[keep].mean())!r}")
+        vdd = float(run.channels["vdd"][keep].mean())
+        rows.append(f"{x!r},{float(out[keep].mean())!r},{vdd!r}")
     points = tmp_path / "points.csv"
-    points.write_text("# step means of a simulated sweep\nrate,out\n" + "\n".join(rows) + "\n")
+    points.write_text("# step means of a simulated sweep\nrate,out,vdd\n" + "\n".join(rows) + "\n")
     meta = tmp_path / "meta.json"
     meta.write_text(json.dumps(run.meta))
     assert main(["analyze", str(points), "--meta", str(meta)]) == 0
@@ -444,3 +445,17 @@ def test_thermal_profile() -> None:
         5,
         25,
     ]
+
+
+def test_cli_options_and_dut(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """--dut and --option reach the driver: an orthogonal tilt run for DUT A-7."""
+    out = tmp_path / "tilt"
+    argv = ["simulate", "tilt", "--seed", "2", "--out", str(out), "--dut", "A-7"]
+    assert main([*argv, "--option", "orientation=orthogonal", "--option", "step_s=20"]) == 0
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["dut"] == "A-7"
+    assert meta["conditions"]["gravity_orientation"] == "orthogonal"
+    truth = json.loads((out / "truth.json").read_text())
+    assert set(truth["results"]) == {"g_sensitivity_orthogonal"}
+    assert main([*argv, "--option", "speed=3"]) == 2
+    assert "unknown option(s) ['speed']" in capsys.readouterr().err

@@ -67,20 +67,39 @@ def load_params(path: str | None) -> GyroParams:
         raise CliError(f"--params {path}: not JSON ({exc.msg} at line {exc.lineno})") from None
     if not isinstance(data, dict):
         raise CliError(f"--params {path}: expected a JSON object of gyro parameters")
-    options = data.pop("options", {})
     try:
-        params = GyroParams.from_dict(data)
+        return GyroParams.from_dict(data)
     except (TypeError, ValueError) as exc:
         raise CliError(f"--params {path}: {exc}") from None
-    if options:
-        raise CliError(f"--params {path}: 'options' is not supported; give gyro parameters only")
-    return params
+
+
+def parse_options(items: list[str] | None) -> dict[str, Any]:
+    """``NAME=VALUE`` procedure options; VALUE is read as JSON when it parses, else text."""
+    options: dict[str, Any] = {}
+    for item in items or []:
+        name, sep, raw = item.partition("=")
+        if not sep or not name:
+            raise CliError(f"--option {item!r}: expected NAME=VALUE")
+        try:
+            options[name] = json.loads(raw)
+        except json.JSONDecodeError:
+            options[name] = raw
+    return options
 
 
 def run_simulate(
-    kind: str, *, seed: int, out_dir: str | Path, params_path: str | None = None
+    kind: str,
+    *,
+    seed: int,
+    out_dir: str | Path,
+    params_path: str | None = None,
+    options: dict[str, Any] | None = None,
 ) -> dict[str, Path]:
-    """Simulate ``kind`` and write run.csv, meta.json, truth.json into ``out_dir``."""
+    """Simulate ``kind`` and write run.csv, meta.json, truth.json into ``out_dir``.
+
+    ``options`` are keyword options of the kind's driver in ``gyroqual.simulate.procedures``
+    (``dut``, step lengths, rates, ``orientation`` of a tilt run, ...).
+    """
     try:
         RunKind(kind)
     except ValueError:
@@ -89,7 +108,7 @@ def run_simulate(
         ) from None
     params = load_params(params_path)
     try:
-        run = simulate(kind, seed=seed, params=params)
+        run = simulate(kind, seed=seed, params=params, **(options or {}))
     except ValueError as exc:
         raise CliError(str(exc)) from None
     out = Path(out_dir)
@@ -112,7 +131,13 @@ def run_simulate(
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    paths = run_simulate(args.kind, seed=args.seed, out_dir=args.out, params_path=args.params)
+    paths = run_simulate(
+        args.kind,
+        seed=args.seed,
+        out_dir=args.out,
+        params_path=args.params,
+        options={**parse_options(args.option), **({"dut": args.dut} if args.dut else {})},
+    )
     print(" ".join(str(p) for p in paths.values()))
     return 0
 
@@ -126,4 +151,11 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--seed", type=int, required=True, help="random seed (same seed, same run)")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--params", default=None, help="JSON object of gyro parameters (GyroParams)")
+    p.add_argument("--dut", default=None, help="DUT serial number written to meta.json")
+    p.add_argument(
+        "--option",
+        action="append",
+        metavar="NAME=VALUE",
+        help="procedure option (JSON value), e.g. orientation=orthogonal or step_s=20",
+    )
     p.set_defaults(func=_simulate)

@@ -164,14 +164,17 @@ def simulate_rate_sweep(
     rates_dps: Sequence[float] | None = None,
     step_s: float = 10.0,
     settle_s: float = 2.0,
+    supply_v: float | None = None,
     sample_rate_hz: float = 100.0,
     dut: str = "SIM-0001",
 ) -> SimulatedRun:
     """Rate sweep (IEC 62047-20 5.1.4.1): x1..x(2n+1) from CCW max to CW max, n = 5.
 
     Each step lasts ``step_s``; the first ``settle_s`` is the table settling (stated in the
-    conditions). Truth: the step means of the noise-free output, then (1)(2), (3), (8)(9),
-    (13..16) restated, (17), exactly as the guide restates them.
+    conditions). The supply sits at ``supply_v`` (default VBASE + 0.4 %, a supply set a
+    little high), recorded in ``vdd`` (5.1.4.1 c). Truth: the step means of the noise-free
+    output, normalised by VBASE / Vsupply for a ratiometric part (18)(19), then (1)(2), (3),
+    (8)(9), (13..16) restated, (17), exactly as the guide restates them.
     """
     p = params
     fs = sample_rate_hz
@@ -182,7 +185,8 @@ def simulate_rate_sweep(
     rates = np.asarray(rates_dps, dtype=float)
     t, x = _steps(rates, step_s, fs)
     n = t.size
-    inputs = Inputs(t_s=t, rate_dps=x, temp_degc=p.t_base_degc, vdd_v=p.v_base_v)
+    v_supply = p.v_base_v * 1.004 if supply_v is None else float(supply_v)
+    inputs = Inputs(t_s=t, rate_dps=x, temp_degc=p.t_base_degc, vdd_v=v_supply)
     y, clean = _out(p, inputs, fs, rng)
     conditions = {
         "t_base_degc": p.t_base_degc,
@@ -195,8 +199,10 @@ def simulate_rate_sweep(
         "out": y,
         "rate": x,
         "temp": _temp_column(n, p.t_base_degc, rng),
-        "vdd": np.full(n, p.v_base_v),
+        "vdd": np.full(n, v_supply),
     }
+    if p.ratiometric:
+        clean = clean * (p.v_base_v / v_supply)
     ym = _steady_means(clean, x, step_s, settle_s, fs)
     truth = sweep_truth(p, rates, ym)
     return SimulatedRun(
