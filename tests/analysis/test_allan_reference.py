@@ -104,7 +104,7 @@ def _adis() -> tuple[np.ndarray, dict[str, list[tuple[int, float]]]]:
     with gzip.open(ADIS / "adis16405_imu1_gyro_100Hz_dps.csv.gz", "rb") as fh:
         header = fh.readline().decode().strip().split(",")
         body = fh.read().replace(b",", b" ").decode()
-    data = np.array(body.split(), dtype=np.float64).reshape(-1, len(header))
+    data = np.fromstring(body, dtype=np.float64, sep=" ").reshape(-1, len(header))
     assert header == ["gyro_x_dps", "gyro_y_dps", "gyro_z_dps"] and data.shape[0] == 1_000_000
     ref: dict[str, list[tuple[int, float]]] = {}
     with open(ADIS / "adis_av_reference_MOAV.csv") as fh:
