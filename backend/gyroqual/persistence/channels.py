@@ -4,11 +4,20 @@ A channel of a run is cut into blocks of :data:`BLOCK_VALUES` values (2**20, 8 M
 Each block is byte-shuffled (byte 0 of every value, then byte 1, ...: the sign/exponent and
 high mantissa bytes of neighbouring samples are alike, so they compress far better side by
 side) and each of the 8 byte planes is stored raw (low mantissa bytes of noisy samples are
-incompressible), zlib level 1 (structured planes) or zlib level 1 with the run-length
-strategy (in between), chosen from a 64 KiB sample of the plane. The output is plain deflate,
-so decoding is ``zlib.decompress`` either way and gives back exactly the same float64 bits.
+incompressible) or compressed, chosen from a 64 KiB sample of the plane. Decoding gives back
+exactly the same float64 bits.
 
-Block layout: ``b"GQB1"``, 8 x (method u8, length u32 little-endian), the 8 plane payloads.
+Codecs (the ``codec`` column of ``run_channels`` names the one a block was written with):
+
+- ``shuffle8-lz4`` (written now): planes raw or LZ4 frame (pyarrow's codec). About 12x
+  faster to encode than zlib-1 on gyro records for some 10 % more bytes; ingestion speed is
+  what limits an upload.
+- ``shuffle8-zlib1`` (still read): planes raw, zlib level 1, or zlib-1 with the run-length
+  strategy.
+
+Block layout: 4 magic bytes, 8 plane headers, the 8 plane payloads. Plane header (little
+endian): ``GQB2`` (lz4) method u8, payload length u32, plane length u32 (the number of
+values, checked on decoding); ``GQB1`` (zlib) method u8, payload length u32.
 """
 
 from __future__ import annotations
@@ -20,14 +29,18 @@ from concurrent.futures import Executor, Future
 from dataclasses import dataclass
 
 import numpy as np
+import pyarrow as pa
 
 BLOCK_VALUES = 1 << 20
-CODEC = "shuffle8-zlib1"
+CODEC = "shuffle8-lz4"
+CODEC_ZLIB = "shuffle8-zlib1"
 _LEVEL = 1
 _SAMPLE = 1 << 16
-_MAGIC = b"GQB1"
-_PLANE = struct.Struct("<BI")  # method, payload length
-_RAW, _ZLIB, _RLE = 0, 1, 2
+_MAGIC = {CODEC: b"GQB2", CODEC_ZLIB: b"GQB1"}
+_PLANE = struct.Struct("<BI")  # GQB1: method, payload length
+_PLANE2 = struct.Struct("<BII")  # GQB2: method, payload length, plane length
+_RAW, _ZLIB, _RLE, _LZ4 = 0, 1, 2, 3
+_LZ4_CODEC = pa.Codec("lz4")
 
 
 def _deflate(data: bytes, strategy: int) -> bytes:
@@ -48,21 +61,40 @@ def _plane_method(plane: bytes) -> int:
     return _RLE  # entropy-coded with run lengths only: about 3x faster than full LZ
 
 
-def encode_block(values: np.ndarray) -> bytes:
+def _lz4_plane(plane: bytes) -> tuple[int, bytes]:
+    """Raw or LZ4 for one plane: LZ4 unless a 64 KiB sample of it gains under 5 %."""
+    sample = plane[:_SAMPLE]
+    if not sample:
+        return _RAW, plane
+    if len(_LZ4_CODEC.compress(sample, asbytes=True)) > 0.95 * len(sample):
+        return _RAW, plane
+    packed = _LZ4_CODEC.compress(plane, asbytes=True)
+    return (_LZ4, packed) if len(packed) < len(plane) else (_RAW, plane)
+
+
+def encode_block(values: np.ndarray, codec: str = CODEC) -> bytes:
     """Byte-shuffle a 1-D float64 array and compress each byte plane (little-endian)."""
+    if codec not in _MAGIC:
+        raise ValueError(f"unknown channel codec {codec!r}")
     arr = np.ascontiguousarray(values, dtype="<f8")
     if arr.ndim != 1:
         raise ValueError(f"values must be 1-D, got shape {arr.shape}")
     planes = arr.view(np.uint8).reshape(-1, 8).T.copy()
-    header = [_MAGIC]
+    header = [_MAGIC[codec]]
     payload = []
     for plane in planes:
         raw = plane.tobytes()
-        method = _plane_method(raw)
-        if method == _ZLIB:
-            raw = _deflate(raw, zlib.Z_DEFAULT_STRATEGY)
-        elif method == _RLE:
-            raw = _deflate(raw, zlib.Z_RLE)
+        if codec == CODEC:
+            method, packed = _lz4_plane(raw)
+            header.append(_PLANE2.pack(method, len(packed), len(raw)))
+            payload.append(packed)
+            continue
+        else:
+            method = _plane_method(raw)
+            if method == _ZLIB:
+                raw = _deflate(raw, zlib.Z_DEFAULT_STRATEGY)
+            elif method == _RLE:
+                raw = _deflate(raw, zlib.Z_RLE)
         header.append(_PLANE.pack(method, len(raw)))
         payload.append(raw)
     return b"".join(header + payload)
@@ -70,17 +102,32 @@ def encode_block(values: np.ndarray) -> bytes:
 
 def decode_block(data: bytes, n_values: int, codec: str = CODEC) -> np.ndarray:
     """The float64 values of one block written by :func:`encode_block`."""
-    if codec != CODEC:
+    if codec not in _MAGIC:
         raise ValueError(f"unknown channel codec {codec!r}")
-    if data[: len(_MAGIC)] != _MAGIC:
+    magic = _MAGIC[codec]
+    if data[: len(magic)] != magic:
         raise ValueError("not a channel block (bad magic bytes)")
     out = np.empty((8, n_values), dtype=np.uint8)
-    pos = len(_MAGIC) + 8 * _PLANE.size
+    plane = _PLANE2 if codec == CODEC else _PLANE
+    pos = len(magic) + 8 * plane.size
     for i in range(8):
-        method, length = _PLANE.unpack_from(data, len(_MAGIC) + i * _PLANE.size)
+        fields = plane.unpack_from(data, len(magic) + i * plane.size)
+        method, length = fields[0], fields[1]
+        if codec == CODEC and fields[2] != n_values:
+            raise ValueError(f"byte plane {i} holds {fields[2]} bytes, expected {n_values}")
         chunk = data[pos : pos + length]
         pos += length
-        raw = chunk if method == _RAW else zlib.decompress(chunk)
+        if method == _RAW:
+            raw = chunk
+        elif method == _LZ4:
+            try:
+                raw = _LZ4_CODEC.decompress(chunk, decompressed_size=n_values, asbytes=True)
+            except (pa.ArrowException, OSError, ValueError):
+                raise ValueError(
+                    f"byte plane {i} does not decompress to the {n_values} bytes expected"
+                ) from None
+        else:
+            raw = zlib.decompress(chunk)
         if len(raw) != n_values:
             raise ValueError(f"byte plane {i} holds {len(raw)} bytes, expected {n_values}")
         out[i] = np.frombuffer(raw, dtype=np.uint8)
