@@ -166,8 +166,11 @@ def test_stepped_sine_bandwidths_and_gain_peak_against_closed_form() -> None:
     # a flat peak by a few hundredths of a Hz: 0.05 Hz.
     pk = r["gain_peak"]
     fpk = r["gain_peak_frequency"]
+    assert pk.uncertainty is not None and fpk.uncertainty is not None
     assert_allclose(pk.value, tr["gain_peak"], atol=0.001 + 5 * pk.uncertainty)
-    assert_allclose(fpk.value, tr["gain_peak_frequency"], atol=0.05)
+    assert_allclose(fpk.value, tr["gain_peak_frequency"], atol=0.01 + 5 * fpk.uncertainty)
+    # The propagated uncertainty of the vertex: about 1e-3 Hz from 5 points of u ~ 5e-4 dB.
+    assert 1e-4 < fpk.uncertainty < 0.01
     assert (pk.unit, pk.item, fpk.unit) == ("dB", "4.4.24", "Hz")
     # -90 deg at 20 Hz comes before -3 dB at 29 Hz: it is the frequency band (5.5.5 b).
     assert r["bandwidth_3db"].inputs["frequency_band"].startswith("-90 deg")
@@ -356,8 +359,15 @@ def test_chirp_band_found_from_the_excitation() -> None:
     )
     f = res.series["bode"].columns["f_hz"]
     assert f.min() < 1.0 and 55.0 < f.max() < 70.0
+    # The bins just below 0.5 Hz hold window leakage: the reference octave starts where the
+    # reference PSD is within 10 dB of its maximum, i.e. at the sweep's start, and the
+    # results are those of the stated band (tolerances as in the chirp test above).
+    r = results(res)
+    assert r["gain_peak"].inputs["reference_band_hz"][0] >= 0.5
     tr = truth(1e-6)
-    assert_allclose(results(res)["bandwidth_90deg"].value, tr["bandwidth_90deg"], rtol=5e-3)
+    for key in ("bandwidth_3db", "bandwidth_90deg", "gain_peak_frequency"):
+        assert_allclose(r[key].value, tr[key], rtol=5e-3)
+    assert_allclose(r["gain_peak"].value, tr["gain_peak"], atol=0.05)
 
 
 def test_chirp_without_a_coherent_response_is_inconclusive() -> None:

@@ -54,6 +54,9 @@ PHASE_LEVEL_DEG = -90.0
 #: within 30 dB of its maximum (the excited band).
 COHERENCE_MIN = 0.9
 EXCITED_BELOW_MAX = 1e-3
+#: Chirp: the low-frequency reference octave starts where the reference PSD is within
+#: 10 dB of its maximum.
+REFERENCE_BELOW_MAX = 0.1
 #: Stepped sine: a cycle belongs to a listed frequency when within 10 % of it; a step's edge
 #: cycles more than 1 % off its median period are transitions and are dropped.
 ASSIGN_TOLERANCE = 0.10
@@ -476,9 +479,9 @@ def chirp_bode(
     (|Pxy|^2 / (Pxx Pyy) >= 0.9). Standard
     uncertainties from the coherence (Bendat and Piersol, random error of H1):
     relative u(|G|) = u(arg G) [rad] = sqrt(1 - g^2) / (|g| sqrt(2 n_d)), n_d = number of
-    segments. The low-frequency reference gain is the median |G| over the kept bins from the
-    lowest one to twice its frequency (an octave, so that one poorly excited bin at the edge
-    of the sweep does not shift the whole curve). The chirp should dwell long enough at its
+    segments. The low-frequency reference gain is the median |G| over an octave of kept bins
+    from the lowest one whose reference PSD is within 10 dB of its maximum (so that poorly
+    excited bins at the edge of the sweep do not shift the whole curve). The chirp should dwell long enough at its
     lowest frequencies (a logarithmic chirp does; a fast linear one spends less than a period
     there, and the coherence does not show it). Raises ValueError if the sampling is not
     uniform (within 1 % of the median interval).
@@ -529,7 +532,12 @@ def chirp_bode(
         )
     f, g, c = freq[keep], h[keep], coh[keep]
     rel_u = np.sqrt(1.0 - np.minimum(c, 1.0)) / (np.sqrt(c) * math.sqrt(2.0 * n_d))
-    ref_sel = f <= 2.0 * f[0]
+    # The reference octave starts at the lowest kept bin that is well excited (reference PSD
+    # within 10 dB of its maximum): the bins just below a sweep's start hold window leakage
+    # and the start transient, coherent but not the steady response.
+    strong = np.flatnonzero(pxx[keep] >= REFERENCE_BELOW_MAX * float(np.max(pxx)))
+    f_a = float(f[strong[0]]) if strong.size else float(f[0])
+    ref_sel = (f >= f_a) & (f <= 2.0 * f_a)
     g0 = float(np.median(np.abs(g[ref_sel])))
     ph0 = float(np.angle(np.mean(g[ref_sel])))
     gain_u = _DB_PER_NEPER * rel_u
@@ -541,7 +549,7 @@ def chirp_bode(
         c,
         reference_gain=g0,
         reference_phase=ph0,
-        reference_band=(float(f[0]), float(f[ref_sel][-1])),
+        reference_band=(float(f[ref_sel][0]), float(f[ref_sel][-1])),
         inputs=record,
     )
 
@@ -666,26 +674,53 @@ def peak_window(y: np.ndarray, i_pk: int, window: float = PEAK_WINDOW_DB) -> sli
     return slice(max(lo, 0), min(hi, y.size))
 
 
-def _parabola_peak(f_hz: np.ndarray, gain_db: np.ndarray, i_pk: int) -> tuple[float, float]:
-    """Peak (f, gain dB) from a least-squares parabola of 1/|G|^2 over f^2.
+@dataclass(frozen=True)
+class Peak:
+    """The gain peak read from a parabola: frequency and gain with standard uncertainties
+    (the points' noise through the fit; None when the fit fell back to the largest point)."""
+
+    f_hz: float
+    gain_db: float
+    u_f_hz: float | None
+    u_gain_db: float | None
+    fitted: bool
+
+
+def parabola_peak(f_hz: np.ndarray, gain_db: np.ndarray, gain_u_db: np.ndarray, i_pk: int) -> Peak:
+    """Peak from a least-squares parabola of 1/|G|^2 over f^2 (5.5.5 c).
 
     For a second-order response 1/|G|^2 = (1 - u)^2 + 4 zeta^2 u with u = (f / fn)^2 is
     exactly such a parabola, so the vertex is the true peak; any smooth peak is a parabola
-    near its vertex. Falls back to the point ``i_pk`` if the fit has no minimum inside the
-    points' frequency range.
+    near its vertex. The points' standard uncertainties ``gain_u_db`` propagate through the
+    (unweighted) fit to the vertex. Falls back to the point ``i_pk`` if the fit has no
+    minimum inside the points' frequency range.
     """
+    fallback = Peak(float(f_hz[i_pk]), float(gain_db[i_pk]), None, _finite(gain_u_db[i_pk]), False)
     u = f_hz**2
     p = 10.0 ** (-gain_db / 10.0)
-    coef = np.polyfit(u, p, 2)
-    if coef[0] <= 0:
-        return float(f_hz[i_pk]), float(gain_db[i_pk])
-    uv = -coef[1] / (2.0 * coef[0])
-    if not u[0] <= uv <= u[-1]:
-        return float(f_hz[i_pk]), float(gain_db[i_pk])
-    pv = float(np.polyval(coef, uv))
-    if not pv > 0:
-        return float(f_hz[i_pk]), float(gain_db[i_pk])
-    return float(math.sqrt(uv)), float(-10.0 * math.log10(pv))
+    x = np.column_stack([u**2, u, np.ones_like(u)])
+    coef, _, _, _ = np.linalg.lstsq(x, p, rcond=None)
+    a, b, c = (float(v) for v in coef)
+    if not a > 0:
+        return fallback
+    uv = -b / (2.0 * a)
+    pv = c - b * b / (4.0 * a)
+    if not (u[0] <= uv <= u[-1] and pv > 0):
+        return fallback
+    # Coefficient covariance of the unweighted fit with independent point errors
+    # sigma_p = p ln(10)/10 u_dB: C = A diag(sigma_p^2) A^T, A = (X^T X)^-1 X^T.
+    sig_p = p * math.log(10.0) / 10.0 * gain_u_db
+    u_f: float | None = None
+    u_g: float | None = None
+    if np.all(np.isfinite(sig_p)):
+        amat = np.linalg.pinv(x)
+        cov = (amat * sig_p**2) @ amat.T
+        g_uv = np.array([b / (2.0 * a * a), -1.0 / (2.0 * a), 0.0])
+        g_pv = np.array([b * b / (4.0 * a * a), -b / (2.0 * a), 1.0])
+        f_v = math.sqrt(uv)
+        u_f = float(np.sqrt(max(g_uv @ cov @ g_uv, 0.0))) / (2.0 * f_v)
+        u_g = 10.0 / math.log(10.0) * float(np.sqrt(max(g_pv @ cov @ g_pv, 0.0))) / pv
+    return Peak(math.sqrt(uv), -10.0 * math.log10(pv), u_f, u_g, True)
 
 
 def bode_results(bode: BodePoints, common: Mapping[str, Any]) -> tuple[Result, ...]:
@@ -702,8 +737,8 @@ def bode_results(bode: BodePoints, common: Mapping[str, Any]) -> tuple[Result, .
         "gain_reference": "gain in dB relative to the low-frequency gain (5.5.5 a)",
         "interpolation": "linear in log10(f) between the two points around the crossing",
         "uncertainty_kind": "standard uncertainty: noise of the bracketing points through "
-        "the interpolation, and linear against quadratic/cubic interpolation (bandwidths); noise "
-        "of the peak point (gain peak)",
+        "the interpolation, and linear against quadratic/cubic interpolation (bandwidths); the "
+        "points' noise through the parabola (gain peak and its frequency)",
     }
     c3 = first_crossing(f, gdb, bode.gain_u_db, GAIN_LEVEL_DB)
     c90 = first_crossing(f, ph, bode.phase_u_deg, PHASE_LEVEL_DEG)
@@ -768,17 +803,30 @@ def bode_results(bode: BodePoints, common: Mapping[str, Any]) -> tuple[Result, .
         )
         return tuple(out)
     win = peak_window(gdb, i_pk)
-    f_pk, yv = _parabola_peak(f[win], gdb[win], i_pk - int(win.start))
+    pk = parabola_peak(f[win], gdb[win], bode.gain_u_db[win], i_pk - int(win.start))
     inputs["peak_points"] = int(win.stop - win.start)
+    inputs["peak_fitted"] = pk.fitted
+    yv = pk.gain_db
+    # Significance against the low-frequency gain: the noise of the peak point itself.
     u_pk = float(bode.gain_u_db[i_pk])
     inputs["local_maximum"] = True
     inputs["peak_point"] = {"f_hz": float(f[i_pk]), "gain_db": float(gdb[i_pk])}
     significant = not (np.isfinite(u_pk) and yv - 0.0 <= 2.0 * u_pk)
     out.append(
-        Result("gain_peak", "4.4.24", "5.5", yv, "dB", uncertainty=_finite(u_pk), inputs=inputs)
+        Result("gain_peak", "4.4.24", "5.5", yv, "dB", uncertainty=pk.u_gain_db, inputs=inputs)
     )
     if significant:
-        out.append(Result("gain_peak_frequency", "4.4.24", "5.5", f_pk, "Hz", inputs=inputs))
+        out.append(
+            Result(
+                "gain_peak_frequency",
+                "4.4.24",
+                "5.5",
+                pk.f_hz,
+                "Hz",
+                uncertainty=pk.u_f_hz,
+                inputs=inputs,
+            )
+        )
     else:
         out.append(
             _inconclusive(
