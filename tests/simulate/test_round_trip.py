@@ -165,6 +165,12 @@ def test_tilt_orthogonal() -> None:
     assert checked == ["g_sensitivity_orthogonal"]
 
 
+def test_frequency_response_chirp() -> None:
+    """A logarithmic chirp 1 Hz .. 2 fn (H1 = Pxy/Pxx) gives the same band and gain peak."""
+    checked = _direct("frequency_response", 15, GyroParams(), excitation="chirp")
+    assert set(checked) == {"bandwidth_3db", "bandwidth_90deg", "gain_peak", "gain_peak_frequency"}
+
+
 def test_static_noise_terms() -> None:
     """Q and K recovered from a gyro where both show within a 1 h record.
 

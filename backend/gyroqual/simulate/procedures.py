@@ -30,6 +30,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
+from scipy import signal
 
 from gyroqual.simulate.model import (
     FLICKER_PLATEAU,
@@ -842,6 +843,8 @@ def simulate_frequency_response(
     periods: int = 8,
     min_step_s: float = 1.0,
     settle_s: float = 0.2,
+    excitation: Literal["stepped_sine", "chirp"] = "stepped_sine",
+    chirp_s: float = 60.0,
     sample_rate_hz: float = 2000.0,
     dut: str = "SIM-0001",
 ) -> SimulatedRun:
@@ -850,7 +853,9 @@ def simulate_frequency_response(
     Each step holds at least ``periods`` periods and ``min_step_s`` (whole periods), after
     ``settle_s`` of the same sine for the response to settle; amplitude 1/10 of the range.
     ``ref`` is the reference rate sensor (applied rate plus white noise of
-    :data:`REF_SENSOR_NOISE_DPS`), ``rate`` the commanded rate. Truth: the -3 dB and -90 deg
+    :data:`REF_SENSOR_NOISE_DPS`), ``rate`` the commanded rate. With ``excitation="chirp"``
+    the rate is one logarithmic chirp over ``chirp_s`` from the lowest to the highest
+    frequency (conditions state the band as ``frequencies_hz = (f_lo, f_hi)``). Truth: the -3 dB and -90 deg
     frequencies and the gain peak of the implemented second-order response
     (:func:`~gyroqual.simulate.model.response_truth`).
     """
@@ -862,13 +867,19 @@ def simulate_frequency_response(
         else default_frequencies(p.natural_frequency_hz)
     )
     amp = amplitude_dps if amplitude_dps is not None else 0.1 * p.measurement_range_dps
-    parts: list[np.ndarray] = []
-    for f in freqs:
-        dur = settle_s + max(periods / f, math.ceil(min_step_s * f) / f)
-        k = round(dur * fs)
-        tt = np.arange(k) / fs
-        parts.append(amp * np.sin(2.0 * math.pi * f * tt))
-    rate = np.concatenate(parts)
+    if excitation == "chirp":
+        f_lo, f_hi = min(freqs), max(freqs)
+        tt = np.arange(round(chirp_s * fs)) / fs
+        rate = amp * signal.chirp(tt, f0=f_lo, t1=chirp_s, f1=f_hi, method="logarithmic", phi=-90)
+        freqs = [f_lo, f_hi]
+    else:
+        parts: list[np.ndarray] = []
+        for f in freqs:
+            dur = settle_s + max(periods / f, math.ceil(min_step_s * f) / f)
+            k = round(dur * fs)
+            tt = np.arange(k) / fs
+            parts.append(amp * np.sin(2.0 * math.pi * f * tt))
+        rate = np.concatenate(parts)
     n = rate.size
     t = np.arange(n) / fs
     inputs = Inputs(t_s=t, rate_dps=rate, temp_degc=p.t_base_degc)
@@ -878,9 +889,9 @@ def simulate_frequency_response(
     conditions = {
         "t_base_degc": p.t_base_degc,
         "v_base_v": p.v_base_v,
-        "excitation": "stepped_sine",
+        "excitation": excitation,
         "frequencies_hz": [float(f) for f in freqs],
-        "settle_time_s": settle_s,
+        "settle_time_s": settle_s if excitation == "stepped_sine" else None,
         "input_rate_dps": amp,
     }
     channels = {"t": t, "out": y, "ref": ref, "rate": rate}
