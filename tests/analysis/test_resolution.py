@@ -195,3 +195,31 @@ def test_moving_average_by_hand() -> None:
     assert_allclose(moving_average(np.array([1.0, 2]), 1), [1, 2])
     with pytest.raises(ValueError, match="k must be >= 1"):
         moving_average(np.array([1.0]), 0)
+
+
+def test_ratiometric_output_is_normalised_before_the_steps_are_read() -> None:
+    # An analogue ratiometric gyro (a = 0.0067 V/(deg/s), zero-rate output 2.5 V at VBASE =
+    # 5 V) whose supply alternates 4.9 / 5.1 V from step to step: the raw output moves by
+    # 2.5 V * 0.02 = 0.05 V (7.5 deg/s equivalent) with every step, far more than any rate
+    # increment. (31): y = yRAW * VBASE / VSUPPLY restores the quantised staircase exactly.
+    rec = staircase(INCREMENTS_DPS, NOISE_DPS)
+    n_step = int(STEP_S * FS_HZ)
+    vdd = np.repeat(np.resize([4.9, 5.1], 2 * len(INCREMENTS_DPS) + 1), n_step)
+    sensed = (rec["out"] - BIAS_LSB) / A_LSB  # the quantised rate plus noise, deg/s
+    raw = (2.5 + 0.0067 * sensed) * vdd / 5.0
+    dev = Device(output_unit="V", scale_factor=0.0067, ratiometric=True)
+    cond = Conditions(settle_time_s=1.0, resolution_filter_s=1.0, v_base_v=5.0)
+    res = analyze_resolution(
+        t_s=rec["t_s"], rate_dps=rec["rate_dps"], out=raw, vdd_v=vdd, conditions=cond, device=dev
+    )
+    (r,) = res.results
+    assert r.value == EXPECTED_DPS
+    assert r.inputs["ratiometric_normalisation"].startswith("y = yRAW * VBASE / Vsupply")
+    # Without the supply column the supply's 0.05 V moves with every increment (up with the
+    # rate, down with it back): every increment "responds" by about 7.5 / d, so the smallest
+    # one tested, 0.002 deg/s, passes: a wrong resolution, and inputs say why.
+    res = analyze_resolution(
+        t_s=rec["t_s"], rate_dps=rec["rate_dps"], out=raw, conditions=cond, device=dev
+    )
+    assert res.results[0].value == 0.002
+    assert "no vdd column" in res.results[0].inputs["ratiometric_normalisation"]
