@@ -7,7 +7,7 @@ HOST ?= 127.0.0.1
 PORT ?= 8000
 PYTEST_ARGS ?=
 
-.PHONY: install lint test demo serve worker bench migrate clean
+.PHONY: install lint test demo serve worker bench migrate clean frontend frontend-test
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -24,12 +24,32 @@ lint: $(STAMP)
 
 test: lint
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
+	$(MAKE) frontend-test
+
+# Browser frontend (frontend/, Node 20): npm ci when the lock file is newer than node_modules,
+# build when a source changed; FastAPI serves frontend/dist at /.
+FE := frontend
+FE_SOURCES := $(shell find $(FE)/src -type f 2>/dev/null) $(FE)/index.html $(FE)/vite.config.ts $(FE)/tsconfig.json
+
+$(FE)/node_modules/.package-lock.json: $(FE)/package-lock.json $(FE)/package.json
+	cd $(FE) && npm ci --no-audit --no-fund --loglevel=error
+	touch $@
+
+$(FE)/dist/index.html: $(FE)/node_modules/.package-lock.json $(FE_SOURCES)
+	cd $(FE) && npm run --silent build
+
+frontend: $(FE)/dist/index.html
+
+# Vitest unit tests, then the e2e suite in Debian's Chromium against a seeded temporary app.
+frontend-test: $(STAMP) frontend
+	cd $(FE) && npx vitest run
+	node tests/e2e/run.mjs
 
 migrate: $(STAMP)
 	$(BIN)/gyroqual migrate
 
 # Embedded default: SQLite under var/, tasks in-process, demo campaign seeded.
-demo: $(STAMP)
+demo: $(STAMP) frontend
 	mkdir -p var
 	$(BIN)/gyroqual migrate
 	$(BIN)/gyroqual seed-demo
