@@ -102,9 +102,13 @@ export function LotPage() {
           {campaigns.data.items.map((c) => (
             <li key={c.id}>
               <strong>{c.code}</strong> <span className={`state state-${c.status}`}>{c.status}</span> — plan{" "}
-              <Link to={`/plans/${c.plan_id}`}>#{c.plan_id}</Link>, created {formatDate(c.created_at)}
+              <Link to={`/plans/${c.plan_id}`}>
+                {c.plan_name || `#${c.plan_id}`}
+                {c.plan_version ? ` v${c.plan_version}` : ""}
+              </Link>
+              , created {formatDate(c.created_at)}
               {c.notes ? <span className="sub"> — {c.notes}</span> : null}{" "}
-              <Link className="action" to={`/runs/upload?campaign=${c.id}`}>
+              <Link className="action no-print" to={`/runs/upload?campaign=${c.id}`}>
                 Upload runs for this campaign
               </Link>
             </li>
