@@ -2,8 +2,9 @@
 
 :func:`compute_dut_service` computes the characteristics that need several runs of one DUT:
 the scale factor variation with temperature and its coefficient (IEC 62047-20 5.1.3.3 (4),
-5.1.3.4 (6)) from rate sweeps at several temperatures at VBASE, and the ratiometric error
-for scale factor (5.1.3.5 (7)) from rate sweeps at several supply voltages at TBASE. The
+5.1.3.4 (6)) from rate sweeps at several temperatures at VBASE, the ratiometric error
+for scale factor (5.1.3.5 (7)) from rate sweeps at several supply voltages at TBASE, and
+the linear g sensitivity (5.3.3.8) from the parallel and orthogonal tilt runs. The
 sweeps used are the latest valid attempts; each sweep's temperature and supply are the means
 of its ``temp`` and ``vdd`` channels (else its conditions). The results are stored DUT-level
 (``run_id`` NULL), versioned; ``inputs`` name the source results (id and version), and an
@@ -11,8 +12,8 @@ unchanged source set adds nothing.
 
 :func:`process_run` is the one function a task calls for an accepted run: analyse it, and
 when it is a rate sweep (a new measured scale factor) re-analyse the DUT's runs that
-converted their output with another scale factor, recompute the DUT-level results, then
-re-judge the DUT. Nothing here commits.
+converted their output with another scale factor; after a sweep or a tilt run recompute the
+DUT-level results; then re-judge the DUT. Nothing here commits.
 """
 
 from __future__ import annotations
@@ -25,10 +26,11 @@ from typing import Any
 import numpy as np
 from sqlalchemy.orm import Session
 
+from gyroqual.analysis.bias import combine_g_sensitivity
 from gyroqual.analysis.procedures import ALGORITHM_VERSION
 from gyroqual.analysis.results import Result
 from gyroqual.analysis.scale_factor import scale_factor_over_temperature, scale_factor_ratiometric
-from gyroqual.domain.analysis.judging import chosen_runs, judge_dut_service
+from gyroqual.domain.analysis.judging import chosen_runs, judge_dut_service, result_of
 from gyroqual.domain.analysis.service import (
     AnalyzeOutcome,
     analyze_run_service,
@@ -173,6 +175,30 @@ def dut_level_results(points: list[SweepPoint]) -> tuple[list[Result], list[Swee
     return out, sorted(used.values(), key=lambda p: p.run_id)
 
 
+def g_sensitivity(session: Session, *, dut_id: int) -> tuple[Result | None, list[dict[str, int]]]:
+    """``g_sensitivity`` (4.4.16, 5.3.3.8) from the DUT's latest parallel and orthogonal
+    tilt runs (``bias.combine_g_sensitivity``: the greater magnitude; inconclusive, with the
+    other as a lower bound, when one orientation is missing); None without any tilt result."""
+    runs, _ = runs_repo.list_runs(session, dut_id=dut_id, kind="tilt", limit=100_000)
+    found: dict[str, ResultRow] = {}
+    for run in sorted(chosen_runs(runs), key=lambda r: r.id):
+        for r in results_repo.current_for_run(session, run_id=run.id):
+            if r.key in ("g_sensitivity_parallel", "g_sensitivity_orthogonal"):
+                found[r.key] = r
+    if not found:
+        return None, []
+    par, orth = found.get("g_sensitivity_parallel"), found.get("g_sensitivity_orthogonal")
+    res = combine_g_sensitivity(
+        parallel=None if par is None else result_of(par),
+        orthogonal=None if orth is None else result_of(orth),
+    )
+    srcs = [
+        {"run_id": int(r.run_id or 0), "result_id": r.id, "version": r.version}
+        for r in found.values()
+    ]
+    return res, srcs
+
+
 def compute_dut_service(
     *, session: Session, dut_id: int, now: datetime | None = None
 ) -> list[ResultRow]:
@@ -189,6 +215,10 @@ def compute_dut_service(
     sources = [
         {"run_id": p.run_id, "result_id": p.result_id, "version": p.result_version} for p in used
     ]
+    g, g_sources = g_sensitivity(session, dut_id=dut_id)
+    if g is not None:
+        results.append(g)
+        sources += g_sources
     current = list(results_repo.current_for_dut(session, dut_id=dut_id, dut_level_only=True))
     if (
         current
@@ -274,6 +304,7 @@ def process_run(
         for other in _stale_conversions(session, dut_id=run.dut_id, exclude=run.id):
             analyze_run_service(session=session, run_id=other.id, force=True, now=now)
             reanalysed.append(other.id)
+    if outcome.status == "analyzed" and run.kind in ("rate_sweep", "tilt"):
         n_dut = len(compute_dut_service(session=session, dut_id=run.dut_id, now=now))
     verdict = judge_dut_service(session=session, dut_id=run.dut_id, rule=rule, now=now)
     return ProcessOutcome(outcome, tuple(reanalysed), n_dut, verdict)

@@ -76,27 +76,33 @@ def result_of(row: ResultRow) -> Result:
     )
 
 
-def measurement_key(run: Run) -> tuple[str, int | None, float | None, float | None]:
-    """What makes two runs attempts of one measurement: kind, plan measurement, and the
-    chamber temperature / supply level of a multi-level measurement (``ambient_temp_degc``,
-    ``nominal_supply_v`` of the run's conditions; Table 5 T1..T(m+1), V1..V(p+1))."""
+MeasurementKey = tuple[str, int | None, float | None, float | None, str | None]
+
+
+def measurement_key(run: Run) -> MeasurementKey:
+    """What makes two runs attempts of one measurement: kind, plan measurement, the chamber
+    temperature / supply level of a multi-level measurement (``ambient_temp_degc``,
+    ``nominal_supply_v`` of the run's conditions; Table 5 T1..T(m+1), V1..V(p+1)) and the
+    set-up of a tilt run (``gravity_orientation``, 5.3.4.5: parallel and orthogonal)."""
     cond = run.conditions or {}
 
     def level(name: str) -> float | None:
         v = cond.get(name)
         return None if v is None else round(float(v), 2)
 
+    orientation = cond.get("gravity_orientation")
     return (
         run.kind,
         run.plan_measurement_id,
         level("ambient_temp_degc"),
         level("nominal_supply_v"),
+        None if orientation is None else str(orientation),
     )
 
 
 def chosen_runs(runs: Sequence[Run], attempts: Attempts = "latest") -> list[Run]:
     """Per measurement (:func:`measurement_key`) the latest (or first) analysed attempt."""
-    groups: dict[tuple[str, int | None, float | None, float | None], list[Run]] = {}
+    groups: dict[MeasurementKey, list[Run]] = {}
     for r in runs:
         if r.status == "analyzed":
             groups.setdefault(measurement_key(r), []).append(r)
