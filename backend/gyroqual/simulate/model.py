@@ -50,6 +50,12 @@ class GyroParams:
 
     Units are in the names; ``_out`` means the output unit (``output_unit``). Fractions are
     plain ratios (0.01 = 1 %).
+
+    The defaults sit among the category-2 parts of ``shared/reference/datasheets.md``: range
+    +/-300 deg/s (SCH16T), ARW 0.15 deg/sqrt(h) (ADIS16470 0.34, STIM300 0.15), bias
+    instability 6 deg/h (ADIS16470 8), bias tempco 0.004 (deg/s)/degC (ICM-42688-P 0.005),
+    g sensitivity 0.02 (deg/s)/g (ADIS16470 0.015, SCH16T 0.059), cross axis 1.2 % (ICM
+    +/-1.25 %), start-up about 0.2 s (SCH16T 250 ms max), -3 dB band 109 Hz.
     """
 
     # Output (3.3, 4.4.2, 4.4.10)
@@ -157,6 +163,15 @@ class GyroParams:
     @property
     def rate_random_walk_dps_per_sqrt_s(self) -> float:
         return self.rate_random_walk_deg_per_h_per_sqrt_h / 3600.0 / 60.0
+
+    @property
+    def stated_frequency_band_hz(self) -> float:
+        """The datasheet's frequency band (4.4.23, a min spec): the -3 dB band of the
+        continuous second-order response, wn sqrt(1 - 2 z^2 + sqrt((1 - 2 z^2)^2 + 1)),
+        rounded down to 10 Hz."""
+        z2 = 1.0 - 2.0 * self.damping**2
+        f3 = self.natural_frequency_hz * math.sqrt(z2 + math.sqrt(z2**2 + 1.0))
+        return max(10.0 * math.floor(f3 / 10.0), 1.0)
 
     def allan_variance_dps2(self, tau_s: np.ndarray) -> np.ndarray:
         """Theoretical Allan variance (deg/s)^2 of the noise terms (IEEE 952 C.1 to C.5)."""

@@ -103,6 +103,7 @@ def _device(p: GyroParams) -> dict[str, Any]:
         "nominal_bias": p.zero_rate_output_out,
         "ratiometric": p.ratiometric,
         "measurement_range_dps": p.measurement_range_dps,
+        "frequency_band_hz": p.stated_frequency_band_hz,
     }
 
 
@@ -492,7 +493,7 @@ def simulate_static(
             "deg/s",
             "(nominal bias - datasheet nominal bias) / a (25)",
         ),
-        **noise_truth(p, data_length_s, fs, None),
+        **noise_truth(p, data_length_s, fs, p.stated_frequency_band_hz),
     }
     meta = _meta(p, "static", conditions, dut)
     return SimulatedRun("static", channels, meta, truth, fs, 0, {"earth_rate_dps": earth})
