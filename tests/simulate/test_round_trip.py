@@ -465,3 +465,37 @@ def test_cli_options_and_dut(tmp_path: Path, capsys: pytest.CaptureFixture[str])
     assert set(truth["results"]) == {"g_sensitivity_orthogonal"}
     assert main([*argv, "--option", "speed=3"]) == 2
     assert "unknown option(s) ['speed']" in capsys.readouterr().err
+
+
+def test_cli_gzip_and_parquet_give_the_csv_results(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The same run as CSV, gzip CSV and Parquet analyses to identical results."""
+    import gzip
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    out = tmp_path / "run"
+    assert main(["simulate", "cross_axis", "--seed", "9", "--out", str(out)]) == 0
+    capsys.readouterr()
+    csv_path = out / "run.csv"
+    (out / "run.csv.gz").write_bytes(gzip.compress(csv_path.read_bytes()))
+    run = simulate("cross_axis", seed=9)
+    axis = pa.array(["xyz"[int(v)] for v in run.channels["axis"]])
+    table = pa.table(
+        {
+            "t": run.channels["t"],
+            "rate": run.channels["rate"],
+            "axis": axis,
+            "out": run.channels["out"],
+        }
+    )
+    pq.write_table(table, out / "run.parquet")
+    values = []
+    for name in ("run.csv", "run.csv.gz", "run.parquet"):
+        assert main(["analyze", str(out / name), "--meta", str(out / "meta.json")]) == 0
+        obj = json.loads(capsys.readouterr().out)
+        values.append({(r["key"], r.get("qualifier")): r["value"] for r in obj["results"]})
+    assert values[0] == values[1] == values[2]
+    assert values[0][("cross_axis_kx", None)] is not None
