@@ -1,0 +1,202 @@
+"""Campaign matrix, re-judging after a limit change, and golden-unit trends (issue 4).
+
+:func:`campaign_matrix` is DUT x plan measurement of a campaign; each cell is one of
+``pending`` (no run), ``uploaded`` (received or queued), ``analyzing``, ``pass``, ``fail``,
+``error`` (the analysis failed) and, extending the issue's list, ``inconclusive`` (analysed,
+nothing failed, but an item the measurement produces could not be decided), with the run
+(latest attempt), its attempts and the ids of the current results and verdicts behind the
+cell. The items of a cell are the catalogue items its run kind measures
+(IEC 62047-20 Table 4, ``items_for_kind``) that have a verdict.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field, replace
+from datetime import datetime
+from typing import Literal
+
+from sqlalchemy.orm import Session
+
+from gyroqual.domain.analysis.judging import judge_dut_service
+from gyroqual.domain.catalogue.items import items_for_kind
+from gyroqual.domain.errors import NotFound
+from gyroqual.domain.verdicts import DecisionRule, DutVerdict
+from gyroqual.persistence.models import Run
+from gyroqual.persistence.repositories import campaigns as campaigns_repo
+from gyroqual.persistence.repositories import duts as duts_repo
+from gyroqual.persistence.repositories import plans as plans_repo
+from gyroqual.persistence.repositories import results as results_repo
+from gyroqual.persistence.repositories import runs as runs_repo
+from gyroqual.persistence.repositories import verdicts as verdicts_repo
+
+CellState = Literal["pending", "uploaded", "analyzing", "pass", "fail", "error", "inconclusive"]
+CELL_STATES: tuple[CellState, ...] = (
+    "pending",
+    "uploaded",
+    "analyzing",
+    "pass",
+    "fail",
+    "error",
+    "inconclusive",
+)
+
+
+@dataclass(frozen=True)
+class MatrixCell:
+    """One DUT x plan measurement cell."""
+
+    dut_id: int
+    plan_measurement_id: int
+    state: CellState
+    run_id: int | None = None
+    attempts: tuple[int, ...] = ()
+    """Run ids of every attempt, oldest first."""
+    result_ids: tuple[int, ...] = ()
+    verdict_ids: tuple[int, ...] = ()
+    items: tuple[str, ...] = ()
+    error: str | None = None
+
+
+@dataclass(frozen=True)
+class CampaignMatrix:
+    campaign_id: int
+    dut_ids: tuple[int, ...]
+    plan_measurement_ids: tuple[int, ...]
+    cells: tuple[MatrixCell, ...] = field(default_factory=tuple)
+
+    def cell(self, dut_id: int, plan_measurement_id: int) -> MatrixCell:
+        for c in self.cells:
+            if c.dut_id == dut_id and c.plan_measurement_id == plan_measurement_id:
+                return c
+        raise KeyError((dut_id, plan_measurement_id))
+
+
+def _cell(session: Session, dut_id: int, pm_id: int, kind: str, runs: Sequence[Run]) -> MatrixCell:
+    mine = sorted(
+        (r for r in runs if r.plan_measurement_id == pm_id), key=lambda r: (r.attempt, r.id)
+    )
+    if not mine:
+        return MatrixCell(dut_id, pm_id, "pending")
+    latest = mine[-1]
+    base = MatrixCell(
+        dut_id, pm_id, "pending", run_id=latest.id, attempts=tuple(r.id for r in mine)
+    )
+    if latest.status in ("received", "queued"):
+        return replace(base, state="uploaded")
+    if latest.status == "analyzing":
+        return replace(base, state="analyzing")
+    if latest.status == "failed":
+        return replace(base, state="error", error=latest.error_message)
+    results = results_repo.current_for_run(session, run_id=latest.id)
+    result_ids = {r.id for r in results}
+    codes = {i.code for i in items_for_kind(kind)}
+    verdicts = [
+        v
+        for v in verdicts_repo.current_for_dut(session, dut_id=dut_id)
+        if v.item in codes and (v.result_id is None or v.result_id in result_ids)
+    ]
+    states = {v.verdict for v in verdicts}
+    state: CellState
+    if "fail" in states:
+        state = "fail"
+    elif states & {"inconclusive", "not_measured"}:
+        state = "inconclusive"
+    else:
+        state = "pass"
+    return replace(
+        base,
+        state=state,
+        result_ids=tuple(sorted(result_ids)),
+        verdict_ids=tuple(v.id for v in verdicts),
+        items=tuple(sorted({v.item for v in verdicts})),
+    )
+
+
+def campaign_matrix(*, session: Session, campaign_id: int) -> CampaignMatrix:
+    """DUT x plan measurement of a campaign (see module doc).
+
+    Raises
+    ------
+    NotFound
+        No such campaign (or its plan).
+    """
+    campaign = campaigns_repo.get(session, campaign_id)
+    if campaign is None:
+        raise NotFound(f"campaign {campaign_id} not found", field="campaign_id")
+    plan = plans_repo.get(session, campaign.plan_id)
+    if plan is None:
+        raise NotFound(f"campaign {campaign_id}: plan {campaign.plan_id} not found")
+    duts, _ = duts_repo.list_all(session, lot_id=campaign.lot_id, limit=100_000)
+    cells = []
+    for dut in duts:
+        runs, _ = runs_repo.list_runs(session, dut_id=dut.id, limit=100_000)
+        for pm in plan.measurements:
+            cells.append(_cell(session, dut.id, pm.id, pm.kind, runs))
+    return CampaignMatrix(
+        campaign_id=campaign.id,
+        dut_ids=tuple(d.id for d in duts),
+        plan_measurement_ids=tuple(pm.id for pm in plan.measurements),
+        cells=tuple(cells),
+    )
+
+
+def rejudge_model(
+    *,
+    session: Session,
+    model_id: int,
+    rule: DecisionRule = "simple",
+    closed_lot_ids: Iterable[int] = (),
+    now: datetime | None = None,
+) -> dict[int, DutVerdict]:
+    """Re-judge the DUTs of a model after a datasheet limit change (a new limit version).
+
+    DUTs of the lots in ``closed_lot_ids`` (signed or closed lots; the caller decides) keep
+    their verdicts; every other DUT of the model is judged against the current limits and
+    its changed verdicts stored. Returns the DUT verdicts by DUT id.
+    """
+    closed = set(closed_lot_ids)
+    duts, _ = duts_repo.list_all(session, model_id=model_id, limit=100_000)
+    return {
+        d.id: judge_dut_service(session=session, dut_id=d.id, rule=rule, now=now)
+        for d in duts
+        if d.lot_id not in closed
+    }
+
+
+@dataclass(frozen=True)
+class GoldenPoint:
+    """One current result of a golden (reference) unit, for the station check trend."""
+
+    dut_id: int
+    run_id: int | None
+    station_id: int | None
+    created_at: datetime
+    value: float
+    unit: str
+
+
+def golden_trend(*, session: Session, model_id: int, key: str) -> list[GoldenPoint]:
+    """The ``key`` results (ok, every version not superseded, every attempt) of the model's
+    golden units in time order: the trend that checks the station (issue 4 "Retests")."""
+    duts, _ = duts_repo.list_all(session, model_id=model_id, limit=100_000)
+    out = []
+    for d in duts:
+        if not d.golden:
+            continue
+        runs = {r.id: r for r in runs_repo.list_runs(session, dut_id=d.id, limit=100_000)[0]}
+        for r in results_repo.current_for_dut(session, dut_id=d.id):
+            if r.key != key or r.status != "ok" or r.value is None:
+                continue
+            run = runs.get(r.run_id) if r.run_id is not None else None
+            out.append(
+                GoldenPoint(
+                    dut_id=d.id,
+                    run_id=r.run_id,
+                    station_id=None if run is None else run.station_id,
+                    created_at=run.created_at if run is not None else r.created_at,
+                    value=float(r.value),
+                    unit=r.unit,
+                )
+            )
+    return sorted(out, key=lambda p: (p.created_at, p.run_id or 0))

@@ -1,0 +1,139 @@
+"""Campaign matrix, re-judging after a limit change, golden-unit trend (on both backends)."""
+
+from __future__ import annotations
+
+from datetime import UTC, date, datetime, timedelta
+from pathlib import Path
+
+import pytest
+from sqlalchemy.orm import Session
+
+from gyroqual.cli.simulate import write_run_csv
+from gyroqual.domain.analysis.dut import process_run
+from gyroqual.domain.analysis.matrix import campaign_matrix, golden_trend, rejudge_model
+from gyroqual.domain.errors import NotFound
+from gyroqual.domain.runs.service import ingest_run
+from gyroqual.persistence.models import (
+    Campaign,
+    DatasheetLimit,
+    Dut,
+    GyroModel,
+    Lot,
+    PlanMeasurement,
+    TestPlan,
+)
+from gyroqual.persistence.repositories import runs as runs_repo
+from gyroqual.persistence.repositories import verdicts as verdicts_repo
+from gyroqual.settings import Settings
+from gyroqual.simulate.procedures import simulate
+
+# The default virtual gyro's sweep: initial scale factor variation +1.72 % (simulator truth)
+
+
+def _setup(session: Session):  # type: ignore[no-untyped-def]
+    model = GyroModel(part_number="SIM-M", manufacturer="Virtual", iec_category=2, output_kind="V")
+    session.add(model)
+    session.flush()
+    lot = Lot(model_id=model.id, lot_code="L-M", size=3)
+    plan = TestPlan(name="qual", model_id=model.id, version=1)
+    session.add_all([lot, plan])
+    session.flush()
+    duts = [
+        Dut(model_id=model.id, lot_id=lot.id, serial_number=s, golden=(s == "G-1"))
+        for s in ("A-1", "A-2", "G-1")
+    ]
+    sweep = PlanMeasurement(
+        plan_id=plan.id, ordinal=1, kind="rate_sweep", label="sweep", conditions={}
+    )
+    static = PlanMeasurement(plan_id=plan.id, ordinal=2, kind="static", label="bias", conditions={})
+    campaign = Campaign(code="C-M", plan_id=plan.id, lot_id=lot.id, status="active")
+    limit = DatasheetLimit(
+        model_id=model.id,
+        item_code="4.4.3",
+        min=-1.0,
+        max=1.0,
+        unit="%",
+        effective_from=date(2025, 1, 1),
+    )
+    session.add_all([*duts, sweep, static, campaign, limit])
+    session.flush()
+    return model, lot, duts, sweep, static, campaign, limit
+
+
+def _upload(session: Session, settings: Settings, tmp: Path, serial: str, seed: int) -> int:
+    sim = simulate("rate_sweep", seed=seed, dut=serial)
+    meta = dict(sim.meta, campaign="C-M")
+    path = tmp / f"{serial}_{seed}.csv"
+    write_run_csv(sim, path)
+    run, _ = ingest_run(
+        session=session, settings=settings, upload_path=path, filename=path.name, meta=meta
+    )
+    return run.id
+
+
+def test_matrix_states(session: Session, settings: Settings, tmp_path: Path) -> None:
+    _, _, duts, sweep, static, campaign, _ = _setup(session)
+    a1, a2, g1 = duts
+    r1 = _upload(session, settings, tmp_path, "A-1", 1)
+    process_run(session=session, run_id=r1)  # +1.72 % outside +/-1 %: 4.4.3 fails
+    _upload(session, settings, tmp_path, "A-2", 2)  # stored, not analysed yet
+    r3 = _upload(session, settings, tmp_path, "G-1", 3)
+    bad = runs_repo.get(session, r3)
+    assert bad is not None
+    bad.conditions = {**bad.conditions, "settle_time_s": -1.0}  # the analysis rejects it
+    session.flush()
+    process_run(session=session, run_id=r3)
+    m = campaign_matrix(session=session, campaign_id=campaign.id)
+    assert m.dut_ids == (a1.id, a2.id, g1.id) and m.plan_measurement_ids == (sweep.id, static.id)
+    c = m.cell(a1.id, sweep.id)
+    assert (c.state, c.run_id, c.items) == ("fail", r1, ("4.4.3",))
+    assert c.result_ids and len(c.verdict_ids) == 1
+    assert m.cell(a1.id, static.id).state == "pending"
+    assert m.cell(a2.id, sweep.id).state == "uploaded"
+    err = m.cell(g1.id, sweep.id)
+    assert err.state == "error" and "settle_time_s" in (err.error or "")
+    with pytest.raises(NotFound):
+        campaign_matrix(session=session, campaign_id=10**9)
+
+
+def test_rejudge_open_lots_only(session: Session, settings: Settings, tmp_path: Path) -> None:
+    model, lot, duts, sweep, _, campaign, limit = _setup(session)
+    r1 = _upload(session, settings, tmp_path, "A-1", 1)
+    process_run(session=session, run_id=r1)
+    # the vendor widens 4.4.3 to +/-2.5 % (version 2): +1.72 % passes
+    limit.superseded_at = datetime.now(UTC) - timedelta(seconds=1)
+    session.add(
+        DatasheetLimit(
+            model_id=model.id,
+            item_code="4.4.3",
+            min=-2.5,
+            max=2.5,
+            unit="%",
+            version=2,
+            effective_from=date(2026, 1, 1),
+        )
+    )
+    session.flush()
+    # a closed (signed) lot keeps its verdicts
+    assert rejudge_model(session=session, model_id=model.id, closed_lot_ids=[lot.id]) == {}
+    (v,) = verdicts_repo.current_for_dut(session, dut_id=duts[0].id)
+    assert (v.verdict, v.limit_version) == ("fail", 1)
+    out = rejudge_model(session=session, model_id=model.id)
+    assert set(out) == {d.id for d in duts}
+    (v,) = verdicts_repo.current_for_dut(session, dut_id=duts[0].id)
+    assert (v.verdict, v.limit_version) == ("pass", 2)
+    m = campaign_matrix(session=session, campaign_id=campaign.id)
+    assert m.cell(duts[0].id, sweep.id).state == "pass"
+
+
+def test_golden_trend(session: Session, settings: Settings, tmp_path: Path) -> None:
+    model, _, duts, *_ = _setup(session)
+    for seed in (5, 6):
+        process_run(session=session, run_id=_upload(session, settings, tmp_path, "G-1", seed))
+    process_run(session=session, run_id=_upload(session, settings, tmp_path, "A-1", 7))
+    trend = golden_trend(session=session, model_id=model.id, key="scale_factor")
+    # the golden unit's two sweeps, not A-1's; each slope within 0.1 % of the true 0.006714
+    assert [p.dut_id for p in trend] == [duts[2].id, duts[2].id]
+    assert all(
+        p.unit == "V/(deg/s)" and p.value == pytest.approx(0.0067135, rel=1e-3) for p in trend
+    )
