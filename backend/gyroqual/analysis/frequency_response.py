@@ -499,14 +499,8 @@ def chirp_bode(
     seg = nperseg if nperseg is not None else max(16, n // 8)
     if seg > n:
         raise ValueError(f"nperseg ({seg}) exceeds the record length ({n} samples)")
-    kw: dict[str, Any] = {"fs": fs, "nperseg": seg, "window": "cosine", "detrend": "constant"}
-    freq, pxx = signal.welch(ref_dps, **kw)
-    _, pyy = signal.welch(out_dps, **kw)
-    _, pxy = signal.csd(ref_dps, out_dps, **kw)
+    freq, pxx, h, coh = _h1(ref_dps, out_dps, fs, seg)
     n_d = 1 + (n - seg) // (seg - seg // 2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        h = pxy / pxx
-        coh = np.abs(pxy) ** 2 / (pxx * pyy)
     keep = (freq > 0) & (pxx >= EXCITED_BELOW_MAX * float(np.max(pxx))) & np.isfinite(coh)
     if band_hz is not None:
         keep &= (freq >= band_hz[0]) & (freq <= band_hz[1])
@@ -532,6 +526,24 @@ def chirp_bode(
         )
     f, g, c = freq[keep], h[keep], coh[keep]
     rel_u = np.sqrt(1.0 - np.minimum(c, 1.0)) / (np.sqrt(c) * math.sqrt(2.0 * n_d))
+    # Systematic part: H1 along a sweep depends on the segmenting (window leakage, the sweep
+    # within a segment). The same estimate with half the segment length, interpolated onto
+    # these bins, differs from this one by about that much: taken as a standard uncertainty.
+    sys_db = np.zeros(f.size)
+    sys_deg = np.zeros(f.size)
+    if seg // 2 >= 16:
+        freq2, _, h2, _ = _h1(ref_dps, out_dps, fs, seg // 2)
+        ok2 = np.isfinite(h2)
+        h2i = np.interp(f, freq2[ok2], h2[ok2].real) + 1j * np.interp(f, freq2[ok2], h2[ok2].imag)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = g / h2i
+        sys_db = np.abs(20.0 * np.log10(np.abs(ratio)))
+        sys_deg = np.abs(np.degrees(np.angle(ratio)))
+        sys_db[~np.isfinite(sys_db)] = np.inf
+        sys_deg[~np.isfinite(sys_deg)] = np.inf
+        record["systematic"] = (
+            "difference to the H1 estimate with nperseg // 2, interpolated onto these bins"
+        )
     # The reference octave starts at the lowest kept bin that is well excited (reference PSD
     # within 10 dB of its maximum): the bins just below a sweep's start hold window leakage
     # and the start transient, coherent but not the steady response.
@@ -540,18 +552,41 @@ def chirp_bode(
     ref_sel = (f >= f_a) & (f <= 2.0 * f_a)
     g0 = float(np.median(np.abs(g[ref_sel])))
     ph0 = float(np.angle(np.mean(g[ref_sel])))
-    gain_u = _DB_PER_NEPER * rel_u
+    gain_u = np.hypot(_DB_PER_NEPER * rel_u, sys_db)
+    phase_u = np.hypot(np.degrees(rel_u), sys_deg)
+    # The reference octave's own uncertainty: its random part averages over its bins, its
+    # systematic part does not.
+    n_ref = int(np.count_nonzero(ref_sel))
+    u_ref = math.hypot(
+        float(np.median(_DB_PER_NEPER * rel_u[ref_sel])) / math.sqrt(n_ref),
+        float(np.median(sys_db[ref_sel])),
+    )
+    record["reference_u_db"] = u_ref
     return _bode(
         f,
         g,
-        gain_u,
-        np.degrees(rel_u),
+        np.hypot(gain_u, u_ref),
+        phase_u,
         c,
         reference_gain=g0,
         reference_phase=ph0,
         reference_band=(float(f[ref_sel][0]), float(f[ref_sel][-1])),
         inputs=record,
     )
+
+
+def _h1(
+    x: np.ndarray, y: np.ndarray, fs: float, seg: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Welch (sine window, 50 % overlap) frequencies, Pxx, H1 = Pxy / Pxx and coherence."""
+    kw: dict[str, Any] = {"fs": fs, "nperseg": seg, "window": "cosine", "detrend": "constant"}
+    freq, pxx = signal.welch(x, **kw)
+    _, pyy = signal.welch(y, **kw)
+    _, pxy = signal.csd(x, y, **kw)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        h = pxy / pxx
+        coh = np.abs(pxy) ** 2 / (pxx * pyy)
+    return freq, pxx, h, coh
 
 
 def _bode(
@@ -807,14 +842,16 @@ def bode_results(bode: BodePoints, common: Mapping[str, Any]) -> tuple[Result, .
     inputs["peak_points"] = int(win.stop - win.start)
     inputs["peak_fitted"] = pk.fitted
     yv = pk.gain_db
-    # Significance against the low-frequency gain: the noise of the peak point itself.
+    # The fit averages the points' independent noise, but not the parts they share (the
+    # low-frequency reference, a chirp's systematic error): the peak gain is not known better
+    # than the peak point itself. The same serves the significance against 0 dB.
     u_pk = float(bode.gain_u_db[i_pk])
+    candidates = [v for v in (pk.u_gain_db, _finite(u_pk)) if v is not None]
+    u_gain = max(candidates) if candidates else None
     inputs["local_maximum"] = True
     inputs["peak_point"] = {"f_hz": float(f[i_pk]), "gain_db": float(gdb[i_pk])}
     significant = not (np.isfinite(u_pk) and yv - 0.0 <= 2.0 * u_pk)
-    out.append(
-        Result("gain_peak", "4.4.24", "5.5", yv, "dB", uncertainty=pk.u_gain_db, inputs=inputs)
-    )
+    out.append(Result("gain_peak", "4.4.24", "5.5", yv, "dB", uncertainty=u_gain, inputs=inputs))
     if significant:
         out.append(
             Result(
