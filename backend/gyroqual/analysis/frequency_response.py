@@ -477,9 +477,10 @@ def chirp_bode(
     0.1 dB near a resonance; with the sine window the ripple cancels. Bins are kept when
     excited (Pxx within 30 dB of its maximum), inside ``band_hz`` when given, and coherent
     (|Pxy|^2 / (Pxx Pyy) >= 0.9). Standard
-    uncertainties from the coherence (Bendat and Piersol, random error of H1):
+    uncertainties: the random error of H1 from the coherence (Bendat and Piersol),
     relative u(|G|) = u(arg G) [rad] = sqrt(1 - g^2) / (|g| sqrt(2 n_d)), n_d = number of
-    segments. The low-frequency reference gain is the median |G| over an octave of kept bins
+    segments, combined with a systematic part, the difference to the same estimate with
+    half the segment length, and with the reference octave's own uncertainty. The low-frequency reference gain is the median |G| over an octave of kept bins
     from the lowest one whose reference PSD is within 10 dB of its maximum (so that poorly
     excited bins at the edge of the sweep do not shift the whole curve). The chirp should dwell long enough at its
     lowest frequencies (a logarithmic chirp does; a fast linear one spends less than a period
