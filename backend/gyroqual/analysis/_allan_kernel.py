@@ -238,3 +238,66 @@ def lag1_autocorrelation_detrended(x: np.ndarray, m: int) -> float:  # pragma: n
     if den == 0.0:
         return np.nan
     return num / den
+
+
+@njit(cache=True, fastmath=False, nogil=True)
+def lag1_autocorrelation_fused(
+    x: np.ndarray, m: int, order: int, detrend: bool
+) -> float:  # pragma: no cover
+    """Lag-1 autocorrelation as :func:`lag1_autocorrelation` (``detrend`` False) or
+    :func:`lag1_autocorrelation_detrended` (``order`` 1, ``detrend`` True), in ONE pass.
+
+    The series ``z`` (the order-th difference of the phase decimated by m) is streamed once
+    and its raw moments accumulated; the residual sums follow from the least-squares
+    identities ``sum r^2 = sum z^2 - c sum z - b sum k z`` (line ``c + b k``; ``b = 0`` for a
+    mean only) and the matching expansion of ``sum r_k r_{k+1}``. The phase has its mean
+    rate removed, so the moments are small and the identities lose no significant digit for
+    noise identification. NaN when fewer than 3 values.
+    """
+    n = (x.size - 1) // m + 1 - order
+    if n < 3:
+        return np.nan
+    s = 0.0  # sum z
+    t = 0.0  # sum k z
+    q = 0.0  # sum z^2
+    p = 0.0  # sum z_k z_{k+1}
+    z0 = 0.0
+    prev = 0.0
+    for k in range(n):
+        if order == 1:
+            z = x[(k + 1) * m] - x[k * m]
+        elif order == 2:
+            z = x[(k + 2) * m] - 2.0 * x[(k + 1) * m] + x[k * m]
+        else:
+            z = x[(k + 3) * m] - 3.0 * x[(k + 2) * m] + 3.0 * x[(k + 1) * m] - x[k * m]
+        if k == 0:
+            z0 = z
+        else:
+            p += prev * z
+        s += z
+        t += k * z
+        q += z * z
+        prev = z
+    zl = prev  # z_{n-1}
+    nf = float(n)
+    if detrend:
+        kbar = (nf - 1.0) / 2.0
+        skk = nf * (nf * nf - 1.0) / 12.0
+        b = (t - kbar * s) / skk
+        c = s / nf - b * kbar
+    else:
+        b = 0.0
+        c = s / nf
+    ssr = q - c * s - b * t
+    # sum_{k<n-1} r_k r_{k+1} with r_k = z_k - c - b k
+    s_lo = s - zl  # sum_{k<n-1} z_k
+    s_hi = s - z0  # sum_{k<n-1} z_{k+1}
+    t_hi = t - s + z0  # sum_{k<n-1} k z_{k+1}
+    t_lo = (t - (nf - 1.0) * zl) + s_lo  # sum_{k<n-1} (k+1) z_k
+    lines = (
+        (nf - 1.0) * c * c + c * b * (nf - 1.0) ** 2 + b * b * (nf - 2.0) * (nf - 1.0) * nf / 3.0
+    )
+    num = p - c * (s_lo + s_hi) - b * (t_hi + t_lo) + lines
+    if ssr <= 0.0:
+        return np.nan
+    return num / ssr

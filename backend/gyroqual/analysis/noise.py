@@ -321,10 +321,8 @@ def identify_noise_alpha(phase: np.ndarray, m: int) -> int | None:
     if n_avg >= 30:
         d = 0
         while True:
-            if d == 0:
-                r1 = float(_k.lag1_autocorrelation_detrended(phase, m))
-            else:
-                r1 = float(_k.lag1_autocorrelation(phase, m, d + 1))
+            # one fused pass per difference order (linear drift removed at d = 0)
+            r1 = float(_k.lag1_autocorrelation_fused(phase, m, d + 1, d == 0))
             if not math.isfinite(r1):
                 return None
             rho = r1 / (1.0 + r1)
@@ -379,11 +377,18 @@ def _as_rate(rate: np.ndarray | Sequence[float], name: str) -> np.ndarray:
     y = np.ascontiguousarray(y, dtype=np.float64)
     if y.size < 3:
         raise ValueError(f"{name}: need at least 3 samples, got {y.size}")
+    return y
+
+
+def _mean_finite(y: np.ndarray, name: str) -> float:
+    # np.sum / n is np.mean bit for bit (the same pairwise sum); one pass checks and averages
     s = float(np.sum(y))
     if not math.isfinite(s):
-        bad = int(np.flatnonzero(~np.isfinite(y))[0]) if not np.all(np.isfinite(y)) else -1
-        raise ValueError(f"{name}: sample {bad} is not a finite number")
-    return y
+        bad = np.flatnonzero(~np.isfinite(y))
+        if bad.size:
+            raise ValueError(f"{name}: sample {int(bad[0])} is not a finite number")
+        raise ValueError(f"{name}: the samples overflow their sum (magnitudes near 1e308)")
+    return s / y.size
 
 
 def _check_dt(dt_s: float) -> float:
@@ -429,7 +434,7 @@ def _allan(
     y = _as_rate(rate, "rate")
     dt = _check_dt(dt_s)
     ms = _factors(taus, y.size, dt, per_decade)
-    x = _k.integrate_rate(y, float(np.mean(y)))
+    x = _k.integrate_rate(y, _mean_finite(y, "rate"))
     sums, counts = _k.allan_sums(x, ms, overlapping)
     msf = ms.astype(np.float64)
     adev = np.sqrt(sums / (2.0 * msf * msf * counts))
@@ -1123,6 +1128,7 @@ def welch_psd(
         Bad rate or ``dt_s``, or ``nperseg`` outside 2..N.
     """
     y = _as_rate(rate, "rate")
+    _mean_finite(y, "rate")
     dt = _check_dt(dt_s)
     if nperseg is None:
         nperseg = 2 ** math.floor(math.log2(min(y.size, 16384)))
@@ -1163,6 +1169,7 @@ def noise_levels(
     of the whole record (mean removed), the whole measured band 0..fs/2.
     """
     y = _as_rate(rate, "rate")
+    _mean_finite(y, "rate")
     dt = _check_dt(dt_s)
     p = psd if psd is not None else welch_psd(y, dt)
     nyq = 0.5 / dt
@@ -1302,6 +1309,7 @@ def analyze_noise(
         Bad samples (non-finite, fewer than 3), ``dt_s``, taus, ranges or band.
     """
     y = _as_rate(rate_dps, "rate_dps")
+    _mean_finite(y, "rate_dps")
     dt = _check_dt(dt_s)
     curve = overlapping_adev(y, dt, taus, per_decade=per_decade)
     fit = fit_noise_model(curve) if curve.tau_s.size >= 3 else None
