@@ -159,6 +159,10 @@ def test_category3_dut_every_mandatory_item(
             assert v.reason, code
         else:
             assert v.verdict == "pass", (code, v.verdict, v.reason)
+    # items defined at TBASE / VBASE are judged on the base sweep, not the -40/85 degC or
+    # 4.5/5.5 V sweeps (those feed 4.4.4 and 4.4.5)
+    for code in ("4.4.3", "4.4.8"):
+        assert rows[verdicts[code].result_id or 0].run_id == run_ids[0], code
     # the record-length-limited items are the only ones allowed to be inconclusive
     undecided = {c for c in mandatory if verdicts[c].verdict == "inconclusive"}
     assert undecided <= {"4.4.21"}, {c: verdicts[c].reason for c in undecided}

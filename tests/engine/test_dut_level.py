@@ -16,8 +16,9 @@ from gyroqual.domain.analysis.dut import (
     dut_level_results,
     process_run,
 )
+from gyroqual.domain.analysis.judging import off_base
 from gyroqual.domain.runs.service import ingest_run
-from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel
+from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Run
 from gyroqual.persistence.repositories import results as results_repo
 from gyroqual.settings import Settings
 from gyroqual.simulate.model import GyroParams
@@ -63,6 +64,16 @@ def test_ratiometric_by_hand() -> None:
     ]
     res, _ = dut_level_results(norm)
     assert _by_key(res)["scale_factor_ratiometric_error"].value == pytest.approx(0.11, rel=1e-9)
+
+
+def test_off_base_runs() -> None:
+    base = {"t_base_degc": 25.0, "v_base_v": 5.0}
+    assert not off_base(Run(conditions=base))
+    assert not off_base(Run(conditions={**base, "ambient_temp_degc": 25.5}))  # within 1 degC
+    assert off_base(Run(conditions={**base, "ambient_temp_degc": 85.0}))
+    assert not off_base(Run(conditions={**base, "nominal_supply_v": 5.04}))  # within 1 %
+    assert off_base(Run(conditions={**base, "nominal_supply_v": 4.5}))
+    assert not off_base(Run(conditions={"ambient_temp_degc": 85.0}))  # no TBASE stated
 
 
 def test_nothing_without_a_base_sweep() -> None:

@@ -3,7 +3,8 @@
 Issue 4 "Verdicts" and "Retests": the results judged are the current versions of the
 latest valid attempt of each measurement (runs grouped by kind, plan measurement and the
 temperature / supply level of a multi-level measurement; the highest attempt that ended
-``analyzed``) plus the DUT-level results; earlier attempts stay
+``analyzed``) made at TBASE / VBASE (:func:`off_base` runs feed the DUT-level results
+only), plus the DUT-level results; earlier attempts stay
 stored and visible. Each current datasheet limit of an item with a measuring method in
 clause 5 is judged with :func:`gyroqual.domain.verdicts.judge_item`; items of Tables 2 and 3
 and 4.4.1 are datasheet statements and get no verdict. The DUT verdict follows
@@ -100,6 +101,28 @@ def measurement_key(run: Run) -> MeasurementKey:
     )
 
 
+#: A run is at the reference conditions TBASE / VBASE (Tables 5, 7, 8) unless its stated
+#: chamber temperature or supply differs from them by more than these.
+BASE_T_TOLERANCE_DEGC = 1.0
+BASE_V_TOLERANCE_FRAC = 0.01
+
+
+def off_base(run: Run) -> bool:
+    """True for a run made away from TBASE / VBASE (``ambient_temp_degc`` or
+    ``nominal_supply_v`` stated and different): a sweep of the multi-level items 4.4.4 /
+    4.4.5, whose results are inputs of DUT-level results, not judged themselves."""
+    cond = run.conditions or {}
+    t, tb = cond.get("ambient_temp_degc"), cond.get("t_base_degc")
+    v, vb = cond.get("nominal_supply_v"), cond.get("v_base_v")
+    if t is not None and tb is not None and abs(float(t) - float(tb)) > BASE_T_TOLERANCE_DEGC:
+        return True
+    return bool(
+        v is not None
+        and vb is not None
+        and abs(float(v) - float(vb)) > BASE_V_TOLERANCE_FRAC * float(vb)
+    )
+
+
 def chosen_runs(runs: Sequence[Run], attempts: Attempts = "latest") -> list[Run]:
     """Per measurement (:func:`measurement_key`) the latest (or first) analysed attempt."""
     groups: dict[MeasurementKey, list[Run]] = {}
@@ -138,7 +161,7 @@ def item_verdicts(
     attempts: Attempts = "latest",
 ) -> tuple[list[ItemVerdict], list[ResultRow]]:
     """The item verdicts of a DUT and the result rows they index (``result_index``)."""
-    run_ids = {r.id for r in chosen_runs(ctx.runs, attempts)}
+    run_ids = {r.id for r in chosen_runs(ctx.runs, attempts) if not off_base(r)}
     rows = [
         r
         for r in results_repo.current_for_dut(session, dut_id=ctx.dut.id)

@@ -24,6 +24,7 @@ from sqlalchemy.orm import Session
 from gyroqual.analysis.conditions import Device
 from gyroqual.analysis.procedures import ALGORITHM_VERSION, analyze_run
 from gyroqual.analysis.results import RunAnalysis
+from gyroqual.domain.analysis.judging import chosen_runs, off_base
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.runs.data import read_channels
 from gyroqual.domain.verdicts.units import IncompatibleUnits, convert
@@ -91,17 +92,24 @@ def _limit_value(lim: DatasheetLimit | None, column: str, unit: str) -> float | 
 
 
 def measured_scale_factor(session: Session, *, dut_id: int, output_unit: str) -> float | None:
-    """The DUT's current ``scale_factor`` result in ``output_unit``/(deg/s), if one exists
-    (5.1.3.1; the newest when several rate sweeps were analysed)."""
+    """The DUT's current ``scale_factor`` (5.1.3.1) in ``output_unit``/(deg/s) from its
+    latest valid rate sweep at TBASE / VBASE, if one exists."""
     want = {"V": "V/(deg/s)", "LSB": "LSB/(deg/s)", "dps": "(deg/s)/(deg/s)"}.get(output_unit)
+    runs, _ = runs_repo.list_runs(session, dut_id=dut_id, kind="rate_sweep", limit=100_000)
+    base = {r.id: r for r in chosen_runs(runs) if not off_base(r)}
     rows = [
         r
         for r in results_repo.current_for_dut(session, dut_id=dut_id)
-        if r.key == "scale_factor" and r.status == "ok" and r.unit == want and r.value
+        if r.key == "scale_factor"
+        and r.status == "ok"
+        and r.unit == want
+        and r.value
+        and r.run_id in base
     ]
     if not rows:
         return None
-    return float(max(rows, key=lambda r: r.id).value or 0.0) or None
+    newest = max(rows, key=lambda r: (base[r.run_id or 0].attempt, r.run_id or 0))
+    return float(newest.value or 0.0) or None
 
 
 def device_for_run(session: Session, *, run: Run, dut: Dut, model: GyroModel) -> Device:
