@@ -167,10 +167,14 @@ def simulate_rate_sweep(
     step_s: float = 10.0,
     settle_s: float = 2.0,
     supply_v: float | None = None,
+    temp_degc: float | None = None,
     sample_rate_hz: float = 100.0,
     dut: str = "SIM-0001",
 ) -> SimulatedRun:
     """Rate sweep (IEC 62047-20 5.1.4.1): x1..x(2n+1) from CCW max to CW max, n = 5.
+
+    ``temp_degc`` is the chamber (and DUT) temperature, TBASE by default; sweeps at
+    T1..T(m+1) and at V1..V(p+1) feed the multi-run results of 5.1.3.3 to 5.1.3.5.
 
     Each step lasts ``step_s``; the first ``settle_s`` is the table settling (stated in the
     conditions). The supply sits at ``supply_v`` (default VBASE + 0.4 %, a supply set a
@@ -188,11 +192,13 @@ def simulate_rate_sweep(
     t, x = _steps(rates, step_s, fs)
     n = t.size
     v_supply = p.v_base_v * 1.004 if supply_v is None else float(supply_v)
-    inputs = Inputs(t_s=t, rate_dps=x, temp_degc=p.t_base_degc, vdd_v=v_supply)
+    temp = p.t_base_degc if temp_degc is None else float(temp_degc)
+    inputs = Inputs(t_s=t, rate_dps=x, temp_degc=temp, vdd_v=v_supply)
     y, clean = _out(p, inputs, fs, rng)
     conditions = {
         "t_base_degc": p.t_base_degc,
         "v_base_v": p.v_base_v,
+        "ambient_temp_degc": temp,
         "rates_dps": [float(v) for v in rates],
         "settle_time_s": settle_s,
     }
@@ -200,7 +206,7 @@ def simulate_rate_sweep(
         "t": t,
         "out": y,
         "rate": x,
-        "temp": _temp_column(n, p.t_base_degc, rng),
+        "temp": _temp_column(n, temp, rng),
         "vdd": np.full(n, v_supply),
     }
     if p.ratiometric:
