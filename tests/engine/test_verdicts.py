@@ -278,6 +278,28 @@ def test_guarded_acceptance_iso_14253_1() -> None:
     assert g.decision_rule == "guarded"
 
 
+def test_guarded_uncertainty_kinds() -> None:
+    lim = Limit("4.4.21", "deg/h", max=0.5)
+
+    def bi(kind: str, conf: float | None) -> tuple[Result, ...]:
+        inputs = {"uncertainty_kind": kind, "confidence": conf}
+        return (_r("bias_instability", 0.45, "deg/h", uncertainty=0.03, inputs=inputs),)
+
+    # a one-sigma (68.3 %) chi-squared half-width 0.03 is doubled: 0.45 + 0.06 > 0.5
+    g = judge_item(
+        lim, bi("half-width of the chi-squared interval at the minimum", 0.683), rule="guarded"
+    )
+    assert g.verdict == "inconclusive" and g.expanded_uncertainty == pytest.approx(0.06)
+    # a 95 % half-width is U itself: 0.45 + 0.03 <= 0.5
+    g = judge_item(
+        lim, bi("half-width of the chi-squared interval at the minimum", 0.95), rule="guarded"
+    )
+    assert g.verdict == "pass" and g.expanded_uncertainty == pytest.approx(0.03)
+    # a standard uncertainty, however worded, is doubled
+    g = judge_item(lim, bi("standard, from the fit covariance", None), rule="guarded")
+    assert g.expanded_uncertainty == pytest.approx(0.06)
+
+
 def test_guarded_marginal_uses_the_expanded_interval() -> None:
     # max 1.0, band 10 % -> marginal above 0.9; 0.85 + U 0.06 = 0.91 -> marginal
     lim = Limit("4.4.9", "%", max=1.0, warning_band_pct=10)

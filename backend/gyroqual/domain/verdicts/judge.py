@@ -291,13 +291,21 @@ def _value_in_limit_unit(
 
 
 def _expanded(r: Result, u: float | None) -> tuple[float, str]:
+    """U for the guarded rule from the result's uncertainty and its stated kind.
+
+    A standard uncertainty (the default, any ``uncertainty_kind`` starting "standard") and
+    the half-width of a 68.3 % interval (``confidence`` < 0.9, e.g. the Allan chi-squared
+    interval at one sigma) are multiplied by k = 2; the half-width of an interval of 90 %
+    or more is taken as U as it is.
+    """
     if u is None or not math.isfinite(u):
         return 0.0, "; uncertainty not stated, U taken as 0"
-    kind = str(r.inputs.get("uncertainty_kind", "standard")) if r.inputs else "standard"
-    if kind in ("standard", "standard_error", "std"):
-        return COVERAGE_K * u, f"; U = {COVERAGE_K:g} u"
-    # an interval half-width or an already expanded uncertainty: used as U as it is
-    return u, f"; U = stated {kind} uncertainty"
+    inputs = r.inputs or {}
+    kind = str(inputs.get("uncertainty_kind", "standard"))
+    conf = inputs.get("confidence")
+    if "half-width" in kind and isinstance(conf, int | float) and conf >= 0.9:
+        return u, f"; U = half-width of the {conf:.3g} interval"
+    return COVERAGE_K * u, f"; U = {COVERAGE_K:g} u"
 
 
 def _margin(j: ItemVerdict) -> float:
