@@ -314,3 +314,17 @@ def test_tau_grids() -> None:
         251,
     ]
     assert noise.averaging_factors(10, "all").tolist() == [1, 2, 3]
+
+
+def test_constant_record_is_inconclusive_not_an_error() -> None:
+    a = noise.analyze_noise(np.full(5000, 0.3), dt_s=0.01)  # no noise at all
+    for key, qual in [
+        ("arw", None),
+        ("bias_instability", None),
+        ("bias_instability_allan_minimum", "raw_minimum"),
+        ("quantization_noise", None),
+        ("rate_random_walk", None),
+    ]:
+        r = _get(a.results, key, qual)
+        assert r.status == "inconclusive" and r.reason
+    assert _get(a.results, "broadband_noise").value == 0.0

@@ -579,10 +579,13 @@ def _local_slopes(curve: AllanCurve, fit: NoiseModelFit | None) -> np.ndarray:
         with np.errstate(divide="ignore", invalid="ignore"):
             return 0.5 * (terms @ np.array([-2.0, -1.0, 0.0, 1.0, 2.0])) / total
     t = np.log(tau)
-    a = np.log(curve.adev)
+    with np.errstate(divide="ignore"):
+        a = np.log(curve.adev)
     out = np.full(tau.size, np.nan)
     for i in range(tau.size):
         j = int(np.searchsorted(t, t[i] + math.log(2.0) - 1e-12))
+        if not np.isfinite(a[i]):
+            continue
         if j < tau.size:
             out[i] = (a[j] - a[i]) / (t[j] - t[i])
         elif i > 0:
@@ -676,6 +679,17 @@ def arw_reading(
             status="inconclusive",
             reason=why,
         )
+    if not np.all(curve.adev[idx] > 0):
+        return Result(
+            "arw",
+            _ITEM_ARW,
+            "5.4.5.2",
+            None,
+            "deg/sqrt(h)",
+            inputs=inputs,
+            status="inconclusive",
+            reason="the Allan deviation is zero in the range: no noise",
+        )
     sigma1, rel = _line_reading(curve, idx, -0.5, 1.0)
     lo, hi = float(curve.tau_s[idx[0]]), float(curve.tau_s[idx[-1]])
     value = sigma1 * 60.0
@@ -727,7 +741,12 @@ def bias_instability_reading(
     value = raw = None
     unc = unc_raw = None
     if idx.size == 0:
-        reason = f"no tau of the Allan curve in the range {tau_range_s!r} s"
+        reason = (
+            f"no tau of the Allan curve in the range {tau_range_s!r} s"
+            if tau_range_s is not None
+            else f"no point of the Allan curve has an EDF >= {MIN_EDF_FOR_MINIMUM:g} "
+            "(no noise identified, or too few averages)"
+        )
     else:
         adev = curve.adev[idx]
         k = int(np.argmin(adev))
@@ -1312,13 +1331,16 @@ def analyze_noise(
     _mean_finite(y, "rate_dps")
     dt = _check_dt(dt_s)
     curve = overlapping_adev(y, dt, taus, per_decade=per_decade)
-    fit = fit_noise_model(curve) if curve.tau_s.size >= 3 else None
+    fit = fit_noise_model(curve) if np.count_nonzero(curve.adev > 0) >= 3 else None
     results: list[Result] = [arw_reading(curve, arw_tau_range_s, fit=fit)]
     results.extend(bias_instability_reading(curve, bias_instability_tau_range_s))
     if fit is not None:
         results.extend(_fit_results(curve, fit))
     else:
-        why = f"the Allan curve has {curve.tau_s.size} points: too few to fit the noise model"
+        why = (
+            f"the Allan curve has {np.count_nonzero(curve.adev > 0)} non-zero points: too few "
+            "to fit the noise model"
+        )
         missing: tuple[tuple[str, Unit], ...] = (
             ("quantization_noise", "deg"),
             ("rate_random_walk", "deg/h/sqrt(h)"),
