@@ -135,6 +135,13 @@ def test_analyze_store_version_and_judge(
     assert all(r.superseded_at is not None for r in hist if r.version == 1)
     assert {r.version for r in results_repo.current_for_run(session, run_id=run.id)} == {2}
 
+    # results of an older algorithm version are re-analysed without force: version 3
+    for r in results_repo.current_for_run(session, run_id=run.id):
+        r.algorithm_version = "0.9"
+    session.flush()
+    newer = analyze_run_service(session=session, run_id=run.id)
+    assert (newer.version, newer.reused) == (3, False)
+
     verdict = judge_dut_service(session=session, dut_id=dut.id)
     by_item = {v.item: v for v in verdict.items}
     assert set(by_item) == {"4.4.2", "4.4.3", "4.4.6"}  # 4.2.8 is a datasheet statement
@@ -147,7 +154,7 @@ def test_analyze_store_version_and_judge(
     stored = {v.item: v for v in verdicts_repo.current_for_dut(session, dut_id=dut.id)}
     assert stored["4.4.3"].verdict == "fail" and stored["4.4.3"].limit_version == 1
     judged = results_repo.get(session, stored["4.4.3"].result_id or 0)
-    assert judged is not None and judged.version == 2  # the verdict names the version it used
+    assert judged is not None and judged.version == 3  # the verdict names the version it used
     # re-judging unchanged data adds no verdict row
     judge_dut_service(session=session, dut_id=dut.id)
     assert len(verdicts_repo.history_for_item(session, dut_id=dut.id, item="4.4.3")) == 1

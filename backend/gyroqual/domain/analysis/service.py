@@ -232,6 +232,7 @@ def analyze_run_service(
     if dut is None or model is None:
         raise NotFound(f"run {run_id}: its DUT or model is missing", field="run_id")
     run.status = "analyzing"
+    run.progress = 0.0
     try:
         conditions = conditions_adapter.validate_python(run.conditions or {})
         device = device_for_run(session, run=run, dut=dut, model=model)
