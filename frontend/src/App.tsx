@@ -8,6 +8,7 @@ import { ModelsPage } from "./routes/models/ModelsPage";
 import { ModelPage } from "./routes/models/ModelPage";
 import { PlansPage } from "./routes/plans/PlansPage";
 import { PlanPage } from "./routes/plans/PlanPage";
+import { RunPage } from "./routes/runs/RunPage";
 import { UploadPage } from "./routes/runs/UploadPage";
 
 const NAV = [
@@ -76,6 +77,7 @@ export function App() {
           <Route path="/plans" element={<PlansPage />} />
           <Route path="/plans/:planId" element={<PlanPage />} />
           <Route path="/runs/upload" element={<UploadPage />} />
+          <Route path="/runs/:runId" element={<RunPage />} />
           <Route path="*" element={<NotFound />} />
         </Routes>
       </main>

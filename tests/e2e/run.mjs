@@ -6,7 +6,7 @@
 // Run: make frontend-test (or: cd frontend && npm run e2e). Screenshots of every page go to
 // tests/e2e/screenshots/ (not committed). Prints "N passed, N failed" and exits 1 on failure.
 //
-// Env: GYROQUAL_CHROMIUM (default /usr/bin/chromium), E2E_ONLY (substring of test names).
+// Env: GYROQUAL_CHROMIUM (default /usr/bin/chromium), E2E_ONLY (regular expression on test names).
 
 import { spawn, spawnSync } from "node:child_process";
 import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from "node:fs";
@@ -118,6 +118,7 @@ const context = await browser.newContext({ viewport: { width: 1280, height: 900 
 context.setDefaultTimeout(15_000);
 
 const tests = [];
+let goodRunId = null; // the run the upload test stores, viewed by the run page test
 const test = (name, fn) => tests.push({ name, fn });
 
 let current = null; // the page of the running test, photographed when the test fails
@@ -288,12 +289,42 @@ test("upload page: a good static run is stored, the same bytes again return the 
   const text = await ok.innerText();
   assert(/Stored as run #\d+/.test(text) && text.includes("2000 samples"), `accepted: ${text}`);
   const id = Number(/run #(\d+)/.exec(text)[1]);
+  goodRunId = id;
   const run = await api(`/runs/${id}`);
   assert(text.includes(run.sha256), "the page shows the stored SHA-256");
   await page.getByLabel("Or choose files").setInputFiles(good);
   await page.getByRole("button", { name: "Upload" }).click();
   await page.getByText(`Already stored (same bytes, same DUT and kind): run #${id}`).waitFor();
   await shot(page, "06b-upload-accepted");
+  assert(!errors.length, `page errors: ${errors.join("; ")}`);
+  await page.close();
+});
+
+test("run page: the raw time-series viewer plots the channels with units and re-reads a zoomed window", async () => {
+  assert(goodRunId !== null, "needs the run uploaded by the upload test");
+  const { page, errors } = await openPage(`/runs/${goodRunId}`);
+  await page.getByRole("heading", { name: `Run #${goodRunId} — static of N2612-02` }).waitFor();
+  const plot = page.getByTestId("figure");
+  await plot.locator(".main-svg").first().waitFor();
+  const titles = await plot.locator(".g-xtitle, .g-ytitle, .g-y2title").allTextContents();
+  assert(titles.some((t) => t.includes("t [s]")), `x axis titled with its unit: ${titles}`);
+  assert(titles.some((t) => t.includes("out [deg/s]")), `y axis titled with its unit: ${titles}`);
+  await page.getByText("Samples 0 to 1999 of 2000").waitFor();
+  await shot(page, "08-run");
+  // drag across the middle of the plot: plotly zooms, the page asks the API for that window
+  const box = await plot.locator(".nsewdrag").first().boundingBox();
+  const y = box.y + box.height / 2;
+  const windowRequest = page.waitForRequest((r) => /\/api\/v1\/runs\/\d+\/data\?.*t0=/.test(r.url()));
+  await page.mouse.move(box.x + box.width * 0.3, y);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width * 0.5, y, { steps: 5 });
+  await page.mouse.up();
+  await windowRequest;
+  await page.getByText(/\(t = [\d.]+ … [\d.]+ s\)/).waitFor();
+  const hint = await page.getByText(/^Samples \d+ to \d+ of 2000/).innerText();
+  const [, i0, i1] = /^Samples (\d+) to (\d+)/.exec(hint).map(Number);
+  assert(i0 > 0 && i1 < 1999 && i1 > i0, `a window of the run was read: ${hint}`);
+  await shot(page, "09-run-zoomed");
   assert(!errors.length, `page errors: ${errors.join("; ")}`);
   await page.close();
 });
@@ -328,7 +359,7 @@ test("unknown page and unknown lot say so in words", async () => {
 let passed = 0;
 let failed = 0;
 for (const t of tests) {
-  if (ONLY && !t.name.includes(ONLY)) continue;
+  if (ONLY && !new RegExp(ONLY).test(t.name)) continue;
   const start = Date.now();
   try {
     await t.fn();

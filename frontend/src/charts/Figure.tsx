@@ -25,9 +25,18 @@ export interface FigureProps {
   /** Accessible name of the chart (what it shows). */
   label: string;
   height?: number;
+  /** Called with plotly's relayout event (zoom, pan, autorange). */
+  onRelayout?: (event: Record<string, unknown>) => void;
 }
 
-export function Figure({ figure, label, height }: FigureProps) {
+type PlotlyElement = HTMLDivElement & {
+  on?: (event: string, cb: (e: Record<string, unknown>) => void) => void;
+  removeAllListeners?: (event: string) => void;
+};
+
+export function Figure({ figure, label, height, onRelayout }: FigureProps) {
+  const relayout = useRef(onRelayout);
+  relayout.current = onRelayout;
   const ref = useRef<HTMLDivElement>(null);
   const [error, setError] = useState<string | null>(null);
   const missingUnits = axesWithoutUnits(figure);
@@ -41,7 +50,13 @@ export function Figure({ figure, label, height }: FigureProps) {
       .then((Plotly) => {
         if (cancelled) return;
         // Plotly's own types are stricter than served JSON; the API builds valid figures.
-        return Plotly.react(el, prepared.data as never, prepared.layout as never, prepared.config as never);
+        return Plotly.react(el, prepared.data as never, prepared.layout as never, prepared.config as never).then(
+          () => {
+            const pel = el as PlotlyElement;
+            pel.removeAllListeners?.("plotly_relayout");
+            pel.on?.("plotly_relayout", (e) => relayout.current?.(e));
+          },
+        );
       })
       .catch((e: unknown) => setError(`Could not draw the chart: ${errorText(e)}`));
     return () => {
@@ -52,7 +67,7 @@ export function Figure({ figure, label, height }: FigureProps) {
 
   return (
     <figure className="figure">
-      <div ref={ref} role="img" aria-label={label} className="figure-plot" />
+      <div ref={ref} role="img" aria-label={label} className="figure-plot" data-testid="figure" />
       <figcaption>{label}</figcaption>
       {missingUnits.length > 0 && (
         <p className="warn">Axis without a unit in its title: {missingUnits.join(", ")}</p>

@@ -323,7 +323,7 @@ function FileStatus({ status }: { status: FileState }) {
       const { run, created } = status.run;
       return (
         <p className="ok-text" role="status">
-          ✓ {created ? "Stored as" : "Already stored (same bytes, same DUT and kind):"} run #{run.id}, attempt{" "}
+          ✓ {created ? "Stored as" : "Already stored (same bytes, same DUT and kind):"} <Link to={`/runs/${run.id}`}>run #{run.id}</Link>, attempt{" "}
           {run.attempt}, status {run.status}; {run.n_samples} samples in {run.output_unit}, {run.format}
           {run.flags.length > 0 && (
             <span className="warn">
