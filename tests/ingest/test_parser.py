@@ -124,7 +124,7 @@ def test_profile_renames_scale_offset(tmp_path: Path) -> None:
 def test_streaming_blocks_cover_every_row(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     import gyroqual.runfiles.parser as parser
 
-    monkeypatch.setattr(parser, "CSV_BLOCK_BYTES", 64)  # force many blocks
+    monkeypatch.setattr(parser, "CSV_CHUNK_BYTES", 64)  # force many pieces
     n = 500
     lines = "".join(f"{i * 0.01:.2f},{i}\n" for i in range(n))
     path = write(tmp_path, "t,out\n" + lines)

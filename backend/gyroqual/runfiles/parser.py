@@ -22,8 +22,12 @@ from __future__ import annotations
 
 import gzip
 import io
+import os
+import threading
 import zlib
+from collections import deque
 from collections.abc import Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -39,9 +43,34 @@ from gyroqual.runfiles.profile import ImportProfile
 
 RunFormat = Literal["csv", "csv.gz", "parquet"]
 
-#: Rows per Parquet batch and bytes per CSV block read at once.
+#: Rows per Parquet batch; bytes per CSV piece parsed on the pool, and pieces in flight.
 PARQUET_BATCH_ROWS = 1 << 20
-CSV_BLOCK_BYTES = 1 << 20
+CSV_CHUNK_BYTES = 2 << 20
+CSV_PIECES_AHEAD = 4
+_POOL: ThreadPoolExecutor | None = None
+_POOL_LOCK = threading.Lock()
+
+
+def _csv_pool() -> ThreadPoolExecutor:
+    """One process-wide pool for CSV pieces (pyarrow parses without holding the GIL)."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None:
+            _POOL = ThreadPoolExecutor(
+                max_workers=max(2, min(8, os.cpu_count() or 2)), thread_name_prefix="csv"
+            )
+        return _POOL
+
+
+def _read_csv_piece(
+    chunk: bytes,
+    read: pacsv.ReadOptions,
+    parse: pacsv.ParseOptions,
+    convert: pacsv.ConvertOptions,
+) -> pa.Table:
+    return pacsv.read_csv(
+        pa.BufferReader(chunk), read_options=read, parse_options=parse, convert_options=convert
+    )
 _SNIFF_LINES = 20
 _AXIS_VALUES = pa.array(sorted(AXIS_CODES, key=AXIS_CODES.__getitem__))
 
@@ -306,14 +335,16 @@ class RunFileReader:
         except (pa.ArrowException, OSError) as exc:
             raise RunFileError(f"corrupt Parquet data: {exc}", file=self.name) from None
 
-    def _csv_batches(self) -> Iterator[pa.RecordBatch]:
-        assert self.header_line is not None and self.delimiter and self.decimal
+    def _csv_options(
+        self, *, skip_rows: int, block_size: int, use_threads: bool
+    ) -> tuple[pacsv.ReadOptions, pacsv.ParseOptions, pacsv.ConvertOptions]:
+        assert self.delimiter and self.decimal
         types = {s: (pa.string() if c == "axis" else pa.float64()) for s, c in self._kept}
         read = pacsv.ReadOptions(
-            skip_rows=self.header_line,
+            skip_rows=skip_rows,
             column_names=list(self.source_names),
-            block_size=CSV_BLOCK_BYTES,
-            use_threads=True,
+            block_size=block_size,
+            use_threads=use_threads,
         )
 
         def on_invalid_row(row: Any) -> str:
@@ -328,19 +359,72 @@ class RunFileReader:
             quoted_strings_can_be_null=False,
             decimal_point=self.decimal,
         )
-        source: Any = self.path
-        if self.format == "csv.gz":
-            source = pa.input_stream(str(self.path), compression="gzip")
+        return read, parse, convert
+
+    def _csv_batches(self) -> Iterator[pa.RecordBatch]:
+        assert self.header_line is not None
         try:
-            reader = pacsv.open_csv(
-                source, read_options=read, parse_options=parse, convert_options=convert
-            )
-            yield from reader
-        except (pa.ArrowInvalid, pa.ArrowException, OSError, EOFError) as exc:
+            yield from self._csv_batches_parallel()
+        except (pa.ArrowInvalid, pa.ArrowException, OSError, EOFError, zlib.error) as exc:
             located = self._locate_cell_error()
             if located is not None:
                 raise located from None
             raise RunFileError(f"cannot read the CSV data: {exc}", file=self.name) from None
+
+    def _raw_chunks(self) -> Iterator[bytes]:
+        """The (decompressed) file in pieces of about CSV_CHUNK_BYTES cut after a newline.
+
+        The first piece holds at least the header and the lines before it. A file whose
+        lines end in a lone CR has no newline to cut at and comes as one piece.
+        """
+        assert self.header_line is not None
+        opener: Any = gzip.open if self.format == "csv.gz" else open
+        carry = b""
+        need_lines = self.header_line
+        with opener(self.path, "rb") as fh:
+            while True:
+                data = fh.read(CSV_CHUNK_BYTES)
+                if not data:
+                    break
+                buf = carry + data if carry else data
+                cut = buf.rfind(b"\n") + 1
+                if cut == 0 or (need_lines and buf.count(b"\n", 0, cut) < need_lines):
+                    carry = buf
+                    continue
+                need_lines = 0
+                carry = buf[cut:]
+                yield buf[:cut]
+        if carry:
+            yield carry
+
+    def _csv_batches_parallel(self) -> Iterator[pa.RecordBatch]:
+        """Parse pieces of the file on a thread pool, in order, a few pieces ahead.
+
+        pyarrow's streaming CSV reader parses one block at a time; its table reader is
+        parallel but holds the whole file. Cutting the file at newlines (values hold no
+        newlines: pyarrow's own default) and parsing each piece as a small table on a pool
+        gives the table reader's speed with bounded memory.
+        """
+        assert self.header_line is not None
+        pool = _csv_pool()
+        pending: deque[Future[pa.Table]] = deque()
+        first = True
+        try:
+            for chunk in self._raw_chunks():
+                read, parse, convert = self._csv_options(
+                    skip_rows=self.header_line if first else 0,
+                    block_size=len(chunk) + 1,
+                    use_threads=False,
+                )
+                first = False
+                pending.append(pool.submit(_read_csv_piece, chunk, read, parse, convert))
+                while len(pending) > CSV_PIECES_AHEAD or (pending and pending[0].done()):
+                    yield from pending.popleft().result().to_batches()
+            while pending:
+                yield from pending.popleft().result().to_batches()
+        finally:
+            for f in pending:
+                f.cancel()
 
     def _convert(self, batch: pa.RecordBatch) -> dict[str, np.ndarray]:
         out: dict[str, np.ndarray] = {}
