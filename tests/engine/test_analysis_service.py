@@ -21,6 +21,7 @@ from gyroqual.domain.analysis.judging import (
     judge_dut_service,
     lot_summary_service,
 )
+from gyroqual.domain.analysis.schemas import DutVerdictOut, LotSummaryOut, ResultOut, VerdictOut
 from gyroqual.domain.analysis.service import analyze_run_service
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.figures.service import figures_for_run, series_from_json
@@ -177,6 +178,13 @@ def test_analyze_store_version_and_judge(
 
     summary = lot_summary_service(session=session, lot_id=lot.id)
     assert (summary.n_duts, summary.n_fail, summary.final_yield) == (1, 1, 0.0)
+    # the API shapes read the domain objects and rows as they are
+    out_summary = LotSummaryOut.model_validate(summary)
+    assert out_summary.items["4.4.3"].worst_dut == dut.id
+    out_verdict = DutVerdictOut.model_validate(verdict)
+    assert out_verdict.verdict == "fail" and {i.item for i in out_verdict.items} == set(by_item)
+    assert VerdictOut.model_validate(stored["4.4.3"]).limit_version == 1
+    assert ResultOut.model_validate(sf2).version == 3
     st = summary.items["4.4.3"]
     assert st.n == 1 and st.mean == pytest.approx(by_item["4.4.3"].value)
 

@@ -11,6 +11,7 @@ from sqlalchemy.orm import Session
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain.analysis.dut import process_run
 from gyroqual.domain.analysis.matrix import campaign_matrix, golden_trend, rejudge_model
+from gyroqual.domain.analysis.schemas import CampaignMatrixOut
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.runs.service import ingest_run
 from gyroqual.persistence.models import (
@@ -92,6 +93,8 @@ def test_matrix_states(session: Session, settings: Settings, tmp_path: Path) -> 
     assert m.cell(a2.id, sweep.id).state == "uploaded"
     err = m.cell(g1.id, sweep.id)
     assert err.state == "error" and "settle_time_s" in (err.error or "")
+    out = CampaignMatrixOut.model_validate(m)
+    assert [c.state for c in out.cells if c.dut_id == a1.id] == ["fail", "pending"]
     with pytest.raises(NotFound):
         campaign_matrix(session=session, campaign_id=10**9)
 

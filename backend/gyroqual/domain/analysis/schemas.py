@@ -1,0 +1,142 @@
+"""Response shapes of results, verdicts, lot summaries and the campaign matrix (issue 4).
+
+For the REST layer: each model reads the stored row (``from_attributes``) or the domain
+dataclass it mirrors, so routers only validate and return. Units are in every value's
+``unit`` field; decision rules are named (``simple`` / ``guarded``, ISO 14253-1).
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class ResultOut(BaseModel):
+    """One stored result version (``results`` row)."""
+
+    model_config = ConfigDict(from_attributes=True)
+    id: int
+    dut_id: int
+    run_id: int | None = Field(description="None for DUT-level (multi-run) results")
+    key: str
+    item: str = Field(description="IEC 62047-20 item, e.g. 4.4.20; '' beyond the standard")
+    clause: str
+    qualifier: str
+    value: float | None
+    unit: str
+    uncertainty: float | None
+    status: str
+    reason: str | None
+    inputs: dict[str, Any]
+    algorithm_version: str
+    version: int
+    superseded_at: datetime | None
+    created_at: datetime | None
+
+
+class VerdictOut(BaseModel):
+    """One stored verdict (``verdicts`` row): the result version and limit version judged."""
+
+    model_config = ConfigDict(from_attributes=True)
+    id: int
+    dut_id: int
+    item: str
+    result_id: int | None
+    limit_id: int
+    limit_version: int
+    verdict: str
+    reason: str
+    decision_rule: str
+    value: float | None
+    unit: str | None
+    expanded_uncertainty: float | None
+    superseded_at: datetime | None
+    created_at: datetime | None
+
+
+class ItemVerdictOut(BaseModel):
+    """A judged item (``domain.verdicts.ItemVerdict``)."""
+
+    model_config = ConfigDict(from_attributes=True)
+    item: str
+    verdict: str
+    reason: str
+    decision_rule: str
+    result_key: str | None
+    result_qualifier: str | None
+    value: float | None
+    unit: str | None
+    expanded_uncertainty: float | None
+    lower: float | None
+    upper: float | None
+    magnitude: bool
+    limit_id: int | None
+    limit_version: int | None
+    definition: str | None
+
+
+class DutVerdictOut(BaseModel):
+    """The DUT disposition (``domain.verdicts.DutVerdict``)."""
+
+    model_config = ConfigDict(from_attributes=True)
+    verdict: str = Field(description="pass, fail or incomplete")
+    reasons: list[str]
+    warnings: list[str]
+    mandatory: list[str]
+    items: list[ItemVerdictOut]
+
+
+class ItemStatisticsOut(BaseModel):
+    model_config = ConfigDict(from_attributes=True)
+    item: str
+    unit: str
+    n: int
+    mean: float | None
+    std: float | None
+    min: float | None
+    max: float | None
+    cpk: float | None
+    cpk_note: str
+    worst_dut: int | None
+    worst_value: float | None
+    lower: float | None
+    upper: float | None
+
+
+class LotSummaryOut(BaseModel):
+    """Lot counts and yields (golden units excluded) and per-item statistics."""
+
+    model_config = ConfigDict(from_attributes=True)
+    n_duts: int
+    n_golden: int
+    n_pass: int
+    n_fail: int
+    n_incomplete: int
+    first_pass_yield: float | None
+    final_yield: float | None
+    items: dict[str, ItemStatisticsOut]
+
+
+class MatrixCellOut(BaseModel):
+    model_config = ConfigDict(from_attributes=True)
+    dut_id: int
+    plan_measurement_id: int
+    state: str = Field(
+        description="pending, uploaded, analyzing, pass, fail, error (and inconclusive)"
+    )
+    run_id: int | None
+    attempts: list[int]
+    result_ids: list[int]
+    verdict_ids: list[int]
+    items: list[str]
+    error: str | None
+
+
+class CampaignMatrixOut(BaseModel):
+    model_config = ConfigDict(from_attributes=True)
+    campaign_id: int
+    dut_ids: list[int]
+    plan_measurement_ids: list[int]
+    cells: list[MatrixCellOut]
