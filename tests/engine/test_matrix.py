@@ -10,9 +10,11 @@ from sqlalchemy.orm import Session
 
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain.analysis.dut import process_run
+from gyroqual.domain.analysis.judging import item_trend_service
 from gyroqual.domain.analysis.matrix import campaign_matrix, golden_trend, rejudge_model
 from gyroqual.domain.analysis.schemas import CampaignMatrixOut
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.figures.service import lot_allan_overlay
 from gyroqual.domain.runs.service import ingest_run
 from gyroqual.persistence.models import (
     Campaign,
@@ -140,3 +142,55 @@ def test_golden_trend(session: Session, settings: Settings, tmp_path: Path) -> N
     assert all(
         p.unit == "V/(deg/s)" and p.value == pytest.approx(0.0067135, rel=1e-3) for p in trend
     )
+
+
+def test_item_trend_across_lots(session: Session, settings: Settings, tmp_path: Path) -> None:
+    model, lot, *_ = _setup(session)
+    lot2 = Lot(model_id=model.id, lot_code="L-M2", size=1)
+    session.add(lot2)
+    session.flush()
+    session.add(Dut(model_id=model.id, lot_id=lot2.id, serial_number="B-1"))
+    session.flush()
+    process_run(session=session, run_id=_upload(session, settings, tmp_path, "A-1", 1))
+    sim = simulate("rate_sweep", seed=2, dut="B-1")
+    path = tmp_path / "b1.csv"
+    write_run_csv(sim, path)
+    run, _ = ingest_run(
+        session=session, settings=settings, upload_path=path, filename="b1.csv", meta=sim.meta
+    )
+    process_run(session=session, run_id=run.id)
+    trend = item_trend_service(session=session, model_id=model.id, item="4.4.3")
+    assert [lot_id for lot_id, _ in trend] == [lot.id, lot2.id]
+    # one DUT per lot, each near the true +1.72 % (slope noise ~0.01 percentage point)
+    assert all(st.n == 1 and st.mean == pytest.approx(1.72, abs=0.03) for _, st in trend)
+
+
+def test_lot_allan_overlay(session: Session, settings: Settings, tmp_path: Path) -> None:
+    model, lot, *_ = _setup(session)
+    session.add(
+        DatasheetLimit(
+            model_id=model.id,
+            item_code="4.4.21",
+            max=10.0,
+            unit="deg/h",
+            definition="allan_min_raw",
+            effective_from=date(2025, 1, 1),
+        )
+    )
+    session.flush()
+    assert lot_allan_overlay(session=session, lot_id=lot.id) is None  # no static run yet
+    for seed, serial in ((1, "A-1"), (2, "G-1")):
+        sim = simulate("static", seed=seed, dut=serial, warmup_s=10.0, data_length_s=120.0)
+        path = tmp_path / f"{serial}.csv"
+        write_run_csv(sim, path)
+        run, _ = ingest_run(
+            session=session, settings=settings, upload_path=path, filename=path.name, meta=sim.meta
+        )
+        assert process_run(session=session, run_id=run.id).run.status == "analyzed"
+    fig = lot_allan_overlay(session=session, lot_id=lot.id)
+    assert fig is not None
+    names = [t["name"] for t in fig["data"]]
+    assert names[:2] == ["A-1", "G-1 (golden)"]
+    limit = fig["data"][2]
+    assert limit["meta"]["item"] == "4.4.21" and set(limit["y"]) == {10.0}  # raw minimum: as stated
+    assert fig["layout"]["xaxis"]["type"] == "log" and fig["layout"]["yaxis"]["type"] == "log"

@@ -25,7 +25,13 @@ from sqlalchemy.orm import Session
 from gyroqual.analysis.results import Result
 from gyroqual.domain.catalogue.items import get_item
 from gyroqual.domain.errors import NotFound
-from gyroqual.domain.statistics import DutOutcome, ItemLimits, LotSummary, lot_summary
+from gyroqual.domain.statistics import (
+    DutOutcome,
+    ItemLimits,
+    ItemStatistics,
+    LotSummary,
+    lot_summary,
+)
 from gyroqual.domain.verdicts import (
     DecisionRule,
     DutVerdict,
@@ -298,3 +304,17 @@ def lot_summary_service(
                 values.setdefault(v.item, []).append((dut.id, v.value))
                 limits.setdefault(v.item, ItemLimits(v.lower, v.upper, v.unit or ""))
     return lot_summary(outcomes, values, limits)
+
+
+def item_trend_service(
+    *, session: Session, model_id: int, item: str, rule: DecisionRule = "simple"
+) -> list[tuple[int, ItemStatistics]]:
+    """One item's statistics in every lot of a model (issue 4 "comparison of one item across
+    lots of the same model"), oldest lot first; lots where the item has no value are left out."""
+    duts, _ = duts_repo.list_all(session, model_id=model_id, limit=100_000)
+    out = []
+    for lot_id in sorted({d.lot_id for d in duts if d.lot_id is not None}):
+        st = lot_summary_service(session=session, lot_id=lot_id, rule=rule).items.get(item)
+        if st is not None and st.n:
+            out.append((lot_id, st))
+    return out
