@@ -325,6 +325,11 @@ test("run page: the raw time-series viewer plots the channels with units and re-
   const [, i0, i1] = /^Samples (\d+) to (\d+)/.exec(hint).map(Number);
   assert(i0 > 0 && i1 < 1999 && i1 > i0, `a window of the run was read: ${hint}`);
   await shot(page, "09-run-zoomed");
+  // the lot page lists the run on its DUT's row, linked
+  await page.goto(`/lots/${stimLot.id}`);
+  const row = page.getByRole("row", { name: /N2612-02/ });
+  await row.getByRole("link", { name: "static" }).waitFor();
+  assert((await row.getByRole("link", { name: "static" }).getAttribute("href")) === `/runs/${goodRunId}`, "run linked");
   assert(!errors.length, `page errors: ${errors.join("; ")}`);
   await page.close();
 });

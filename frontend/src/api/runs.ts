@@ -23,7 +23,7 @@ export const RUN_KINDS = [
   { kind: "tilt", clause: "5.3.4.5", title: "Linear g sensitivity: tilt" },
   { kind: "frequency_response", clause: "5.5.5", title: "Frequency response" },
   { kind: "resolution", clause: "5.6.4", title: "Resolution" },
-] as const;
+] as const satisfies readonly { kind: Schemas["RunKind"]; clause: string; title: string }[];
 
 export type RunKind = (typeof RUN_KINDS)[number]["kind"];
 export type OutputUnit = "V" | "LSB" | "dps";

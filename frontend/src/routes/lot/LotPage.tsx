@@ -22,6 +22,19 @@ export function LotPage() {
   const campaigns = useLoad(valid ? `campaigns:${lotId}` : null, (signal) =>
     fetchAllPages("/api/v1/campaigns", { query: { lot_id: lotId }, signal }),
   );
+  // Runs recorded for the lot's campaigns, grouped by DUT.
+  const campaignIds = (campaigns.data?.items ?? []).map((c) => c.id);
+  const runs = useLoad(campaignIds.length ? `runs:${campaignIds.join(",")}` : null, async (signal) => {
+    const pages = await Promise.all(
+      campaignIds.map((campaign) => fetchAllPages("/api/v1/runs", { query: { campaign }, signal })),
+    );
+    return pages.flatMap((p) => p.items);
+  });
+  const runsByDut = useMemo(() => {
+    const m = new Map<number, NonNullable<typeof runs.data>>();
+    for (const r of runs.data ?? []) m.set(r.dut_id, [...(m.get(r.dut_id) ?? []), r]);
+    return m;
+  }, [runs.data]);
   const model = useLoad(lot.data ? `model:${lot.data.model_id}` : null, (signal) =>
     apiGet("/api/v1/models/{model_id}", { path: { model_id: lot.data!.model_id }, signal }),
   );
@@ -124,6 +137,7 @@ export function LotPage() {
         </label>
       </div>
       {duts.error && <ErrorBox message={duts.error} onRetry={duts.reload} />}
+      {runs.error && <ErrorBox message={`Runs: ${runs.error}`} onRetry={runs.reload} />}
       {duts.loading && !duts.data && <Loading what="DUTs" />}
       {duts.data && (
         <div className="table-wrap">
@@ -135,9 +149,7 @@ export function LotPage() {
                 <th scope="col">Mounting</th>
                 <SortHeader id="golden" label="Golden unit" sort={sort} dir={dir} onSort={onSort} />
                 <SortHeader id="created_at" label="Registered" sort={sort} dir={dir} onSort={onSort} />
-                <th scope="col" className="no-print">
-                  Runs
-                </th>
+                <th scope="col">Runs (campaign)</th>
               </tr>
             </thead>
             <tbody>
@@ -148,8 +160,16 @@ export function LotPage() {
                   <td>{d.input_axis_definition || MISSING}</td>
                   <td>{d.golden ? "yes (excluded from yield)" : "no"}</td>
                   <td>{formatDate(d.created_at)}</td>
-                  <td className="no-print">
-                    <Link to={`/runs/upload?dut=${encodeURIComponent(d.serial_number)}`}>Upload a run</Link>
+                  <td>
+                    {(runsByDut.get(d.id) ?? []).map((r) => (
+                      <span key={r.id} className="run-chip">
+                        <Link to={`/runs/${r.id}`}>{r.kind}</Link>
+                        {r.attempt > 1 ? ` #${r.attempt}` : ""} <span className={`state state-${r.status}`}>{r.status}</span>
+                      </span>
+                    ))}
+                    <Link className="no-print" to={`/runs/upload?dut=${encodeURIComponent(d.serial_number)}`}>
+                      Upload a run
+                    </Link>
                   </td>
                 </tr>
               ))}
