@@ -71,6 +71,24 @@ def test_alternative_readings_beyond_the_standard_are_not_judged() -> None:
     assert v.verdict == "fail" and v.result_qualifier == "model_fit"
 
 
+def test_definition_inferred_from_the_limit_unit() -> None:
+    temp = (
+        _r("bias_temp_sensitivity_min", -0.11, "deg/s"),
+        _r("bias_temp_sensitivity_max", 0.42, "deg/s"),
+        _r("bias_temp_coefficient", 0.0041, "(deg/s)/degC"),
+    )
+    # TDK: +/-0.005 deg/s/degC is the coefficient (unit decides): 0.0041 inside -> pass
+    v = judge_item(Limit("4.4.12", "deg/s/degC", min=-0.005, max=0.005), temp)
+    assert v.verdict == "pass" and v.result_key == "bias_temp_coefficient"
+    assert v.definition == "temp_coefficient"
+    # ADIS16470 style 0.2 deg/s over temperature is the variation: 0.42 outside -> fail
+    v = judge_item(Limit("4.4.12", "deg/s", min=-0.2, max=0.2), temp)
+    assert v.verdict == "fail" and v.result_key == "bias_temp_sensitivity_max"
+    # 4.4.21 in deg/h: both definitions are deg/h, the default (IEC 5.4.5.3) applies
+    v = judge_item(Limit("4.4.21", "deg/h", max=0.5), BI_RESULTS)
+    assert v.result_key == "bias_instability"
+
+
 def test_unknown_definition_is_an_error_naming_it() -> None:
     with pytest.raises(LimitError, match="allan_min_over_2"):
         judge_item(Limit("4.4.21", "deg/h", max=1.0, definition="allan_min_over_2"), BI_RESULTS)
@@ -212,6 +230,7 @@ def test_several_results_worst_decides() -> None:
     v = judge_item(lim, results)
     assert v.verdict == "fail" and v.result_qualifier == "x=100 deg/s" and v.result_index == 1
     assert "worst of 3" in v.reason
+    assert v.reason.count("0.07") == 1  # the decisive one is not repeated among the others
     # 4.4.4 min and max of the variation over temperature, limit +/-0.25 % (ADIS16470)
     lim = Limit("4.4.4", "%", min=-0.25, max=0.25)
     both = [

@@ -37,7 +37,7 @@ from typing import Literal
 
 from gyroqual.analysis.results import Result
 from gyroqual.domain.catalogue.items import IecItem, definitions, get_item
-from gyroqual.domain.verdicts.units import IncompatibleUnits, conversion_factor
+from gyroqual.domain.verdicts.units import IncompatibleUnits, compatible, conversion_factor
 
 VerdictValue = Literal["pass", "marginal", "fail", "inconclusive", "not_measured"]
 DecisionRule = Literal["simple", "guarded"]
@@ -151,7 +151,25 @@ def result_keys_for(limit: Limit) -> tuple[str, ...]:
             f"limit {limit.limit_id} of item {limit.item_code}: unknown definition "
             f"{limit.definition!r} (known: {known})"
         )
+    inferred = inferred_definition(limit)
+    if inferred is not None:
+        return next(d.result_keys for d in definitions(limit.item_code) if d.definition == inferred)
     return DEFAULT_KEYS.get(limit.item_code, item.result_keys)
+
+
+def inferred_definition(limit: Limit) -> str | None:
+    """The definition a limit row without one must mean, told by its unit alone.
+
+    When exactly one of the item's definitions has a unit of the limit's dimension, that is
+    the one (a 4.4.12 limit in (deg/s)/degC is the temperature coefficient, a 4.4.6 limit in
+    deg/s is the absolute linearity, a 4.4.18 limit in (deg/s)/sqrt(Hz) the noise density).
+    None when the unit does not decide (4.4.21 deg/h: both definitions; 4.4.20: ARW and a
+    density are one dimension), and the item's default keys apply.
+    """
+    if limit.definition:
+        return limit.definition
+    fits = [d for d in definitions(limit.item_code) if compatible(d.unit, limit.unit)]
+    return fits[0].definition if len(fits) == 1 else None
 
 
 def bounds_for(limit: Limit, item: IecItem | None = None) -> Bounds:
@@ -430,8 +448,9 @@ def judge_item(
         )
     fs = fullscale_dps if fullscale_dps is not None else full_scale_dps(results)
     judged = [_judge_one(i, results[i], limit, bounds, rule, fs) for i in chosen]
-    worst = min(judged, key=lambda j: (_SEVERITY[j.verdict], _margin(j)))
+    decisive = min(judged, key=lambda j: (_SEVERITY[j.verdict], _margin(j)))
+    worst = replace(decisive, definition=inferred_definition(limit))
     if len(judged) == 1:
         return worst
-    others = "; ".join(j.reason for j in judged if j is not worst)
+    others = "; ".join(j.reason for j in judged if j is not decisive)
     return replace(worst, reason=f"{worst.reason} (worst of {len(judged)}; also: {others})")
