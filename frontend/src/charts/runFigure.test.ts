@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { relayoutRange, runFigure } from "./runFigure";
+import { relayoutRange, runDataQuery, runFigure } from "./runFigure";
 
 const data = {
   run_id: 1,
@@ -40,5 +40,18 @@ describe("runFigure: raw time-series viewer", () => {
     expect(relayoutRange({ "xaxis.range": [1, 2] })).toEqual([1, 2]);
     expect(relayoutRange({ "xaxis.autorange": true })).toBeNull();
     expect(relayoutRange({ "yaxis.range[0]": 1, "yaxis.range[1]": 2 })).toBeUndefined();
+  });
+});
+
+describe("runDataQuery: decimated windows asked of the API", () => {
+  it("asks for the whole run with the point budget", () => {
+    expect(runDataQuery(["out", "temp"], null)).toEqual({ channels: "out,temp", max_points: 2000 });
+  });
+  it("asks for a zoomed window in seconds, ordered, not before the start", () => {
+    expect(runDataQuery(["out"], [3600, 7200], 1000)).toEqual({ channels: "out", max_points: 1000, t0: 3600, t1: 7200 });
+    expect(runDataQuery(["out"], [20, -5])).toMatchObject({ t0: 0, t1: 20 });
+  });
+  it("refuses a point budget that cannot hold a min/max pair", () => {
+    expect(() => runDataQuery(["out"], null, 1)).toThrow("maxPoints");
   });
 });

@@ -72,3 +72,26 @@ export function relayoutRange(ev: Record<string, unknown>): [number, number] | n
   if (Array.isArray(r) && typeof r[0] === "number" && typeof r[1] === "number" && r[1] > r[0]) return [r[0], r[1]];
   return undefined; // not a change of the time window (a y zoom, a hover...)
 }
+
+/**
+ * The query of GET /api/v1/runs/{id}/data for the channels shown and the time window: the
+ * whole run when `range` is null, else [t0, t1] in seconds; never more than `maxPoints`
+ * points per channel, whatever the run's length.
+ */
+export function runDataQuery(
+  channels: readonly string[],
+  range: [number, number] | null,
+  maxPoints = 2000,
+): { channels: string; max_points: number; t0?: number; t1?: number } {
+  if (!Number.isInteger(maxPoints) || maxPoints < 2) throw new Error("maxPoints must be an integer >= 2");
+  const q: { channels: string; max_points: number; t0?: number; t1?: number } = {
+    channels: channels.join(","),
+    max_points: maxPoints,
+  };
+  if (range) {
+    const [a, b] = range[0] <= range[1] ? range : [range[1], range[0]];
+    q.t0 = Math.max(0, a);
+    q.t1 = b;
+  }
+  return q;
+}

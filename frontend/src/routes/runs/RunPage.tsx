@@ -9,7 +9,7 @@ import { apiGet } from "../../api/client";
 import { RUN_KINDS } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
 import { Figure } from "../../charts/Figure";
-import { channelUnit, relayoutRange, runFigure } from "../../charts/runFigure";
+import { channelUnit, relayoutRange, runDataQuery, runFigure } from "../../charts/runFigure";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { conditionRows } from "../../lib/conditions";
 import { formatBytes, formatDate, formatNumber, MISSING, withUnit } from "../../lib/format";
@@ -31,11 +31,7 @@ export function RunPage() {
   const [hidden, setHidden] = useState<Set<string>>(new Set());
   const [range, setRange] = useState<[number, number] | null>(null);
   const shown = channelNames.filter((n) => !hidden.has(n));
-  const query = {
-    channels: shown.join(","),
-    max_points: MAX_POINTS,
-    ...(range ? { t0: range[0], t1: range[1] } : {}),
-  };
+  const query = runDataQuery(shown, range, MAX_POINTS);
   const data = useLoad(r && shown.length ? `data:${runId}:${JSON.stringify(query)}` : null, (signal) =>
     apiGet("/api/v1/runs/{run_id}/data", { path: { run_id: runId }, query, signal }),
   );
