@@ -159,7 +159,7 @@ export function LotPage() {
                   <td>{d.input_axis}</td>
                   <td>{d.input_axis_definition || MISSING}</td>
                   <td>{d.golden ? "yes (excluded from yield)" : "no"}</td>
-                  <td>{formatDate(d.created_at)}</td>
+                  <td className="nowrap">{formatDate(d.created_at)}</td>
                   <td>
                     {(runsByDut.get(d.id) ?? []).map((r) => (
                       <span key={r.id} className="run-chip">

@@ -173,7 +173,7 @@ export function LotsPage() {
                       <td className="num">{c.fail ?? MISSING}</td>
                       <td className="num">{c.incomplete ?? MISSING}</td>
                       <td className="num">{c.yieldPct === null ? MISSING : withUnit(formatNumber(c.yieldPct, 3), "%")}</td>
-                      <td>{formatDate(lot.received_on)}</td>
+                      <td className="nowrap">{formatDate(lot.received_on)}</td>
                     </tr>
                   );
                 })}

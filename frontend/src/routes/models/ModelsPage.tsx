@@ -59,7 +59,7 @@ export function ModelsPage() {
                   <td className="num">{m.iec_category}</td>
                   <td>{OUTPUT_TEXT[m.output_kind] ?? m.output_kind}</td>
                   <td>{m.ratiometric ? "yes" : "no"}</td>
-                  <td>{formatDate(m.created_at)}</td>
+                  <td className="nowrap">{formatDate(m.created_at)}</td>
                 </tr>
               ))}
               {models.data.items.length === 0 && (

@@ -53,7 +53,7 @@ export function PlansPage() {
                       "✓ none"
                     )}
                   </td>
-                  <td>{formatDate(p.created_at)}</td>
+                  <td className="nowrap">{formatDate(p.created_at)}</td>
                 </tr>
               ))}
               {plans.data.items.length === 0 && (
