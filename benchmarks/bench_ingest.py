@@ -29,6 +29,7 @@ import pyarrow as pa
 import pyarrow.csv as pacsv
 
 RATE_HZ = 1000
+ROUNDS = int(os.environ.get("BENCH_INGEST_ROUNDS", "2"))
 
 
 def make_csv(path: Path, seconds: int, seed: int = 1) -> int:
@@ -169,19 +170,25 @@ def main() -> None:
                 f"  {label:<34} {secs:7.2f} s  {mb / secs:7.1f} MB/s  {n / secs / 1e6:6.2f} M rows/s"
             )
 
-        t_parse = _time(lambda: parse_run_file(csv, kind="static"))
-        row("parse_run_file (parse step)", t_parse)
-        t_loadtxt = _time(lambda: np.loadtxt(csv, delimiter=",", skiprows=1))
-        row("numpy.loadtxt", t_loadtxt)
+        # Interleaved rounds, best of each: other load on the machine hits all alike.
+        fns: dict[str, object] = {
+            "parse_run_file (parse step)": lambda: parse_run_file(csv, kind="static"),
+            "numpy.loadtxt": lambda: np.loadtxt(csv, delimiter=",", skiprows=1),
+        }
         try:
             import pandas as pd
 
-            t_pandas = _time(lambda: pd.read_csv(csv))
-            row("pandas.read_csv", t_pandas)
+            fns["pandas.read_csv"] = lambda: pd.read_csv(csv)
         except ImportError:
-            print(
-                "  pandas.read_csv                    (pandas not installed: pip install .[bench])"
-            )
+            print("  (pandas not installed: pip install .[bench])")
+        best = dict.fromkeys(fns, float("inf"))
+        for _ in range(ROUNDS):
+            for label, fn in fns.items():
+                best[label] = min(best[label], _time(fn))
+        for label, secs in best.items():
+            row(label, secs)
+        t_parse = best["parse_run_file (parse step)"]
+        t_loadtxt = best["numpy.loadtxt"]
         up = upload_path_timing(csv, work)
         row("upload: POST until 201 (stored)", up["stored_s"])
         row("upload: until data readable", up["readable_s"])

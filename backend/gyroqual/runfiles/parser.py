@@ -63,7 +63,7 @@ def _csv_pool() -> ThreadPoolExecutor:
 
 
 def _read_csv_piece(
-    chunk: bytes,
+    chunk: pa.Buffer,
     read: pacsv.ReadOptions,
     parse: pacsv.ParseOptions,
     convert: pacsv.ConvertOptions,
@@ -371,7 +371,7 @@ class RunFileReader:
                 raise located from None
             raise RunFileError(f"cannot read the CSV data: {exc}", file=self.name) from None
 
-    def _raw_chunks(self) -> Iterator[bytes]:
+    def _raw_chunks(self) -> Iterator[pa.Buffer]:
         """The (decompressed) file in pieces of about CSV_CHUNK_BYTES cut after a newline.
 
         The first piece holds at least the header and the lines before it. A file whose
@@ -393,9 +393,9 @@ class RunFileReader:
                     continue
                 need_lines = 0
                 carry = buf[cut:]
-                yield buf[:cut]
+                yield pa.py_buffer(buf).slice(0, cut)  # zero-copy view of the piece
         if carry:
-            yield carry
+            yield pa.py_buffer(carry)
 
     def _csv_batches_parallel(self) -> Iterator[pa.RecordBatch]:
         """Parse pieces of the file on a thread pool, in order, a few pieces ahead.
@@ -413,7 +413,7 @@ class RunFileReader:
             for chunk in self._raw_chunks():
                 read, parse, convert = self._csv_options(
                     skip_rows=self.header_line if first else 0,
-                    block_size=len(chunk) + 1,
+                    block_size=chunk.size + 1,
                     use_threads=False,
                 )
                 first = False
