@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from sqlalchemy.orm import Session
 
+from gyroqual.analysis.results import Result
 from gyroqual.domain.analysis.dut import (
     SweepPoint,
     compute_dut_service,
@@ -152,3 +153,13 @@ def test_process_runs_over_temperature(
         "scale_factor_temp_variation_min",
         "scale_factor_temp_variation_max",
     )
+
+
+def test_duplicate_results_are_refused() -> None:
+    from gyroqual.analysis.results import RunAnalysis
+    from gyroqual.domain.analysis.service import _check_unique
+
+    r = Result("arw", "4.4.20", "5.4.5.2", 0.1, "deg/sqrt(h)")
+    _check_unique(RunAnalysis("static", (r, replace(r, qualifier="model_fit")), {}, "1"))
+    with pytest.raises(ValueError, match="two results 'arw' without a qualifier"):
+        _check_unique(RunAnalysis("static", (r, r), {}, "1"))

@@ -203,6 +203,19 @@ def store_run_analysis(
     return version, rows
 
 
+def _check_unique(analysis: RunAnalysis) -> None:
+    """One result per (key, qualifier) in a run's result set (the table's unique key)."""
+    seen: set[tuple[str, str]] = set()
+    for r in analysis.results:
+        k = (r.key, r.qualifier or "")
+        if k in seen:
+            raise ValueError(
+                f"the {analysis.kind} analysis returned two results {r.key!r}"
+                + (f" with qualifier {r.qualifier!r}" if r.qualifier else " without a qualifier")
+            )
+        seen.add(k)
+
+
 def analyze_run_service(
     *, session: Session, run_id: int, force: bool = False, now: datetime | None = None
 ) -> AnalyzeOutcome:
@@ -238,6 +251,7 @@ def analyze_run_service(
         device = device_for_run(session, run=run, dut=dut, model=model)
         channels = read_channels(session, run.id)
         analysis = analyze_run(run.kind, channels, conditions=conditions, device=device)
+        _check_unique(analysis)
     except (ValueError, ValidationError, NotImplementedError) as exc:
         msg = str(exc) or type(exc).__name__
         if isinstance(exc, NotImplementedError):
