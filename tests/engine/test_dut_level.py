@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from sqlalchemy.orm import Session
 
-from gyroqual.analysis.results import Result
+from gyroqual.analysis.results import Result, RunAnalysis
 from gyroqual.domain.analysis.dut import (
     SweepPoint,
     compute_dut_service,
@@ -18,6 +18,7 @@ from gyroqual.domain.analysis.dut import (
     process_run,
 )
 from gyroqual.domain.analysis.judging import off_base
+from gyroqual.domain.analysis.service import _check_unique
 from gyroqual.domain.runs.service import ingest_run
 from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Run
 from gyroqual.persistence.repositories import results as results_repo
@@ -156,9 +157,6 @@ def test_process_runs_over_temperature(
 
 
 def test_duplicate_results_are_refused() -> None:
-    from gyroqual.analysis.results import RunAnalysis
-    from gyroqual.domain.analysis.service import _check_unique
-
     r = Result("arw", "4.4.20", "5.4.5.2", 0.1, "deg/sqrt(h)")
     _check_unique(RunAnalysis("static", (r, replace(r, qualifier="model_fit")), {}, "1"))
     with pytest.raises(ValueError, match="two results 'arw' without a qualifier"):
