@@ -7,7 +7,10 @@ temp file under ``data_dir`` (hashed while it is written, never held in memory w
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import queue
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -70,10 +73,44 @@ _UPLOAD_BODY: dict[str, Any] = {
 }
 
 
+class _DiskWriter:
+    """Hashes and writes upload chunks on a thread (both release the GIL), so the event loop
+    only reads the socket and splits the multipart body."""
+
+    def __init__(self, incoming: Incoming) -> None:
+        self.incoming = incoming
+        self.error: BaseException | None = None
+        self._queue: queue.Queue[bytes | None] = queue.Queue(maxsize=64)
+        self._thread = threading.Thread(target=self._run, name="upload-writer", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while (item := self._queue.get()) is not None:
+            if self.error is None:
+                try:
+                    self.incoming.write(item)
+                except BaseException as exc:  # disk full, ...: reported by close()
+                    self.error = exc
+
+    def put(self, data: bytes) -> None:
+        self._queue.put(data)
+
+    def close(self) -> None:
+        """Wait until every chunk is written; re-raise a write error."""
+        if self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join()
+        self.incoming.close()
+        if self.error is not None:
+            raise self.error
+
+
 @dataclass
 class _Upload:
     incoming: Incoming
     limit: int
+    writer: _DiskWriter | None = None
+    size: int = 0
     filename: str | None = None
     meta: bytearray = field(default_factory=bytearray)
     seen: set[str] = field(default_factory=set)
@@ -104,6 +141,7 @@ async def receive_upload(request: Request, settings: Settings) -> tuple[_Upload,
             limit_bytes=limit,
         )
     up = _Upload(incoming=service.raw_store(settings).incoming(), limit=limit)
+    up.writer = _DiskWriter(up.incoming)
     header_field = bytearray()
     header_value = bytearray()
     headers: dict[str, bytes] = {}
@@ -143,8 +181,10 @@ async def receive_upload(request: Request, settings: Settings) -> tuple[_Upload,
         if up.error is not None:
             return
         if up.part_name == "file":
-            up.incoming.write(data[start:end])
-            if up.incoming.size > up.limit:
+            assert up.writer is not None
+            up.writer.put(data[start:end])
+            up.size += end - start
+            if up.size > up.limit:
                 up.error = PayloadTooLarge(
                     f"the file passes the limit of {up.limit} bytes (max_upload_bytes)",
                     file=up.filename,
@@ -176,12 +216,14 @@ async def receive_upload(request: Request, settings: Settings) -> tuple[_Upload,
             if up.error is not None:
                 raise up.error
         parser.finalize()
-        up.incoming.close()
+        await run_in_threadpool(up.writer.close)
         if "file" not in up.seen:
             raise InvalidInput("the upload has no 'file' part", field="file")
         if "meta" not in up.seen:
             raise InvalidInput("the upload has no 'meta' part (JSON)", field="meta")
     except BaseException as exc:
+        with contextlib.suppress(Exception):  # the first error is the one to report
+            await run_in_threadpool(up.writer.close)
         up.incoming.discard()
         if isinstance(exc, InvalidInput | PayloadTooLarge):
             raise
