@@ -143,6 +143,11 @@ def test_bode_figure_markers_and_peak() -> None:
     assert "f-3dB = 148 Hz" in text and "f-90deg = 100 Hz" in text
     ys = sorted(sh["y0"] for sh in lay["shapes"] if sh["type"] == "line" and sh["y0"] == sh["y1"])
     assert ys == [-90.0, -3.0]
+    # vertical lines: shapes at the data value, labels at log10 of it (plotly log-axis rules)
+    xs = {(sh["xref"], sh["x0"]) for sh in lay["shapes"] if sh.get("x0") == sh.get("x1")}
+    assert {("x", 148.0), ("x2", 100.0)} <= xs
+    labels = {a["text"]: a["x"] for a in lay["annotations"] if a["text"].startswith("f-")}
+    assert labels["f-3dB = 148 Hz"] == pytest.approx(math.log10(148.0))
     peak = _trace(fig, "gain_peak")
     assert peak["x"] == [90.6] and "4.85 dB" in peak["text"][0]
     assert _roles(fig)[:2] == ["gain", "phase"]

@@ -118,6 +118,34 @@ def _axis(title: str, unit: str, *, log: bool = False) -> dict[str, Any]:
     return d
 
 
+def _vline_log(fig: go.Figure, x: float, text: str, *, axis: str = "") -> None:
+    """A vertical line at ``x`` on a log x axis with its label.
+
+    On log axes plotly places shapes at data values but annotations at log10 of them
+    (plotly.js shapes vs annotations; plotly.py #2580/#4012 for ``add_vline``), so the line
+    is a shape at ``x`` and the label an annotation at ``log10(x)``.
+    """
+    fig.add_shape(
+        type="line",
+        xref=f"x{axis}",
+        yref=f"y{axis} domain",
+        x0=x,
+        x1=x,
+        y0=0.0,
+        y1=1.0,
+        line={"dash": "dot"},
+    )
+    fig.add_annotation(
+        xref=f"x{axis}",
+        yref=f"y{axis} domain",
+        x=math.log10(x),
+        y=1.0,
+        text=text,
+        showarrow=False,
+        yanchor="bottom",
+    )
+
+
 # --- Allan deviation -------------------------------------------------------------------
 
 
@@ -351,13 +379,7 @@ def bode_figure(
     for key, label, row in (("bandwidth_3db", "f-3dB", 1), ("bandwidth_90deg", "f-90deg", 2)):
         r = _find(results, key)
         if r is not None and r.value and r.value > 0:
-            fig.add_vline(
-                x=math.log10(r.value),
-                line_dash="dot",
-                annotation_text=f"{label} = {r.value:.4g} Hz",
-                row=row,  # type: ignore[arg-type]
-                col=1,  # type: ignore[arg-type]
-            )
+            _vline_log(fig, r.value, f"{label} = {r.value:.4g} Hz", axis="" if row == 1 else "2")
     peak, fpeak = _find(results, "gain_peak"), _find(results, "gain_peak_frequency")
     if peak is not None and fpeak is not None and fpeak.value and fpeak.value > 0:
         fig.add_trace(
@@ -591,7 +613,7 @@ def psd_figure(
         if isinstance(edges, list | tuple) and edges:
             band = edges[-1]
     if isinstance(band, int | float) and band > 0:
-        fig.add_vline(x=math.log10(band), line_dash="dot", annotation_text=f"band {band:g} Hz")
+        _vline_log(fig, float(band), f"band {band:g} Hz")
     if notes:
         fig.add_annotation(
             xref="paper", yref="paper", x=1.0, y=1.0, showarrow=False, text="; ".join(notes)
