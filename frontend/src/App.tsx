@@ -2,12 +2,12 @@
 
 import { useEffect, useRef } from "react";
 import { Link, Navigate, NavLink, Route, Routes, useLocation } from "react-router";
-import { LotsPage } from "./routes/lots/LotsPage";
 import { LotPage } from "./routes/lot/LotPage";
-import { ModelsPage } from "./routes/models/ModelsPage";
+import { LotsPage } from "./routes/lots/LotsPage";
 import { ModelPage } from "./routes/models/ModelPage";
-import { PlansPage } from "./routes/plans/PlansPage";
+import { ModelsPage } from "./routes/models/ModelsPage";
 import { PlanPage } from "./routes/plans/PlanPage";
+import { PlansPage } from "./routes/plans/PlansPage";
 import { RunPage } from "./routes/runs/RunPage";
 import { UploadPage } from "./routes/runs/UploadPage";
 
@@ -22,6 +22,7 @@ const NAV = [
 function FocusOnNavigate() {
   const { pathname } = useLocation();
   const first = useRef(true);
+  // biome-ignore lint/correctness/useExhaustiveDependencies: runs on each route change, by design.
   useEffect(() => {
     // Not on the first load: there the skip link stays the first Tab stop.
     if (first.current) {

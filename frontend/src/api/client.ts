@@ -4,9 +4,9 @@
  * routes that exist. Every failure becomes an ApiError whose message is the problem text.
  */
 
-import type { components, paths } from "./schema";
 import { ApiError } from "./problem";
-import { buildQuery, fillPath, remainingOffsets, type QueryParams } from "./query";
+import { buildQuery, fillPath, type QueryParams, remainingOffsets } from "./query";
+import type { components, paths } from "./schema";
 
 export type Schemas = components["schemas"];
 
@@ -68,10 +68,7 @@ function url(template: string, opts: { path?: unknown; query?: unknown }): strin
 }
 
 /** GET a typed route: `apiGet("/api/v1/lots/{lot_id}", { path: { lot_id: 3 } })`. */
-export async function apiGet<P extends GetPath>(
-  path: P,
-  opts: RequestOptions<GetOp<P>> = {},
-): Promise<GetResult<P>> {
+export async function apiGet<P extends GetPath>(path: P, opts: RequestOptions<GetOp<P>> = {}): Promise<GetResult<P>> {
   return (await request(url(path, opts), { signal: opts.signal })) as GetResult<P>;
 }
 

@@ -19,11 +19,22 @@ describe("problemText: problem+json (RFC 9457) in words", () => {
     );
   });
   it("writes the errors list when there is no detail", () => {
-    const body = { title: "Invalid input", status: 422, errors: [{ field: "meta.kind", message: "unknown kind" }, { message: "x" }] };
+    const body = {
+      title: "Invalid input",
+      status: 422,
+      errors: [{ field: "meta.kind", message: "unknown kind" }, { message: "x" }],
+    };
     expect(problemText(body, 422)).toBe("Invalid input (HTTP 422): meta.kind: unknown kind; x");
   });
   it("names the file, row and column of a rejected run file", () => {
-    const body = { title: "Bad run file", status: 422, detail: "non-numeric cell 'abc'", file: "run.csv", row: 12, column: "out" };
+    const body = {
+      title: "Bad run file",
+      status: 422,
+      detail: "non-numeric cell 'abc'",
+      file: "run.csv",
+      row: 12,
+      column: "out",
+    };
     expect(problemText(body, 422)).toBe(
       "Bad run file (HTTP 422): non-numeric cell 'abc' [file run.csv, row 12, column out]",
     );

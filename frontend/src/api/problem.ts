@@ -50,7 +50,13 @@ export function problemLocation(p: Problem): string {
 export function problemText(body: unknown, status: number, statusText = ""): string {
   const head = `HTTP ${status}${statusText ? ` ${statusText}` : ""}`;
   if (!isProblem(body)) {
-    const text = typeof body === "string" ? body.replace(/<[^>]*>/g, " ").replace(/\s+/g, " ").trim() : "";
+    const text =
+      typeof body === "string"
+        ? body
+            .replace(/<[^>]*>/g, " ")
+            .replace(/\s+/g, " ")
+            .trim()
+        : "";
     return text ? `${head}: ${text.slice(0, 300)}` : head;
   }
   const title = body.title?.trim() || statusText || "Error";

@@ -24,7 +24,14 @@ describe("buildRunMeta: the meta JSON of POST /api/v1/runs (issue 2 contract)", 
     });
   });
   it("sends a numeric campaign as its id, a code as text; equipment ids likewise", () => {
-    const m = buildRunMeta({ ...base, campaign: "12", equipment: "3, 4 RT-77", outputUnit: "V", scaleFactor: "0.0067", planMeasurement: 9 });
+    const m = buildRunMeta({
+      ...base,
+      campaign: "12",
+      equipment: "3, 4 RT-77",
+      outputUnit: "V",
+      scaleFactor: "0.0067",
+      planMeasurement: 9,
+    });
     expect(m.campaign).toBe(12);
     expect(m.equipment).toEqual([3, 4, "RT-77"]);
     expect(m.scale_factor).toBe(0.0067);

@@ -133,7 +133,8 @@ export function uploadRun(
           /* keep the text */
         }
       }
-      if (xhr.status >= 200 && xhr.status < 300) resolve({ run: body as Schemas["RunOut"], created: xhr.status === 201 });
+      if (xhr.status >= 200 && xhr.status < 300)
+        resolve({ run: body as Schemas["RunOut"], created: xhr.status === 201 });
       else reject(new ApiError(xhr.status, body, xhr.statusText));
     };
     signal?.addEventListener("abort", () => xhr.abort());

@@ -20,6 +20,7 @@ export function useLoad<T>(key: string | null, load: (signal: AbortSignal) => Pr
   const [loading, setLoading] = useState(key !== null);
   const [tick, setTick] = useState(0);
 
+  // biome-ignore lint/correctness/useExhaustiveDependencies: `load` is a new closure each render; `key` (and `tick`, for reload) say when the query really changed.
   useEffect(() => {
     if (key === null) return;
     const ctrl = new AbortController();
@@ -36,8 +37,6 @@ export function useLoad<T>(key: string | null, load: (signal: AbortSignal) => Pr
         if (!ctrl.signal.aborted) setLoading(false);
       });
     return () => ctrl.abort();
-    // `load` is recreated each render; `key` says when the query really changed.
-    // eslint-disable-next-line react-hooks/exhaustive-deps
   }, [key, tick]);
 
   const reload = useCallback(() => setTick((t) => t + 1), []);

@@ -5,10 +5,10 @@
  */
 
 import { useEffect, useRef, useState } from "react";
-import { errorText } from "../api/problem";
 import { request } from "../api/client";
-import { axesWithoutUnits, isFigureJson, prepareFigure, type FigureJson } from "./figure";
+import { errorText } from "../api/problem";
 import { ErrorBox } from "../components/ErrorBox";
+import { axesWithoutUnits, type FigureJson, isFigureJson, prepareFigure } from "./figure";
 
 type PlotlyModule = typeof import("plotly.js-dist-min");
 let plotly: Promise<PlotlyModule> | null = null;
@@ -50,13 +50,11 @@ export function Figure({ figure, label, height, onRelayout }: FigureProps) {
       .then((Plotly) => {
         if (cancelled) return;
         // Plotly's own types are stricter than served JSON; the API builds valid figures.
-        return Plotly.react(el, prepared.data as never, prepared.layout as never, prepared.config as never).then(
-          () => {
-            const pel = el as PlotlyElement;
-            pel.removeAllListeners?.("plotly_relayout");
-            pel.on?.("plotly_relayout", (e) => relayout.current?.(e));
-          },
-        );
+        return Plotly.react(el, prepared.data as never, prepared.layout as never, prepared.config as never).then(() => {
+          const pel = el as PlotlyElement;
+          pel.removeAllListeners?.("plotly_relayout");
+          pel.on?.("plotly_relayout", (e) => relayout.current?.(e));
+        });
       })
       .catch((e: unknown) => setError(`Could not draw the chart: ${errorText(e)}`));
     return () => {
@@ -69,9 +67,7 @@ export function Figure({ figure, label, height, onRelayout }: FigureProps) {
     <figure className="figure">
       <div ref={ref} role="img" aria-label={label} className="figure-plot" data-testid="figure" />
       <figcaption>{label}</figcaption>
-      {missingUnits.length > 0 && (
-        <p className="warn">Axis without a unit in its title: {missingUnits.join(", ")}</p>
-      )}
+      {missingUnits.length > 0 && <p className="warn">Axis without a unit in its title: {missingUnits.join(", ")}</p>}
       {error && <ErrorBox message={error} />}
     </figure>
   );

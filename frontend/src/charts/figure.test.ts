@@ -1,11 +1,9 @@
 import { describe, expect, it } from "vitest";
-import { axesWithoutUnits, axisTitle, isFigureJson, prepareFigure, type FigureJson } from "./figure";
+import { axesWithoutUnits, axisTitle, type FigureJson, isFigureJson, prepareFigure } from "./figure";
 
 // The shape plotly's Python `fig.to_json()` serves for an Allan deviation plot (log-log).
 const allan: FigureJson = {
-  data: [
-    { type: "scatter", x: [0.01, 0.1, 1, 10], y: [0.1, 0.03, 0.01, 0.006], name: "ADEV" },
-  ],
+  data: [{ type: "scatter", x: [0.01, 0.1, 1, 10], y: [0.1, 0.03, 0.01, 0.006], name: "ADEV" }],
   layout: {
     xaxis: { type: "log", title: { text: "tau [s]" } },
     yaxis: { type: "log", title: { text: "Allan deviation [deg/h]" } },
@@ -35,7 +33,10 @@ describe("figure JSON", () => {
   });
   it("finds the axes whose title states no unit", () => {
     expect(axesWithoutUnits(allan)).toEqual([]);
-    const bode: FigureJson = { data: [], layout: { xaxis: { title: "frequency (Hz)" }, yaxis2: { title: { text: "phase" } } } };
+    const bode: FigureJson = {
+      data: [],
+      layout: { xaxis: { title: "frequency (Hz)" }, yaxis2: { title: { text: "phase" } } },
+    };
     expect(axisTitle((bode.layout as Record<string, unknown>).xaxis)).toBe("frequency (Hz)");
     expect(axesWithoutUnits(bode)).toEqual(["yaxis2"]);
   });

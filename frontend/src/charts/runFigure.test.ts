@@ -48,7 +48,12 @@ describe("runDataQuery: decimated windows asked of the API", () => {
     expect(runDataQuery(["out", "temp"], null)).toEqual({ channels: "out,temp", max_points: 2000 });
   });
   it("asks for a zoomed window in seconds, ordered, not before the start", () => {
-    expect(runDataQuery(["out"], [3600, 7200], 1000)).toEqual({ channels: "out", max_points: 1000, t0: 3600, t1: 7200 });
+    expect(runDataQuery(["out"], [3600, 7200], 1000)).toEqual({
+      channels: "out",
+      max_points: 1000,
+      t0: 3600,
+      t1: 7200,
+    });
     expect(runDataQuery(["out"], [20, -5])).toMatchObject({ t0: 0, t1: 20 });
   });
   it("refuses a point budget that cannot hold a min/max pair", () => {

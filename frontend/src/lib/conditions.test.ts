@@ -28,7 +28,12 @@ describe("conditions: labels and units from the field names", () => {
   it("orders rows as the standard's tables list them, absent values left out", () => {
     const rows = conditionRows({ hold_time_s: 600, t_base_degc: 25, azimuth_deg: null, zz_extra: 1 });
     expect(rows.map((r) => r.field)).toEqual(["t_base_degc", "hold_time_s", "zz_extra"]);
-    expect(rows[0]).toEqual({ field: "t_base_degc", label: "TBASE, reference temperature", where: "Tables 5, 7, 8", value: "25 degC" });
+    expect(rows[0]).toEqual({
+      field: "t_base_degc",
+      label: "TBASE, reference temperature",
+      where: "Tables 5, 7, 8",
+      value: "25 degC",
+    });
   });
 });
 

@@ -7,7 +7,7 @@ import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { SortHeader } from "../../components/SortHeader";
 import { formatDate, MISSING } from "../../lib/format";
-import { sortRows, type SortDir } from "../../lib/sort";
+import { type SortDir, sortRows } from "../../lib/sort";
 
 export function LotPage() {
   const rawId = useParams().lotId;
@@ -109,7 +109,9 @@ export function LotPage() {
 
       <h2>Campaigns</h2>
       {campaigns.error && <ErrorBox message={campaigns.error} onRetry={campaigns.reload} />}
-      {campaigns.data && campaigns.data.items.length === 0 && <p className="empty">No campaign applies a plan to this lot yet.</p>}
+      {campaigns.data && campaigns.data.items.length === 0 && (
+        <p className="empty">No campaign applies a plan to this lot yet.</p>
+      )}
       {campaigns.data && campaigns.data.items.length > 0 && (
         <ul className="campaigns">
           {campaigns.data.items.map((c) => (
@@ -164,7 +166,8 @@ export function LotPage() {
                     {(runsByDut.get(d.id) ?? []).map((r) => (
                       <span key={r.id} className="run-chip">
                         <Link to={`/runs/${r.id}`}>{r.kind}</Link>
-                        {r.attempt > 1 ? ` #${r.attempt}` : ""} <span className={`state state-${r.status}`}>{r.status}</span>
+                        {r.attempt > 1 ? ` #${r.attempt}` : ""}{" "}
+                        <span className={`state state-${r.status}`}>{r.status}</span>
                       </span>
                     ))}
                     <Link className="no-print" to={`/runs/upload?dut=${encodeURIComponent(d.serial_number)}`}>

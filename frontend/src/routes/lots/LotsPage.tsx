@@ -12,13 +12,13 @@ import { lotCounts } from "./lotCounts";
 import {
   DEFAULT_LOT_FILTERS,
   LOT_STATES,
+  type LotFilters,
+  type LotSort,
   lotFiltersToSearch,
   lotsApiQuery,
   matchesSearch,
   nextSort,
   parseLotFilters,
-  type LotFilters,
-  type LotSort,
 } from "./lotFilters";
 
 type Lot = Schemas["LotOut"];
@@ -66,12 +66,21 @@ export function LotsPage() {
 
   const onSort = (id: string) => set(nextSort(filters, id as LotSort));
   const header = (id: LotSort, label: string, numeric = false, title?: string) => (
-    <SortHeader id={id} label={label} sort={filters.sort} dir={filters.dir} onSort={onSort} numeric={numeric} title={title} />
+    <SortHeader
+      id={id}
+      label={label}
+      sort={filters.sort}
+      dir={filters.dir}
+      onSort={onSort}
+      numeric={numeric}
+      title={title}
+    />
   );
 
   return (
     <section aria-labelledby="lots-title">
       <h1 id="lots-title">Lots</h1>
+      {/* biome-ignore lint/a11y/useSemanticElements: the <search> element is not in React's DOM types yet. */}
       <form className="filters" role="search" aria-label="Filter lots" onSubmit={(e) => e.preventDefault()}>
         <label>
           Search lot code or DUT serial
@@ -100,7 +109,11 @@ export function LotsPage() {
         </label>
         <label>
           Campaign state
-          <select name="state" value={filters.state} onChange={(e) => set({ ...filters, state: e.target.value as LotFilters["state"] })}>
+          <select
+            name="state"
+            value={filters.state}
+            onChange={(e) => set({ ...filters, state: e.target.value as LotFilters["state"] })}
+          >
             <option value="">Any state</option>
             {LOT_STATES.map((s) => (
               <option key={s} value={s}>
@@ -111,7 +124,12 @@ export function LotsPage() {
         </label>
         <label>
           Received from
-          <input type="date" name="from" value={filters.from} onChange={(e) => set({ ...filters, from: e.target.value })} />
+          <input
+            type="date"
+            name="from"
+            value={filters.from}
+            onChange={(e) => set({ ...filters, from: e.target.value })}
+          />
         </label>
         <label>
           Received to
@@ -163,7 +181,9 @@ export function LotsPage() {
                       </td>
                       <td className="num">{lot.iec_category}</td>
                       <td>
-                        <span className={`state state-${lot.state}`}>{lot.state === "none" ? "no campaign" : lot.state}</span>
+                        <span className={`state state-${lot.state}`}>
+                          {lot.state === "none" ? "no campaign" : lot.state}
+                        </span>
                       </td>
                       <td className="num">
                         {lot.dut_count}
@@ -172,7 +192,9 @@ export function LotsPage() {
                       <td className="num">{c.pass ?? MISSING}</td>
                       <td className="num">{c.fail ?? MISSING}</td>
                       <td className="num">{c.incomplete ?? MISSING}</td>
-                      <td className="num">{c.yieldPct === null ? MISSING : withUnit(formatNumber(c.yieldPct, 3), "%")}</td>
+                      <td className="num">
+                        {c.yieldPct === null ? MISSING : withUnit(formatNumber(c.yieldPct, 3), "%")}
+                      </td>
                       <td className="nowrap">{formatDate(lot.received_on)}</td>
                     </tr>
                   );

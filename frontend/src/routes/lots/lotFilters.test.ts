@@ -1,10 +1,25 @@
 import { describe, expect, it } from "vitest";
-import { DEFAULT_LOT_FILTERS, lotFiltersToSearch, lotsApiQuery, matchesSearch, nextSort, parseLotFilters } from "./lotFilters";
 import { lotCounts } from "./lotCounts";
+import {
+  DEFAULT_LOT_FILTERS,
+  lotFiltersToSearch,
+  lotsApiQuery,
+  matchesSearch,
+  nextSort,
+  parseLotFilters,
+} from "./lotFilters";
 
 describe("Lots filters in the URL", () => {
   it("round-trips through the query string", () => {
-    const f = { ...DEFAULT_LOT_FILTERS, model: 2, state: "active" as const, from: "2026-01-01", q: "L26", sort: "yield" as const, dir: "asc" as const };
+    const f = {
+      ...DEFAULT_LOT_FILTERS,
+      model: 2,
+      state: "active" as const,
+      from: "2026-01-01",
+      q: "L26",
+      sort: "yield" as const,
+      dir: "asc" as const,
+    };
     const s = lotFiltersToSearch(f);
     expect(s.toString()).toBe("model=2&state=active&from=2026-01-01&q=L26&sort=yield&dir=asc");
     expect(parseLotFilters(s)).toEqual(f);

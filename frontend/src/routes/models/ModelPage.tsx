@@ -64,7 +64,14 @@ export function ModelPage() {
         <Link to="/models">Models &amp; limits</Link> ›
       </p>
       <h1 id="model-title">{m ? `${m.part_number} (${m.manufacturer})` : `Model ${modelId}`}</h1>
-      {error && <ErrorBox message={error} onRetry={() => [model, limits, items, mandatory].forEach((q) => q.reload())} />}
+      {error && (
+        <ErrorBox
+          message={error}
+          onRetry={() => {
+            for (const q of [model, limits, items, mandatory]) q.reload();
+          }}
+        />
+      )}
       {m && (
         <dl className="facts">
           <div>

@@ -40,11 +40,21 @@ function limit(code: string, version: number, superseded: string | null = null):
   };
 }
 
-const items = [item("4.4.20", ["o", "o", "M"]), item("4.4.2", ["M", "M", "M"]), item("4.4.13", ["o", "o", "M"]), item("4.4.7", ["n", "o", "M"])];
+const items = [
+  item("4.4.20", ["o", "o", "M"]),
+  item("4.4.2", ["M", "M", "M"]),
+  item("4.4.13", ["o", "o", "M"]),
+  item("4.4.7", ["n", "o", "M"]),
+];
 
 describe("limitRows", () => {
   it("orders item codes numerically", () => {
-    expect(["4.4.20", "4.4.2", "4.3.1", "4.4.13"].sort(compareItemCodes)).toEqual(["4.3.1", "4.4.2", "4.4.13", "4.4.20"]);
+    expect(["4.4.20", "4.4.2", "4.3.1", "4.4.13"].sort(compareItemCodes)).toEqual([
+      "4.3.1",
+      "4.4.2",
+      "4.4.13",
+      "4.4.20",
+    ]);
   });
   it("flags mandatory items without a current limit, for a digital category-3 model", () => {
     // The server's mandatory set for category 3 and LSB output leaves out 4.4.13 (analogue only).
@@ -56,7 +66,9 @@ describe("limitRows", () => {
     // a superseded limit is no limit
     expect(byCode["4.4.20"]).toMatchObject({ mandatory: true, missing: true, limit: null });
     expect(byCode["4.4.13"]).toMatchObject({ mandatory: false, missing: false, mark: "not applicable" });
-    expect(missingSummary(rows, 3)).toBe("2 of 3 items mandatory for category 3 have no datasheet limit: 4.4.7, 4.4.20.");
+    expect(missingSummary(rows, 3)).toBe(
+      "2 of 3 items mandatory for category 3 have no datasheet limit: 4.4.7, 4.4.20.",
+    );
   });
   it("uses the newest current version of a limit", () => {
     const rows = limitRows(items, [limit("4.4.2", 1), limit("4.4.2", 2)], 1, new Set(["4.4.2"]));

@@ -69,6 +69,7 @@ export function missingSummary(rows: readonly LimitRow[], category: number): str
   const mandatory = rows.filter((r) => r.mandatory);
   const missing = mandatory.filter((r) => r.missing).map((r) => r.item.code);
   if (!mandatory.length) return `No item is mandatory for category ${category}.`;
-  if (!missing.length) return `All ${mandatory.length} items mandatory for category ${category} have a datasheet limit.`;
+  if (!missing.length)
+    return `All ${mandatory.length} items mandatory for category ${category} have a datasheet limit.`;
   return `${missing.length} of ${mandatory.length} items mandatory for category ${category} have no datasheet limit: ${missing.join(", ")}.`;
 }

@@ -35,7 +35,9 @@ export function PlanPage() {
               <dt>Model</dt>
               <dd>
                 <Link to={`/models/${p.model_id}`}>
-                  {model.data ? `${model.data.part_number} (category ${model.data.iec_category})` : `model ${p.model_id}`}
+                  {model.data
+                    ? `${model.data.part_number} (category ${model.data.iec_category})`
+                    : `model ${p.model_id}`}
                 </Link>
               </dd>
             </div>
@@ -52,9 +54,7 @@ export function PlanPage() {
           </dl>
           {p.missing_items.length > 0 ? (
             <div className="summary missing" role="status">
-              <p>
-                ⚠ No measurement of this plan produces these items, mandatory for the model's category:
-              </p>
+              <p>⚠ No measurement of this plan produces these items, mandatory for the model's category:</p>
               <ul>
                 {p.missing_items.map((i) => (
                   <li key={i.code}>

@@ -35,15 +35,16 @@ export function RunPage() {
   const data = useLoad(r && shown.length ? `data:${runId}:${JSON.stringify(query)}` : null, (signal) =>
     apiGet("/api/v1/runs/{run_id}/data", { path: { run_id: runId }, query, signal }),
   );
-  const figure = useMemo(() => (data.data ? runFigure(data.data, { range: range ?? undefined }) : null), [data.data, range]);
+  const figure = useMemo(
+    () => (data.data ? runFigure(data.data, { range: range ?? undefined }) : null),
+    [data.data, range],
+  );
 
   if (!valid) return <ErrorBox message={`"${rawId}" is not a run id.`} />;
   const kind = RUN_KINDS.find((k) => k.kind === r?.kind);
   return (
     <section aria-labelledby="run-title">
-      <p className="crumbs">
-        {dut.data?.lot_id ? <Link to={`/lots/${dut.data.lot_id}`}>Lot</Link> : "Runs"} ›
-      </p>
+      <p className="crumbs">{dut.data?.lot_id ? <Link to={`/lots/${dut.data.lot_id}`}>Lot</Link> : "Runs"} ›</p>
       <h1 id="run-title">
         Run #{runId}
         {r ? ` — ${r.kind}${dut.data ? ` of ${dut.data.serial_number}` : ""}` : ""}
@@ -55,9 +56,7 @@ export function RunPage() {
           <dl className="facts">
             <div>
               <dt>Measurement</dt>
-              <dd>
-                {kind ? `${kind.title} (IEC 62047-20 ${kind.clause})` : r.kind}
-              </dd>
+              <dd>{kind ? `${kind.title} (IEC 62047-20 ${kind.clause})` : r.kind}</dd>
             </div>
             <div>
               <dt>Status</dt>
@@ -92,7 +91,9 @@ export function RunPage() {
               <dt>Output</dt>
               <dd>
                 {channelUnit(r.output_unit)}
-                {r.scale_factor !== null ? `, scale factor ${withUnit(formatNumber(r.scale_factor), `${r.output_unit}/(deg/s)`)}` : ""}
+                {r.scale_factor !== null
+                  ? `, scale factor ${withUnit(formatNumber(r.scale_factor), `${r.output_unit}/(deg/s)`)}`
+                  : ""}
               </dd>
             </div>
             <div>
@@ -103,12 +104,15 @@ export function RunPage() {
           <p className="sub">
             SHA-256 <code className="hash">{r.sha256}</code>
           </p>
-          {r.error_message && <ErrorBox message={`Analysis failed: ${r.error_message}${r.error_id ? ` (error id ${r.error_id})` : ""}`} />}
+          {r.error_message && (
+            <ErrorBox message={`Analysis failed: ${r.error_message}${r.error_id ? ` (error id ${r.error_id})` : ""}`} />
+          )}
           {r.flags.length > 0 && (
             <div className="summary missing" role="status">
               <p>⚠ Accepted with flags:</p>
               <ul>
                 {r.flags.map((f, i) => (
+                  // biome-ignore lint/suspicious/noArrayIndexKey: the flags of a stored run never change order.
                   <li key={i}>{String(f.message ?? f.detail ?? f.code ?? JSON.stringify(f))}</li>
                 ))}
               </ul>
@@ -144,7 +148,9 @@ export function RunPage() {
             <p className="hint" aria-live="polite">
               Samples {data.data.i0} to {data.data.i1 - 1} of {data.data.n_samples}
               {range ? ` (t = ${formatNumber(range[0])} … ${formatNumber(range[1])} s)` : ""}
-              {data.data.decimated ? `, shown as a min/max envelope of at most ${data.data.max_points} points per channel` : ", every sample"}
+              {data.data.decimated
+                ? `, shown as a min/max envelope of at most ${data.data.max_points} points per channel`
+                : ", every sample"}
               . Drag on the plot to zoom: the window is read again at full detail.
             </p>
           )}

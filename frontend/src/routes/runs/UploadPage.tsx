@@ -4,11 +4,11 @@
  * file shows the API's problem text next to it; nothing is retried behind the user's back.
  */
 
-import { useEffect, useId, useRef, useState, type DragEvent, type KeyboardEvent } from "react";
+import { type DragEvent, type KeyboardEvent, useEffect, useId, useRef, useState } from "react";
 import { Link, useSearchParams } from "react-router";
 import { apiGet, fetchAllPages } from "../../api/client";
 import { errorText } from "../../api/problem";
-import { buildRunMeta, RUN_KINDS, uploadRun, type RunAccepted } from "../../api/runs";
+import { buildRunMeta, RUN_KINDS, type RunAccepted, type RunMeta, uploadRun } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox } from "../../components/ErrorBox";
 import { conditionRows } from "../../lib/conditions";
@@ -59,6 +59,7 @@ export function UploadPage() {
   // Prefill the conditions from the plan's measurement of the chosen kind.
   const measurements = plan.data?.measurements.filter((m) => m.kind === kind) ?? [];
   const firstMeasurement = measurements[0];
+  // biome-ignore lint/correctness/useExhaustiveDependencies: prefill once per measurement, not on each render of its object.
   useEffect(() => {
     if (firstMeasurement) {
       setPlanMeasurement(firstMeasurement.id);
@@ -66,7 +67,7 @@ export function UploadPage() {
     } else {
       setPlanMeasurement(null);
     }
-  }, [firstMeasurement?.id]); // eslint-disable-line react-hooks/exhaustive-deps
+  }, [firstMeasurement?.id]);
 
   const addFiles = (list: FileList | null) => {
     if (!list) return;
@@ -94,9 +95,19 @@ export function UploadPage() {
 
   const upload = async () => {
     setFormError(null);
-    let meta;
+    let meta: RunMeta;
     try {
-      meta = buildRunMeta({ dut, kind, campaign, outputUnit, scaleFactor, conditionsJson, equipment, notes, planMeasurement });
+      meta = buildRunMeta({
+        dut,
+        kind,
+        campaign,
+        outputUnit,
+        scaleFactor,
+        conditionsJson,
+        equipment,
+        notes,
+        planMeasurement,
+      });
     } catch (e) {
       setFormError((e as Error).message);
       return;
@@ -132,10 +143,10 @@ export function UploadPage() {
     <section aria-labelledby="upload-title">
       <h1 id="upload-title">Upload runs</h1>
       <p className="hint">
-        One file is one raw recording of one DUT for one measurement: CSV (comma or semicolon), the same gzip-compressed,
-        or Parquet, with the canonical columns <code>t</code> [s], <code>out</code> [output unit], <code>rate</code>{" "}
-        [deg/s], <code>temp</code> [degC], <code>vdd</code> [V], … (docs/run-files.md). Uploading the same bytes again
-        returns the stored run.
+        One file is one raw recording of one DUT for one measurement: CSV (comma or semicolon), the same
+        gzip-compressed, or Parquet, with the canonical columns <code>t</code> [s], <code>out</code> [output unit],{" "}
+        <code>rate</code> [deg/s], <code>temp</code> [degC], <code>vdd</code> [V], … (docs/run-files.md). Uploading the
+        same bytes again returns the stored run.
       </p>
       <div className="upload-grid">
         <form
@@ -170,7 +181,11 @@ export function UploadPage() {
           </label>
           <label>
             Campaign (optional)
-            <select name="campaign" value={chosen ? String(chosen.id) : campaign} onChange={(e) => setCampaign(e.target.value)}>
+            <select
+              name="campaign"
+              value={chosen ? String(chosen.id) : campaign}
+              onChange={(e) => setCampaign(e.target.value)}
+            >
               <option value="">No campaign</option>
               {(campaigns.data?.items ?? []).map((c) => (
                 <option key={c.id} value={String(c.id)}>
@@ -248,6 +263,7 @@ export function UploadPage() {
         </form>
 
         <div>
+          {/* biome-ignore lint/a11y/useSemanticElements: a drop target holding paragraphs; a <button> may hold phrasing content only. */}
           <div
             className={dragging ? "dropzone dragging" : "dropzone"}
             role="button"
@@ -323,8 +339,9 @@ function FileStatus({ status }: { status: FileState }) {
       const { run, created } = status.run;
       return (
         <p className="ok-text" role="status">
-          ✓ {created ? "Stored as" : "Already stored (same bytes, same DUT and kind):"} <Link to={`/runs/${run.id}`}>run #{run.id}</Link>, attempt{" "}
-          {run.attempt}, status {run.status}; {run.n_samples} samples in {run.output_unit}, {run.format}
+          ✓ {created ? "Stored as" : "Already stored (same bytes, same DUT and kind):"}{" "}
+          <Link to={`/runs/${run.id}`}>run #{run.id}</Link>, attempt {run.attempt}, status {run.status}; {run.n_samples}{" "}
+          samples in {run.output_unit}, {run.format}
           {run.flags.length > 0 && (
             <span className="warn">
               {" "}
