@@ -40,9 +40,9 @@ $(FE)/dist/index.html: $(FE)/node_modules/.package-lock.json $(FE_SOURCES)
 
 frontend: $(FE)/dist/index.html
 
-# Vitest unit tests, then the e2e suite in Debian's Chromium against a seeded temporary app.
+# Biome lint and tsc, Vitest unit tests, then the e2e suite in Debian's Chromium against a seeded temporary app.
 frontend-test: $(STAMP) frontend
-	cd $(FE) && npx vitest run
+	cd $(FE) && npm run --silent lint && npx vitest run
 	node tests/e2e/run.mjs
 
 migrate: $(STAMP)
