@@ -11,6 +11,7 @@ import pytest
 from sqlalchemy.orm import Session
 
 from gyroqual.analysis.results import Result, RunAnalysis
+from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain.analysis.dut import (
     SweepPoint,
     compute_dut_service,
@@ -161,3 +162,66 @@ def test_duplicate_results_are_refused() -> None:
     _check_unique(RunAnalysis("static", (r, replace(r, qualifier="model_fit")), {}, "1"))
     with pytest.raises(ValueError, match="two results 'arw' without a qualifier"):
         _check_unique(RunAnalysis("static", (r, r), {}, "1"))
+
+
+def test_new_measured_scale_factor_reanalyses_conversions(
+    session: Session, settings: Settings, tmp_path: Path
+) -> None:
+    # a V-output part whose station states no scale factor: the static run is converted with
+    # the datasheet aTYP 0.0066 V/(deg/s) until the DUT's own sweep measures aBASE
+    model = GyroModel(part_number="SIM-S", manufacturer="Virtual", iec_category=2, output_kind="V")
+    session.add(model)
+    session.flush()
+    dut = Dut(model_id=model.id, serial_number="SN-S")
+    session.add_all(
+        [
+            dut,
+            DatasheetLimit(
+                model_id=model.id,
+                item_code="4.4.2",
+                typ=0.0066,
+                unit="V/(deg/s)",
+                effective_from=date(2025, 1, 1),
+            ),
+        ]
+    )
+    session.flush()
+
+    def ingest(sim, name):  # type: ignore[no-untyped-def]
+        meta = {k: v for k, v in sim.meta.items() if k != "scale_factor"}
+        path = tmp_path / name
+        write_run_csv(sim, path)
+        run, _ = ingest_run(
+            session=session, settings=settings, upload_path=path, filename=name, meta=meta
+        )
+        return run
+
+    static = ingest(
+        simulate("static", seed=31, dut="SN-S", warmup_s=10.0, data_length_s=120.0), "s.csv"
+    )
+    assert process_run(session=session, run_id=static.id).run.status == "analyzed"
+
+    def bias_row():  # type: ignore[no-untyped-def]
+        return next(
+            r
+            for r in results_repo.current_for_run(session, run_id=static.id)
+            if r.key == "initial_bias_variation"
+        )
+
+    before = bias_row()
+    assert before.inputs["conversion_scale_factor_source"] == "datasheet"
+    assert before.inputs["conversion_scale_factor"] == 0.0066
+    sweep = ingest(simulate("rate_sweep", seed=32, dut="SN-S"), "w.csv")
+    out = process_run(session=session, run_id=sweep.id)
+    assert out.reanalysed == (static.id,)
+    after = bias_row()
+    a = after.inputs["conversion_scale_factor"]
+    assert after.inputs["conversion_scale_factor_source"] == "measured"
+    assert a == pytest.approx(0.0067135, rel=1e-3)  # the sweep's aBASE (simulator truth)
+    assert after.version == before.version + 1
+    # the same output converted with the other scale factor: (25) in deg/s scales by
+    # 0.0066 / a (a 1.7 % change, 0.004 deg/s here; the Earth-rate term of (24) is the only
+    # part not scaled, and it is below 1e-4 deg/s of difference)
+    assert (after.value or 0) == pytest.approx((before.value or 0) * 0.0066 / a, abs=1e-4)
+    # processing the sweep again finds nothing stale
+    assert process_run(session=session, run_id=sweep.id).reanalysed == ()
