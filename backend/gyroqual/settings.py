@@ -31,6 +31,13 @@ class Settings(BaseSettings):
         default="simple", description="ISO 14253-1 acceptance: simple or guarded"
     )
     task_time_limit_s: int = Field(default=3600, description="hard time limit per analysis task")
+    task_visibility_timeout_s: int | None = Field(
+        default=None,
+        description="Redis redelivery of an unacknowledged task (default: 2x the time limit)",
+    )
+    analyze_on_accept: bool = Field(
+        default=True, description="enqueue analyze_run for every accepted upload"
+    )
 
     @property
     def tasks_in_process(self) -> bool:
