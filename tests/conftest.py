@@ -113,7 +113,11 @@ def session(session_factory: sessionmaker[Session]) -> Iterator[Session]:
 
 @pytest.fixture
 def settings(db_url: str, tmp_path: Path) -> Settings:
-    return Settings(database_url=db_url, data_dir=tmp_path / "data", mode="embedded")
+    # analyze_on_accept off: the client's sessions share one rolled-back connection that a
+    # background analysis thread must not use; engine tests call the analysis themselves.
+    return Settings(
+        database_url=db_url, data_dir=tmp_path / "data", mode="embedded", analyze_on_accept=False
+    )
 
 
 @pytest.fixture
