@@ -3,13 +3,15 @@
 # Run after a backend route or schema changes: npm run gen:api
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out="$(mktemp -d)/openapi.json"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+out="$tmp/openapi.json"
 ../.venv/bin/python - "$out" <<'PY'
 import json, sys, tempfile
 from gyroqual.api.app import create_app
 from gyroqual.settings import Settings
-db = tempfile.mkdtemp()
-app = create_app(Settings(database_url=f"sqlite:///{db}/openapi.db"))
-json.dump(app.openapi(), open(sys.argv[1], "w"), indent=1)
+with tempfile.TemporaryDirectory() as db:
+    app = create_app(Settings(database_url=f"sqlite:///{db}/openapi.db"))
+    json.dump(app.openapi(), open(sys.argv[1], "w"), indent=1)
 PY
 npx openapi-typescript "$out" -o src/api/schema.ts

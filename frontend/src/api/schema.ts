@@ -348,7 +348,11 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        get?: never;
+        /**
+         * Get Model Limit History
+         * @description Every version of the model's limit for one item, oldest first (the last is current).
+         */
+        get: operations["get_model_limit_history"];
         /**
          * Version Model Limit
          * @description Supersede the current limit of an item with a new version (the old one is kept).
@@ -2272,7 +2276,7 @@ export interface operations {
                 received_to?: string | null;
                 /** @description substring of the lot code */
                 lot_code?: string | null;
-                /** @description lots holding this DUT serial */
+                /** @description lots holding this serial */
                 dut_serial?: string | null;
                 /** @description id, lot_code, received_on, manufactured_on or part_number; - descending */
                 sort?: string;
@@ -2597,6 +2601,38 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["LimitOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_model_limit_history: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                model_id: number;
+                item_code: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["LimitOut"][];
                 };
             };
             /** @description Validation Error */
