@@ -71,6 +71,8 @@ def _read_csv_piece(
     return pacsv.read_csv(
         pa.BufferReader(chunk), read_options=read, parse_options=parse, convert_options=convert
     )
+
+
 _SNIFF_LINES = 20
 _AXIS_VALUES = pa.array(sorted(AXIS_CODES, key=AXIS_CODES.__getitem__))
 
@@ -157,6 +159,24 @@ def detect_format(path: Path, filename: str | None = None) -> RunFormat:
     if name.lower().endswith(".gz"):
         raise RunFileError("not a gzip file (the gzip magic bytes are missing)", file=name)
     return "csv"
+
+
+class _LocalError(Exception):
+    """A bad value at the 0-based row ``index`` of one batch (located in the file later)."""
+
+    def __init__(self, message: str, index: int, column: str) -> None:
+        super().__init__(message)
+        self.message = message
+        self.index = index
+        self.column = column
+
+
+@dataclass(frozen=True)
+class _Converted:
+    """A batch converted on the pool: its rows and its channels (or its first error)."""
+
+    num_rows: int
+    result: dict[str, np.ndarray] | _LocalError
 
 
 class RunFileReader:
@@ -300,7 +320,9 @@ class RunFileReader:
         """Validated blocks of canonical float64 channels, in file order."""
         self.n_rows = 0
         self._last_t: float | None = None
-        raw = self._parquet_batches() if self.format == "parquet" else self._csv_batches()
+        raw: Iterator[pa.RecordBatch | _Converted] = (
+            self._parquet_batches() if self.format == "parquet" else self._csv_batches()
+        )
         for batch in raw:
             if batch.num_rows == 0:
                 continue
@@ -361,7 +383,7 @@ class RunFileReader:
         )
         return read, parse, convert
 
-    def _csv_batches(self) -> Iterator[pa.RecordBatch]:
+    def _csv_batches(self) -> Iterator[_Converted]:
         assert self.header_line is not None
         try:
             yield from self._csv_batches_parallel()
@@ -397,7 +419,7 @@ class RunFileReader:
         if carry:
             yield pa.py_buffer(carry)
 
-    def _csv_batches_parallel(self) -> Iterator[pa.RecordBatch]:
+    def _csv_batches_parallel(self) -> Iterator[_Converted]:
         """Parse pieces of the file on a thread pool, in order, a few pieces ahead.
 
         pyarrow's streaming CSV reader parses one block at a time; its table reader is
@@ -407,7 +429,7 @@ class RunFileReader:
         """
         assert self.header_line is not None
         pool = _csv_pool()
-        pending: deque[Future[pa.Table]] = deque()
+        pending: deque[Future[list[_Converted]]] = deque()
         first = True
         try:
             for chunk in self._raw_chunks():
@@ -417,30 +439,75 @@ class RunFileReader:
                     use_threads=False,
                 )
                 first = False
-                pending.append(pool.submit(_read_csv_piece, chunk, read, parse, convert))
+                pending.append(pool.submit(self._piece, chunk, read, parse, convert))
                 while len(pending) > CSV_PIECES_AHEAD or (pending and pending[0].done()):
-                    yield from pending.popleft().result().to_batches()
+                    yield from pending.popleft().result()
             while pending:
-                yield from pending.popleft().result().to_batches()
+                yield from pending.popleft().result()
         finally:
             for f in pending:
                 f.cancel()
 
-    def _convert(self, batch: pa.RecordBatch) -> dict[str, np.ndarray]:
-        out: dict[str, np.ndarray] = {}
+    def _piece(
+        self,
+        chunk: pa.Buffer,
+        read: pacsv.ReadOptions,
+        parse: pacsv.ParseOptions,
+        convert: pacsv.ConvertOptions,
+    ) -> list[_Converted]:
+        """Parse and check one CSV piece (on the pool); stops at the first bad batch."""
+        table = _read_csv_piece(chunk, read, parse, convert)
+        out: list[_Converted] = []
+        for batch in table.to_batches():
+            try:
+                out.append(_Converted(batch.num_rows, self._convert_local(batch)))
+            except _LocalError as exc:
+                out.append(_Converted(batch.num_rows, exc))
+                break
+        return out
+
+    def _convert(self, batch: pa.RecordBatch | _Converted) -> dict[str, np.ndarray]:
+        """A batch's checked channels; errors located at the batch's rows in the file."""
         offset = self.n_rows
+        result: dict[str, np.ndarray] | _LocalError
+        if isinstance(batch, _Converted):
+            result = batch.result
+        else:
+            try:
+                result = self._convert_local(batch)
+            except _LocalError as exc:
+                result = exc
+        if isinstance(result, _LocalError):
+            raise self._row_error(result.message, offset + result.index, result.column)
+        t = result.get("t")
+        if t is not None and len(t):
+            source = self.source_columns[self.columns.index("t")]
+            if self._last_t is not None and not t[0] > self._last_t:
+                raise self._row_error(
+                    f"time not strictly increasing: {float(t[0])!r} after {self._last_t!r}",
+                    offset,
+                    source,
+                )
+            self._last_t = float(t[-1])
+        return result
+
+    def _convert_local(self, batch: pa.RecordBatch) -> dict[str, np.ndarray]:
+        """Convert and check one batch on its own (thread-safe: reads only settings).
+
+        Raises ``_LocalError`` with the 0-based row within the batch; the time step from
+        the previous batch is checked by :meth:`_convert`.
+        """
+        out: dict[str, np.ndarray] = {}
         for source, canonical in self._kept:
             arr = batch.column(source)
             if arr.null_count:
                 k = int(np.flatnonzero(arr.is_null().to_numpy(zero_copy_only=False))[0])
-                raise self._row_error("empty value (null)", offset + k, source)
+                raise _LocalError("empty value (null)", k, source)
             if canonical == "axis":
                 codes = pc.index_in(pc.utf8_lower(pc.utf8_trim_whitespace(arr)), _AXIS_VALUES)
                 if codes.null_count:
                     k = int(np.flatnonzero(codes.is_null().to_numpy(zero_copy_only=False))[0])
-                    raise self._row_error(
-                        f"axis value {arr[k].as_py()!r} is not x, y or z", offset + k, source
-                    )
+                    raise _LocalError(f"axis value {arr[k].as_py()!r} is not x, y or z", k, source)
                 values = codes.to_numpy(zero_copy_only=False).astype(np.float64)
             else:
                 values = arr.to_numpy(zero_copy_only=False)
@@ -456,36 +523,26 @@ class RunFileReader:
                 if not finite.all():
                     k = int(np.flatnonzero(~finite)[0])
                     what = "NaN" if np.isnan(values[k]) else "infinite value"
-                    raise self._row_error(f"{what} in column {source!r}", offset + k, source)
+                    raise _LocalError(f"{what} in column {source!r}", k, source)
                 if canonical == "power":
                     ok = (values == 0.0) | (values == 1.0)
                     if not ok.all():
                         k = int(np.flatnonzero(~ok)[0])
-                        raise self._row_error(
-                            f"power must be 0 or 1, got {float(values[k])!r}", offset + k, source
+                        raise _LocalError(
+                            f"power must be 0 or 1, got {float(values[k])!r}", k, source
                         )
                 if canonical == "t":
-                    self._check_time(values, offset, source)
+                    bad = np.diff(values) <= 0
+                    if bad.any():
+                        k = int(np.flatnonzero(bad)[0])
+                        raise _LocalError(
+                            f"time not strictly increasing: {float(values[k + 1])!r} after "
+                            f"{float(values[k])!r}",
+                            k + 1,
+                            source,
+                        )
             out[canonical] = values
         return out
-
-    def _check_time(self, t: np.ndarray, offset: int, source: str) -> None:
-        if self._last_t is not None and not t[0] > self._last_t:
-            raise self._row_error(
-                f"time not strictly increasing: {float(t[0])!r} after {self._last_t!r}",
-                offset,
-                source,
-            )
-        step = np.diff(t)
-        bad = step <= 0
-        if bad.any():
-            k = int(np.flatnonzero(bad)[0])
-            raise self._row_error(
-                f"time not strictly increasing: {float(t[k + 1])!r} after {float(t[k])!r}",
-                offset + k + 1,
-                source,
-            )
-        self._last_t = float(t[-1])
 
     # -- error location (slow path, only when something is wrong) -----------------------
 
