@@ -4,14 +4,16 @@ from __future__ import annotations
 
 from celery import Celery
 
+from gyroqual.domain.jobs import ANALYSIS_QUEUE
 from gyroqual.settings import Settings
 
-ANALYSIS_QUEUE = "analysis"
+__all__ = ["ANALYSIS_QUEUE", "create_celery"]
 
 
 def create_celery(settings: Settings) -> Celery:
     """A Celery app for ``settings``; results live in the database, not in Celery."""
-    app = Celery("gyroqual", broker=settings.broker_url, include=[])
+    app = Celery("gyroqual", broker=settings.broker_url, include=["gyroqual.worker.tasks"])
+    visibility_s = settings.task_visibility_timeout_s or settings.task_time_limit_s * 2
     app.conf.update(
         # The database row is the record of a task; Celery's result backend is not used.
         task_ignore_result=True,
@@ -25,12 +27,18 @@ def create_celery(settings: Settings) -> Celery:
         task_serializer="json",
         accept_content=["json"],
         # Redelivery after the visibility timeout must not race a running analysis:
-        # keep it longer than the hard time limit of the longest task.
-        broker_transport_options={"visibility_timeout": settings.task_time_limit_s * 2},
+        # keep it longer than the hard time limit of the longest task (tests shorten it to
+        # see a killed worker's task redelivered within seconds).
+        broker_transport_options={"visibility_timeout": visibility_s},
         task_time_limit=settings.task_time_limit_s,
-        task_soft_time_limit=max(settings.task_time_limit_s - 60, 30),
+        # The soft limit comes first (the task can still record "failed"), by a minute or 10 %.
+        task_soft_time_limit=max(
+            settings.task_time_limit_s - min(60, settings.task_time_limit_s // 10), 1
+        ),
         broker_connection_retry_on_startup=True,
         # In the embedded mode tasks run in-process with the same code paths.
         task_always_eager=settings.tasks_in_process,
+        # The tasks read their settings (database, decision rule) from the app that runs them.
+        gyroqual_settings=settings,
     )
     return app

@@ -1,0 +1,61 @@
+"""Celery tasks (issue 4 "Workers"): each translates a message into one domain call.
+
+``analyze_run`` (task name ``gyroqual.analyze_run``) calls
+:func:`gyroqual.domain.jobs.run_analysis`, the same function the embedded mode runs
+in-process. Delivery is at least once (``acks_late``, a killed worker's message redelivered),
+which the idempotent analysis makes safe. Database errors (a restarted PostgreSQL, a locked
+SQLite file) are retried with exponential backoff; after the last retry the run ends
+``failed`` with the message and an error id. The hard time limit is the app's
+``task_time_limit`` (settings ``task_time_limit_s``); the soft one ends the run ``failed``.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+from celery import Celery, Task, shared_task
+from sqlalchemy.exc import DBAPIError, OperationalError
+
+from gyroqual.domain import jobs
+from gyroqual.settings import Settings, get_settings
+
+log = logging.getLogger(__name__)
+
+TASK_NAME = jobs.TASK_NAME
+MAX_RETRIES = 5
+
+
+def settings_of(app: Celery) -> Settings:
+    """The settings the Celery app was built with (``create_celery``), else the environment's."""
+    found = app.conf.get("gyroqual_settings")
+    return found if isinstance(found, Settings) else get_settings()
+
+
+@shared_task(
+    bind=True,
+    name=TASK_NAME,
+    autoretry_for=(OperationalError, DBAPIError),
+    retry_backoff=2,
+    retry_backoff_max=120,
+    retry_jitter=True,
+    max_retries=MAX_RETRIES,
+    acks_late=True,
+)
+def analyze_run(self: Task[Any, Any], run_id: int) -> str:
+    """Analyse run ``run_id``; its final status (see :func:`gyroqual.domain.jobs.run_analysis`)."""
+    settings = settings_of(self.app)
+    factory = jobs.session_factory_for(settings.database_url)
+    try:
+        return jobs.run_analysis(run_id, settings=settings, factory=factory)
+    except DBAPIError as exc:
+        if self.request.retries >= MAX_RETRIES:
+            error_id = jobs.new_error_id()
+            log.exception(
+                "analyze_run %s: database error, giving up [error id %s]", run_id, error_id
+            )
+            try:
+                jobs.mark_failed(factory, run_id, f"database error: {exc.orig or exc}", error_id)
+            except DBAPIError:
+                log.exception("analyze_run %s: could not record the failure", run_id)
+        raise
