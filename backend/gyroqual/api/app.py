@@ -9,6 +9,7 @@ from fastapi.responses import FileResponse
 
 from gyroqual import __version__
 from gyroqual.api.problems import install_problem_handlers
+from gyroqual.domain.jobs import install_enqueue
 from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.settings import Settings, get_settings
 
@@ -32,6 +33,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.engine = make_engine(settings.database_url)
     app.state.session_factory = make_session_factory(app.state.engine)
     install_problem_handlers(app)
+    install_enqueue(settings)  # accepted uploads are analysed (queued, or in-process)
 
     api = APIRouter(prefix=API_PREFIX)
 
