@@ -2,6 +2,7 @@
 
 import { useEffect, useRef } from "react";
 import { Link, Navigate, NavLink, Route, Routes, useLocation } from "react-router";
+import { DutPage } from "./routes/dut/DutPage";
 import { LotPage } from "./routes/lot/LotPage";
 import { LotsPage } from "./routes/lots/LotsPage";
 import { ModelPage } from "./routes/models/ModelPage";
@@ -73,6 +74,7 @@ export function App() {
           <Route path="/" element={<Navigate to="/lots" replace />} />
           <Route path="/lots" element={<LotsPage />} />
           <Route path="/lots/:lotId" element={<LotPage />} />
+          <Route path="/duts/:dutId" element={<DutPage />} />
           <Route path="/models" element={<ModelsPage />} />
           <Route path="/models/:modelId" element={<ModelPage />} />
           <Route path="/plans" element={<PlansPage />} />

@@ -330,6 +330,11 @@ test("run page: the raw time-series viewer plots the channels with units and re-
   const row = page.getByRole("row", { name: /N2612-02/ });
   await row.getByRole("link", { name: "static" }).waitFor();
   assert((await row.getByRole("link", { name: "static" }).getAttribute("href")) === `/runs/${goodRunId}`, "run linked");
+  // the DUT page lists the run too
+  await row.getByRole("link", { name: "N2612-02" }).click();
+  await page.getByRole("heading", { name: "DUT N2612-02" }).waitFor();
+  await page.getByRole("table", { name: "Runs" }).getByRole("link", { name: `#${goodRunId}` }).waitFor();
+  await shot(page, "10-dut");
   assert(!errors.length, `page errors: ${errors.join("; ")}`);
   await page.close();
 });

@@ -157,7 +157,9 @@ export function LotPage() {
             <tbody>
               {rows.map((d) => (
                 <tr key={d.id}>
-                  <th scope="row">{d.serial_number}</th>
+                  <th scope="row">
+                    <Link to={`/duts/${d.id}`}>{d.serial_number}</Link>
+                  </th>
                   <td>{d.input_axis}</td>
                   <td>{d.input_axis_definition || MISSING}</td>
                   <td>{d.golden ? "yes (excluded from yield)" : "no"}</td>
