@@ -356,6 +356,21 @@ test("keyboard: skip link first, every nav link reachable; print hides the navig
   await page.close();
 });
 
+test("laptop width (1024 px): no page scrolls sideways, wide tables scroll in their box", async () => {
+  const { page, errors } = await openPage("/lots");
+  await page.setViewportSize({ width: 1024, height: 700 });
+  for (const path of ["/lots", `/lots/${stimLot.id}`, `/models/${stimLot.model_id}`, "/plans", "/runs/upload"]) {
+    await page.goto(path);
+    await page.locator("main h1").first().waitFor();
+    await page.waitForLoadState("networkidle");
+    const width = await page.evaluate(() => document.documentElement.scrollWidth);
+    assert(width <= 1024, `${path} is ${width} px wide at a 1024 px window`);
+  }
+  await shot(page, "11-upload-1024");
+  assert(!errors.length, `page errors: ${errors.join("; ")}`);
+  await page.close();
+});
+
 test("unknown page and unknown lot say so in words", async () => {
   const { page } = await openPage("/lots/99999");
   const alert = page.getByRole("alert").first();
