@@ -1,0 +1,145 @@
+"""Lot summaries, item trends across lots, campaign matrices (issue 4 "Lot summary",
+"Campaign matrix", "Retests")."""
+
+from __future__ import annotations
+
+import re
+from datetime import datetime
+
+from fastapi import APIRouter, Query
+from pydantic import BaseModel, Field
+from sqlalchemy import select
+
+from gyroqual.api.deps import SessionDep, SettingsDep
+from gyroqual.api.paging import TEXT_FILTER, IdPath
+from gyroqual.domain.analysis.judging import item_trend_service, lot_summary_service
+from gyroqual.domain.analysis.matrix import campaign_matrix, golden_trend
+from gyroqual.domain.analysis.schemas import (
+    CampaignMatrixOut,
+    ItemStatisticsOut,
+    LotSummaryOut,
+    MatrixCellOut,
+)
+from gyroqual.domain.errors import NotFound
+from gyroqual.persistence.models import Dut, GyroModel, Lot, ResultRow
+
+router = APIRouter(tags=["analysis"])
+
+_ITEM_CODE = re.compile(r"^\d+(\.\d+)+$")
+
+
+class LotSummaryResponse(LotSummaryOut):
+    lot_id: int
+    decision_rule: str
+
+
+class LotTrendPoint(BaseModel):
+    lot_id: int
+    statistics: ItemStatisticsOut
+
+
+class GoldenPointOut(BaseModel):
+    dut_id: int
+    run_id: int | None
+    station_id: int | None
+    created_at: datetime
+    value: float
+    unit: str
+
+
+class ModelTrendOut(BaseModel):
+    model_id: int
+    key: str
+    item: str | None = Field(description="IEC item whose lot statistics are trended")
+    lots: list[LotTrendPoint] = Field(description="the item's statistics per lot, oldest first")
+    golden: list[GoldenPointOut] = Field(description="golden units' results of the key in time")
+
+
+class MatrixCellLinks(MatrixCellOut):
+    run_url: str | None
+    results_url: str | None
+
+
+class CampaignMatrixResponse(CampaignMatrixOut):
+    cells: list[MatrixCellLinks]  # type: ignore[assignment]
+
+
+@router.get("/lots/{lot_id}/summary", operation_id="get_lot_summary")
+def get_lot_summary(
+    session: SessionDep, settings: SettingsDep, lot_id: IdPath
+) -> LotSummaryResponse:
+    """Counts of pass, fail and incomplete, first-pass and final yield (golden units
+    excluded), and per item n, mean, standard deviation, min, max, Cpk and the worst DUT."""
+    if session.get(Lot, lot_id) is None:
+        raise NotFound(f"lot {lot_id} not found", field="lot_id")
+    summary = lot_summary_service(session=session, lot_id=lot_id, rule=settings.decision_rule)
+    out = LotSummaryOut.model_validate(summary)
+    return LotSummaryResponse(
+        **out.model_dump(), lot_id=lot_id, decision_rule=settings.decision_rule
+    )
+
+
+@router.get("/models/{model_id}/trend", operation_id="get_model_trend")
+def get_model_trend(
+    session: SessionDep,
+    settings: SettingsDep,
+    model_id: IdPath,
+    key: str = Query(
+        min_length=1, max_length=100, pattern=TEXT_FILTER, description="result key or IEC item"
+    ),
+) -> ModelTrendOut:
+    """One characteristic across the model's lots (item statistics per lot) and the golden
+    units' results of it over time (the station check)."""
+    if session.get(GyroModel, model_id) is None:
+        raise NotFound(f"model {model_id} not found", field="model_id")
+    item: str | None = key if _ITEM_CODE.match(key) else None
+    if item is None:
+        item = session.scalars(
+            select(ResultRow.item)
+            .join(Dut, Dut.id == ResultRow.dut_id)
+            .where(Dut.model_id == model_id, ResultRow.key == key, ResultRow.item != "")
+            .limit(1)
+        ).first()
+    lots = (
+        item_trend_service(
+            session=session, model_id=model_id, item=item, rule=settings.decision_rule
+        )
+        if item
+        else []
+    )
+    return ModelTrendOut(
+        model_id=model_id,
+        key=key,
+        item=item,
+        lots=[
+            LotTrendPoint(lot_id=lot_id, statistics=ItemStatisticsOut.model_validate(st))
+            for lot_id, st in lots
+        ],
+        golden=[
+            GoldenPointOut.model_validate(p, from_attributes=True)
+            for p in golden_trend(session=session, model_id=model_id, key=key)
+        ],
+    )
+
+
+@router.get("/campaigns/{campaign_id}/matrix", operation_id="get_campaign_matrix")
+def get_campaign_matrix(session: SessionDep, campaign_id: IdPath) -> CampaignMatrixResponse:
+    """DUT x plan measurement; each cell pending, uploaded, analyzing, pass, fail, error (or
+    inconclusive), with links to its latest run and that run's results."""
+    matrix = CampaignMatrixOut.model_validate(
+        campaign_matrix(session=session, campaign_id=campaign_id)
+    )
+    cells = [
+        MatrixCellLinks(
+            **c.model_dump(),
+            run_url=None if c.run_id is None else f"/api/v1/runs/{c.run_id}",
+            results_url=None if c.run_id is None else f"/api/v1/runs/{c.run_id}/results",
+        )
+        for c in matrix.cells
+    ]
+    return CampaignMatrixResponse(
+        campaign_id=matrix.campaign_id,
+        dut_ids=matrix.dut_ids,
+        plan_measurement_ids=matrix.plan_measurement_ids,
+        cells=cells,
+    )

@@ -1,0 +1,149 @@
+"""Results and verdicts (issue 4 "Work flow"): a run's and a DUT's versioned results, a
+re-analysis that adds a version, and a DUT's verdict with the limit version and decision rule.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, Query
+from pydantic import BaseModel, Field
+from sqlalchemy import select
+
+from gyroqual.api.deps import SessionDep, SettingsDep
+from gyroqual.api.paging import IdPath
+from gyroqual.domain.analysis.dut import process_run
+from gyroqual.domain.analysis.judging import dut_verdict
+from gyroqual.domain.analysis.schemas import DutVerdictOut, ResultOut, VerdictOut
+from gyroqual.domain.errors import NotFound
+from gyroqual.persistence.models import Dut, ResultRow
+from gyroqual.persistence.repositories import results as results_repo
+from gyroqual.persistence.repositories import runs as runs_repo
+from gyroqual.persistence.repositories import verdicts as verdicts_repo
+
+router = APIRouter(tags=["results"])
+
+
+class RunResultsOut(BaseModel):
+    run_id: int
+    status: str = Field(description="received, queued, analyzing, analyzed or failed")
+    progress: float | None
+    error_message: str | None
+    error_id: str | None
+    results: list[ResultOut]
+
+
+class ReanalyzeIn(BaseModel):
+    reason: str = Field(min_length=1, max_length=2000, pattern=r"\S", description="why again")
+
+
+class ReanalyzeOut(RunResultsOut):
+    version: int | None = Field(description="the new result version (None when it failed)")
+    reanalysed_runs: list[int] = Field(description="other runs re-analysed (new scale factor)")
+
+
+class DutVerdictsOut(BaseModel):
+    dut_id: int
+    decision_rule: str = Field(description="simple or guarded acceptance (ISO 14253-1)")
+    dut: DutVerdictOut
+    verdicts: list[VerdictOut] = Field(description="stored verdicts: result and limit versions")
+
+
+def _run_or_404(session: SessionDep, run_id: int) -> Any:
+    run = runs_repo.get(session, run_id)
+    if run is None:
+        raise NotFound(f"run {run_id} not found", field="run_id")
+    return run
+
+
+def _dut_or_404(session: SessionDep, dut_id: int) -> Dut:
+    dut = session.get(Dut, dut_id)
+    if dut is None:
+        raise NotFound(f"DUT {dut_id} not found", field="dut_id")
+    return dut
+
+
+@router.get("/runs/{run_id}/results", operation_id="get_run_results")
+def get_run_results(
+    session: SessionDep,
+    run_id: IdPath,
+    all_versions: bool = Query(default=False, description="superseded versions too"),
+) -> RunResultsOut:
+    """The run's current result set (or every version), with the run's analysis status."""
+    run = _run_or_404(session, run_id)
+    rows = (
+        results_repo.history_for_run(session, run_id=run_id)
+        if all_versions
+        else results_repo.current_for_run(session, run_id=run_id)
+    )
+    return RunResultsOut(
+        run_id=run.id,
+        status=run.status,
+        progress=run.progress,
+        error_message=run.error_message,
+        error_id=run.error_id,
+        results=[ResultOut.model_validate(r) for r in rows],
+    )
+
+
+@router.post("/runs/{run_id}/reanalyze", operation_id="reanalyze_run")
+def reanalyze_run(
+    session: SessionDep, settings: SettingsDep, run_id: IdPath, body: ReanalyzeIn
+) -> ReanalyzeOut:
+    """Analyse the run again now (a new result version; the old one is marked superseded),
+    re-judge its DUT; the reason is kept in the new results' inputs."""
+    _run_or_404(session, run_id)
+    out = process_run(session=session, run_id=run_id, rule=settings.decision_rule, force=True)
+    run = _run_or_404(session, run_id)
+    rows = results_repo.current_for_run(session, run_id=run_id)
+    if out.run.status == "analyzed" and not out.run.reused:
+        for r in rows:
+            r.inputs = {**(r.inputs or {}), "reanalysis_reason": body.reason.strip()}
+        session.flush()
+    return ReanalyzeOut(
+        run_id=run.id,
+        status=run.status,
+        progress=run.progress,
+        error_message=run.error_message,
+        error_id=run.error_id,
+        results=[ResultOut.model_validate(r) for r in rows],
+        version=out.run.version,
+        reanalysed_runs=list(out.reanalysed),
+    )
+
+
+@router.get("/duts/{dut_id}/results", operation_id="get_dut_results")
+def get_dut_results(
+    session: SessionDep,
+    dut_id: IdPath,
+    all_versions: bool = Query(default=False, description="superseded versions too"),
+) -> list[ResultOut]:
+    """The DUT's current results (of its runs and DUT-level ones), or every version."""
+    _dut_or_404(session, dut_id)
+    if all_versions:
+        stmt = (
+            select(ResultRow)
+            .where(ResultRow.dut_id == dut_id)
+            .order_by(ResultRow.run_id, ResultRow.version, ResultRow.key, ResultRow.qualifier)
+        )
+        rows = session.scalars(stmt).all()
+    else:
+        rows = results_repo.current_for_dut(session, dut_id=dut_id)
+    return [ResultOut.model_validate(r) for r in rows]
+
+
+@router.get("/duts/{dut_id}/verdicts", operation_id="get_dut_verdicts")
+def get_dut_verdicts(session: SessionDep, settings: SettingsDep, dut_id: IdPath) -> DutVerdictsOut:
+    """The DUT's disposition (pass, fail or incomplete, with reasons) and per-item verdicts
+    under the configured decision rule, with the stored verdict rows (limit versions)."""
+    _dut_or_404(session, dut_id)
+    verdict = dut_verdict(session=session, dut_id=dut_id, rule=settings.decision_rule)
+    return DutVerdictsOut(
+        dut_id=dut_id,
+        decision_rule=settings.decision_rule,
+        dut=DutVerdictOut.model_validate(verdict),
+        verdicts=[
+            VerdictOut.model_validate(v)
+            for v in verdicts_repo.current_for_dut(session, dut_id=dut_id)
+        ],
+    )
