@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 from pydantic import ValidationError
+from sqlalchemy import event
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
@@ -403,7 +404,8 @@ def _ingest(
         if existing is None:
             raise
         return existing, False
-    _move_into_store(store, upload_path, digest)
+    if _move_into_store(store, upload_path, digest):
+        _delete_on_rollback(session, store, digest)
     hooks = session.info.setdefault("after_commit", [])
     for cb in on_run_accepted:
         hooks.append(functools.partial(cb, run.id))
@@ -447,11 +449,31 @@ def _store_channels(
             raise
 
 
-def _move_into_store(store: RawStore, upload_path: Path, digest: str) -> None:
-    """Put the upload under its SHA-256 (rename on the same file system, else a copy)."""
+def _delete_on_rollback(session: Session, store: RawStore, digest: str) -> None:
+    """Remove a newly stored raw file if the transaction that records it rolls back
+    (a failed commit), so no file is left that no run names. After a commit it stays."""
+    pending = [True]
+
+    def committed(_session: Session) -> None:
+        pending[0] = False
+
+    def rolled_back(_session: Session) -> None:
+        if pending[0]:
+            pending[0] = False
+            store.delete(digest)
+
+    event.listen(session, "after_commit", committed)
+    event.listen(session, "after_rollback", rolled_back)
+
+
+def _move_into_store(store: RawStore, upload_path: Path, digest: str) -> bool:
+    """Put the upload under its SHA-256 (rename on the same file system, else a copy).
+
+    Returns False when the store held these bytes already (another run's file).
+    """
     target = store.path(digest)
     if target.exists():
-        return
+        return False
     target.parent.mkdir(parents=True, exist_ok=True)
     try:
         upload_path.replace(target)
@@ -460,6 +482,7 @@ def _move_into_store(store: RawStore, upload_path: Path, digest: str) -> None:
         if sha != digest:
             store.delete(sha)
             raise Conflict("the uploaded file changed while it was being stored") from None
+    return True
 
 
 # -- reading ---------------------------------------------------------------------------
