@@ -1,0 +1,186 @@
+"""Fixtures of the worker tests: a real Redis broker database, committed PostgreSQL rows, and
+Celery worker subprocesses (``celery -A gyroqual.worker.main:celery_app worker``).
+
+The ``client`` fixture of tests/conftest.py wraps everything in a rolled-back transaction that
+a worker process cannot see, so these tests commit to the session's PostgreSQL database
+(``pg_url``) through their own engine and tell their rows apart by unique serial numbers.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+import uuid
+from collections.abc import Callable, Iterator
+from datetime import date
+from pathlib import Path
+from typing import Any
+
+import pytest
+import redis
+from sqlalchemy.orm import Session, sessionmaker
+
+from gyroqual.persistence.db import make_engine, make_session_factory
+from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Lot
+from gyroqual.settings import Settings
+
+REDIS = "redis://127.0.0.1:6379"
+CELERY = Path(sys.executable).with_name("celery")
+
+
+@pytest.fixture(scope="session")
+def broker_url() -> Iterator[str]:
+    """An empty Redis database (8..15) for this test session, emptied again at the end."""
+    for db in range(15, 7, -1):
+        r = redis.Redis.from_url(f"{REDIS}/{db}")
+        # claim the database with a marker key so a concurrent session picks another one
+        if r.dbsize() == 0 and r.set("gyroqual-test-claim", uuid.uuid4().hex, nx=True):
+            try:
+                yield f"{REDIS}/{db}"
+            finally:
+                r.flushdb()
+            return
+    pytest.skip("no empty Redis database in 8..15")
+
+
+@pytest.fixture
+def deploy_settings(pg_url: str, broker_url: str, tmp_path: Path) -> Settings:
+    return Settings(
+        mode="deployment",
+        database_url=pg_url,
+        broker_url=broker_url,
+        data_dir=tmp_path / "data",
+        secret_key="worker-test-secret",
+        analyze_on_accept=True,
+        task_time_limit_s=300,
+        task_visibility_timeout_s=4,
+    )
+
+
+@pytest.fixture
+def factory(pg_url: str) -> Iterator[sessionmaker[Session]]:
+    engine = make_engine(pg_url)
+    yield make_session_factory(engine)
+    engine.dispose()
+
+
+@pytest.fixture
+def make_dut(factory: sessionmaker[Session]) -> Callable[..., tuple[int, str]]:
+    """``make_dut(limits)`` -> (DUT id, unique serial) of a new category 2 V-output model
+    with the given 4.4.x limits ``{code: (min, max, unit)}``, committed."""
+
+    def make(limits: dict[str, tuple[float | None, float | None, str]]) -> tuple[int, str]:
+        tag = uuid.uuid4().hex[:8]
+        with factory() as s:
+            model = GyroModel(
+                part_number=f"W-{tag}", manufacturer="Virtual", iec_category=2, output_kind="V"
+            )
+            s.add(model)
+            s.flush()
+            lot = Lot(model_id=model.id, lot_code=f"L-{tag}", size=1)
+            s.add(lot)
+            s.flush()
+            dut = Dut(model_id=model.id, lot_id=lot.id, serial_number=f"SN-{tag}")
+            s.add(dut)
+            for code, (lo, hi, unit) in limits.items():
+                s.add(
+                    DatasheetLimit(
+                        model_id=model.id,
+                        item_code=code,
+                        min=lo,
+                        max=hi,
+                        unit=unit,
+                        effective_from=date(2025, 1, 1),
+                    )
+                )
+            s.commit()
+            return dut.id, dut.serial_number
+
+    return make
+
+
+class Workers:
+    """Celery worker subprocesses (solo pool: one process each, so SIGKILL kills the task)."""
+
+    def __init__(self, settings: Settings, log_dir: Path) -> None:
+        self.settings = settings
+        self.log_dir = log_dir
+        self.procs: list[subprocess.Popen[bytes]] = []
+
+    def start(self) -> subprocess.Popen[bytes]:
+        env = dict(
+            os.environ,
+            GYROQUAL_MODE="deployment",
+            GYROQUAL_DATABASE_URL=self.settings.database_url,
+            GYROQUAL_BROKER_URL=self.settings.broker_url,
+            GYROQUAL_DATA_DIR=str(self.settings.data_dir),
+            GYROQUAL_SECRET_KEY=self.settings.secret_key,
+            GYROQUAL_TASK_TIME_LIMIT_S=str(self.settings.task_time_limit_s),
+            GYROQUAL_TASK_VISIBILITY_TIMEOUT_S=str(self.settings.task_visibility_timeout_s),
+        )
+        n = len(self.procs)
+        log = open(self.log_dir / f"worker{n}.log", "wb")  # noqa: SIM115 - closed with the process
+        proc = subprocess.Popen(
+            [
+                str(CELERY),
+                "-A",
+                "gyroqual.worker.main:celery_app",
+                "worker",
+                "--pool=solo",
+                "-Q",
+                "analysis",
+                "-n",
+                f"test{n}-{uuid.uuid4().hex[:6]}@%h",
+                "--without-gossip",
+                "--without-mingle",
+                "--without-heartbeat",
+                "--loglevel=info",
+            ],
+            env=env,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        )
+        self.procs.append(proc)
+        return proc
+
+    def logs(self) -> str:
+        return "\n".join(p.read_text(errors="replace") for p in sorted(self.log_dir.glob("*.log")))
+
+    def stop_all(self) -> None:
+        for p in self.procs:
+            if p.poll() is None:
+                p.send_signal(signal.SIGTERM)
+        for p in self.procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+
+
+@pytest.fixture
+def workers(deploy_settings: Settings, tmp_path: Path) -> Iterator[Workers]:
+    w = Workers(deploy_settings, tmp_path)
+    yield w
+    w.stop_all()
+
+
+def wait_until(
+    predicate: Callable[[], Any], timeout_s: float, what: str, step_s: float = 0.1
+) -> Any:
+    """Poll ``predicate`` until it returns something truthy; fail after ``timeout_s``."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        got = predicate()
+        if got:
+            return got
+        time.sleep(step_s)
+    raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
+
+
+@pytest.fixture
+def wait() -> Callable[..., Any]:
+    return wait_until
