@@ -27,13 +27,15 @@ def envelope_indices(y: np.ndarray, max_points: int) -> np.ndarray:
         return np.arange(n)
     n_buckets = max(1, max_points // 2)
     size = -(-n // n_buckets)
-    m = -(-n // size)
-    pad = m * size - n
-    grid = np.concatenate([y, np.full(pad, y[-1])]) if pad else y
-    grid = grid.reshape(m, size)
-    base = np.arange(m) * size
-    imin = np.minimum(grid.argmin(axis=1) + base, n - 1)
-    imax = np.minimum(grid.argmax(axis=1) + base, n - 1)
+    full = n // size  # whole buckets, viewed without a copy; the rest is one short bucket
+    grid = y[: full * size].reshape(full, size)
+    base = np.arange(full) * size
+    imin = grid.argmin(axis=1) + base
+    imax = grid.argmax(axis=1) + base
+    if full * size < n:
+        tail = y[full * size :]
+        imin = np.append(imin, full * size + int(tail.argmin()))
+        imax = np.append(imax, full * size + int(tail.argmax()))
     return np.sort(np.stack([imin, imax], axis=1), axis=1).ravel()
 
 
