@@ -184,6 +184,18 @@ CASES: list[tuple[Any, ...]] = [
         "meta.campaign",
     ),
     (
+        "zero_scale_factor",
+        GOOD,
+        "run.csv",
+        {"output_unit": "V", "scale_factor": 0},
+        422,
+        "scale_factor must be a finite, non-zero number",
+        None,
+        None,
+        None,
+        "meta.scale_factor",
+    ),
+    (
         "unknown_equipment",
         GOOD,
         "run.csv",

@@ -14,6 +14,7 @@ import functools
 import hashlib
 import json
 import logging
+import math
 from collections import deque
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -331,8 +332,11 @@ def _ingest(
     equipment = _resolve_equipment(session, meta.equipment)
     station = _resolve_station(session, meta.station, equipment)
     profile = _resolve_profile(session, meta.profile, station)
-    if meta.output_unit != "dps" and meta.scale_factor is not None and meta.scale_factor == 0:
-        raise InvalidInput("scale_factor must not be 0", field="meta.scale_factor")
+    sf = meta.scale_factor
+    if sf is not None and (sf == 0 or not math.isfinite(sf)):
+        raise InvalidInput(
+            f"scale_factor must be a finite, non-zero number, got {sf!r}", field="meta.scale_factor"
+        )
 
     size = upload_path.stat().st_size
     digest = sha256 or sha256_of(upload_path)
