@@ -14,7 +14,7 @@ It creates, through the same domain services the REST API uses:
 - per model a test plan with the measurements of the category's mandatory items and their
   Tables 5-8 conditions, and a campaign applying it to the model's lot.
 
-Runs are not simulated here: :func:`seed_runs` is the place to add them (issue 4).
+Runs: :func:`seed_runs` (simulated by :mod:`gyroqual.cli.demo_runs`, issue 4 "Demo").
 Existing rows are found by their natural keys and left as they are.
 """
 
@@ -28,6 +28,8 @@ from typing import Any
 
 from sqlalchemy.orm import Session
 
+from gyroqual.cli.demo_runs import DESIGNS, seed_dut_runs
+from gyroqual.domain.analysis.judging import dut_verdict
 from gyroqual.domain.campaigns.schemas import CampaignCreate
 from gyroqual.domain.campaigns.service import create_campaign
 from gyroqual.domain.duts.schemas import DutCreate
@@ -40,6 +42,7 @@ from gyroqual.domain.plans.schemas import MeasurementIn, PlanCreate
 from gyroqual.domain.plans.service import create_plan, get_plan
 from gyroqual.domain.stations.schemas import EquipmentCreate, StationCreate
 from gyroqual.domain.stations.service import create_equipment, create_station
+from gyroqual.domain.verdicts import DutVerdict
 from gyroqual.persistence.db import make_engine, make_session_factory, unit_of_work
 from gyroqual.persistence.migrate import upgrade_head
 from gyroqual.persistence.models import Campaign, Dut, Equipment, GyroModel, Lot, Station
@@ -51,9 +54,11 @@ from gyroqual.persistence.repositories import gyro_models as models_repo
 from gyroqual.persistence.repositories import lots as lots_repo
 from gyroqual.persistence.repositories import plans as plans_repo
 from gyroqual.persistence.repositories import stations as stations_repo
-from gyroqual.settings import get_settings
+from gyroqual.settings import Settings, get_settings
 
 PLAN_NAME = "IEC 62047-20 qualification"
+#: The note of every limit the datasheet does not give (issue 4 "Demo": so a good DUT passes).
+ENGINEERING = "engineering limit, not in the datasheet:"
 STATION_NAME = "Bench 1"
 
 # ---------------------------------------------------------------------------------------------
@@ -404,15 +409,21 @@ STIM300 = DemoModel(
         DemoLimit(
             "4.4.20",
             "deg/sqrt(h)",
-            f"angular random walk (Allan variance, 25 degC), typical; {STIM_DS} Table 5-3",
+            f"angular random walk (Allan variance, 25 degC), typical; {STIM_DS} Table 5-3; "
+            f"max 0.2: {ENGINEERING} the datasheet states a typical value only and 4.4.20 is "
+            "a max item: typical + 1/3 for incoming inspection",
             typ=0.15,
+            max=0.2,
             definition="allan_tau1",
         ),
         DemoLimit(
             "4.4.21",
             "deg/h",
-            f"bias instability = minimum of the Allan curve (Sensonor FAQ), typical; {STIM_DS}",
+            f"bias instability = minimum of the Allan curve (Sensonor FAQ), typical; {STIM_DS}; "
+            f"max 1.2: {ENGINEERING} the datasheet states a typical value only and 4.4.21 is "
+            "a max item: 4x typical, for the minimum read on a 4 h record",
             typ=0.3,
+            max=1.2,
             definition="allan_min_raw",
         ),
         DemoLimit(
@@ -424,6 +435,61 @@ STIM300 = DemoModel(
             f"-3 dB, default filter (16..262 Hz configurable); {STIM_DS} Table 5-3",
             min=262.0,
             definition="bandwidth_3db",
+        ),
+        # Mandatory category-3 items the datasheet leaves out: engineering limits.
+        DemoLimit(
+            "4.4.5",
+            "%",
+            f"{ENGINEERING} the output is digital, not ratiometric, so (7) reads |V/VBASE - 1| "
+            "= 10 % at 4.5 and 5.5 V; 10.05 % leaves 0.05 % (the +/-500 ppm scale factor "
+            "accuracy of 4.4.3) for a real supply dependence",
+            max=10.05,
+        ),
+        DemoLimit(
+            "4.4.7",
+            "%",
+            f"{ENGINEERING} Table 4 asks a typical value; a tenth of the 500 ppm accuracy",
+            typ=0.005,
+        ),
+        DemoLimit(
+            "4.4.8",
+            "%",
+            f"{ENGINEERING} Table 4 asks a typical value; a fifth of the 500 ppm accuracy",
+            typ=0.01,
+        ),
+        DemoLimit(
+            "4.4.15",
+            "deg/s",
+            f"{ENGINEERING} as the bias error over temperature, 10 deg/h (/3600)",
+            max=10.0 / _H,
+        ),
+        DemoLimit(
+            "4.4.17",
+            "deg/s",
+            f"{ENGINEERING} 10 deg/h (/3600) after the 0.7 s start-up, as the bias error "
+            "over temperature",
+            max=10.0 / _H,
+        ),
+        DemoLimit(
+            "4.4.18",
+            "deg/s",
+            f"{ENGINEERING} white noise of the typical ARW 0.15 deg/sqrt(h) = 0.0025 "
+            "(deg/s)/sqrt(Hz) over the 262 Hz band: 0.0025 x sqrt(262) = 0.040 deg/s rms",
+            max=0.040,
+            definition="in_band_rms",
+        ),
+        DemoLimit(
+            "4.4.19",
+            "deg/s",
+            f"{ENGINEERING} as 4.4.18: 0.040 deg/s rms over the measured band",
+            max=0.040,
+        ),
+        DemoLimit(
+            "4.4.25",
+            "deg/s",
+            f"{ENGINEERING} 72 deg/h (0.02 deg/s), what the 1 s filtered output of the "
+            "rate table resolves against the gyro noise",
+            max=0.02,
         ),
     ),
     lot_code="STIM300-L2612",
@@ -510,7 +576,8 @@ STIM300 = DemoModel(
                 "t_base_degc": 25.0,
                 "reference_time_s": 10.0,
                 "data_length_s": 900.0,
-                "reference_output_band_dps": 0.01,
+                # 0.1 deg/s: the band must hold the raw 100 Hz samples (noise 0.012 deg/s rms)
+                "reference_output_band_dps": 0.1,
             },
         },
         {
@@ -806,26 +873,66 @@ def seed_demo(*, session: Session, models: Sequence[DemoModel] = MODELS) -> Seed
     return report
 
 
-def seed_runs(*, session: Session, report: SeedReport) -> None:
-    """Extension point: simulate and ingest the demo runs of each seeded campaign (issue 4).
+def seed_runs(
+    *,
+    session: Session,
+    report: SeedReport,
+    settings: Settings | None = None,
+    lots: Sequence[str] | None = None,
+) -> dict[str, DutVerdict]:
+    """Simulate, ingest and analyse the demo runs of each seeded lot (issue 4 "Demo").
 
-    Called by ``gyroqual seed-demo`` after :func:`seed_demo`, in the same transaction.
-    ``report.models`` holds per model the lot, its DUTs, the plan id and the campaign;
-    ``report.equipment`` the station's instruments (the thermal chamber is past due).
-    Append a line per created run to ``report.lines`` (via ``report.say``). It must stay
-    idempotent: skip runs that exist (the upload answers an existing run for the same bytes).
-    Nothing is simulated yet.
+    Called by ``gyroqual seed-demo`` after :func:`seed_demo`, in the same transaction. Every
+    DUT of a lot of :data:`gyroqual.cli.demo_runs.DESIGNS` (``lots``: those lot codes only)
+    gets every run of its plan (:mod:`gyroqual.cli.demo_runs` says which DUTs are made to
+    fail and which misses a run), stored through the upload service and analysed. Idempotent:
+    a DUT whose runs exist is not simulated again. Returns each DUT's verdict by serial and
+    appends a line per DUT to the report.
     """
+    settings = settings or get_settings()
+    verdicts: dict[str, DutVerdict] = {}
+    for seeded in report.models:
+        spec = next(m for m in MODELS if m.part_number == seeded.model.part_number)
+        design = DESIGNS.get(seeded.lot.lot_code)
+        if design is None or (lots is not None and seeded.lot.lot_code not in lots):
+            continue
+        for index, dut in enumerate(sorted(seeded.duts, key=lambda d: d.serial_number), 1):
+            done = seed_dut_runs(
+                session=session,
+                settings=settings,
+                design=design,
+                dut=dut,
+                index=index,
+                plan_id=seeded.plan_id,
+                plan_spec=list(spec.measurements),
+                campaign_code=seeded.campaign.code,
+                equipment=report.equipment,
+            )
+            v = dut_verdict(session=session, dut_id=dut.id)
+            verdicts[dut.serial_number] = v
+            why = ""
+            if v.verdict == "fail":
+                failing = [i.item for i in v.items if i.verdict == "fail"]
+                why = f"; failing items: {', '.join(failing)}"
+            elif v.verdict == "incomplete":
+                why = f"; {'; '.join(v.reasons)}"
+            report.say(
+                done.created > 0,
+                f"runs of DUT {dut.serial_number} ({seeded.lot.lot_code}): {done.created} "
+                f"simulated and analysed, {done.existed} existed; verdict {v.verdict}{why}",
+            )
+    return verdicts
 
 
 def _seed(args: argparse.Namespace) -> int:
-    url = args.database_url or get_settings().database_url
+    settings = get_settings()
+    url = args.database_url or settings.database_url
     upgrade_head(url)
     engine = make_engine(url)
     try:
         with unit_of_work(make_session_factory(engine)) as session:
             report = seed_demo(session=session)
-            seed_runs(session=session, report=report)
+            seed_runs(session=session, report=report, settings=settings)
     finally:
         engine.dispose()
     for line in report.lines:
