@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+import pytest
 
 from gyroqual.domain.runs.data import envelope_indices
 
@@ -27,3 +30,31 @@ def test_short_last_bucket_keeps_its_extremes() -> None:
     idx = envelope_indices(y, 4)
     assert len(idx) == 4 and idx[-1] == 10 and 7 in idx.tolist()
     assert y[idx].min() == -5.0 and y[idx].max() == 4.0
+
+
+def test_data_route_over_many_blocks_matches_the_in_memory_envelope(
+    bench: Any, upload: Any, client: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import gyroqual.domain.runs.service as service
+
+    monkeypatch.setattr(service, "_BLOCK_VALUES", 700)  # 10 000 samples -> 15 blocks
+    n = 10_000
+    rng = np.random.default_rng(5)
+    t = np.arange(n) * 0.5
+    out = rng.standard_normal(n)
+    out[6999] = 40.0  # last sample of a block
+    out[7000] = -40.0  # first sample of the next
+    text = "t,out\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(t, out, strict=True))
+    run = upload(text.encode(), {"dut": bench.dut.serial_number, "kind": "static"}).json()
+    for params, (i0, i1) in (
+        ({"max_points": 300}, (0, n)),
+        ({"max_points": 300, "t0": 1000.2, "t1": 4321.0}, (2001, 8643)),
+    ):
+        got = client.get(
+            f"/api/v1/runs/{run['id']}/data", params={"channels": "out", **params}
+        ).json()
+        assert (got["i0"], got["i1"], got["decimated"]) == (i0, i1, True)
+        want = envelope_indices(out[i0:i1], 300) + i0
+        assert got["series"]["out"]["y"] == out[want].tolist()
+        assert got["series"]["out"]["x"] == t[want].tolist()
+    assert 40.0 in got["series"]["out"]["y"] and -40.0 in got["series"]["out"]["y"]

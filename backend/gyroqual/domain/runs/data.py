@@ -63,6 +63,100 @@ def read_channels(session: Session, run_id: int) -> dict[str, np.ndarray]:
     }
 
 
+def _first_index_at_or_after(session: Session, run_id: int, t0: float, n: int) -> int:
+    """First sample with t >= t0 (t strictly increasing: block vmin/vmax are its ends)."""
+    for start, count, _lo, hi in runs_repo.channel_block_index(session, run_id, "t"):
+        if hi >= t0:
+            t = read_channel(session, run_id, "t", i0=start, i1=start + count)
+            return start + int(np.searchsorted(t, t0, side="left"))
+    return n
+
+
+def _end_index_at(session: Session, run_id: int, t1: float) -> int:
+    """One past the last sample with t <= t1."""
+    end = 0
+    for start, count, lo, _hi in runs_repo.channel_block_index(session, run_id, "t"):
+        if lo > t1:
+            break
+        t = read_channel(session, run_id, "t", i0=start, i1=start + count)
+        end = start + int(np.searchsorted(t, t1, side="right"))
+    return end
+
+
+def _bucket_extremes(
+    session: Session, run_id: int, name: str, i0: int, i1: int, size: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Indices and values of each bucket's min and max over samples [i0, i1), in time order.
+
+    Buckets are ``size`` samples from ``i0`` (the last may be shorter), as in
+    :func:`envelope_indices`; the channel is decoded one block at a time, so memory holds one
+    block however long the run is.
+    """
+    best: dict[int, list[float]] = {}  # bucket -> [vmin, imin, vmax, imax]
+
+    def merge(bucket: int, vmin: float, imin: int, vmax: float, imax: int) -> None:
+        cur = best.get(bucket)
+        if cur is None:
+            best[bucket] = [vmin, imin, vmax, imax]
+            return
+        if vmin < cur[0]:
+            cur[0], cur[1] = vmin, imin
+        if vmax > cur[2]:
+            cur[2], cur[3] = vmax, imax
+
+    for start, count, _lo, _hi in runs_repo.channel_block_index(session, run_id, name):
+        a, b = max(start, i0), min(start + count, i1)
+        if a >= b:
+            continue
+        y = read_channel(session, run_id, name, i0=a, i1=b)
+        pos = a
+        while pos < b:
+            bucket = (pos - i0) // size
+            edge = min(b, i0 + (bucket + 1) * size)
+            if edge - pos == size and b - pos >= 2 * size:
+                # a run of whole buckets inside this block: one reshape
+                whole = (b - pos) // size
+                grid = y[pos - a : pos - a + whole * size].reshape(whole, size)
+                kmin, kmax = grid.argmin(axis=1), grid.argmax(axis=1)
+                rows = np.arange(whole)
+                vmins, vmaxs = grid[rows, kmin], grid[rows, kmax]
+                for j in range(whole):
+                    first = pos + j * size
+                    merge(
+                        bucket + j,
+                        float(vmins[j]),
+                        first + int(kmin[j]),
+                        float(vmaxs[j]),
+                        first + int(kmax[j]),
+                    )
+                pos += whole * size
+                continue
+            seg = y[pos - a : edge - a]
+            kmn, kmx = int(seg.argmin()), int(seg.argmax())
+            merge(bucket, float(seg[kmn]), pos + kmn, float(seg[kmx]), pos + kmx)
+            pos = edge
+    idx: list[int] = []
+    values: list[float] = []
+    for bucket in sorted(best):
+        vmin, imin, vmax, imax = best[bucket]
+        pair = sorted(((int(imin), vmin), (int(imax), vmax)))
+        idx.extend(i for i, _ in pair)
+        values.extend(v for _, v in pair)
+    return np.asarray(idx, dtype=np.int64), np.asarray(values, dtype=np.float64)
+
+
+def _values_at(session: Session, run_id: int, name: str, idx: np.ndarray) -> np.ndarray:
+    """Values of a channel at sorted sample indices, decoding only the blocks they fall in."""
+    out = np.empty(len(idx), dtype=np.float64)
+    for start, count, _lo, _hi in runs_repo.channel_block_index(session, run_id, name):
+        lo, hi = np.searchsorted(idx, [start, start + count])
+        if lo == hi:
+            continue
+        block = read_channel(session, run_id, name, i0=start, i1=start + count)
+        out[lo:hi] = block[idx[lo:hi] - start]
+    return out
+
+
 def run_data(
     *,
     session: Session,
@@ -97,24 +191,23 @@ def run_data(
     if t0 is not None and t1 is not None and t1 <= t0:
         raise InvalidInput(f"t1 ({t1}) must be greater than t0 ({t0})", field="t1")
     if has_t:
-        t = read_channel(session, run.id, "t")
-        i0 = 0 if t0 is None else int(np.searchsorted(t, t0, side="left"))
-        i1 = n if t1 is None else int(np.searchsorted(t, t1, side="right"))
+        i0 = 0 if t0 is None else _first_index_at_or_after(session, run.id, t0, n)
+        i1 = n if t1 is None else _end_index_at(session, run.id, t1)
     else:
-        t = None
         i0 = 0 if t0 is None else max(0, int(np.ceil(t0)))
         i1 = n if t1 is None else min(n, int(np.floor(t1)) + 1)
     i0, i1 = min(i0, n), max(min(i1, n), min(i0, n))
     series: dict[str, Series] = {}
     decimated = (i1 - i0) > max_points
+    size = -(-(i1 - i0) // max(1, max_points // 2)) if decimated else 1
     for name in wanted:
-        if name == "t" and t is not None:
-            y = t[i0:i1]
+        if decimated:
+            idx, y = _bucket_extremes(session, run.id, name, i0, i1, size)
         else:
+            idx = np.arange(i0, i1)
             y = read_channel(session, run.id, name, i0=i0, i1=i1)
-        idx = envelope_indices(y, max_points)
-        x = t[i0:i1][idx] if t is not None else (idx + i0).astype(np.float64)
-        series[name] = Series(unit=stored[name].unit, x=x.tolist(), y=y[idx].tolist())
+        x = _values_at(session, run.id, "t", idx) if has_t else idx.astype(np.float64)
+        series[name] = Series(unit=stored[name].unit, x=x.tolist(), y=y.tolist())
     return RunData(
         run_id=run.id,
         n_samples=n,

@@ -29,7 +29,7 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
-from gyroqual.persistence.channels import EncodedBlock, ParallelBlockWriter
+from gyroqual.persistence.channels import BLOCK_VALUES, EncodedBlock, ParallelBlockWriter
 from gyroqual.persistence.models import (
     Campaign,
     Dut,
@@ -60,6 +60,8 @@ on_run_accepted: list[Callable[[int], None]] = []
 
 #: Threads compressing channel blocks while the file is parsed, and blocks held at once.
 _ENCODE_THREADS = 2
+#: Values per stored block (tests make it small to get many blocks).
+_BLOCK_VALUES = BLOCK_VALUES
 _MAX_PENDING = 4
 
 
@@ -440,7 +442,7 @@ def _store_channels(
         runs_repo.add_blocks(session, run_id, ready, units)
 
     with ThreadPoolExecutor(max_workers=_ENCODE_THREADS, thread_name_prefix="encode") as pool:
-        writer = ParallelBlockWriter(columns, pool)
+        writer = ParallelBlockWriter(columns, pool, block_values=_BLOCK_VALUES)
         try:
             for batch in batches:
                 pending.extend(writer.push(batch))

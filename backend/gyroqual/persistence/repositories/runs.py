@@ -199,3 +199,15 @@ def add_profile(session: Session, row: ImportProfileRow) -> ImportProfileRow:
 def delete_profile(session: Session, row: ImportProfileRow) -> None:
     session.execute(delete(ImportProfileRow).where(ImportProfileRow.id == row.id))
     session.expunge(row)
+
+
+def channel_block_index(
+    session: Session, run_id: int, name: str
+) -> list[tuple[int, int, float, float]]:
+    """(start, n, vmin, vmax) of each block of a channel, in order; no block data is read."""
+    rows = session.execute(
+        select(RunChannel.start, RunChannel.n, RunChannel.vmin, RunChannel.vmax)
+        .where(RunChannel.run_id == run_id, RunChannel.name == name)
+        .order_by(RunChannel.block_index)
+    ).all()
+    return [(int(r[0]), int(r[1]), float(r[2]), float(r[3])) for r in rows]
