@@ -225,6 +225,19 @@ test("models page: limits per IEC item, mandatory items highlighted, missing one
   const row = page.locator(`tr[data-item="${withLimit.item_code}"]`);
   assert((await row.innerText()).includes(withLimit.unit), `${withLimit.item_code} shows its unit`);
   await shot(page, "03-model-limits");
+  // a new version of a limit (PUT, as an engineer would): the page offers the earlier one
+  const before = limits.limits.find((l) => l.item_code === "4.4.1");
+  const put = await fetch(`${base}/api/v1/models/${stimLot.model_id}/limits/4.4.1`, {
+    method: "PUT",
+    headers: { "Content-Type": "application/json" },
+    body: JSON.stringify({ max: 450, unit: before.unit, note: "e2e: range extended" }),
+  });
+  assert(put.status === 201, `PUT limit version: HTTP ${put.status}`);
+  await page.reload();
+  const r441 = page.locator('tr[data-item="4.4.1"]');
+  await r441.getByRole("button", { name: "show 1 earlier version" }).click();
+  await r441.getByText(`v1: ≤ ${before.max} ${before.unit}`).waitFor();
+  assert((await r441.innerText()).includes(`≤ 450 ${before.unit}`), "the current version is shown");
   // another category highlights another set, in the URL
   await page.getByLabel("Highlight the mandatory items of category").selectOption("1");
   await page.waitForURL(/category=1/);

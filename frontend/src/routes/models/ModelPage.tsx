@@ -9,6 +9,7 @@ import { apiGet } from "../../api/client";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { formatDate, formatLimit, MISSING } from "../../lib/format";
+import { LimitHistory } from "./LimitHistory";
 import { limitRows, missingSummary } from "./limitsTable";
 
 const TABLE_TITLES: Record<number, string> = {
@@ -170,7 +171,10 @@ export function ModelPage() {
                       <span className="sub"> [{r.item.unit}]</span>
                     </td>
                     <td>{r.limit?.definition ?? MISSING}</td>
-                    <td>{r.limit ? `v${r.limit.version} from ${formatDate(r.limit.effective_from)}` : MISSING}</td>
+                    <td>
+                      {r.limit ? `v${r.limit.version} from ${formatDate(r.limit.effective_from)}` : MISSING}
+                      {r.limit && <LimitHistory modelId={modelId} itemCode={r.item.code} version={r.limit.version} />}
+                    </td>
                     <td>{r.item.clause || MISSING}</td>
                   </tr>
                 ))}
