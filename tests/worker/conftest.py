@@ -15,14 +15,18 @@ import sys
 import time
 import uuid
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from datetime import date
 from pathlib import Path
 from typing import Any
 
 import pytest
 import redis
+from fastapi.testclient import TestClient
 from sqlalchemy.orm import Session, sessionmaker
 
+from gyroqual.api.app import create_app
+from gyroqual.domain.jobs import install_enqueue
 from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Lot
 from gyroqual.settings import Settings
@@ -58,6 +62,28 @@ def deploy_settings(pg_url: str, broker_url: str, tmp_path: Path) -> Settings:
         task_time_limit_s=300,
         task_visibility_timeout_s=4,
     )
+
+
+@contextmanager
+def _client(settings: Settings) -> Iterator[TestClient]:
+    """An API client on committed data; analyse-on-upload off again afterwards."""
+    try:
+        with TestClient(create_app(settings)) as c:
+            yield c
+    finally:
+        install_enqueue(settings.model_copy(update={"analyze_on_accept": False}))
+
+
+@pytest.fixture
+def client_for() -> Callable[[Settings], Any]:
+    """``with client_for(settings) as c:`` an API client of an app built for ``settings``."""
+    return _client
+
+
+@pytest.fixture
+def deploy_client(deploy_settings: Settings) -> Iterator[TestClient]:
+    with _client(deploy_settings) as c:
+        yield c
 
 
 @pytest.fixture

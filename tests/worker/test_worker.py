@@ -11,17 +11,14 @@ from __future__ import annotations
 import json
 import signal
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import pytest
 from fastapi.testclient import TestClient
 from sqlalchemy import select
 from sqlalchemy.orm import Session, sessionmaker
 
-from gyroqual.api.app import create_app
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain import jobs
 from gyroqual.persistence.models import ResultRow, Run
@@ -30,22 +27,6 @@ from gyroqual.simulate.procedures import simulate
 from gyroqual.worker.app import create_celery
 
 API = "/api/v1"
-
-
-@contextmanager
-def _client(settings: Settings) -> Iterator[TestClient]:
-    """An API client on committed data; analyse-on-upload off again afterwards."""
-    try:
-        with TestClient(create_app(settings)) as c:
-            yield c
-    finally:
-        jobs.install_enqueue(settings.model_copy(update={"analyze_on_accept": False}))
-
-
-@pytest.fixture
-def deploy_client(deploy_settings: Settings) -> Iterator[TestClient]:
-    with _client(deploy_settings) as c:
-        yield c
 
 
 def _upload(client: TestClient, tmp: Path, kind: str, serial: str, seed: int, **kw: Any) -> int:
@@ -136,6 +117,7 @@ def test_killed_worker_task_runs_again_once(
 
 
 def test_task_twice_leaves_one_result_set(
+    client_for: Callable[[Settings], Any],
     pg_url: str,
     deploy_settings: Settings,
     make_dut: Callable[..., tuple[int, str]],
@@ -145,7 +127,7 @@ def test_task_twice_leaves_one_result_set(
     """The Celery task itself (eager app, the embedded mode's code path) run twice."""
     quiet = deploy_settings.model_copy(update={"analyze_on_accept": False})
     _, serial = make_dut({"4.4.3": (-5.0, 5.0, "%")})
-    with _client(quiet) as c:
+    with client_for(quiet) as c:
         run_id = _upload(c, tmp_path, "rate_sweep", serial, 3)
     eager = create_celery(Settings(mode="embedded", database_url=pg_url))
     task = eager.tasks["gyroqual.analyze_run"]
@@ -158,6 +140,7 @@ def test_task_twice_leaves_one_result_set(
 
 
 def test_embedded_upload_is_analysed_in_the_background(
+    client_for: Callable[[Settings], Any],
     pg_url: str,
     make_dut: Callable[..., tuple[int, str]],
     factory: sessionmaker[Session],
@@ -168,7 +151,7 @@ def test_embedded_upload_is_analysed_in_the_background(
         mode="embedded", database_url=pg_url, data_dir=tmp_path / "data", analyze_on_accept=True
     )
     dut_id, serial = make_dut({"4.4.3": (-5.0, 5.0, "%")})
-    with _client(settings) as c:
+    with client_for(settings) as c:
         t0 = time.monotonic()
         run_id = _upload(c, tmp_path, "rate_sweep", serial, 4)
         wait(lambda: _status(factory, run_id) == "analyzed", 120, "the in-process analysis")
