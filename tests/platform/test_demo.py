@@ -1,4 +1,14 @@
-"""``gyroqual seed-demo``: the demo data on both backends, idempotent, visible through the API."""
+"""``gyroqual seed-demo``: the demo data on both backends, idempotent, visible through the API.
+
+Issue 4 "Demo": the STIM300 demo lot simulated, stored and analysed by ``seed_runs``. The
+expected outcome is the design of :mod:`gyroqual.cli.demo_runs`: 12 DUTs, of which
+``NONLINEAR_DUT`` fails 4.4.6 only (cubic nonlinearity 80x the lot's), ``UNSTABLE_DUT``
+fails the bias-stability items of ``FAILING_ITEMS`` (flicker 15x the lot's) and
+``INCOMPLETE_DUT`` misses the resolution run, so 4.4.25 (mandatory for category 3) is not
+measured: 9 pass, 2 fail, 1 incomplete. Checked on PostgreSQL through ``seed_runs`` and the
+lot summary REST route, and on SQLite through the ``seed-demo`` command (twice: the second
+run creates nothing).
+"""
 
 from __future__ import annotations
 
@@ -7,11 +17,25 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from gyroqual.cli import main
-from gyroqual.cli.demo import INSTRUMENTS, MODELS, seed_demo
+from gyroqual.cli.demo import INSTRUMENTS, MODELS, seed_demo, seed_runs
+from gyroqual.cli.demo_runs import (
+    FAILING_ITEMS,
+    INCOMPLETE_DUT,
+    MISSING_ITEMS,
+    MISSING_RUN,
+    STIM300_LOT,
+)
+from gyroqual.domain.analysis.judging import dut_verdict, lot_summary_service
 from gyroqual.domain.catalogue import get_item
+from gyroqual.persistence.db import make_engine, make_session_factory
+from gyroqual.persistence.models import Lot, Run
+from gyroqual.persistence.repositories import duts as duts_repo
+from gyroqual.persistence.repositories import runs as runs_repo
+from gyroqual.settings import Settings, get_settings
 
 
 def test_seed_demo_creates_the_demo_and_is_idempotent(session: Session, client: Any) -> None:
@@ -52,12 +76,105 @@ def test_seed_demo_creates_the_demo_and_is_idempotent(session: Session, client: 
     assert [(x["definition"], x["typ"], x["unit"]) for x in bi] == [("allan_min_raw", 0.3, "deg/h")]
 
 
-def test_seed_demo_command_twice(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+STIM = next(m for m in MODELS if m.lot_code == STIM300_LOT)
+N_DUTS = STIM.lot_size  # 12
+N_FAIL = len(FAILING_ITEMS)  # 2
+N_INCOMPLETE = len(MISSING_RUN)  # 1
+N_PASS = N_DUTS - N_FAIL - N_INCOMPLETE  # 9
+
+
+def _check_lot(session: Session, lot: Lot) -> None:
+    summary = lot_summary_service(session=session, lot_id=lot.id)
+    assert (summary.n_duts, summary.n_pass, summary.n_fail, summary.n_incomplete) == (
+        N_DUTS,
+        N_PASS,
+        N_FAIL,
+        N_INCOMPLETE,
+    )
+    duts = {d.serial_number: d for d in duts_repo.list_all(session, lot_id=lot.id, limit=100)[0]}
+    for serial, dut in duts.items():
+        v = dut_verdict(session=session, dut_id=dut.id)
+        failing = tuple(sorted((i.item for i in v.items if i.verdict == "fail"), key=_code))
+        if serial in FAILING_ITEMS:
+            assert v.verdict == "fail", (serial, v.reasons)
+            assert failing == FAILING_ITEMS[serial], (serial, v.reasons)
+        elif serial in MISSING_RUN:
+            assert v.verdict == "incomplete", (serial, v.reasons)
+            assert failing == ()
+            for code in MISSING_ITEMS[serial]:
+                reason = next(r for r in v.reasons if r.startswith(code + " "))
+                assert "not measured" in reason and MISSING_RUN[serial] in reason, reason
+            assert len(v.reasons) == len(MISSING_ITEMS[serial]), v.reasons
+        else:
+            assert v.verdict == "pass", (serial, v.reasons)
+    # every stored run kept its raw bytes' SHA-256 and was analysed
+    runs: list[Run] = []
+    for dut in duts.values():
+        runs += list(runs_repo.list_runs(session, dut_id=dut.id, limit=1000)[0])
+    assert runs and all(r.status == "analyzed" and len(r.sha256) == 64 for r in runs)
+    kinds = {
+        d: {r.kind for r in runs if r.dut_id == duts[d].id} for d in (INCOMPLETE_DUT, "N2612-01")
+    }
+    assert kinds["N2612-01"] - kinds[INCOMPLETE_DUT] == {MISSING_RUN[INCOMPLETE_DUT]}
+
+
+def _code(code: str) -> tuple[int, ...]:
+    return tuple(int(p) for p in code.split("."))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("db_backend", ["postgres"], indirect=True, scope="session")
+def test_demo_lot_verdicts_postgres(
+    db_backend: str, session: Session, settings: Settings, client: Any
+) -> None:
+    report = seed_demo(session=session)
+    verdicts = seed_runs(session=session, report=report, settings=settings, lots=[STIM300_LOT])
+    session.commit()
+    assert len(verdicts) == N_DUTS
+    lot = next(m.lot for m in report.models if m.lot.lot_code == STIM300_LOT)
+    _check_lot(session, lot)
+    body = client.get(f"/api/v1/lots/{lot.id}/summary").json()
+    assert (body["n_pass"], body["n_fail"], body["n_incomplete"]) == (
+        N_PASS,
+        N_FAIL,
+        N_INCOMPLETE,
+    )
+    # idempotent: nothing simulated again
+    again = seed_runs(session=session, report=seed_demo(session=session), settings=settings)
+    assert {s: v.verdict for s, v in again.items()} == {s: v.verdict for s, v in verdicts.items()}
+
+
+@pytest.mark.slow
+def test_seed_demo_command_seeds_the_lot_once(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("GYROQUAL_DATA_DIR", str(tmp_path / "data"))
+    get_settings.cache_clear()
     url = f"sqlite:///{tmp_path / 'demo.db'}"
-    outputs = []
-    for _ in range(2):
-        assert main(["seed-demo", "--database-url", url]) == 0
-        outputs.append(capsys.readouterr().out)
-    assert "created  lot 3: STIM300-L2612 of STIM300, 12 DUTs (N2612-01 .. N2612-12)" in outputs[0]
-    assert "(PAST DUE)" in outputs[0]
-    assert outputs[1].splitlines()[-1].startswith("seed-demo: 0 created, 18 existed")
+    try:
+        outputs = []
+        for _ in range(2):
+            assert main(["seed-demo", "--database-url", url]) == 0
+            outputs.append(capsys.readouterr().out)
+    finally:
+        get_settings.cache_clear()
+    first, second = outputs
+    for serial, items in FAILING_ITEMS.items():
+        line = next(x for x in first.splitlines() if f"runs of DUT {serial} " in x)
+        assert line.startswith("created") and line.endswith(
+            f"verdict fail; failing items: {', '.join(items)}"
+        ), line
+    line = next(x for x in first.splitlines() if f"runs of DUT {INCOMPLETE_DUT} " in x)
+    assert "verdict incomplete" in line and "not measured" in line, line
+    assert "created  lot 3: STIM300-L2612 of STIM300, 12 DUTs (N2612-01 .. N2612-12)" in first
+    assert "(PAST DUE)" in first
+    # 18 platform rows (station, instruments, models, lots, plans, campaigns) and 12 DUTs
+    assert second.splitlines()[-1].startswith(f"seed-demo: 0 created, {18 + N_DUTS} existed")
+    assert (tmp_path / "data").is_dir()
+    engine = make_engine(url)
+    try:
+        with make_session_factory(engine)() as session:
+            lot = session.scalars(select(Lot).where(Lot.lot_code == STIM300_LOT)).one()
+            _check_lot(session, lot)
+    finally:
+        engine.dispose()
