@@ -18,8 +18,13 @@ API_PREFIX = "/api/v1"
 FRONTEND_DIST = Path(__file__).resolve().parents[3] / "frontend" / "dist"
 
 
-def create_app(settings: Settings | None = None) -> FastAPI:
-    """Build the app for ``settings`` (tests pass their own); nothing is built at import."""
+def create_app(
+    settings: Settings | None = None, *, frontend_dist: Path | None = FRONTEND_DIST
+) -> FastAPI:
+    """Build the app for ``settings`` (tests pass their own); nothing is built at import.
+
+    ``frontend_dist`` is the built browser bundle served at / (None: API only).
+    """
     settings = settings or get_settings()
     settings.check_safe()
     app = FastAPI(
@@ -44,8 +49,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for router in _routers():
         api.include_router(router)
     app.include_router(api)
-    if FRONTEND_DIST.is_dir():
-        mount_frontend(app, FRONTEND_DIST)
+    if frontend_dist is not None and frontend_dist.is_dir():
+        mount_frontend(app, frontend_dist)
     return app
 
 
