@@ -2,8 +2,9 @@
 Celery worker subprocesses (``celery -A gyroqual.worker.main:celery_app worker``).
 
 The ``client`` fixture of tests/conftest.py wraps everything in a rolled-back transaction that
-a worker process cannot see, so these tests commit to the session's PostgreSQL database
-(``pg_url``) through their own engine and tell their rows apart by unique serial numbers.
+a worker process cannot see, so these tests commit, to a PostgreSQL database of their own
+(``pg_url`` is overridden here: created and migrated for these tests, dropped after them, so
+no other test sees their rows), and tell their rows apart by unique serial numbers.
 """
 
 from __future__ import annotations
@@ -23,16 +24,40 @@ from typing import Any
 import pytest
 import redis
 from fastapi.testclient import TestClient
+from sqlalchemy import create_engine, text
 from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.api.app import create_app
 from gyroqual.domain.jobs import install_enqueue
 from gyroqual.persistence.db import make_engine, make_session_factory
+from gyroqual.persistence.migrate import upgrade_head
 from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Lot
 from gyroqual.settings import Settings
 
 REDIS = "redis://127.0.0.1:6379"
 CELERY = Path(sys.executable).with_name("celery")
+
+
+PG_ADMIN_URL = os.environ.get(
+    "GYROQUAL_TEST_PG_ADMIN_URL", "postgresql+psycopg://postgres@127.0.0.1:5432/postgres"
+)
+
+
+@pytest.fixture(scope="session")
+def pg_url() -> Iterator[str]:
+    """A fresh PostgreSQL database migrated to head, for the committed rows of these tests."""
+    name = f"gyroqual_worker_{uuid.uuid4().hex[:10]}"
+    admin = create_engine(PG_ADMIN_URL, isolation_level="AUTOCOMMIT")
+    with admin.connect() as conn:
+        conn.execute(text(f'CREATE DATABASE "{name}"'))
+    url = PG_ADMIN_URL.rsplit("/", 1)[0] + f"/{name}"
+    try:
+        upgrade_head(url)
+        yield url
+    finally:
+        with admin.connect() as conn:
+            conn.execute(text(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)'))
+        admin.dispose()
 
 
 @pytest.fixture(scope="session")
@@ -95,12 +120,16 @@ def factory(pg_url: str) -> Iterator[sessionmaker[Session]]:
 
 @pytest.fixture
 def make_dut(factory: sessionmaker[Session]) -> Callable[..., tuple[int, str]]:
-    """``make_dut(limits)`` -> (DUT id, unique serial) of a new category 2 V-output model
-    with the given 4.4.x limits ``{code: (min, max, unit)}``, committed."""
+    """``make_dut(limits, in_factory=None)`` -> (DUT id, unique serial) of a new category 2
+    V-output model with the given 4.4.x limits ``{code: (min, max, unit)}``, committed (to
+    ``pg_url``, or through ``in_factory``)."""
 
-    def make(limits: dict[str, tuple[float | None, float | None, str]]) -> tuple[int, str]:
+    def make(
+        limits: dict[str, tuple[float | None, float | None, str]],
+        in_factory: sessionmaker[Session] | None = None,
+    ) -> tuple[int, str]:
         tag = uuid.uuid4().hex[:8]
-        with factory() as s:
+        with (in_factory or factory)() as s:
             model = GyroModel(
                 part_number=f"W-{tag}", manufacturer="Virtual", iec_category=2, output_kind="V"
             )

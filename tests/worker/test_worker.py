@@ -10,17 +10,20 @@ from __future__ import annotations
 
 import json
 import signal
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import pytest
 from fastapi.testclient import TestClient
 from sqlalchemy import select
 from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain import jobs
+from gyroqual.domain.runs import on_run_accepted
+from gyroqual.persistence.db import make_engine, make_session_factory
+from gyroqual.persistence.migrate import upgrade_head
 from gyroqual.persistence.models import ResultRow, Run
 from gyroqual.settings import Settings
 from gyroqual.simulate.procedures import simulate
@@ -139,27 +142,37 @@ def test_task_twice_leaves_one_result_set(
     assert task.apply(args=(2**31 - 2,)).get() == "missing"
 
 
+@pytest.mark.parametrize("backend", ["postgres", "sqlite"])
 def test_embedded_upload_is_analysed_in_the_background(
+    backend: str,
     client_for: Callable[[Settings], Any],
     pg_url: str,
     make_dut: Callable[..., tuple[int, str]],
-    factory: sessionmaker[Session],
     wait: Callable[..., Any],
     tmp_path: Path,
 ) -> None:
+    """Embedded mode (the default): the upload answers before the analysis is done, which
+    runs on the web process's background thread; on SQLite (the embedded default database)
+    and PostgreSQL."""
+    url = pg_url
+    if backend == "sqlite":
+        url = f"sqlite:///{tmp_path / 'embedded.db'}"
+        upgrade_head(url)
+    engine = make_engine(url)
+    factory = make_session_factory(engine)
     settings = Settings(
-        mode="embedded", database_url=pg_url, data_dir=tmp_path / "data", analyze_on_accept=True
+        mode="embedded", database_url=url, data_dir=tmp_path / "data", analyze_on_accept=True
     )
-    dut_id, serial = make_dut({"4.4.3": (-5.0, 5.0, "%")})
-    with client_for(settings) as c:
-        t0 = time.monotonic()
-        run_id = _upload(c, tmp_path, "rate_sweep", serial, 4)
-        wait(lambda: _status(factory, run_id) == "analyzed", 120, "the in-process analysis")
-        assert not jobs.pending or wait(lambda: not jobs.pending, 10, "the job to finish")
-        v = c.get(f"{API}/duts/{dut_id}/verdicts").json()
-        assert {i["item"]: i["verdict"] for i in v["dut"]["items"]}["4.4.3"] == "pass"
-        assert time.monotonic() - t0 < 120
-    # a second app in the same process replaces the dispatcher: one hook, one analysis
-    from gyroqual.domain.runs import on_run_accepted
-
+    dut_id, serial = make_dut({"4.4.3": (-5.0, 5.0, "%")}, factory)
+    try:
+        with client_for(settings) as c:
+            run_id = _upload(c, tmp_path, "rate_sweep", serial, 4)
+            wait(lambda: _status(factory, run_id) == "analyzed", 120, "the in-process analysis")
+            wait(lambda: not jobs.pending, 10, "the job to finish")
+            v = c.get(f"{API}/duts/{dut_id}/verdicts").json()
+            assert {i["item"]: i["verdict"] for i in v["dut"]["items"]}["4.4.3"] == "pass"
+            assert c.get(f"{API}/runs/{run_id}/results").json()["results"]
+    finally:
+        engine.dispose()
+    # apps built in one process share one hook: a run is never analysed twice
     assert on_run_accepted.count(jobs._on_run_accepted) == 1
