@@ -1,0 +1,551 @@
+"""Engine throughput (issue 4 "Benchmark"): a lot of DUTs with the full category 3 plan.
+
+For a lot of ``--dut-count`` DUTs (default 50) of a category 3 V-output model, every run of
+the category 3 plan of tests/engine/test_category3_dut.py (16 runs a DUT: five rate sweeps,
+rate hold, cross axis, static, power cycles, power on, thermal, supply steps, two tilts,
+frequency response, resolution; the static run here 1 h at 200 Hz) is uploaded through the
+real HTTP API (``POST /api/v1/runs`` to a uvicorn subprocess in deployment mode) and analysed
+by real Celery worker subprocesses (``celery -A gyroqual.worker.main:celery_app worker``,
+solo pool, one process each), once with 1 and once with 2 workers. Each pass has a fresh
+PostgreSQL database (created and dropped here) and a free Redis database (8..15, emptied).
+
+Prints, per pass:
+- the time from the first upload to the last verdict (the last task-succeeded event; the
+  verdicts are written in the analysis transaction of each run);
+- the per-task overhead, median and p95, from Celery events (workers run with ``-E``):
+  queue to start (the 201 answer of the upload, after which the run is ``queued``, to the
+  task-started event: includes the wait behind earlier tasks), received to started
+  (the broker-to-task overhead alone) and the task's run time;
+and the 2-worker time against half the 1-worker time (goal: within 1.3x).
+
+The run files are simulated once into a cache directory (``BENCH_ENGINE_CACHE``, default
+``$TMPDIR/gq-bench-engine-cache``, one sub-directory per DUT index and seed set) and reused by
+both passes and later invocations.
+
+Run: ``python -m benchmarks bench_engine`` (env ``BENCH_ENGINE_DUTS``, ``BENCH_ENGINE_WORKERS``
+e.g. ``1,2``), or ``python -m benchmarks.bench_engine --dut-count 5 --workers 1,2``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import re
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import uuid
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from datetime import date
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+C3 = ROOT / "tests" / "engine" / "test_category3_dut.py"
+PG_ADMIN = os.environ.get(
+    "BENCH_ENGINE_PG", "postgresql+psycopg://postgres@127.0.0.1:5432/postgres"
+)
+REDIS = os.environ.get("BENCH_ENGINE_REDIS", "redis://127.0.0.1:6379")
+CELERY = Path(sys.executable).with_name("celery")
+STATIC: dict[str, Any] = {"warmup_s": 60.0, "data_length_s": 3600.0, "sample_rate_hz": 200.0}
+SEED_BASE = 40_000
+GOAL = 1.3
+VERBOSE = os.environ.get("BENCH_ENGINE_VERBOSE", "") not in ("", "0")
+
+
+def _category3() -> ModuleType:
+    """The category 3 plan and limits of the engine test (one definition, no drift)."""
+    spec = importlib.util.spec_from_file_location("_category3_runs", C3)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+# ---------------------------------------------------------------------------------------------
+# Run files (simulated once, cached)
+# ---------------------------------------------------------------------------------------------
+
+
+def _dut_runs(c3: ModuleType, index: int) -> list[Any]:
+    """The 16 simulated runs of DUT ``index``: the engine test's plan, 1 h static at 200 Hz,
+    seeds of its own (so every DUT's files differ)."""
+    from gyroqual.simulate.procedures import simulate
+
+    s = SEED_BASE + index * 100
+    o = {"dut": c3.SERIAL}
+    return [
+        c3._sweep(seed=s + 1),
+        c3._sweep(temp=-40.0, seed=s + 2),
+        c3._sweep(temp=85.0, seed=s + 3),
+        c3._sweep(volts=4.5, seed=s + 4),
+        c3._sweep(volts=5.5, seed=s + 5),
+        simulate("rate_hold", seed=s + 6, **o),
+        simulate("cross_axis", seed=s + 7, **o),
+        simulate("static", seed=s + 8, **STATIC, **o),
+        simulate("power_cycles", seed=s + 9, **o),
+        simulate("power_on", seed=s + 10, **o),
+        simulate("thermal", seed=s + 11, **o),
+        simulate("supply_steps", seed=s + 12, **o),
+        simulate("tilt", seed=s + 13, orientation="parallel", **o),
+        simulate("tilt", seed=s + 14, orientation="orthogonal", **o),
+        simulate("frequency_response", seed=s + 15, **o),
+        simulate("resolution", seed=s + 16, **o),
+    ]
+
+
+@dataclass(frozen=True)
+class RunFile:
+    path: Path
+    kind: str
+    meta: dict[str, Any]
+
+
+def run_files(c3: ModuleType, cache: Path, dut_count: int) -> list[list[RunFile]]:
+    """The run files of DUTs 1..dut_count (simulated where the cache lacks them)."""
+    from gyroqual.cli.simulate import write_run_csv
+
+    out: list[list[RunFile]] = []
+    made = 0
+    t0 = time.perf_counter()
+    for index in range(1, dut_count + 1):
+        d = cache / f"dut{index:03d}-s{SEED_BASE}"
+        index_file = d / "index.json"
+        if not index_file.exists():
+            d.mkdir(parents=True, exist_ok=True)
+            entries = []
+            for j, sim in enumerate(_dut_runs(c3, index)):
+                path = d / f"{j:02d}_{sim.kind}.csv"
+                write_run_csv(sim, path)
+                entries.append({"file": path.name, "kind": sim.kind, "meta": sim.meta})
+            tmp = d / "index.json.part"
+            tmp.write_text(json.dumps(entries, default=float))
+            tmp.replace(index_file)  # complete sets only
+            made += 1
+        entries = json.loads(index_file.read_text())
+        out.append([RunFile(d / e["file"], e["kind"], e["meta"]) for e in entries])
+    size = sum(f.path.stat().st_size for fs in out for f in fs)
+    print(
+        f"run files: {dut_count} DUTs x {len(out[0])} runs, {size / 1e6:.0f} MB "
+        f"({made} DUTs simulated in {time.perf_counter() - t0:.0f} s, the rest from {cache})",
+        flush=True,
+    )
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Services: database, Redis, API server, workers, event capture
+# ---------------------------------------------------------------------------------------------
+
+
+@contextmanager
+def fresh_database() -> Iterator[str]:
+    """A new PostgreSQL database at head; dropped on exit."""
+    from sqlalchemy import create_engine, text
+
+    from gyroqual.persistence.migrate import upgrade_head
+
+    name = f"gq_bench_engine_{os.getpid()}_{uuid.uuid4().hex[:6]}"
+    admin = create_engine(PG_ADMIN, isolation_level="AUTOCOMMIT")
+    with admin.connect() as c:
+        c.execute(text(f'CREATE DATABASE "{name}"'))
+    url = PG_ADMIN.rsplit("/", 1)[0] + f"/{name}"
+    try:
+        upgrade_head(url)
+        yield url
+    finally:
+        with admin.connect() as c:
+            c.execute(text(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)'))
+        admin.dispose()
+
+
+@contextmanager
+def free_redis_db() -> Iterator[str]:
+    """An empty Redis database in 8..15, claimed with a marker key, emptied on exit."""
+    import redis
+
+    for db in range(8, 16):
+        r = redis.Redis.from_url(f"{REDIS}/{db}")
+        if r.dbsize() == 0 and r.set("gyroqual-bench-claim", uuid.uuid4().hex, nx=True):
+            try:
+                yield f"{REDIS}/{db}"
+            finally:
+                r.flushdb()
+            return
+    raise RuntimeError("no empty Redis database in 8..15")
+
+
+def seed_lot(url: str, c3: ModuleType, dut_count: int) -> list[str]:
+    """A category 3 V-output model with the engine test's limits, a lot, its DUTs."""
+    from gyroqual.persistence.db import make_engine, make_session_factory
+    from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Lot
+
+    engine = make_engine(url)
+    serials = [f"BENCH-{i:03d}" for i in range(1, dut_count + 1)]
+    with make_session_factory(engine)() as s:
+        model = GyroModel(
+            part_number="BENCH-C3", manufacturer="Virtual", iec_category=3, output_kind="V"
+        )
+        s.add(model)
+        s.flush()
+        lot = Lot(model_id=model.id, lot_code="BENCH-LOT", size=dut_count)
+        s.add(lot)
+        s.flush()
+        for serial in serials:
+            s.add(Dut(model_id=model.id, lot_id=lot.id, serial_number=serial))
+        for code, (lo, typ, hi, unit, definition) in c3.LIMITS.items():
+            s.add(
+                DatasheetLimit(
+                    model_id=model.id,
+                    item_code=code,
+                    min=lo,
+                    typ=typ,
+                    max=hi,
+                    unit=unit,
+                    definition=definition,
+                    effective_from=date(2025, 1, 1),
+                )
+            )
+        s.commit()
+    engine.dispose()
+    return serials
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _env(db_url: str, broker: str, data_dir: Path) -> dict[str, str]:
+    return dict(
+        os.environ,
+        GYROQUAL_MODE="deployment",
+        GYROQUAL_DATABASE_URL=db_url,
+        GYROQUAL_BROKER_URL=broker,
+        GYROQUAL_DATA_DIR=str(data_dir),
+        GYROQUAL_SECRET_KEY="bench-engine-secret",
+        GYROQUAL_ANALYZE_ON_ACCEPT="true",
+        GYROQUAL_TASK_TIME_LIMIT_S="1800",
+    )
+
+
+def _stop(procs: list[subprocess.Popen[bytes]]) -> None:
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGTERM)
+    for p in procs:
+        try:
+            p.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+@contextmanager
+def api_server(env: dict[str, str], log_dir: Path) -> Iterator[str]:
+    """uvicorn with the app factory; yields the API base URL once /health answers."""
+    import httpx
+
+    port = _free_port()
+    cmd = [
+        sys.executable, "-m", "uvicorn", "--factory", "gyroqual.api.app:create_app",
+        "--host", "127.0.0.1", "--port", str(port), "--log-level", "warning",
+    ]  # fmt: skip
+    log = open(log_dir / "api.log", "wb")  # noqa: SIM115 - closed below
+    proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
+    base = f"http://127.0.0.1:{port}/api/v1"
+    try:
+        for _ in range(300):
+            if proc.poll() is not None:
+                raise RuntimeError(f"the API server exited: see {log_dir / 'api.log'}")
+            try:
+                if httpx.get(f"{base}/health", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                time.sleep(0.1)
+        else:
+            raise RuntimeError("the API server did not start")
+        yield base
+    finally:
+        _stop([proc])
+        log.close()
+
+
+@contextmanager
+def celery_workers(n: int, env: dict[str, str], log_dir: Path) -> Iterator[None]:
+    """``n`` solo-pool worker processes sending task events (``-E``)."""
+    procs: list[subprocess.Popen[bytes]] = []
+    logs = []
+    try:
+        for i in range(n):
+            log = open(log_dir / f"worker{i}.log", "wb")  # noqa: SIM115 - closed below
+            logs.append(log)
+            cmd = [
+                str(CELERY), "-A", "gyroqual.worker.main:celery_app", "worker", "--pool=solo",
+                "-Q", "analysis", "-n", f"bench{i}-{uuid.uuid4().hex[:6]}@%h", "-E",
+                "--without-gossip", "--without-mingle", "--without-heartbeat",
+                "--loglevel=info",
+            ]  # fmt: skip
+            procs.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT))
+        yield
+    finally:
+        _stop(procs)
+        for log in logs:
+            log.close()
+
+
+@dataclass
+class TaskTimes:
+    run_id: int | None = None
+    received: float | None = None
+    started: float | None = None
+    finished: float | None = None
+    state: str | None = None
+
+
+@dataclass
+class EventLog:
+    """Celery task events of the broker's workers, by task id (captured on a thread)."""
+
+    broker: str
+    tasks: dict[str, TaskTimes] = field(default_factory=dict)
+    ready: threading.Event = field(default_factory=threading.Event)
+    online: set[str] = field(default_factory=set)
+    _receiver: Any = None
+
+    def handle(self, event: dict[str, Any]) -> None:
+        kind = event.get("type", "")
+        if kind == "worker-online":
+            self.online.add(str(event.get("hostname")))
+        if not kind.startswith("task-"):
+            return
+        t = self.tasks.setdefault(event["uuid"], TaskTimes())
+        ts = float(event["timestamp"])
+        if kind == "task-received":
+            t.received = ts
+            m = re.search(r"\d+", str(event.get("args", "")))
+            t.run_id = int(m.group()) if m else None
+        elif kind == "task-started":
+            t.started = ts
+        elif kind in ("task-succeeded", "task-failed"):
+            t.finished = ts
+            t.state = kind[5:]
+
+    def _capture(self) -> None:
+        from celery import Celery
+
+        app = Celery(broker=self.broker)
+        with app.connection_for_read() as conn:
+            self._receiver = app.events.Receiver(conn, handlers={"*": self.handle})
+            self.ready.set()
+            self._receiver.capture(limit=None, timeout=None, wakeup=False)
+
+    @contextmanager
+    def running(self) -> Iterator[EventLog]:
+        th = threading.Thread(target=self._capture, daemon=True)
+        th.start()
+        if not self.ready.wait(10):
+            raise RuntimeError("the event receiver did not start")
+        try:
+            yield self
+        finally:
+            if self._receiver is not None:
+                self._receiver.should_stop = True
+            th.join(timeout=5)
+
+
+# ---------------------------------------------------------------------------------------------
+# One pass
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass
+class PassResult:
+    workers: int
+    runs: int
+    upload_s: float
+    total_s: float
+    failed: list[str]
+    queue_to_start: list[float]
+    received_to_started: list[float]
+    task_s: list[float]
+
+
+def _pct(xs: list[float], q: float) -> float:
+    if not xs:
+        return float("nan")
+    s = sorted(xs)
+    return s[min(len(s) - 1, round(q * (len(s) - 1)))]
+
+
+def one_pass(
+    n_workers: int, files: list[list[RunFile]], c3: ModuleType, timeout_s: float
+) -> PassResult:
+    import httpx
+    from sqlalchemy import func, select
+
+    from gyroqual.persistence.db import make_engine, make_session_factory
+    from gyroqual.persistence.models import Run
+
+    tp = time.perf_counter()
+
+    def step(what: str) -> None:
+        if VERBOSE:
+            print(f"    [{time.perf_counter() - tp:6.1f} s] {what}", flush=True)
+
+    with (
+        tempfile.TemporaryDirectory(prefix="gq-bench-engine-") as tmp,
+        fresh_database() as db_url,
+        free_redis_db() as broker,
+    ):
+        step("database and Redis ready")
+        work = Path(tmp)
+        serials = seed_lot(db_url, c3, len(files))
+        env = _env(db_url, broker, work / "data")
+        events = EventLog(broker)
+        engine = make_engine(db_url)
+        factory = make_session_factory(engine)
+        with (
+            events.running(),
+            celery_workers(n_workers, env, work),
+            api_server(env, work) as base,
+            httpx.Client(timeout=600) as client,
+        ):
+            end = time.monotonic() + 300
+            while len(events.online) < n_workers:
+                if time.monotonic() > end:
+                    raise RuntimeError(f"{n_workers} workers not online after 300 s: see {work}")
+                time.sleep(0.2)
+            step("workers online and API server started")
+            queued_at: dict[int, float] = {}
+            t0 = time.time()
+            for serial, dut_files in zip(serials, files, strict=True):
+                for f in dut_files:
+                    meta = dict(f.meta, dut=serial)
+                    with open(f.path, "rb") as fh:
+                        r = client.post(
+                            f"{base}/runs",
+                            files={"file": (f.path.name, fh, "text/csv")},
+                            data={"meta": json.dumps(meta)},
+                        )
+                    if r.status_code != 201:
+                        raise RuntimeError(
+                            f"upload of {f.path} failed: {r.status_code} {r.text[:500]}"
+                        )
+                    queued_at[int(r.json()["id"])] = time.time()
+            upload_s = time.time() - t0
+            step("uploads done")
+            n = len(queued_at)
+            end = time.monotonic() + timeout_s
+            while True:
+                with factory() as s:
+                    done = s.scalar(
+                        select(func.count())
+                        .select_from(Run)
+                        .where(Run.status.in_(("analyzed", "failed")))
+                    )
+                if done == n:
+                    break
+                if time.monotonic() > end:
+                    raise RuntimeError(
+                        f"{n - (done or 0)} of {n} runs not analysed after {timeout_s} s"
+                    )
+                time.sleep(0.5)
+            step("every run analysed")
+            with factory() as s:
+                bad = s.execute(
+                    select(Run.id, Run.kind, Run.error_message).where(Run.status == "failed")
+                ).all()
+            # the last task events may trail the database commit a little
+            finish_wait = time.monotonic() + 10
+            while time.monotonic() < finish_wait and (
+                sum(1 for t in events.tasks.values() if t.finished) < n
+            ):
+                time.sleep(0.1)
+            step("stopping")
+        engine.dispose()
+        step("stopped")
+    step("database dropped")
+    tasks = [t for t in events.tasks.values() if t.run_id in queued_at]
+    last = max((t.finished for t in tasks if t.finished), default=time.time())
+    q2s = [t.started - queued_at[t.run_id] for t in tasks if t.started and t.run_id]
+    r2s = [t.started - t.received for t in tasks if t.started and t.received]
+    run_s = [t.finished - t.started for t in tasks if t.finished and t.started]
+    return PassResult(
+        workers=n_workers,
+        runs=n,
+        upload_s=upload_s,
+        total_s=last - t0,
+        failed=[f"run {i} ({k}): {e}" for i, k, e in bad],
+        queue_to_start=q2s,
+        received_to_started=r2s,
+        task_s=run_s,
+    )
+
+
+def _report(p: PassResult) -> None:
+    def ms(xs: list[float]) -> str:
+        return f"median {1e3 * statistics.median(xs):8.1f} ms  p95 {1e3 * _pct(xs, 0.95):8.1f} ms"
+
+    print(
+        f"  {p.workers} worker(s): {p.runs} runs, first upload to last verdict {p.total_s:7.1f} s "
+        f"(uploads took {p.upload_s:.1f} s); {len(p.task_s)} task events",
+        flush=True,
+    )
+    if p.queue_to_start:
+        print(f"    queue to start (incl. backlog): {ms(p.queue_to_start)}")
+        print(f"    received to started:            {ms(p.received_to_started)}")
+        print(f"    task run time:                  {ms(p.task_s)}")
+    for line in p.failed:
+        print(f"    FAILED {line}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog="bench_engine", description=__doc__.splitlines()[0])
+    ap.add_argument("--dut-count", type=int, default=int(os.environ.get("BENCH_ENGINE_DUTS", "50")))
+    ap.add_argument("--workers", default=os.environ.get("BENCH_ENGINE_WORKERS", "1,2"))
+    ap.add_argument(
+        "--timeout-s", type=float, default=float(os.environ.get("BENCH_ENGINE_TIMEOUT_S", "7200"))
+    )
+    ap.add_argument(
+        "--cache",
+        type=Path,
+        default=Path(
+            os.environ.get(
+                "BENCH_ENGINE_CACHE", Path(tempfile.gettempdir()) / "gq-bench-engine-cache"
+            )
+        ),
+    )
+    args = ap.parse_args([] if argv is None else argv)
+    if args.dut_count < 1:
+        ap.error("--dut-count must be at least 1")
+    counts = [int(x) for x in str(args.workers).split(",") if x.strip()]
+    c3 = _category3()
+    files = run_files(c3, args.cache, args.dut_count)
+    results = {}
+    for n in counts:
+        results[n] = one_pass(n, files, c3, args.timeout_s)
+        _report(results[n])
+    if 1 in results and 2 in results:
+        half = results[1].total_s / 2
+        ratio = results[2].total_s / half
+        print(
+            f"goal: 2 workers {results[2].total_s:.1f} s against half the 1-worker time "
+            f"{half:.1f} s: {ratio:.2f}x ({'met' if ratio <= GOAL else 'NOT met'}, goal <= {GOAL}x; "
+            f"the machine has {os.cpu_count()} cores)"
+        )
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
