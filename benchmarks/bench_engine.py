@@ -43,6 +43,7 @@ import threading
 import time
 import uuid
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import date
@@ -380,6 +381,7 @@ class PassResult:
     queue_to_start: list[float]
     received_to_started: list[float]
     task_s: list[float]
+    analysis_span_s: float = float("nan")
 
 
 def _pct(xs: list[float], q: float) -> float:
@@ -390,8 +392,14 @@ def _pct(xs: list[float], q: float) -> float:
 
 
 def one_pass(
-    n_workers: int, files: list[list[RunFile]], c3: ModuleType, timeout_s: float
+    n_workers: int,
+    files: list[list[RunFile]],
+    c3: ModuleType,
+    timeout_s: float,
+    uploaders: int = 1,
 ) -> PassResult:
+    """Upload every file (``uploaders`` stations in parallel) with ``n_workers`` workers
+    running; the timings of the pass."""
     import httpx
     from sqlalchemy import func, select
 
@@ -420,7 +428,6 @@ def one_pass(
             events.running(),
             celery_workers(n_workers, env, work),
             api_server(env, work) as base,
-            httpx.Client(timeout=600) as client,
         ):
             end = time.monotonic() + 300
             while len(events.online) < n_workers:
@@ -429,21 +436,29 @@ def one_pass(
                 time.sleep(0.2)
             step("workers online and API server started")
             queued_at: dict[int, float] = {}
+
+            def station(k: int) -> None:
+                """Upload DUTs k, k + uploaders, ... one run after the other."""
+                with httpx.Client(timeout=600) as client:
+                    for serial, dut_files in list(zip(serials, files, strict=True))[k::uploaders]:
+                        for f in dut_files:
+                            meta = dict(f.meta, dut=serial)
+                            with open(f.path, "rb") as fh:
+                                r = client.post(
+                                    f"{base}/runs",
+                                    files={"file": (f.path.name, fh, "text/csv")},
+                                    data={"meta": json.dumps(meta)},
+                                )
+                            if r.status_code != 201:
+                                raise RuntimeError(
+                                    f"upload of {f.path} failed: {r.status_code} {r.text[:500]}"
+                                )
+                            queued_at[int(r.json()["id"])] = time.time()
+
             t0 = time.time()
-            for serial, dut_files in zip(serials, files, strict=True):
-                for f in dut_files:
-                    meta = dict(f.meta, dut=serial)
-                    with open(f.path, "rb") as fh:
-                        r = client.post(
-                            f"{base}/runs",
-                            files={"file": (f.path.name, fh, "text/csv")},
-                            data={"meta": json.dumps(meta)},
-                        )
-                    if r.status_code != 201:
-                        raise RuntimeError(
-                            f"upload of {f.path} failed: {r.status_code} {r.text[:500]}"
-                        )
-                    queued_at[int(r.json()["id"])] = time.time()
+            with ThreadPoolExecutor(uploaders) as pool:
+                for fut in [pool.submit(station, k) for k in range(uploaders)]:
+                    fut.result()
             upload_s = time.time() - t0
             step("uploads done")
             n = len(queued_at)
@@ -491,6 +506,7 @@ def one_pass(
         queue_to_start=q2s,
         received_to_started=r2s,
         task_s=run_s,
+        analysis_span_s=last - min((t.started for t in tasks if t.started), default=last),
     )
 
 
@@ -503,6 +519,13 @@ def _report(p: PassResult) -> None:
         f"(uploads took {p.upload_s:.1f} s); {len(p.task_s)} task events",
         flush=True,
     )
+    if p.task_s:
+        busy = sum(p.task_s)
+        print(
+            f"    analysis: first task start to last verdict {p.analysis_span_s:.1f} s; "
+            f"sum of task run times {busy:.1f} s ({busy / p.workers / p.analysis_span_s:.0%} "
+            "of the workers' time busy)"
+        )
     if p.queue_to_start:
         print(f"    queue to start (incl. backlog): {ms(p.queue_to_start)}")
         print(f"    received to started:            {ms(p.received_to_started)}")
@@ -514,6 +537,12 @@ def _report(p: PassResult) -> None:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="bench_engine", description=__doc__.splitlines()[0])
     ap.add_argument("--dut-count", type=int, default=int(os.environ.get("BENCH_ENGINE_DUTS", "50")))
+    ap.add_argument(
+        "--uploaders",
+        type=int,
+        default=int(os.environ.get("BENCH_ENGINE_UPLOADERS", "1")),
+        help="stations uploading in parallel (threads, each its own HTTP client)",
+    )
     ap.add_argument("--workers", default=os.environ.get("BENCH_ENGINE_WORKERS", "1,2"))
     ap.add_argument(
         "--timeout-s", type=float, default=float(os.environ.get("BENCH_ENGINE_TIMEOUT_S", "7200"))
@@ -533,9 +562,10 @@ def main(argv: list[str] | None = None) -> None:
     counts = [int(x) for x in str(args.workers).split(",") if x.strip()]
     c3 = _category3()
     files = run_files(c3, args.cache, args.dut_count)
+    print(f"uploaders: {args.uploaders} in parallel; workers: {args.workers}", flush=True)
     results = {}
     for n in counts:
-        results[n] = one_pass(n, files, c3, args.timeout_s)
+        results[n] = one_pass(n, files, c3, args.timeout_s, max(1, args.uploaders))
         _report(results[n])
     if 1 in results and 2 in results:
         half = results[1].total_s / 2
@@ -543,7 +573,12 @@ def main(argv: list[str] | None = None) -> None:
         print(
             f"goal: 2 workers {results[2].total_s:.1f} s against half the 1-worker time "
             f"{half:.1f} s: {ratio:.2f}x ({'met' if ratio <= GOAL else 'NOT met'}, goal <= {GOAL}x; "
-            f"the machine has {os.cpu_count()} cores)"
+            f"the machine has {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f})"
+        )
+        a1, a2 = results[1].analysis_span_s, results[2].analysis_span_s
+        print(
+            f"      analysis span alone (first task start to last verdict): 2 workers {a2:.1f} s "
+            f"against half of {a1:.1f} s: {a2 / (a1 / 2):.2f}x"
         )
 
 
