@@ -118,18 +118,18 @@ def test_horizontal_axis_without_azimuth_names_the_field() -> None:
         analyze_static_bias(t_s=T, out=Y_DPS, conditions=cond, device=Device())
 
 
-def test_batch_means_uncertainty_hand_case() -> None:
-    # 40 samples, 10 batches of 4 with batch k holding the value k: mean 4.5,
-    # std of the batch means 0..9 (ddof=1) = sqrt(82.5/9); u = that / sqrt(10).
-    y = np.repeat(np.arange(10.0), 4)
-    t = np.arange(40.0)
+def test_short_record_white_uncertainty_hand_case() -> None:
+    # 10 samples (below the 32 the Allan-based estimate needs) holding 0..9: mean 4.5,
+    # std (ddof=1) = sqrt(82.5/9); u = that / sqrt(10), plus the Earth-rate rectangle.
+    y = np.arange(10.0)
+    t = np.arange(10.0)
     nb = analyze_static_bias(t_s=t, out=y, conditions=Conditions(), device=Device()).result(
         "nominal_bias"
     )
     assert_allclose(nb.value, 4.5, rtol=RTOL)
-    u_batch = math.sqrt(82.5 / 9) / math.sqrt(10)
-    assert_allclose(nb.uncertainty, math.sqrt(u_batch**2 + OMEGA_E_DPS**2 / 3), rtol=RTOL)
-    assert nb.inputs["uncertainty_method"].startswith("batch means")
+    u_white = math.sqrt(82.5 / 9) / math.sqrt(10)
+    assert_allclose(nb.uncertainty, math.sqrt(u_white**2 + OMEGA_E_DPS**2 / 3), rtol=RTOL)
+    assert nb.inputs["uncertainty_method"].startswith("white noise")
 
 
 def test_record_shorter_than_warmup_plus_data_length_is_inconclusive() -> None:

@@ -30,15 +30,18 @@ Conventions shared by every function here:
 - Time windows are measured from the power-on instant: the first sample of the record
   (``static``, ``thermal``, ``supply_steps``, ``tilt``) or the first ``power == 1`` sample of
   each cycle (``power_cycles``, ``power_on``).
-- Means carry a standard uncertainty from **batch means** (10 contiguous batches; the
-  standard deviation of the batch means divided by sqrt(10)), which accounts for correlated
-  noise (flicker, random walk) on the time scale of a tenth of the averaging window; below
-  20 samples the white-noise ``std / sqrt(n)`` is used instead. The method is named in
-  ``inputs["uncertainty_method"]``. A difference of two windows far apart in time (thermal
-  plateaus an hour apart, say) also carries the bias wander of flicker noise and rate random
-  walk between them, which no single window shows: on the simulator's category-2 part
-  (B = 6 deg/h, K = 2 deg/h/sqrt(h)) the thermal results scatter about 5 times their
-  stated uncertainty. That share is left to the noise family's Allan deviation.
+- A mean over a window of length T carries the standard uncertainty ``sigma_A(T)``, the
+  Allan deviation at the averaging time: for white noise it is ``std/sqrt(n)``, for flicker
+  the plateau and for rate random walk ``K sqrt(T/3)``, the spread of a T-mean about the
+  noise-free value (IEEE 952 C). ``sigma_A(T)`` itself has no degrees of freedom in one
+  window, so it comes from a non-negative fit ``a/tau + b + c tau`` to the window's octave
+  overlapping Allan variances (tau up to T/4), evaluated at T. Below 32 samples the white
+  ``std / sqrt(n)`` is used. The method is named in ``inputs["uncertainty_method"]``.
+- A difference of two windows far apart in time (thermal plateaus an hour apart) also
+  carries the bias wander between them. Model (documented in ``inputs["wander_model"]``):
+  ``u_w^2 = 3 c D + b log2(D / T)`` for centre-to-centre gap ``D``, with ``b``, ``c`` pooled
+  over the plateaus of the run (rate random walk grows as ``K^2 D``, flicker as the log of
+  the gap); it is added in quadrature to the two windows' uncertainties.
 """
 
 from __future__ import annotations
@@ -49,6 +52,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from scipy.optimize import nnls
 
 from gyroqual.analysis._earth_rate import OMEGA_E_DPS, EarthRate, earth_rate_component
 from gyroqual.analysis._fit import fit_line
@@ -57,20 +61,17 @@ from gyroqual.analysis.conditions import Conditions, Device
 from gyroqual.analysis.results import Result, Series, Unit
 from gyroqual.analysis.scale_factor import conversion_scale_factor
 
-#: Number of contiguous batches for the batch-means uncertainty of a mean.
-N_BATCHES = 10
-#: Below this many samples the white-noise standard error is used.
-MIN_SAMPLES_BATCH = 2 * N_BATCHES
+#: From this many samples the Allan-based uncertainty of a mean is used (at least 3 octaves).
+MIN_SAMPLES_ALLAN = 32
 #: Plot series are decimated to at most this many points.
 MAX_SERIES_POINTS = 2000
 
-BATCH_METHOD = (
-    f"batch means: {N_BATCHES} contiguous batches, std of the batch means / sqrt({N_BATCHES})"
-    " (covers noise correlated over up to a tenth of the window; not the bias wander of"
-    " flicker or random walk between windows far apart in time, which the Allan deviation"
-    " at that time scale gives)"
+ALLAN_METHOD = (
+    "Allan deviation at the averaging time: u^2 = a/n + b + c n from a non-negative fit "
+    "avar(m) = a/m + b + c m (white, flicker, rate random walk) to the window's octave "
+    "overlapping Allan variances (IEEE 952 C); u = sigma_A(T), the spread of a T-mean"
 )
-WHITE_METHOD = f"white noise: std / sqrt(n) (fewer than {MIN_SAMPLES_BATCH} samples)"
+WHITE_METHOD = f"white noise: std / sqrt(n) (fewer than {MIN_SAMPLES_ALLAN} samples or no fit)"
 
 
 @dataclass(frozen=True)
@@ -158,16 +159,78 @@ def _conversion(device: Device, *, required: bool) -> tuple[float | None, dict[s
     }
 
 
-def _mean_u(y: np.ndarray) -> tuple[float, float | None, str]:
-    """Mean, its standard uncertainty and the method used (module docstring)."""
+def _octave_avar(y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Overlapping Allan variances of ``y`` at octave cluster sizes m <= n/4 (IEEE 952 C).
+
+    Returns (m, avar, edf); the EDF is the white-noise approximation ``n/m`` (enough for
+    weighting a three-term fit).
+    """
+    n = y.size
+    x = np.concatenate(([0.0], np.cumsum(y - float(np.mean(y)))))
+    ms, av, edf = [], [], []
+    m = 1
+    while 4 * m <= n:
+        d = x[2 * m :] - 2.0 * x[m:-m] + x[: -2 * m]
+        ms.append(m)
+        av.append(float(np.mean(d**2)) / (2.0 * m * m))
+        edf.append(max(n / m - 2.0, 1.0))
+        m *= 2
+    return np.array(ms, dtype=float), np.array(av), np.array(edf)
+
+
+def _noise_fit(y: np.ndarray) -> tuple[float, float, float] | None:
+    """(a, b, c) of ``avar(tau_samples) = a/m + b + c m`` fitted to the record's Allan curve.
+
+    White rate noise gives ``a``, flicker ``b`` (the plateau squared), rate random walk
+    ``c`` (``K^2 dt / 3`` per sample). Non-negative least squares on the relative residuals
+    weighted by ``sqrt(edf)``, on the octaves from ``n/1024`` up (the shortest taus, where
+    the sensor's response filter and quantisation shape the curve, say nothing about the
+    mean). None when fewer than 3 octaves exist.
+    """
+    ms, av, edf = _octave_avar(y)
+    return _fit_curve(ms, av, edf, y.size)
+
+
+def _fit_curve(
+    ms: np.ndarray, av: np.ndarray, edf: np.ndarray, n: int
+) -> tuple[float, float, float] | None:
+    """The non-negative three-term fit of :func:`_noise_fit` on given octave variances."""
+    keep = (ms >= n / 1024.0) & (av > 0)
+    if np.count_nonzero(keep) < 3:
+        return None
+    ms, av, edf = ms[keep], av[keep], edf[keep]
+    w = np.sqrt(edf) / av
+    design = np.column_stack((1.0 / ms, np.ones_like(ms), ms)) * w[:, None]
+    coef, _ = nnls(design, av * w)
+    return float(coef[0]), float(coef[1]), float(coef[2])
+
+
+def _mean_u(y: np.ndarray, lead: int = 0) -> tuple[float, float | None, str]:
+    """Mean, its standard uncertainty and the method used (module docstring).
+
+    ``lead``: samples from the power-on instant to the window's start; the rate random
+    walk accumulated over them (``c`` per sample, ``K^2 t_lead`` in all) is in the variance.
+    """
+    mean, u, method, _ = _mean_u_fit(y, lead)
+    return mean, u, method
+
+
+def _mean_u_fit(
+    y: np.ndarray, lead: int = 0
+) -> tuple[float, float | None, str, tuple[float, float, float] | None]:
+    """:func:`_mean_u` and the noise fit behind it (per-sample units, see :func:`_noise_fit`)."""
     n = y.size
     mean = float(np.mean(y))
     if n < 2:
-        return mean, None, "single sample: no uncertainty"
-    if n < MIN_SAMPLES_BATCH:
-        return mean, float(np.std(y, ddof=1) / math.sqrt(n)), WHITE_METHOD
-    means = np.array([b.mean() for b in np.array_split(y, N_BATCHES)])
-    return mean, float(np.std(means, ddof=1) / math.sqrt(N_BATCHES)), BATCH_METHOD
+        return mean, None, "single sample: no uncertainty", None
+    fit = _noise_fit(y) if n >= MIN_SAMPLES_ALLAN else None
+    if fit is None:
+        return mean, float(np.std(y, ddof=1) / math.sqrt(n)), WHITE_METHOD, None
+    a, b, c = fit
+    var = a / n + b + c * (n + 3.0 * lead)
+    if not var > 0:
+        return mean, float(np.std(y, ddof=1) / math.sqrt(n)), WHITE_METHOD, None
+    return mean, math.sqrt(var), ALLAN_METHOD, fit
 
 
 def _earth(conditions: Conditions) -> EarthRate | None:
@@ -349,6 +412,8 @@ class _PlateauBias:
     u: float | None
     t_start_s: float
     n: int
+    fit: tuple[float, float, float] | None = None  # (a, b, c) of _noise_fit, per sample
+    t_steady_s: float = 0.0  # start of the steady part
 
 
 def _plateau_biases(
@@ -356,7 +421,7 @@ def _plateau_biases(
 ) -> list[_PlateauBias]:
     rows = []
     for p, k in plateaus:
-        mean, u, _ = _mean_u(y[p.steady])
+        mean, u, _, fit = _mean_u_fit(y[p.steady])
         rows.append(
             _PlateauBias(
                 index=k,
@@ -366,6 +431,8 @@ def _plateau_biases(
                 u=u,
                 t_start_s=float(t[p.start]),
                 n=p.n_steady,
+                fit=fit,
+                t_steady_s=float(t[p.settled_start]),
             )
         )
     return rows
@@ -375,6 +442,64 @@ def _settle(conditions: Conditions) -> tuple[float, dict[str, Any]]:
     if conditions.settle_time_s is None:
         return 0.0, {"settle_time_s": 0.0, "settle_note": "settle_time_s not stated: none dropped"}
     return float(conditions.settle_time_s), {"settle_time_s": float(conditions.settle_time_s)}
+
+
+WANDER_MODEL = (
+    "bias wander between two plateau means T long with centres D apart: "
+    "u_w^2 = K^2 D + b log2(D/T) (rate random walk K^2 = 3c/dt; flicker b = Allan plateau^2 "
+    "growing with the log of the gap), b and c from one fit to the plateaus' pooled octave "
+    "Allan variances; added in quadrature to the plateaus' u"
+)
+
+
+def _pool_plateaus(
+    rows: list[_PlateauBias], plateaus: list[tuple[Plateau, int]], y: np.ndarray
+) -> list[_PlateauBias]:
+    """Rows whose uncertainties come from one fit to the plateaus' pooled Allan curves.
+
+    The octave Allan variances of every plateau (up to the shortest one's octaves) are
+    averaged, their EDFs summed, and fitted once (:func:`_fit_curve`); each plateau's
+    ``u^2 = a/n + b + c n`` and its ``fit`` then use that pooled (a, b, c), which a single
+    short plateau resolves poorly (flicker and rate random walk trade off).
+    """
+    curves = [_octave_avar(y[p.steady]) for p, _ in plateaus]
+    if not curves:
+        return rows
+    k = min(c[0].size for c in curves)
+    if k < 3:
+        return rows
+    ms = curves[0][0][:k]
+    av = np.mean([c[1][:k] for c in curves], axis=0)
+    edf = np.sum([c[2][:k] for c in curves], axis=0)
+    fit = _fit_curve(ms, av, edf, min(r.n for r in rows))
+    if fit is None:
+        return rows
+    a, b, c = fit
+    out = []
+    for r in rows:
+        var = a / r.n + b + c * r.n
+        out.append(replace(r, u=math.sqrt(var) if var > 0 else r.u, fit=fit))
+    return out
+
+
+def _wander_var(rows: list[_PlateauBias], groups: tuple[list[int], list[int]], dt: float) -> float:
+    """Mean wander variance (:data:`WANDER_MODEL`) between plateaus of two groups."""
+    fits = [r.fit for r in rows if r.fit is not None]
+    if not fits:
+        return 0.0
+    b = float(np.mean([f[1] for f in fits]))
+    c = float(np.mean([f[2] for f in fits]))
+    out = []
+    for i in groups[0]:
+        for j in groups[1]:
+            ri, rj = rows[i], rows[j]
+            d = abs((ri.t_steady_s + 0.5 * ri.n * dt) - (rj.t_steady_s + 0.5 * rj.n * dt))
+            length = 0.5 * (ri.n + rj.n) * dt
+            if d <= 0 or length <= 0:
+                out.append(0.0)
+                continue
+            out.append(3.0 * c / dt * d + b * max(math.log2(d / length), 0.0))
+    return float(np.mean(out)) if out else 0.0
 
 
 def _quad(*us: float | None) -> float | None:
@@ -463,7 +588,7 @@ def analyze_static_bias(
         nb = _inconclusive("nominal_bias", "4.4.10", "5.3.3.1", unit, reason, inputs)
         ibv = _inconclusive("initial_bias_variation", "4.4.11", "5.3.3.2", "deg/s", reason, inputs)
         return BiasAnalysis(results=(nb, ibv))
-    mean, u, method = _mean_u(y[lo:hi])
+    mean, u, method = _mean_u(y[lo:hi], lead=lo)
     inputs["uncertainty_method"] = method
     inputs["out_ave"] = mean
     # Earth rate in output units (divisor = a, output unit per deg/s; 1 for deg/s output).
@@ -599,7 +724,7 @@ def analyze_power_cycles(
         if hi - lo < 2:
             problems.append(f"cycle {i} (on at {t[a]:.6g} s) has no data after warm-up")
             continue
-        mean, u, method = _mean_u(y[lo:hi] / divisor)
+        mean, u, method = _mean_u(y[lo:hi] / divisor, lead=lo - a)
         methods.add(method)
         if _short(covered, length, dt):
             problems.append(
@@ -994,7 +1119,8 @@ def analyze_thermal(
     )
     earth = _earth(conditions)
     offset = earth.value_dps if earth is not None else 0.0
-    rows = _plateau_biases(plats, temp, y / divisor - offset, t)
+    rows = _pool_plateaus(_plateau_biases(plats, temp, y / divisor - offset, t), plats, y / divisor)
+    dt = _dt(t)
     base_k = int(np.flatnonzero(ks == 0)[0])
     legs = [
         0 if i == 0 else int(np.sign(rows[i].level - rows[i - 1].level)) for i in range(len(rows))
@@ -1009,7 +1135,8 @@ def analyze_thermal(
         "plateaus": len(rows),
         "levels_degc": [r.level for r in rows],
         "legs": legs,
-        "uncertainty_method": BATCH_METHOD,
+        "uncertainty_method": ALLAN_METHOD,
+        "wander_model": WANDER_MODEL,
         "earth_rate_subtracted": earth is not None,
         "earth_rate_formula": "none: constant over the loop, cancels in every result",
     }
@@ -1023,7 +1150,7 @@ def analyze_thermal(
         inputs["loop_closure_dps"] = rows[tbase[-1]].bias - rows[0].bias
         inputs["loop_closure_note"] = (
             "last minus first TBASE plateau (both ascending): bias wander over the loop, "
-            "not included in the uncertainties"
+            "in the uncertainties through the wander model"
         )
     series = {
         "thermal_loop": Series(
@@ -1091,6 +1218,7 @@ def analyze_thermal(
                 (sens_keys[1], int(np.argmax(devs))),
             ):
                 row = rows[others[j]]
+                u_w = math.sqrt(_wander_var(rows, ([others[j]], ref_i), dt))
                 results.append(
                     Result(
                         key,
@@ -1098,7 +1226,7 @@ def analyze_thermal(
                         "5.3.3.6",
                         float(devs[j]),
                         "deg/s",
-                        _quad(row.u, u_ref),
+                        _quad(row.u, u_ref, u_w),
                         {**s_in, "temp_degc": row.measured, "level_degc": row.level},
                     )
                 )
@@ -1137,7 +1265,9 @@ def analyze_thermal(
             u_up = _quad(*[rows[i].u for i in up])
             u_dn = _quad(*[rows[i].u for i in down])
             u = _quad(
-                None if u_up is None else u_up / len(up), None if u_dn is None else u_dn / len(down)
+                None if u_up is None else u_up / len(up),
+                None if u_dn is None else u_dn / len(down),
+                math.sqrt(_wander_var(rows, (up, down), dt)),
             )
             pairs.append((float(levels[k]), abs(b_up - b_dn), u, b_up - b_dn))
     h_in = {**inputs, "formula": "max over T of |bias_up(T) - bias_down(T)|"}
@@ -1283,7 +1413,7 @@ def analyze_supply_steps(
             "none: not subtracted (it leaves a*E*(1 - Vi/VBASE), below 1e-5 V for a "
             "mV/(deg/s) part)"
         ),
-        "uncertainty_method": BATCH_METHOD,
+        "uncertainty_method": ALLAN_METHOD,
     }
     err_v = np.full(len(rows), np.nan)
     err_pct = np.full(len(rows), np.nan)
