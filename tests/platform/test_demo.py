@@ -164,12 +164,20 @@ def test_seed_demo_command_seeds_the_lot_once(
         assert line.startswith("created") and line.endswith(
             f"verdict fail; failing items: {', '.join(items)}"
         ), line
+    # the small lots get their (shorter) plans' runs, and every DUT of theirs passes
+    for m in MODELS:
+        if m.lot_code == STIM300_LOT:
+            continue
+        for i in range(1, m.lot_size + 1):
+            line = next(x for x in first.splitlines() if f"DUT {m.serial_prefix}{i:02d} " in x)
+            assert line.endswith("verdict pass"), line
     line = next(x for x in first.splitlines() if f"runs of DUT {INCOMPLETE_DUT} " in x)
     assert "verdict incomplete" in line and "not measured" in line, line
     assert "created  lot 3: STIM300-L2612 of STIM300, 12 DUTs (N2612-01 .. N2612-12)" in first
     assert "(PAST DUE)" in first
-    # 18 platform rows (station, instruments, models, lots, plans, campaigns) and 12 DUTs
-    assert second.splitlines()[-1].startswith(f"seed-demo: 0 created, {18 + N_DUTS} existed")
+    # 18 platform rows (station, instruments, models, lots, plans, campaigns) and a line per DUT
+    n_all = sum(m.lot_size for m in MODELS)
+    assert second.splitlines()[-1].startswith(f"seed-demo: 0 created, {18 + n_all} existed")
     assert (tmp_path / "data").is_dir()
     engine = make_engine(url)
     try:

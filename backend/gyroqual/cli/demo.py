@@ -155,8 +155,10 @@ BMI088 = DemoModel(
         DemoLimit(
             "4.4.18",
             "(deg/s)/sqrt(Hz)",
-            f"rate noise density, typical; {BMI088_DS} Table 5",
+            f"rate noise density, typical; {BMI088_DS} Table 5; max 0.02: {ENGINEERING} "
+            "4.4.18 is a max item: typical + 40 %",
             typ=0.014,
+            max=0.02,
             definition="noise_density",
         ),
         DemoLimit("4.4.22", "s", f"start-up to +/-1 deg/s of final; {BMI088_DS} Table 3", max=0.03),
@@ -256,22 +258,48 @@ ADIS16470 = DemoModel(
             max=0.2,
             definition="variation",
         ),
-        DemoLimit("4.4.16", "(deg/s)/g", f"linear g, any direction, 1 sigma; {ADIS_DS}", typ=0.015),
+        DemoLimit(
+            "4.4.16",
+            "(deg/s)/g",
+            f"linear g, any direction, 1 sigma; {ADIS_DS}; max 0.045: {ENGINEERING} "
+            "4.4.16 is a max item: 3 sigma",
+            typ=0.015,
+            max=0.045,
+        ),
         DemoLimit(
             "4.4.18",
             "(deg/s)/sqrt(Hz)",
-            f"rate noise density 10-40 Hz, 1 sigma; {ADIS_DS} Table 1",
+            f"rate noise density 10-40 Hz, 1 sigma; {ADIS_DS} Table 1; max 0.012: "
+            f"{ENGINEERING} 4.4.18 is a max item: typical + 50 %",
             typ=0.008,
+            max=0.012,
             definition="noise_density",
         ),
         DemoLimit(
             "4.4.20",
             "deg/sqrt(h)",
-            f"angle random walk, 1 sigma; {ADIS_DS} Table 1",
+            f"angle random walk, 1 sigma; {ADIS_DS} Table 1; max 0.5: {ENGINEERING} "
+            "4.4.20 is a max item: typical + 50 %",
             typ=0.34,
+            max=0.5,
             definition="allan_tau1",
         ),
-        DemoLimit("4.4.22", "s", f"power-on to data ready; {ADIS_DS} Table 1", typ=0.252),
+        DemoLimit(
+            "4.4.22",
+            "s",
+            f"power-on to data ready; {ADIS_DS} Table 1; max 0.3: {ENGINEERING} "
+            "4.4.22 is a max item: typical + 20 %",
+            typ=0.252,
+            max=0.3,
+        ),
+        DemoLimit(
+            "4.4.3",
+            "%",
+            f"{ENGINEERING} the datasheet gives no initial sensitivity tolerance (mandatory "
+            "for category 2); +/-1 %, the BMI088's",
+            min=-1.0,
+            max=1.0,
+        ),
         DemoLimit(
             "4.4.23",
             "Hz",

@@ -241,9 +241,94 @@ class LotDesign:
     seed: int
 
 
+#: A BMI088-like consumer gyro (Bosch BST-BMI088-DS001-14) at the +/-2000 deg/s range,
+#: 16.384 LSB/(deg/s), the 47 Hz filter setting; noise density 0.009 (deg/s)/sqrt(Hz).
+BMI088_NOMINAL = GyroParams(
+    output_unit="LSB",
+    scale_factor_out_per_dps=16.384 * 1.002,
+    nominal_scale_factor_out_per_dps=16.384,
+    zero_rate_output_out=0.0,
+    bias_dps=0.2,
+    output_lsb_out=1.0,
+    measurement_range_dps=2000.0,
+    v_base_v=3.0,
+    nonlinearity_cubic_per_dps2=1e-11,
+    asymmetry=1e-4,
+    ratiometric=False,
+    arw_deg_per_sqrt_h=0.55,
+    bias_instability_deg_per_h=10.0,
+    power_on_drift_dps=0.02,
+    natural_frequency_hz=45.0,
+    damping=0.5,
+)
+
+#: An ADIS16470-like industrial gyro (ADI ADIS16470 Rev. A), 10 LSB/(deg/s), +/-2000 deg/s.
+ADIS16470_NOMINAL = GyroParams(
+    output_unit="LSB",
+    scale_factor_out_per_dps=10.0 * 1.001,
+    nominal_scale_factor_out_per_dps=10.0,
+    zero_rate_output_out=0.0,
+    bias_dps=0.05,
+    output_lsb_out=1.0,
+    measurement_range_dps=2000.0,
+    v_base_v=3.3,
+    nonlinearity_cubic_per_dps2=1e-11,
+    asymmetry=1e-4,
+    sf_tempco_per_degc=1e-5,
+    ratiometric=False,
+    bias_tempco_dps_per_degc=0.001,
+    arw_deg_per_sqrt_h=0.3,
+    bias_instability_deg_per_h=8.0,
+    power_on_drift_dps=0.01,
+    natural_frequency_hz=470.0,
+    damping=0.45,
+)
+
+#: The small lots: the library's industrial spread, narrowed to their datasheets' tolerances.
+SMALL_LOT_SPREAD: dict[str, Spread] = {
+    "scale_factor_out_per_dps": ("rel", 0.002),
+    "bias_dps": ("abs", 0.05),
+    "nonlinearity_cubic_per_dps2": ("rel", 0.3),
+    "sf_tempco_per_degc": ("abs", 1e-5),
+    "bias_tempco_dps_per_degc": ("abs", 3e-4),
+    "arw_deg_per_sqrt_h": ("rel", 0.1),
+    "bias_instability_deg_per_h": ("rel", 0.15),
+    "natural_frequency_hz": ("rel", 0.03),
+}
+
+
+def small_lot_runs(plan: list[dict[str, Any]]) -> list[PlannedRun]:
+    """The runs of the BMI088 and ADIS16470 plans: sweeps (base, then the other
+    temperatures of a temperature measurement), a 10 min static run, a stepped sine."""
+    runs: list[PlannedRun] = []
+    for i, m in enumerate(plan):
+        c = m["conditions"]
+        if m["kind"] == "rate_sweep":
+            sweep = {"step_s": 6.0, "settle_s": c["settle_time_s"], "rates_dps": c["rates_dps"]}
+            temps = [t for t in c.get("temperatures_degc", []) if t != c["t_base_degc"]]
+            if not temps:
+                runs.append(PlannedRun(i, "rate_sweep", sweep))
+            for t in temps:
+                runs.append(
+                    PlannedRun(i, "rate_sweep", {**sweep, "temp_degc": t}, instruments=_CHAMBER)
+                )
+        elif m["kind"] == "static":
+            runs.append(PlannedRun(i, "static", {"warmup_s": 60.0, "data_length_s": 600.0}))
+        elif m["kind"] == "frequency_response":
+            opts = {"frequencies_hz": c["frequencies_hz"], "amplitude_dps": c["input_rate_dps"]}
+            runs.append(PlannedRun(i, "frequency_response", {**opts, "sample_rate_hz": 4000.0}))
+    return runs
+
+
 DESIGNS: dict[str, LotDesign] = {
     STIM300_LOT: LotDesign(
         STIM300_LOT, STIM300_NOMINAL, STIM300_SPREAD, stim300_runs, DEFECTS, MISSING_RUN, 2612
+    ),
+    "BMI088-L2611": LotDesign(
+        "BMI088-L2611", BMI088_NOMINAL, SMALL_LOT_SPREAD, small_lot_runs, {}, {}, 2611
+    ),
+    "ADIS16470-L2610": LotDesign(
+        "ADIS16470-L2610", ADIS16470_NOMINAL, SMALL_LOT_SPREAD, small_lot_runs, {}, {}, 2610
     ),
 }
 
