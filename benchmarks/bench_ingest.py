@@ -81,7 +81,7 @@ def _seed_dut(url: str) -> None:
         )
         s.add(model)
         s.flush()
-        s.add(Dut(model_id=model.id, serial_number="BENCH-1"))
+        s.add_all([Dut(model_id=model.id, serial_number=f"BENCH-{i + 1}") for i in range(ROUNDS)])
         s.commit()
     engine.dispose()
 
@@ -115,21 +115,29 @@ def upload_path_timing(csv: Path, work: Path) -> dict[str, float]:
         else:
             raise RuntimeError("the server did not start")
         rss_idle = _vm(server.pid, "VmRSS")
-        meta = '{"dut": "BENCH-1", "kind": "static"}'
-        with httpx.Client(timeout=600) as client, open(csv, "rb") as fh:
-            t0 = time.perf_counter()
-            resp = client.post(
-                f"{base}/runs", files={"file": (csv.name, fh, "text/csv")}, data={"meta": meta}
-            )
-            t_stored = time.perf_counter() - t0
-            if resp.status_code != 201:
-                raise RuntimeError(f"upload failed: {resp.status_code} {resp.text[:500]}")
-            run_id = resp.json()["id"]
-            rss_post = _vm(server.pid, "VmHWM")
-            data = client.get(f"{base}/runs/{run_id}/data", params={"channels": "out"})
-            t_readable = time.perf_counter() - t0
-            if data.status_code != 200 or not data.json()["series"]["out"]["y"]:
-                raise RuntimeError(f"data not readable: {data.status_code}")
+        # One upload per round (a DUT each, so none is a re-upload); best of the rounds.
+        t_stored = t_readable = float("inf")
+        rss_post = 0
+        with httpx.Client(timeout=600) as client:
+            for i in range(ROUNDS):
+                meta = f'{{"dut": "BENCH-{i + 1}", "kind": "static"}}'
+                with open(csv, "rb") as fh:
+                    t0 = time.perf_counter()
+                    resp = client.post(
+                        f"{base}/runs",
+                        files={"file": (csv.name, fh, "text/csv")},
+                        data={"meta": meta},
+                    )
+                    stored = time.perf_counter() - t0
+                if resp.status_code != 201:
+                    raise RuntimeError(f"upload failed: {resp.status_code} {resp.text[:500]}")
+                run_id = resp.json()["id"]
+                rss_post = max(rss_post, _vm(server.pid, "VmHWM"))
+                data = client.get(f"{base}/runs/{run_id}/data", params={"channels": "out"})
+                readable = time.perf_counter() - t0
+                if data.status_code != 200 or not data.json()["series"]["out"]["y"]:
+                    raise RuntimeError(f"data not readable: {data.status_code}")
+                t_stored, t_readable = min(t_stored, stored), min(t_readable, readable)
         return {
             "stored_s": t_stored,
             "readable_s": t_readable,

@@ -15,6 +15,7 @@ import hashlib
 import json
 import logging
 import math
+import threading
 from collections import deque
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -63,6 +64,20 @@ _ENCODE_THREADS = 2
 #: Values per stored block (tests make it small to get many blocks).
 _BLOCK_VALUES = BLOCK_VALUES
 _MAX_PENDING = 4
+
+
+_POOL: ThreadPoolExecutor | None = None
+_POOL_LOCK = threading.Lock()
+
+
+def _encode_pool() -> ThreadPoolExecutor:
+    """One process-wide pool for block encoding: threads (and their malloc arenas) are
+    reused from upload to upload instead of new ones each time."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None:
+            _POOL = ThreadPoolExecutor(max_workers=_ENCODE_THREADS, thread_name_prefix="encode")
+        return _POOL
 
 
 def raw_store(settings: Settings) -> RawStore:
@@ -441,18 +456,20 @@ def _store_channels(
             start[block.channel] += block.n_values
         runs_repo.add_blocks(session, run_id, ready, units)
 
-    with ThreadPoolExecutor(max_workers=_ENCODE_THREADS, thread_name_prefix="encode") as pool:
-        writer = ParallelBlockWriter(columns, pool, block_values=_BLOCK_VALUES)
-        try:
-            for batch in batches:
-                pending.extend(writer.push(batch))
-                insert_done(_MAX_PENDING)
-            pending.extend(writer.finish())
-            insert_done(0)
-        except BaseException:
-            for f in pending:
-                f.cancel()
-            raise
+    writer = ParallelBlockWriter(columns, _encode_pool(), block_values=_BLOCK_VALUES)
+    try:
+        for batch in batches:
+            pending.extend(writer.push(batch))
+            insert_done(_MAX_PENDING)
+        pending.extend(writer.finish())
+        insert_done(0)
+    except BaseException:
+        for f in pending:
+            f.cancel()
+        for f in pending:  # let running encodes end before their buffers go
+            if not f.cancelled():
+                f.exception()
+        raise
 
 
 def _delete_on_rollback(session: Session, store: RawStore, digest: str) -> None:
