@@ -632,6 +632,29 @@ def _line_reading(
     return math.exp(log_v), rel
 
 
+def _white_share_error(
+    curve: AllanCurve, idx: np.ndarray, fit: NoiseModelFit | None, sigma1: float
+) -> tuple[float, str]:
+    """Relative error of a -1/2 line reading from the other terms on the points read.
+
+    A point of slope -1/2 +/- 0.05 still holds quantisation, flicker or rate random walk
+    (IEEE 952 C), which the line takes as white noise. With the model ``fit``: the weighted
+    mean over the points of ``sqrt(model / white term) - 1`` (the weights of
+    :func:`_line_reading`). Without it: the rms of the points' log deviation from the line.
+    """
+    rs = _rel_sd(curve)[idx]
+    w = np.where(np.isfinite(rs), 1.0 / np.where(np.isfinite(rs), rs, 1.0) ** 2, 1.0)
+    tau = curve.tau_s[idx]
+    if fit is not None and fit.coefficients[1] > 0:
+        basis = _model_basis(tau) * fit.coefficients
+        white = basis[:, 1]
+        share = np.sqrt(np.sum(basis, axis=1) / white) - 1.0
+        return float(np.sum(w * share) / np.sum(w)), "IEEE 952 model fit: other terms' share"
+    line = np.log(sigma1) - 0.5 * np.log(tau)
+    dev = np.log(curve.adev[idx]) - line
+    return float(np.sqrt(np.sum(w * dev**2) / np.sum(w))), "rms log deviation from the line"
+
+
 def _curve_inputs(curve: AllanCurve) -> dict[str, Any]:
     return {
         "estimator": "overlapping Allan deviation" if curve.overlapping else "Allan deviation",
@@ -690,7 +713,9 @@ def arw_reading(
             status="inconclusive",
             reason="the Allan deviation is zero in the range: no noise",
         )
-    sigma1, rel = _line_reading(curve, idx, -0.5, 1.0)
+    sigma1, rel_stat = _line_reading(curve, idx, -0.5, 1.0)
+    rel_sys, sys_source = _white_share_error(curve, idx, fit, sigma1)
+    rel = math.hypot(rel_stat, rel_sys) if math.isfinite(rel_stat) else rel_stat
     lo, hi = float(curve.tau_s[idx[0]]), float(curve.tau_s[idx[-1]])
     value = sigma1 * 60.0
     inputs.update(
@@ -699,7 +724,11 @@ def arw_reading(
         sigma_at_1s_dps=sigma1,
         extrapolated_to_1s=not (lo <= 1.0 <= hi),
         record_meets_5_4_5_2=curve.record_s >= RECORD_LENGTH_5_4_5_2_S,
-        uncertainty_kind="standard, from the EDF of the points (fully correlated bound)",
+        uncertainty_kind="standard: EDF of the points (fully correlated) combined in "
+        "quadrature with the other noise terms' share of the points read",
+        uncertainty_relative_statistical=rel_stat,
+        uncertainty_relative_other_terms=rel_sys,
+        uncertainty_other_terms_source=sys_source,
         density_deg_per_h_per_sqrt_hz=arw_deg_per_h_per_sqrt_hz(value),
     )
     return Result(
@@ -954,12 +983,24 @@ def fit_noise_model(
     for t in drop:
         j = MODEL_TERMS.index(t)
         cov[j, j] = first.covariance[j, j]
-    bound = np.sqrt(np.sqrt(np.clip(np.diag(cov), 0.0, None)))
+    # Dropping an unresolved term does not remove what it may hold: a kept term keeps the
+    # larger of its variances in the first (all terms free) and the second fit.
+    for j in range(len(MODEL_TERMS)):
+        if MODEL_TERMS[j] not in drop and first.covariance[j, j] > cov[j, j]:
+            scale = math.sqrt(first.covariance[j, j] / cov[j, j]) if cov[j, j] > 0 else 1.0
+            cov[j, :] *= scale
+            cov[:, j] *= scale
+            if cov[j, j] <= 0:
+                cov[j, j] = first.covariance[j, j]
+    var_c = np.clip(np.diag(cov), 0.0, None)
+    bound = np.sqrt(np.sqrt(var_c))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sd_kept = np.sqrt(var_c) / (2.0 * second.values)
     return NoiseModelFit(
         coefficients=second.coefficients,
         covariance=cov,
         values=second.values,
-        sd=np.where(second.values > 0, second.sd, bound),
+        sd=np.where(second.values > 0, sd_kept, bound),
         chi2_reduced=second.chi2_reduced,
         n_points=second.n_points,
         tau_range_s=second.tau_range_s,
