@@ -42,7 +42,7 @@ import tempfile
 import threading
 import time
 import uuid
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -284,8 +284,9 @@ def api_server(env: dict[str, str], log_dir: Path) -> Iterator[str]:
 
 
 @contextmanager
-def celery_workers(n: int, env: dict[str, str], log_dir: Path) -> Iterator[None]:
-    """``n`` solo-pool worker processes sending task events (``-E``)."""
+def celery_workers(n: int, env: dict[str, str], log_dir: Path) -> Iterator[Callable[[], int]]:
+    """``n`` solo-pool worker processes sending task events (``-E``); yields a function
+    counting the workers that logged "ready"."""
     procs: list[subprocess.Popen[bytes]] = []
     logs = []
     try:
@@ -295,11 +296,21 @@ def celery_workers(n: int, env: dict[str, str], log_dir: Path) -> Iterator[None]
             cmd = [
                 str(CELERY), "-A", "gyroqual.worker.main:celery_app", "worker", "--pool=solo",
                 "-Q", "analysis", "-n", f"bench{i}-{uuid.uuid4().hex[:6]}@%h", "-E",
-                "--without-gossip", "--without-mingle", "--without-heartbeat",
+                "--without-gossip", "--without-mingle",
                 "--loglevel=info",
             ]  # fmt: skip
             procs.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT))
-        yield
+
+        def ready() -> int:
+            for p in procs:
+                if p.poll() is not None:
+                    raise RuntimeError(f"a worker exited: see {log_dir}")
+            return sum(
+                " ready." in (log_dir / f"worker{i}.log").read_text(errors="replace")
+                for i in range(n)
+            )
+
+        yield ready
     finally:
         _stop(procs)
         for log in logs:
@@ -426,11 +437,11 @@ def one_pass(
         factory = make_session_factory(engine)
         with (
             events.running(),
-            celery_workers(n_workers, env, work),
+            celery_workers(n_workers, env, work) as workers_ready,
             api_server(env, work) as base,
         ):
             end = time.monotonic() + 300
-            while len(events.online) < n_workers:
+            while max(len(events.online), workers_ready()) < n_workers:
                 if time.monotonic() > end:
                     raise RuntimeError(f"{n_workers} workers not online after 300 s: see {work}")
                 time.sleep(0.2)
