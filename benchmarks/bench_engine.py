@@ -22,8 +22,12 @@ The run files are simulated once into a cache directory (``BENCH_ENGINE_CACHE``,
 ``$TMPDIR/gq-bench-engine-cache``, one sub-directory per DUT index and seed set) and reused by
 both passes and later invocations.
 
+Uploads go one after the other from one station by default; ``--uploaders N`` runs N stations
+in parallel (threads, DUTs dealt round-robin), as a lab with several test stations does.
+
 Run: ``python -m benchmarks bench_engine`` (env ``BENCH_ENGINE_DUTS``, ``BENCH_ENGINE_WORKERS``
-e.g. ``1,2``), or ``python -m benchmarks.bench_engine --dut-count 5 --workers 1,2``.
+e.g. ``1,2``, ``BENCH_ENGINE_UPLOADERS``, ``BENCH_ENGINE_VERBOSE=1`` for the phases), or
+``python -m benchmarks.bench_engine --dut-count 5 --workers 1,2 --uploaders 2``.
 """
 
 from __future__ import annotations
