@@ -98,6 +98,8 @@ def upload_path_timing(csv: Path, work: Path) -> dict[str, float]:
         GYROQUAL_MODE="embedded",
         GYROQUAL_DATABASE_URL=url,
         GYROQUAL_DATA_DIR=str(work / "data"),
+        # ingestion alone: no analysis thread started by the upload (engine, issue 4)
+        GYROQUAL_ANALYZE_ON_ACCEPT="false",
     )
     cmd = [
         sys.executable, "-m", "uvicorn", "--factory", "gyroqual.api.app:create_app",
