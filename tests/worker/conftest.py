@@ -158,14 +158,15 @@ def make_dut(factory: sessionmaker[Session]) -> Callable[..., tuple[int, str]]:
 
 
 class Workers:
-    """Celery worker subprocesses (solo pool: one process each, so SIGKILL kills the task)."""
+    """Celery worker subprocesses; the solo pool (the default here) runs the task in the worker
+    process itself, so SIGKILL kills the task; prefork is the deployment's pool."""
 
     def __init__(self, settings: Settings, log_dir: Path) -> None:
         self.settings = settings
         self.log_dir = log_dir
         self.procs: list[subprocess.Popen[bytes]] = []
 
-    def start(self) -> subprocess.Popen[bytes]:
+    def start(self, pool: str = "solo") -> subprocess.Popen[bytes]:
         env = dict(
             os.environ,
             GYROQUAL_MODE="deployment",
@@ -184,7 +185,8 @@ class Workers:
                 "-A",
                 "gyroqual.worker.main:celery_app",
                 "worker",
-                "--pool=solo",
+                f"--pool={pool}",
+                "--concurrency=1",
                 "-Q",
                 "analysis",
                 "-n",

@@ -76,7 +76,7 @@ def test_worker_analyses_uploads_and_judges(
     ]
     # queued at once: no worker yet, the task waits in Redis
     assert [_status(factory, r) for r in runs] == ["queued", "queued"]
-    workers.start()
+    workers.start(pool="prefork")  # the deployment's pool (time limits need it)
     for r in runs:
         wait(lambda r=r: _status(factory, r) in ("analyzed", "failed"), 180, f"run {r}")
         body = deploy_client.get(f"{API}/runs/{r}").json()

@@ -15,6 +15,7 @@ import logging
 from typing import Any
 
 from celery import Celery, Task, shared_task
+from celery.signals import worker_process_init
 from sqlalchemy.exc import DBAPIError, OperationalError
 
 from gyroqual.domain import jobs
@@ -30,6 +31,12 @@ def settings_of(app: Celery) -> Settings:
     """The settings the Celery app was built with (``create_celery``), else the environment's."""
     found = app.conf.get("gyroqual_settings")
     return found if isinstance(found, Settings) else get_settings()
+
+
+@worker_process_init.connect
+def _engines_per_process(**_: Any) -> None:
+    """A forked pool process opens its own database connections (none shared with the parent)."""
+    jobs.session_factory_for.cache_clear()
 
 
 @shared_task(
