@@ -318,7 +318,8 @@ test("run page: the raw time-series viewer plots the channels with units and re-
   const { page, errors } = await openPage(`/runs/${goodRunId}`);
   await page.getByRole("heading", { name: `Run #${goodRunId} — static of N2612-02` }).waitFor();
   const plot = page.getByTestId("figure");
-  await plot.locator(".main-svg").first().waitFor();
+  // plotly.js (4.6 MB) is loaded on first use: allow for a busy machine
+  await plot.locator(".main-svg").first().waitFor({ timeout: 60_000 });
   const titles = await plot.locator(".g-xtitle, .g-ytitle, .g-y2title").allTextContents();
   assert(titles.some((t) => t.includes("t [s]")), `x axis titled with its unit: ${titles}`);
   assert(titles.some((t) => t.includes("out [deg/s]")), `y axis titled with its unit: ${titles}`);
@@ -327,7 +328,9 @@ test("run page: the raw time-series viewer plots the channels with units and re-
   // drag across the middle of the plot: plotly zooms, the page asks the API for that window
   const box = await plot.locator(".nsewdrag").first().boundingBox();
   const y = box.y + box.height / 2;
-  const windowRequest = page.waitForRequest((r) => /\/api\/v1\/runs\/\d+\/data\?.*t0=/.test(r.url()));
+  const windowRequest = page.waitForRequest((r) => /\/api\/v1\/runs\/\d+\/data\?.*t0=/.test(r.url()), {
+    timeout: 60_000,
+  });
   await page.mouse.move(box.x + box.width * 0.3, y);
   await page.mouse.down();
   await page.mouse.move(box.x + box.width * 0.5, y, { steps: 5 });
@@ -341,12 +344,14 @@ test("run page: the raw time-series viewer plots the channels with units and re-
   // the lot page lists the run on its DUT's row, linked
   await page.goto(`/lots/${stimLot.id}`);
   const row = page.getByRole("row", { name: /N2612-02/ });
-  await row.getByRole("link", { name: "static" }).waitFor();
-  assert((await row.getByRole("link", { name: "static" }).getAttribute("href")) === `/runs/${goodRunId}`, "run linked");
+  // (the demo may hold runs of its own for this DUT: look for ours by its link)
+  const link = row.locator(`a[href="/runs/${goodRunId}"]`);
+  await link.waitFor();
+  assert((await link.innerText()) === "static", "the run is linked by its kind");
   // the DUT page lists the run too
   await row.getByRole("link", { name: "N2612-02" }).click();
   await page.getByRole("heading", { name: "DUT N2612-02" }).waitFor();
-  await page.getByRole("table", { name: "Runs" }).getByRole("link", { name: `#${goodRunId}` }).waitFor();
+  await page.getByRole("table", { name: "Runs" }).getByRole("link", { name: `#${goodRunId}`, exact: true }).waitFor();
   await shot(page, "10-dut");
   assert(!errors.length, `page errors: ${errors.join("; ")}`);
   await page.close();
