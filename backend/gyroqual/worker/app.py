@@ -14,6 +14,7 @@ def create_celery(settings: Settings) -> Celery:
     """A Celery app for ``settings``; results live in the database, not in Celery."""
     # Registers the shared tasks on every app (the ``include`` below is read by workers only).
     from gyroqual.worker import tasks  # noqa: F401
+
     app = Celery("gyroqual", broker=settings.broker_url, include=["gyroqual.worker.tasks"])
     visibility_s = settings.task_visibility_timeout_s or settings.task_time_limit_s * 2
     app.conf.update(
