@@ -66,7 +66,8 @@ def test_static_bias_and_noise_uncertainties(params: GyroParams) -> None:
     _check(_z("static", params, keys, warmup_s=600.0, data_length_s=600.0, sample_rate_hz=50.0))
 
 
-def test_thermal_and_supply_uncertainties() -> None:
+def test_thermal_supply_and_power_cycle_uncertainties() -> None:
     thermal = ["bias_temp_sensitivity_min", "bias_temp_sensitivity_max", "bias_hysteresis"]
     _check(_z("thermal", GyroParams(), thermal))
     _check(_z("supply_steps", GyroParams(), ["bias_ratiometric_error"]))
+    _check(_z("power_cycles", GyroParams(), ["bias_repeatability_min", "bias_repeatability_max"]))

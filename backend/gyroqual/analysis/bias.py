@@ -655,6 +655,33 @@ def analyze_static_bias(
 # --------------------------------------------------------------------------------------
 
 
+COMMON_MODE_METHOD = (
+    "Allan fit on each cycle's window minus the sample-wise mean of all windows, times "
+    "sqrt(k/(k-1)): the warm-up drift common to every cycle cancels in the deviations and "
+    "is kept out of the noise estimate"
+)
+
+
+def _common_mode_free(
+    windows: list[np.ndarray], us: list[float | None], methods: set[str]
+) -> tuple[list[float | None], bool]:
+    """Per-cycle uncertainties from the windows with their common (drift) profile removed.
+
+    Only when there are >= 2 windows of equal length; otherwise ``us`` unchanged.
+    """
+    k = len(windows)
+    if k < 2 or len({w.size for w in windows}) != 1 or windows[0].size < MIN_SAMPLES_ALLAN:
+        return us, False
+    stack = np.vstack(windows)
+    resid = (stack - stack.mean(axis=0)) * math.sqrt(k / (k - 1))
+    out: list[float | None] = []
+    for r, u in zip(resid, us, strict=True):
+        _, u_r, method = _mean_u(r)
+        out.append(u_r if method == ALLAN_METHOD else u)
+    methods.add(COMMON_MODE_METHOD)
+    return out, True
+
+
 def _on_periods(on: np.ndarray) -> list[tuple[int, int]]:
     edges = np.diff(np.concatenate(([0], on.astype(np.int8), [0])))
     starts = np.flatnonzero(edges == 1)
@@ -679,7 +706,7 @@ def analyze_power_cycles(
     largest deviation of the per-cycle biases from their mean (deg/s; the min is <= 0).
     The Earth rate is common to all cycles and cancels in the deviations, so it is not
     subtracted. The uncertainty of a deviation ``d_i = b_i - mean(b)`` is
-    ``sqrt(u_i^2 (1 - 2/k) + sum_j u_j^2 / k^2)`` from the per-cycle batch-means
+    ``sqrt(u_i^2 (1 - 2/k) + sum_j u_j^2 / k^2)`` from the per-cycle Allan-based (module docstring)
     uncertainties.
 
     Inconclusive when fewer than 2 cycles have data after warm-up, when fewer cycles than
@@ -719,12 +746,13 @@ def analyze_power_cycles(
     t_on: list[float] = []
     problems: list[str] = []
     methods: set[str] = set()
+    windows: list[np.ndarray] = []
     for i, (a, b) in enumerate(periods, start=1):
         lo, hi, covered = _window(t, float(t[a]), warmup, length, b)
         if hi - lo < 2:
             problems.append(f"cycle {i} (on at {t[a]:.6g} s) has no data after warm-up")
             continue
-        mean, u, method = _mean_u(y[lo:hi] / divisor, lead=lo - a)
+        mean, u, method = _mean_u(y[lo:hi] / divisor)
         methods.add(method)
         if _short(covered, length, dt):
             problems.append(
@@ -737,7 +765,9 @@ def analyze_power_cycles(
         biases.append(mean)
         us.append(u)
         t_on.append(float(t[a]))
+        windows.append(y[lo:hi] / divisor)
     k = len(biases)
+    us, common = _common_mode_free(windows, us, methods)
     inputs: dict[str, Any] = {
         **conv,
         "warmup_time_s": warmup,
@@ -749,6 +779,7 @@ def analyze_power_cycles(
         "cycles_used": k,
         "cycles": cycles,
         "uncertainty_method": "; ".join(sorted(methods)) or None,
+        "uncertainty_common_mode_removed": common,
         "earth_rate_formula": "none: common to all cycles, cancels in the deviations",
         "earth_rate_note": "common to all cycles, cancels in the deviations: not subtracted",
         "formula": "5.3.3.4: min and max of b_i - mean(b) over the cycles",
@@ -864,7 +895,7 @@ def analyze_power_on(
     window begins there, because before it the output is the start-up transient of 5.3.3.9,
     not a bias (a transient of tens of deg/s over tens of ms would otherwise dominate both
     the reference and the maximum); without it the window begins at power on, as printed.
-    Both choices are in ``inputs``. Uncertainty: ``sqrt(2)`` times the batch-means
+    Both choices are in ``inputs``. Uncertainty: ``sqrt(2)`` times the Allan-based
     uncertainty of the reference mean.
 
     Parameters
