@@ -1427,7 +1427,8 @@ def analyze_supply_steps(
             raise ValueError(f"vdd_tolerance_v must be > 0, got {tol}")
         plats = _step_plateaus(vdd, tolerance=tol, t=t, settle_time_s=settle)
         found_by = "steps of vdd (no conditions.voltages_v)"
-    rows = _plateau_biases(plats, vdd, y, t)
+    rows = _pool_plateaus(_plateau_biases(plats, vdd, y, t), plats, y)
+    dt = _dt(t)
     unit_label = device.output_unit if device.output_unit != "dps" else "deg/s"
     base_i = [i for i, r in enumerate(rows) if abs(r.measured - v_base) <= tol]
     inputs: dict[str, Any] = {
@@ -1445,6 +1446,7 @@ def analyze_supply_steps(
             "mV/(deg/s) part)"
         ),
         "uncertainty_method": ALLAN_METHOD,
+        "wander_model": WANDER_MODEL,
     }
     err_v = np.full(len(rows), np.nan)
     err_pct = np.full(len(rows), np.nan)
@@ -1458,7 +1460,11 @@ def analyze_supply_steps(
             err_v[i] = r.bias - b_base * r.measured / v_base
             if b_base != 0:
                 err_pct[i] = 100.0 * err_v[i] / b_base
-            ue = _quad(r.u, None if u_base is None else u_base * r.measured / v_base)
+            ue = _quad(
+                r.u,
+                None if u_base is None else u_base * r.measured / v_base,
+                math.sqrt(_wander_var(rows, ([i], base_i), dt)),
+            )
             u_err[i] = np.nan if ue is None else ue
         inputs["bias_base"] = b_base
     series = {
