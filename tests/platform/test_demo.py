@@ -61,7 +61,12 @@ def test_seed_demo_creates_the_demo_and_is_idempotent(session: Session, client: 
     for seeded in first.models:
         plan = client.get(f"/api/v1/plans/{seeded.plan_id}").json()
         assert plan["missing_items"] == [], seeded.model.part_number
-        limits = client.get(f"/api/v1/models/{seeded.model.id}/limits").json()["limits"]
+        body = client.get(f"/api/v1/models/{seeded.model.id}/limits").json()
+        # engineering limits fill the measurable items the datasheet leaves out (labelled in
+        # the note); Tables 2 and 3 statements without a measurement may stay open
+        measurable = [i["code"] for i in body["missing_mandatory"] if i["run_kinds"]]
+        assert measurable == [], seeded.model.part_number
+        limits = body["limits"]
         spec = next(s for s in MODELS if s.part_number == seeded.model.part_number)
         assert len(limits) == len(spec.limits)
         for lim in limits:
@@ -140,7 +145,9 @@ def test_demo_lot_verdicts_postgres(
         N_INCOMPLETE,
     )
     # idempotent: nothing simulated again
-    again = seed_runs(session=session, report=seed_demo(session=session), settings=settings)
+    again = seed_runs(
+        session=session, report=seed_demo(session=session), settings=settings, lots=[STIM300_LOT]
+    )
     assert {s: v.verdict for s, v in again.items()} == {s: v.verdict for s, v in verdicts.items()}
 
 

@@ -6,13 +6,18 @@ It creates, through the same domain services the REST API uses:
   ``/work/shared/reference/datasheets.md`` (Bosch BMI088 category 1, ADI ADIS16470 category 2,
   Safran STIM300 category 3). Only what a datasheet states is entered, with the page it comes
   from in the note; a unit conversion is said so in the note. Mandatory items that the
-  datasheet leaves out stay without a limit, and ``GET /api/v1/models/{id}/limits`` lists them
-  under ``missing_mandatory``;
+  datasheet leaves out get an engineering limit (below); without one,
+  ``GET /api/v1/models/{id}/limits`` would list them under ``missing_mandatory``;
 - a lot of 12 STIM300 DUTs and lots of 3 DUTs of the two other models;
 - a station with five instruments, one of them (the thermal chamber) past its calibration
   due date (Annex A);
 - per model a test plan with the measurements of the category's mandatory items and their
-  Tables 5-8 conditions, and a campaign applying it to the model's lot.
+  Tables 5-8 conditions, and a campaign applying it to the model's lot;
+- every run of each DUT's plan, simulated on the virtual test bench, uploaded through the
+  upload service and analysed (:func:`seed_runs`): in the STIM300 lot two DUTs fail
+  distinct items and one misses a mandatory run. Mandatory items the datasheets leave out,
+  and max items they state only a typical value for, get limits whose note says
+  :data:`ENGINEERING` and why that value, so that a good DUT can pass.
 
 Runs: :func:`seed_runs` (simulated by :mod:`gyroqual.cli.demo_runs`, issue 4 "Demo").
 Existing rows are found by their natural keys and left as they are.
@@ -974,7 +979,9 @@ def _seed(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
-        "seed-demo", help="create the demo models, lots, station, plans and campaigns"
+        "seed-demo",
+        help="create the demo models, lots, station, plans and campaigns, and simulate and "
+        "analyse the lots' runs",
     )
     p.add_argument("--database-url", default=None, help="default: GYROQUAL_DATABASE_URL")
     p.set_defaults(func=_seed)
