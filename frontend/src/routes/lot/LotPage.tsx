@@ -3,6 +3,7 @@
 import { useMemo, useState } from "react";
 import { Link, useParams } from "react-router";
 import { apiGet, fetchAllPages } from "../../api/client";
+import { RUN_KINDS } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { SortHeader } from "../../components/SortHeader";
@@ -33,6 +34,9 @@ export function LotPage() {
   const runsByDut = useMemo(() => {
     const m = new Map<number, NonNullable<typeof runs.data>>();
     for (const r of runs.data ?? []) m.set(r.dut_id, [...(m.get(r.dut_id) ?? []), r]);
+    // In the order of clause 5 (the run kinds), then by upload.
+    const rank = (kind: string) => RUN_KINDS.findIndex((k) => k.kind === kind);
+    for (const list of m.values()) list.sort((a, b) => rank(a.kind) - rank(b.kind) || a.id - b.id);
     return m;
   }, [runs.data]);
   const model = useLoad(lot.data ? `model:${lot.data.model_id}` : null, (signal) =>
