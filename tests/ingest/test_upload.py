@@ -177,6 +177,21 @@ def test_new_bytes_same_measurement_is_attempt_2(bench: Any, upload: Any) -> Non
     assert second["attempt_reason"] == "cable came loose"
 
 
+def test_other_chamber_temperature_is_another_measurement_not_a_retest(
+    bench: Any, upload: Any
+) -> None:
+    # Table 5: the runs at T1..T(m+1) are separate measurements of one plan entry; only a
+    # new run at the same level is a retest (attempt 2).
+    at_25 = upload(STATIC_CSV, meta_for(bench, conditions={"ambient_temp_degc": 25})).json()
+    at_85 = upload(
+        STATIC_CSV + b"0.003,0.5,85.0\n", meta_for(bench, conditions={"ambient_temp_degc": 85})
+    ).json()
+    again_85 = upload(
+        STATIC_CSV + b"0.003,0.5,85.1\n", meta_for(bench, conditions={"ambient_temp_degc": 85})
+    ).json()
+    assert (at_25["attempt"], at_85["attempt"], again_85["attempt"]) == (1, 1, 2)
+
+
 def test_after_commit_hook_gets_new_run_ids_only(bench: Any, upload: Any) -> None:
     seen: list[int] = []
     on_run_accepted.append(seen.append)

@@ -25,6 +25,7 @@ from sqlalchemy.orm import Session
 from gyroqual.analysis.results import Result
 from gyroqual.domain.catalogue.items import get_item
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.runs.measurement import MeasurementKey, measurement_key_of
 from gyroqual.domain.statistics import (
     DutOutcome,
     ItemLimits,
@@ -83,28 +84,9 @@ def result_of(row: ResultRow) -> Result:
     )
 
 
-MeasurementKey = tuple[str, int | None, float | None, float | None, str | None]
-
-
 def measurement_key(run: Run) -> MeasurementKey:
-    """What makes two runs attempts of one measurement: kind, plan measurement, the chamber
-    temperature / supply level of a multi-level measurement (``ambient_temp_degc``,
-    ``nominal_supply_v`` of the run's conditions; Table 5 T1..T(m+1), V1..V(p+1)) and the
-    set-up of a tilt run (``gravity_orientation``, 5.3.4.5: parallel and orthogonal)."""
-    cond = run.conditions or {}
-
-    def level(name: str) -> float | None:
-        v = cond.get(name)
-        return None if v is None else round(float(v), 2)
-
-    orientation = cond.get("gravity_orientation")
-    return (
-        run.kind,
-        run.plan_measurement_id,
-        level("ambient_temp_degc"),
-        level("nominal_supply_v"),
-        None if orientation is None else str(orientation),
-    )
+    """The measurement a run is an attempt of (:func:`measurement_key_of`)."""
+    return measurement_key_of(run.kind, run.plan_measurement_id, run.conditions)
 
 
 #: A run is at the reference conditions TBASE / VBASE (Tables 5, 7, 8) unless its stated

@@ -30,6 +30,7 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
+from gyroqual.domain.runs.measurement import measurement_key_of
 from gyroqual.persistence.channels import BLOCK_VALUES, EncodedBlock, ParallelBlockWriter
 from gyroqual.persistence.models import (
     Campaign,
@@ -369,11 +370,12 @@ def _ingest(
         conditions = conditions_adapter.dump_python(meta.conditions, mode="json", exclude_none=True)
     today = datetime.now(UTC).date()
     flags = equipment_flags(equipment, today)
-    attempt = 1 + runs_repo.count_attempts(
-        session,
-        dut_id=dut.id,
-        kind=meta.kind.value,
-        plan_measurement_id=pm.id if pm else None,
+    key = measurement_key_of(meta.kind.value, pm.id if pm else None, conditions)
+    earlier = runs_repo.same_measurement_runs(
+        session, dut_id=dut.id, kind=meta.kind.value, plan_measurement_id=pm.id if pm else None
+    )
+    attempt = 1 + sum(
+        1 for r in earlier if measurement_key_of(r.kind, r.plan_measurement_id, r.conditions) == key
     )
     store = raw_store(settings)
     try:

@@ -23,16 +23,17 @@ def find_same_bytes(session: Session, *, dut_id: int, kind: str, sha256: str) ->
     )
 
 
-def count_attempts(
+def same_measurement_runs(
     session: Session, *, dut_id: int, kind: str, plan_measurement_id: int | None
-) -> int:
-    """Runs already stored for the same measurement of a DUT (attempts so far)."""
-    stmt = select(func.count(Run.id)).where(Run.dut_id == dut_id, Run.kind == kind)
+) -> Sequence[Run]:
+    """Runs already stored for a DUT with this kind and plan measurement (candidates for
+    earlier attempts; the caller compares their conditions)."""
+    stmt = select(Run).where(Run.dut_id == dut_id, Run.kind == kind)
     if plan_measurement_id is None:
         stmt = stmt.where(Run.plan_measurement_id.is_(None))
     else:
         stmt = stmt.where(Run.plan_measurement_id == plan_measurement_id)
-    return int(session.scalar(stmt) or 0)
+    return session.scalars(stmt).all()
 
 
 def list_runs(
