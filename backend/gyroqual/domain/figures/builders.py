@@ -118,6 +118,17 @@ def _axis(title: str, unit: str, *, log: bool = False) -> dict[str, Any]:
     return d
 
 
+def _finish(fig: go.Figure, title: str, *, xaxis: dict[str, Any], yaxis: dict[str, Any]) -> Figure:
+    """Lay out a one-panel figure (template, title, both axes) and serialise it."""
+    fig.update_layout(template=TEMPLATE, title={"text": title}, xaxis=xaxis, yaxis=yaxis)
+    return _to_json(fig)
+
+
+def _note(fig: go.Figure, text: str) -> None:
+    """A note in the top right corner of the plot area (paper coordinates)."""
+    fig.add_annotation(xref="paper", yref="paper", x=1.0, y=1.0, showarrow=False, text=text)
+
+
 def _vline_log(fig: go.Figure, x: float, text: str, *, axis: str = "") -> None:
     """A vertical line at ``x`` on a log x axis with its label.
 
@@ -315,13 +326,12 @@ def allan_figure(
                 showarrow=True,
             )
     _limit_lines(fig, limits, tau, unit)
-    fig.update_layout(
-        template=TEMPLATE,
-        title={"text": title},
+    return _finish(
+        fig,
+        title,
         xaxis=_axis("averaging time tau", "s", log=True),
         yaxis=_axis("Allan deviation", unit, log=True),
     )
-    return _to_json(fig)
 
 
 def allan_overlay_figure(
@@ -340,13 +350,12 @@ def allan_overlay_figure(
         tau, _, unit = _allan_traces(fig, s, label, band=False)
         taus.append(tau)
     _limit_lines(fig, limits, np.concatenate(taus), unit)
-    fig.update_layout(
-        template=TEMPLATE,
-        title={"text": title},
+    return _finish(
+        fig,
+        title,
         xaxis=_axis("averaging time tau", "s", log=True),
         yaxis=_axis("Allan deviation", unit, log=True),
     )
-    return _to_json(fig)
 
 
 # --- frequency response ------------------------------------------------------------------
@@ -527,16 +536,8 @@ def bias_temperature_figure(
         if r is not None:
             notes.append(f"{label} = {r.value:.4g} {r.unit}")
     if notes:
-        fig.add_annotation(
-            xref="paper", yref="paper", x=1.0, y=1.0, showarrow=False, text="; ".join(notes)
-        )
-    fig.update_layout(
-        template=TEMPLATE,
-        title={"text": title},
-        xaxis=_axis("temperature", "degC"),
-        yaxis=_axis("bias", bunit),
-    )
-    return _to_json(fig)
+        _note(fig, "; ".join(notes))
+    return _finish(fig, title, xaxis=_axis("temperature", "degC"), yaxis=_axis("bias", bunit))
 
 
 def tilt_figure(
@@ -569,22 +570,14 @@ def tilt_figure(
     for key in ("g_sensitivity", "g_sensitivity_parallel", "g_sensitivity_orthogonal"):
         r = _find(results, key)
         if r is not None:
-            fig.add_annotation(
-                xref="paper",
-                yref="paper",
-                x=1.0,
-                y=1.0,
-                showarrow=False,
-                text=f"{key} = {r.value:.4g} {r.unit}",
-            )
+            _note(fig, f"{key} = {r.value:.4g} {r.unit}")
             break
-    fig.update_layout(
-        template=TEMPLATE,
-        title={"text": title},
+    return _finish(
+        fig,
+        title,
         xaxis=_axis("applied acceleration Alin = g0 sin(gamma)", "g"),
         yaxis=_axis("bias", bunit),
     )
-    return _to_json(fig)
 
 
 # --- PSD ---------------------------------------------------------------------------------
@@ -615,16 +608,13 @@ def psd_figure(
     if isinstance(band, int | float) and band > 0:
         _vline_log(fig, float(band), f"band {band:g} Hz")
     if notes:
-        fig.add_annotation(
-            xref="paper", yref="paper", x=1.0, y=1.0, showarrow=False, text="; ".join(notes)
-        )
-    fig.update_layout(
-        template=TEMPLATE,
-        title={"text": title},
+        _note(fig, "; ".join(notes))
+    return _finish(
+        fig,
+        title,
         xaxis=_axis("frequency", "Hz", log=True),
         yaxis=_axis("one-sided spectral density", punit, log=True),
     )
-    return _to_json(fig)
 
 
 def series_figure(series: Series, *, title: str | None = None) -> Figure:
@@ -647,10 +637,9 @@ def series_figure(series: Series, *, title: str | None = None) -> Figure:
             )
         )
     y_unit = str(series.units.get(names[1], ""))
-    fig.update_layout(
-        template=TEMPLATE,
-        title={"text": title or series.name},
+    return _finish(
+        fig,
+        title or series.name,
         xaxis=_axis(x_name, str(series.units.get(x_name, ""))),
         yaxis=_axis(names[1], y_unit),
     )
-    return _to_json(fig)
