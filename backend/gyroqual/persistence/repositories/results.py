@@ -9,6 +9,7 @@ from sqlalchemy import func, select, update
 from sqlalchemy.orm import Session
 
 from gyroqual.persistence.models import ResultRow, ResultSeriesRow
+from gyroqual.persistence.repositories._versioned import supersede_rows
 
 
 def current_for_run(session: Session, *, run_id: int) -> Sequence[ResultRow]:
@@ -53,16 +54,7 @@ def max_version(session: Session, *, dut_id: int, run_id: int | None) -> int:
 
 def supersede(session: Session, *, ids: Iterable[int], at: datetime) -> int:
     """Stamp ``superseded_at`` on the rows ``ids``; the number of rows stamped."""
-    id_list = list(ids)
-    if not id_list:
-        return 0
-    res = session.execute(
-        update(ResultRow)
-        .where(ResultRow.id.in_(id_list), ResultRow.superseded_at.is_(None))
-        .values(superseded_at=at)
-        .execution_options(synchronize_session="fetch")
-    )
-    return int(getattr(res, "rowcount", 0) or 0)
+    return supersede_rows(session, ResultRow, ids=ids, at=at)
 
 
 def add_all(session: Session, rows: Sequence[ResultRow]) -> Sequence[ResultRow]:

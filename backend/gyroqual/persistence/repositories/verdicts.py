@@ -6,10 +6,11 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from datetime import datetime
 
-from sqlalchemy import select, update
+from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from gyroqual.persistence.models import VerdictRow
+from gyroqual.persistence.repositories._versioned import supersede_rows
 
 
 def current_for_dut(session: Session, *, dut_id: int) -> Sequence[VerdictRow]:
@@ -44,16 +45,8 @@ def history_for_item(session: Session, *, dut_id: int, item: str) -> Sequence[Ve
 
 
 def supersede(session: Session, *, ids: Iterable[int], at: datetime) -> int:
-    id_list = list(ids)
-    if not id_list:
-        return 0
-    res = session.execute(
-        update(VerdictRow)
-        .where(VerdictRow.id.in_(id_list), VerdictRow.superseded_at.is_(None))
-        .values(superseded_at=at)
-        .execution_options(synchronize_session="fetch")
-    )
-    return int(getattr(res, "rowcount", 0) or 0)
+    """Stamp ``superseded_at`` on the rows ``ids``; the number of rows stamped."""
+    return supersede_rows(session, VerdictRow, ids=ids, at=at)
 
 
 def add_all(session: Session, rows: Sequence[VerdictRow]) -> Sequence[VerdictRow]:
