@@ -145,23 +145,31 @@ def _dispatch(
     t = _time(ch, conditions, kind, out.size)
     vdd = ch.get("vdd")
     tt = t if t is not None else np.empty(0)  # kinds in NEEDS_TIME always have t here
+
+    def rated(analyze: Callable[..., Any]) -> Callable[[], Any]:
+        """A family fed the applied rate, with the time axis and supply when present."""
+        return lambda: analyze(
+            rate_dps=_channel(ch, "rate", kind),
+            out=out,
+            t_s=t,
+            vdd_v=vdd,
+            conditions=conditions,
+            device=device,
+        )
+
+    def timed(analyze: Callable[..., Any], arg: str, channel: str) -> Callable[[], Any]:
+        """A family fed the time axis and one required channel ``channel`` as ``arg``."""
+        return lambda: analyze(
+            t_s=tt,
+            out=out,
+            conditions=conditions,
+            device=device,
+            **{arg: _channel(ch, channel, kind)},
+        )
+
     calls: dict[str, Callable[[], Any]] = {
-        "rate_sweep": lambda: scale_factor.analyze_rate_sweep(
-            rate_dps=_channel(ch, "rate", kind),
-            out=out,
-            t_s=t,
-            vdd_v=vdd,
-            conditions=conditions,
-            device=device,
-        ),
-        "rate_hold": lambda: scale_factor.analyze_rate_hold(
-            rate_dps=_channel(ch, "rate", kind),
-            out=out,
-            t_s=t,
-            vdd_v=vdd,
-            conditions=conditions,
-            device=device,
-        ),
+        "rate_sweep": rated(scale_factor.analyze_rate_sweep),
+        "rate_hold": rated(scale_factor.analyze_rate_hold),
         "cross_axis": lambda: cross_axis.analyze_cross_axis(
             rate_dps=_channel(ch, "rate", kind),
             out=out,
@@ -171,9 +179,7 @@ def _dispatch(
             conditions=conditions,
             device=device,
         ),
-        "power_cycles": lambda: bias.analyze_power_cycles(
-            t_s=tt, out=out, power=_channel(ch, "power", kind), conditions=conditions, device=device
-        ),
+        "power_cycles": timed(bias.analyze_power_cycles, "power", "power"),
         "power_on": lambda: bias.analyze_power_on(
             t_s=tt,
             out=out,
@@ -181,34 +187,13 @@ def _dispatch(
             device=device,
             power=_channel(ch, "power", kind) if "power" in ch else None,
         ),
-        "thermal": lambda: bias.analyze_thermal(
-            t_s=tt,
-            out=out,
-            temp_degc=_channel(ch, "temp", kind),
-            conditions=conditions,
-            device=device,
+        "thermal": timed(bias.analyze_thermal, "temp_degc", "temp"),
+        "supply_steps": timed(bias.analyze_supply_steps, "vdd_v", "vdd"),
+        "tilt": timed(bias.analyze_tilt, "tilt_deg", "tilt"),
+        "frequency_response": timed(
+            frequency_response.analyze_frequency_response, "ref_dps", "ref"
         ),
-        "supply_steps": lambda: bias.analyze_supply_steps(
-            t_s=tt, out=out, vdd_v=_channel(ch, "vdd", kind), conditions=conditions, device=device
-        ),
-        "tilt": lambda: bias.analyze_tilt(
-            t_s=tt,
-            out=out,
-            tilt_deg=_channel(ch, "tilt", kind),
-            conditions=conditions,
-            device=device,
-        ),
-        "frequency_response": lambda: frequency_response.analyze_frequency_response(
-            t_s=tt, out=out, ref_dps=_channel(ch, "ref", kind), conditions=conditions, device=device
-        ),
-        "resolution": lambda: resolution.analyze_resolution(
-            rate_dps=_channel(ch, "rate", kind),
-            out=out,
-            t_s=t,
-            vdd_v=vdd,
-            conditions=conditions,
-            device=device,
-        ),
+        "resolution": rated(resolution.analyze_resolution),
     }
     if kind == "static":
         assert t is not None
