@@ -4,6 +4,7 @@ re-analysis that adds a version, and a DUT's verdict with the limit version and 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 from fastapi import APIRouter, Query
@@ -63,6 +64,18 @@ def _dut_or_404(session: SessionDep, dut_id: int) -> Dut:
     return dut
 
 
+def _run_results(run: Any, rows: Sequence[ResultRow]) -> dict[str, Any]:
+    """The fields of :class:`RunResultsOut`: the run's analysis status and its result rows."""
+    return {
+        "run_id": run.id,
+        "status": run.status,
+        "progress": run.progress,
+        "error_message": run.error_message,
+        "error_id": run.error_id,
+        "results": [ResultOut.model_validate(r) for r in rows],
+    }
+
+
 @router.get("/runs/{run_id}/results", operation_id="get_run_results")
 def get_run_results(
     session: SessionDep,
@@ -76,14 +89,7 @@ def get_run_results(
         if all_versions
         else results_repo.current_for_run(session, run_id=run_id)
     )
-    return RunResultsOut(
-        run_id=run.id,
-        status=run.status,
-        progress=run.progress,
-        error_message=run.error_message,
-        error_id=run.error_id,
-        results=[ResultOut.model_validate(r) for r in rows],
-    )
+    return RunResultsOut(**_run_results(run, rows))
 
 
 @router.post("/runs/{run_id}/reanalyze", operation_id="reanalyze_run")
@@ -101,12 +107,7 @@ def reanalyze_run(
             r.inputs = {**(r.inputs or {}), "reanalysis_reason": body.reason.strip()}
         session.flush()
     return ReanalyzeOut(
-        run_id=run.id,
-        status=run.status,
-        progress=run.progress,
-        error_message=run.error_message,
-        error_id=run.error_id,
-        results=[ResultOut.model_validate(r) for r in rows],
+        **_run_results(run, rows),
         version=out.run.version,
         reanalysed_runs=list(out.reanalysed),
     )
