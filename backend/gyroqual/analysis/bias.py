@@ -1206,18 +1206,15 @@ def analyze_thermal(
     # 5.3.3.6 a: sensitivity against the TBASE reference
     base_rows = [i for i, r in enumerate(rows) if r.index == base_k]
     sens_keys = ("bias_temp_sensitivity_min", "bias_temp_sensitivity_max")
+
+    def sensitivity_inconclusive(reason: str, inp: dict[str, Any]) -> None:
+        """Both 5.3.3.6 a sensitivities inconclusive for ``reason``."""
+        results.extend(
+            _inconclusive(key, "4.4.12", "5.3.3.6", "deg/s", reason, inp) for key in sens_keys
+        )
+
     if not base_rows:
-        for key in sens_keys:
-            results.append(
-                _inconclusive(
-                    key,
-                    "4.4.12",
-                    "5.3.3.6",
-                    "deg/s",
-                    f"no plateau at t_base_degc = {t_base} degC",
-                    inputs,
-                )
-            )
+        sensitivity_inconclusive(f"no plateau at t_base_degc = {t_base} degC", inputs)
     else:
         if base_rows[0] == 0:
             ref_i: list[int] = [0]
@@ -1231,17 +1228,7 @@ def analyze_thermal(
         others = [i for i in range(len(rows)) if i not in ref_i]
         s_in = {**inputs, "reference": ref_note, "bias_tbase_dps": ref}
         if not others:
-            for key in sens_keys:
-                results.append(
-                    _inconclusive(
-                        key,
-                        "4.4.12",
-                        "5.3.3.6",
-                        "deg/s",
-                        "only the reference plateau was found",
-                        s_in,
-                    )
-                )
+            sensitivity_inconclusive("only the reference plateau was found", s_in)
         else:
             devs = np.array([rows[i].bias - ref for i in others])
             for key, j in (
