@@ -35,6 +35,7 @@ from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain.analysis.dut import process_run
 from gyroqual.domain.analysis.judging import measurement_key
 from gyroqual.domain.plans.service import get_plan
+from gyroqual.domain.runs.measurement import measurement_key_of
 from gyroqual.domain.runs.service import ingest_run
 from gyroqual.domain.verdicts import DutVerdict
 from gyroqual.persistence.models import Dut, Equipment
@@ -400,7 +401,7 @@ def seed_dut_runs(
                 **planned.options,
             )
             meta = _station_meta(sim, planned.conditions)
-            key = _key(planned.kind, pm.id, meta["conditions"])
+            key = measurement_key_of(planned.kind, pm.id, meta["conditions"])
             if key in have:
                 out.existed += 1
                 continue
@@ -427,18 +428,3 @@ def seed_dut_runs(
                     f"{outcome.run.status}: {outcome.run.error}"
                 )
     return out
-
-
-def _key(kind: str, pm_id: int, cond: dict[str, Any]) -> tuple[Any, ...]:
-    def level(name: str) -> float | None:
-        v = cond.get(name)
-        return None if v is None else round(float(v), 2)
-
-    orientation = cond.get("gravity_orientation")
-    return (
-        kind,
-        pm_id,
-        level("ambient_temp_degc"),
-        level("nominal_supply_v"),
-        None if orientation is None else str(orientation),
-    )
