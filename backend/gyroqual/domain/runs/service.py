@@ -229,7 +229,7 @@ def equipment_flags(equipment: list[Equipment], on_date: date) -> list[dict[str,
             f"{e.calibration_due_on} on {on_date}",
         }
         for e in equipment
-        if e.is_past_due(on_date)
+        if e.is_calibration_due(on_date)
     ]
 
 
@@ -412,7 +412,7 @@ def _ingest(
             _store_channels(session, run.id, reader.columns, reader.batches(), units)
             run.n_samples = reader.n_rows
             runs_repo.add_equipment(
-                session, run.id, [(e.id, e.is_past_due(today)) for e in equipment]
+                session, run.id, [(e.id, e.is_calibration_due(today)) for e in equipment]
             )
             session.flush()
     except RunFileError as exc:

@@ -51,6 +51,3 @@ class Equipment(Base):
         is still in calibration on its due date itself.
         """
         return self.calibration_due_on is not None and on_date > self.calibration_due_on
-
-    #: The same check; run ingestion (domain/runs) calls it by this name.
-    is_past_due = is_calibration_due
