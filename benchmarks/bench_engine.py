@@ -156,22 +156,12 @@ def run_files(c3: ModuleType, cache: Path, dut_count: int) -> list[list[RunFile]
 @contextmanager
 def fresh_database() -> Iterator[str]:
     """A new PostgreSQL database at head; dropped on exit."""
-    from sqlalchemy import create_engine, text
-
     from gyroqual.persistence.migrate import upgrade_head
+    from gyroqual.persistence.scratch import scratch_database
 
-    name = f"gq_bench_engine_{os.getpid()}_{uuid.uuid4().hex[:6]}"
-    admin = create_engine(PG_ADMIN, isolation_level="AUTOCOMMIT")
-    with admin.connect() as c:
-        c.execute(text(f'CREATE DATABASE "{name}"'))
-    url = PG_ADMIN.rsplit("/", 1)[0] + f"/{name}"
-    try:
+    with scratch_database(PG_ADMIN, f"gq_bench_engine_{os.getpid()}") as url:
         upgrade_head(url)
         yield url
-    finally:
-        with admin.connect() as c:
-            c.execute(text(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)'))
-        admin.dispose()
 
 
 @contextmanager

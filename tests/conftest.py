@@ -9,17 +9,16 @@ other's rows.
 from __future__ import annotations
 
 import os
-import uuid
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from sqlalchemy import create_engine, text
 from sqlalchemy.engine import Connection, Engine
 from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.persistence.db import make_engine
 from gyroqual.persistence.migrate import upgrade_head
+from gyroqual.persistence.scratch import scratch_database
 from gyroqual.settings import Settings
 
 PG_ADMIN_URL = os.environ.get(
@@ -29,30 +28,17 @@ REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"
 
 
-def _pg_database(prefix: str) -> Iterator[str]:
-    name = f"{prefix}_{uuid.uuid4().hex[:10]}"
-    admin = create_engine(PG_ADMIN_URL, isolation_level="AUTOCOMMIT")
-    with admin.connect() as conn:
-        conn.execute(text(f'CREATE DATABASE "{name}"'))
-    url = PG_ADMIN_URL.rsplit("/", 1)[0] + f"/{name}"
-    try:
-        yield url
-    finally:
-        with admin.connect() as conn:
-            conn.execute(text(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)'))
-        admin.dispose()
-
-
 @pytest.fixture(scope="session")
 def empty_pg_url() -> Iterator[str]:
     """A fresh, empty PostgreSQL database (no schema)."""
-    yield from _pg_database("gyroqual_test_empty")
+    with scratch_database(PG_ADMIN_URL, "gyroqual_test_empty") as url:
+        yield url
 
 
 @pytest.fixture(scope="session")
 def pg_url() -> Iterator[str]:
     """A fresh PostgreSQL database migrated to head."""
-    for url in _pg_database("gyroqual_test"):
+    with scratch_database(PG_ADMIN_URL, "gyroqual_test") as url:
         upgrade_head(url)
         yield url
 

@@ -24,7 +24,6 @@ from typing import Any
 import pytest
 import redis
 from fastapi.testclient import TestClient
-from sqlalchemy import create_engine, text
 from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.api.app import create_app
@@ -32,6 +31,7 @@ from gyroqual.domain.jobs import install_enqueue
 from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.persistence.migrate import upgrade_head
 from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Lot
+from gyroqual.persistence.scratch import scratch_database
 from gyroqual.settings import Settings
 
 REDIS = "redis://127.0.0.1:6379"
@@ -46,18 +46,9 @@ PG_ADMIN_URL = os.environ.get(
 @pytest.fixture(scope="session")
 def pg_url() -> Iterator[str]:
     """A fresh PostgreSQL database migrated to head, for the committed rows of these tests."""
-    name = f"gyroqual_worker_{uuid.uuid4().hex[:10]}"
-    admin = create_engine(PG_ADMIN_URL, isolation_level="AUTOCOMMIT")
-    with admin.connect() as conn:
-        conn.execute(text(f'CREATE DATABASE "{name}"'))
-    url = PG_ADMIN_URL.rsplit("/", 1)[0] + f"/{name}"
-    try:
+    with scratch_database(PG_ADMIN_URL, "gyroqual_worker") as url:
         upgrade_head(url)
         yield url
-    finally:
-        with admin.connect() as conn:
-            conn.execute(text(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)'))
-        admin.dispose()
 
 
 @pytest.fixture(scope="session")
