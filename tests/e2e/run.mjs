@@ -6,14 +6,20 @@
 // Run: make frontend-test (or: cd frontend && npm run e2e). Screenshots of every page go to
 // tests/e2e/screenshots/ (not committed). Prints "N passed, N failed" and exits 1 on failure.
 //
-// Env: GYROQUAL_CHROMIUM (default /usr/bin/chromium), E2E_ONLY (regular expression on test names).
+// Env: GYROQUAL_CHROMIUM (default /usr/bin/chromium), E2E_ONLY (regular expression on test names),
+// E2E_SEED_CACHE (a folder: reuse the seeded database made from the same committed backend/ and
+// migrations/ trees instead of seeding again; for development loops, CI leaves it unset).
+//
+// Tests live here and in suites/*.mjs: each suite's default export receives the harness
+// ({ test, openPage, shot, api, assert, base, context, work, lots, stimLot, state }) and
+// registers its tests with test(name, fn). Suites run after the tests of this file, in name order.
 
 import { spawn, spawnSync } from "node:child_process";
-import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from "node:fs";
+import { cpSync, existsSync, mkdirSync, mkdtempSync, readdirSync, rmSync, writeFileSync } from "node:fs";
 import { createServer } from "node:net";
 import { tmpdir } from "node:os";
 import { dirname, join, resolve } from "node:path";
-import { fileURLToPath } from "node:url";
+import { fileURLToPath, pathToFileURL } from "node:url";
 import { createRequire } from "node:module";
 
 const HERE = dirname(fileURLToPath(import.meta.url));
@@ -62,8 +68,24 @@ function run(cmd, args) {
   return r.stdout;
 }
 
-run("gyroqual", ["migrate"]);
-run("gyroqual", ["seed-demo"]);
+function seedKey() {
+  const r = spawnSync("git", ["rev-parse", "HEAD:backend", "HEAD:migrations"], { cwd: REPO, encoding: "utf8" });
+  return r.status === 0 ? r.stdout.split("\n").map((h) => h.slice(0, 12)).join("-").replace(/-$/, "") : null;
+}
+
+const cacheKey = process.env.E2E_SEED_CACHE ? seedKey() : null;
+const cached = cacheKey ? join(process.env.E2E_SEED_CACHE, cacheKey) : null;
+if (cached && existsSync(join(cached, "e2e.db"))) {
+  cpSync(cached, work, { recursive: true });
+  console.log(`e2e: seeded database reused from ${cached}`);
+} else {
+  run("gyroqual", ["migrate"]);
+  run("gyroqual", ["seed-demo"]);
+  if (cached) {
+    mkdirSync(cached, { recursive: true });
+    cpSync(work, cached, { recursive: true });
+  }
+}
 
 const port = await freePort();
 const base = `http://127.0.0.1:${port}`;
@@ -398,6 +420,17 @@ test("unknown page and unknown lot say so in words", async () => {
   await page.getByRole("heading", { name: "Page not found" }).waitFor();
   await page.close();
 });
+
+// Suites of other pages (suites/*.mjs), registered after the tests above.
+const SUITES = join(HERE, "suites");
+const state = {}; // values one test leaves for a later one (by name)
+const harness = { test, openPage, shot, api, assert, base, context, work, lots, stimLot, state };
+if (existsSync(SUITES)) {
+  for (const f of readdirSync(SUITES).filter((n) => n.endsWith(".mjs")).sort()) {
+    const mod = await import(pathToFileURL(join(SUITES, f)).href);
+    await mod.default(harness);
+  }
+}
 
 let passed = 0;
 let failed = 0;
