@@ -11,7 +11,7 @@
 // migrations/ trees instead of seeding again; for development loops, CI leaves it unset).
 //
 // Tests live here and in suites/*.mjs: each suite's default export receives the harness
-// ({ test, openPage, shot, api, assert, base, context, work, lots, stimLot, state }) and
+// ({ test, openPage, shot, api, request, assert, base, context, work, lots, stimLot, state }) and
 // registers its tests with test(name, fn). Suites run after the tests of this file, in name order.
 
 import { spawn, spawnSync } from "node:child_process";
@@ -122,6 +122,23 @@ async function api(path) {
   const r = await fetch(`${base}/api/v1${path}`);
   if (!r.ok) throw new Error(`GET ${path}: HTTP ${r.status}`);
   return r.json();
+}
+
+/** A JSON request to the API (method, path under /api/v1, body): { status, body }. */
+async function request(method, path, body) {
+  const r = await fetch(`${base}/api/v1${path}`, {
+    method,
+    headers: body === undefined ? {} : { "Content-Type": "application/json" },
+    body: body === undefined ? undefined : JSON.stringify(body),
+  });
+  const text = await r.text();
+  let parsed = text;
+  try {
+    parsed = JSON.parse(text);
+  } catch {
+    /* not JSON */
+  }
+  return { status: r.status, body: parsed };
 }
 
 function assert(cond, msg) {
@@ -424,7 +441,7 @@ test("unknown page and unknown lot say so in words", async () => {
 // Suites of other pages (suites/*.mjs), registered after the tests above.
 const SUITES = join(HERE, "suites");
 const state = {}; // values one test leaves for a later one (by name)
-const harness = { test, openPage, shot, api, assert, base, context, work, lots, stimLot, state };
+const harness = { test, openPage, shot, api, request, assert, base, context, work, lots, stimLot, state };
 if (existsSync(SUITES)) {
   for (const f of readdirSync(SUITES).filter((n) => n.endsWith(".mjs")).sort()) {
     const mod = await import(pathToFileURL(join(SUITES, f)).href);
