@@ -2,16 +2,25 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from datetime import UTC, date, datetime, timedelta
 from pathlib import Path
+from typing import Any
 
 import pytest
+from sqlalchemy import event
 from sqlalchemy.orm import Session
 
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain.analysis.dut import process_run
 from gyroqual.domain.analysis.judging import item_trend_service
-from gyroqual.domain.analysis.matrix import campaign_matrix, golden_trend, rejudge_model
+from gyroqual.domain.analysis.matrix import (
+    campaign_matrix,
+    golden_trend,
+    matrix_version,
+    rejudge_model,
+)
 from gyroqual.domain.analysis.schemas import CampaignMatrixOut
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.figures.service import lot_allan_overlay
@@ -194,3 +203,123 @@ def test_lot_allan_overlay(session: Session, settings: Settings, tmp_path: Path)
     limit = fig["data"][2]
     assert limit["meta"]["item"] == "4.4.21" and set(limit["y"]) == {10.0}  # raw minimum: as stated
     assert fig["layout"]["xaxis"]["type"] == "log" and fig["layout"]["yaxis"]["type"] == "log"
+
+
+@contextmanager
+def _statements(session: Session) -> Iterator[list[str]]:
+    """The SQL statements the session's connection runs inside the block."""
+    seen: list[str] = []
+    conn = session.connection()
+
+    def count(*args: Any) -> None:
+        seen.append(str(args[2]))
+
+    event.listen(conn, "before_cursor_execute", count)
+    try:
+        yield seen
+    finally:
+        event.remove(conn, "before_cursor_execute", count)
+
+
+def test_matrix_version_follows_every_change(
+    session: Session, settings: Settings, tmp_path: Path
+) -> None:
+    model, lot, duts, sweep, _, campaign, limit = _setup(session)
+    # another lot of the same model and plan: its runs are not this campaign's business
+    other = Lot(model_id=model.id, lot_code="L-O", size=1)
+    session.add(other)
+    session.flush()
+    session.add(Dut(model_id=model.id, lot_id=other.id, serial_number="O-1"))
+    session.flush()
+
+    def version() -> str:
+        return matrix_version(session=session, campaign_id=campaign.id)
+
+    v0 = version()
+    assert version() == v0  # nothing changed: the same token
+    with _statements(session) as sql:
+        version()
+    assert 1 <= len(sql) <= 3  # the campaign and two aggregates, whatever the lot size
+    seen = {v0}
+
+    def changed() -> str:
+        v = version()
+        assert v not in seen
+        seen.add(v)
+        return v
+
+    r1 = _upload(session, settings, tmp_path, "A-1", 1)  # a new run: pending -> uploaded
+    changed()
+    run = runs_repo.get(session, r1)
+    assert run is not None
+    run.status = "queued"  # a status change within the same clock tick of updated_at
+    session.flush()
+    changed()
+    process_run(session=session, run_id=r1)  # analysed, results and a failing verdict
+    assert (
+        campaign_matrix(session=session, campaign_id=campaign.id).cell(duts[0].id, sweep.id).state
+        == "fail"
+    )
+    v_analysed = changed()
+    # the other lot's upload leaves the token alone
+    sim = simulate("rate_sweep", seed=9, dut="O-1")
+    path = tmp_path / "o1.csv"
+    write_run_csv(sim, path)
+    ingest_run(
+        session=session, settings=settings, upload_path=path, filename=path.name, meta=sim.meta
+    )
+    assert version() == v_analysed
+    # a new limit version and re-judging: new verdict rows, the cell turns to pass
+    limit.superseded_at = datetime.now(UTC) - timedelta(seconds=1)
+    session.add(
+        DatasheetLimit(
+            model_id=model.id,
+            item_code="4.4.3",
+            min=-2.5,
+            max=2.5,
+            unit="%",
+            version=2,
+            effective_from=date(2026, 1, 1),
+        )
+    )
+    session.flush()
+    rejudge_model(session=session, model_id=model.id)
+    changed()
+    session.add(Dut(model_id=model.id, lot_id=lot.id, serial_number="A-3"))  # a new row
+    session.flush()
+    changed()
+    with pytest.raises(NotFound):
+        matrix_version(session=session, campaign_id=10**9)
+
+
+def test_matrix_route_etag_304(
+    session: Session, settings: Settings, client: Any, tmp_path: Path
+) -> None:
+    _, _, duts, sweep, _, campaign, _ = _setup(session)
+    session.commit()
+    url = f"/api/v1/campaigns/{campaign.id}/matrix"
+    first = client.get(url)
+    assert first.status_code == 200
+    body = first.json()
+    etag = first.headers["etag"]
+    assert etag == f'"{body["version"]}"' and first.headers["cache-control"] == "no-cache"
+    assert {c["state"] for c in body["cells"]} == {"pending"}
+    # nothing changed: 304, no body, the same ETag (also when it is one of several)
+    same = client.get(url, headers={"If-None-Match": f'"stale", {etag}'})
+    assert (same.status_code, same.content, same.headers["etag"]) == (304, b"", etag)
+    r1 = _upload(session, settings, tmp_path, "A-1", 1)
+    session.commit()
+    after = client.get(url, headers={"If-None-Match": etag})
+    assert after.status_code == 200 and after.headers["etag"] != etag
+    cell = next(
+        c
+        for c in after.json()["cells"]
+        if c["dut_id"] == duts[0].id and c["plan_measurement_id"] == sweep.id
+    )
+    assert (cell["state"], cell["run_id"], cell["run_url"]) == (
+        "uploaded",
+        r1,
+        f"/api/v1/runs/{r1}",
+    )
+    missing = client.get("/api/v1/campaigns/999999/matrix", headers={"If-None-Match": etag})
+    assert missing.status_code == 404

@@ -6,14 +6,14 @@ from __future__ import annotations
 import re
 from datetime import datetime
 
-from fastapi import APIRouter, Query
+from fastapi import APIRouter, Header, Query, Response, status
 from pydantic import BaseModel, Field
 from sqlalchemy import select
 
 from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import TEXT_FILTER, IdPath
 from gyroqual.domain.analysis.judging import item_trend_service, lot_summary_service
-from gyroqual.domain.analysis.matrix import campaign_matrix, golden_trend
+from gyroqual.domain.analysis.matrix import campaign_matrix, golden_trend, matrix_version
 from gyroqual.domain.analysis.schemas import (
     CampaignMatrixOut,
     ItemStatisticsOut,
@@ -62,6 +62,10 @@ class MatrixCellLinks(MatrixCellOut):
 
 class CampaignMatrixResponse(CampaignMatrixOut):
     cells: list[MatrixCellLinks]  # type: ignore[assignment]
+    version: str = Field(
+        description="changes whenever any cell can change; also the ETag of the answer, so a "
+        "poller sends it back as If-None-Match and gets 304 while nothing changed"
+    )
 
 
 @router.get("/lots/{lot_id}/summary", operation_id="get_lot_summary")
@@ -122,10 +126,29 @@ def get_model_trend(
     )
 
 
-@router.get("/campaigns/{campaign_id}/matrix", operation_id="get_campaign_matrix")
-def get_campaign_matrix(session: SessionDep, campaign_id: IdPath) -> CampaignMatrixResponse:
+@router.get(
+    "/campaigns/{campaign_id}/matrix",
+    operation_id="get_campaign_matrix",
+    response_model=CampaignMatrixResponse,
+    responses={304: {"description": "nothing changed since the version sent as If-None-Match"}},
+)
+def get_campaign_matrix(
+    session: SessionDep,
+    response: Response,
+    campaign_id: IdPath,
+    if_none_match: str | None = Header(default=None, max_length=1000),
+) -> CampaignMatrixResponse | Response:
     """DUT x plan measurement; each cell pending, uploaded, analyzing, pass, fail, error (or
-    inconclusive), with links to its latest run and that run's results."""
+    inconclusive), with links to its latest run and that run's results.
+
+    The answer carries an ETag (its ``version``): with ``If-None-Match`` set to it, the answer
+    is 304 without building the matrix while nothing changed, so a page can poll cheaply."""
+    version = matrix_version(session=session, campaign_id=campaign_id)
+    etag = f'"{version}"'
+    headers = {"ETag": etag, "Cache-Control": "no-cache"}
+    if if_none_match and etag in {t.strip() for t in if_none_match.split(",")}:
+        return Response(status_code=status.HTTP_304_NOT_MODIFIED, headers=headers)
+    response.headers.update(headers)
     matrix = CampaignMatrixOut.model_validate(
         campaign_matrix(session=session, campaign_id=campaign_id)
     )
@@ -142,4 +165,5 @@ def get_campaign_matrix(session: SessionDep, campaign_id: IdPath) -> CampaignMat
         dut_ids=matrix.dut_ids,
         plan_measurement_ids=matrix.plan_measurement_ids,
         cells=cells,
+        version=version,
     )

@@ -11,6 +11,7 @@ cell. The items of a cell are the catalogue items its run kind measures
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from datetime import datetime
@@ -22,7 +23,7 @@ from gyroqual.domain.analysis.judging import judge_dut_service
 from gyroqual.domain.catalogue.items import items_for_kind
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.verdicts import DecisionRule, DutVerdict
-from gyroqual.persistence.models import Run
+from gyroqual.persistence.models import Campaign, ResultRow, Run, VerdictRow
 from gyroqual.persistence.repositories import campaigns as campaigns_repo
 from gyroqual.persistence.repositories import duts as duts_repo
 from gyroqual.persistence.repositories import plans as plans_repo
@@ -72,7 +73,15 @@ class CampaignMatrix:
         raise KeyError((dut_id, plan_measurement_id))
 
 
-def _cell(session: Session, dut_id: int, pm_id: int, kind: str, runs: Sequence[Run]) -> MatrixCell:
+def _cell(
+    dut_id: int,
+    pm_id: int,
+    kind: str,
+    runs: Sequence[Run],
+    results: Sequence[ResultRow],
+    verdicts: Sequence[VerdictRow],
+) -> MatrixCell:
+    """One cell from the DUT's runs, current results and current verdicts (no query)."""
     mine = sorted(
         (r for r in runs if r.plan_measurement_id == pm_id), key=lambda r: (r.attempt, r.id)
     )
@@ -88,15 +97,14 @@ def _cell(session: Session, dut_id: int, pm_id: int, kind: str, runs: Sequence[R
         return replace(base, state="analyzing")
     if latest.status == "failed":
         return replace(base, state="error", error=latest.error_message)
-    results = results_repo.current_for_run(session, run_id=latest.id)
-    result_ids = {r.id for r in results}
+    result_ids = {r.id for r in results if r.run_id == latest.id}
     codes = {i.code for i in items_for_kind(kind)}
-    verdicts = [
+    judged = [
         v
-        for v in verdicts_repo.current_for_dut(session, dut_id=dut_id)
+        for v in verdicts
         if v.item in codes and (v.result_id is None or v.result_id in result_ids)
     ]
-    states = {v.verdict for v in verdicts}
+    states = {v.verdict for v in judged}
     state: CellState
     if "fail" in states:
         state = "fail"
@@ -108,9 +116,33 @@ def _cell(session: Session, dut_id: int, pm_id: int, kind: str, runs: Sequence[R
         base,
         state=state,
         result_ids=tuple(sorted(result_ids)),
-        verdict_ids=tuple(v.id for v in verdicts),
-        items=tuple(sorted({v.item for v in verdicts})),
+        verdict_ids=tuple(v.id for v in judged),
+        items=tuple(sorted({v.item for v in judged})),
     )
+
+
+def _campaign(session: Session, campaign_id: int) -> Campaign:
+    campaign = campaigns_repo.get(session, campaign_id)
+    if campaign is None:
+        raise NotFound(f"campaign {campaign_id} not found", field="campaign_id")
+    return campaign
+
+
+def matrix_version(*, session: Session, campaign_id: int) -> str:
+    """A short token that changes whenever :func:`campaign_matrix` of the campaign can change
+    (a run uploaded or changing status, results or verdicts added or superseded, a DUT
+    added), read with two aggregate queries instead of building the matrix: the ETag that
+    lets a polling page ask "anything new?" cheaply.
+
+    Raises
+    ------
+    NotFound
+        No such campaign.
+    """
+    campaign = _campaign(session, campaign_id)
+    stamp = campaigns_repo.matrix_stamp(session, lot_id=campaign.lot_id, plan_id=campaign.plan_id)
+    raw = repr((campaign.id, campaign.lot_id, campaign.plan_id, stamp)).encode()
+    return hashlib.blake2b(raw, digest_size=12).hexdigest()
 
 
 def campaign_matrix(*, session: Session, campaign_id: int) -> CampaignMatrix:
@@ -121,18 +153,20 @@ def campaign_matrix(*, session: Session, campaign_id: int) -> CampaignMatrix:
     NotFound
         No such campaign (or its plan).
     """
-    campaign = campaigns_repo.get(session, campaign_id)
-    if campaign is None:
-        raise NotFound(f"campaign {campaign_id} not found", field="campaign_id")
+    campaign = _campaign(session, campaign_id)
     plan = plans_repo.get(session, campaign.plan_id)
     if plan is None:
         raise NotFound(f"campaign {campaign_id}: plan {campaign.plan_id} not found")
     duts, _ = duts_repo.list_all(session, lot_id=campaign.lot_id, limit=100_000)
+    verdicts: dict[int, list[VerdictRow]] = {d.id: [] for d in duts}
+    for v in verdicts_repo.current_for_duts(session, dut_ids=verdicts):
+        verdicts[v.dut_id].append(v)
     cells = []
     for dut in duts:
         runs, _ = runs_repo.list_runs(session, dut_id=dut.id, limit=100_000)
+        results = results_repo.current_for_dut(session, dut_id=dut.id) if runs else ()
         for pm in plan.measurements:
-            cells.append(_cell(session, dut.id, pm.id, pm.kind, runs))
+            cells.append(_cell(dut.id, pm.id, pm.kind, runs, results, verdicts[dut.id]))
     return CampaignMatrix(
         campaign_id=campaign.id,
         dut_ids=tuple(d.id for d in duts),

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
-from sqlalchemy import select
+from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
-from gyroqual.persistence.models import Campaign
+from gyroqual.persistence.models import Campaign, Dut, PlanMeasurement, ResultRow, Run, VerdictRow
 from gyroqual.persistence.repositories._paging import page
 
 
@@ -48,3 +49,41 @@ def add(session: Session, campaign: Campaign) -> Campaign:
     session.add(campaign)
     session.flush()
     return campaign
+
+
+def matrix_stamp(session: Session, *, lot_id: int, plan_id: int) -> tuple[Any, ...]:
+    """Aggregates that change whenever a campaign matrix of this lot and plan can change.
+
+    Two queries, however many DUTs: the lot's DUTs (count, last id), the plan's
+    measurements, the results and verdicts of the lot's DUTs (rows, superseded rows, last
+    id: versioned rows are added or stamped, never edited), then its runs per status (count,
+    last id, last update; the per-status counts catch a status change within one tick of
+    ``updated_at``).
+    """
+    lot_duts = select(Dut.id).where(Dut.lot_id == lot_id).scalar_subquery()
+
+    def versioned(table: type[ResultRow] | type[VerdictRow]) -> list[Any]:
+        mine = table.dut_id.in_(lot_duts)
+        return [
+            select(agg).where(mine).scalar_subquery()
+            for agg in (func.count(table.id), func.count(table.superseded_at), func.max(table.id))
+        ]
+
+    heads = session.execute(
+        select(
+            select(func.count(Dut.id)).where(Dut.lot_id == lot_id).scalar_subquery(),
+            select(func.max(Dut.id)).where(Dut.lot_id == lot_id).scalar_subquery(),
+            select(func.count(PlanMeasurement.id))
+            .where(PlanMeasurement.plan_id == plan_id)
+            .scalar_subquery(),
+            *versioned(ResultRow),
+            *versioned(VerdictRow),
+        )
+    ).one()
+    runs = session.execute(
+        select(Run.status, func.count(Run.id), func.max(Run.id), func.max(Run.updated_at))
+        .where(Run.dut_id.in_(lot_duts))
+        .group_by(Run.status)
+        .order_by(Run.status)
+    ).all()
+    return (*heads, *(tuple(r) for r in runs))
