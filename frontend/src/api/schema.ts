@@ -21,6 +21,72 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/lots/{lot_id}/summary": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Lot Summary
+         * @description Counts of pass, fail and incomplete, first-pass and final yield (golden units
+         *     excluded), and per item n, mean, standard deviation, min, max, Cpk and the worst DUT.
+         */
+        get: operations["get_lot_summary"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/models/{model_id}/trend": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Model Trend
+         * @description One characteristic across the model's lots (item statistics per lot) and the golden
+         *     units' results of it over time (the station check).
+         */
+        get: operations["get_model_trend"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/campaigns/{campaign_id}/matrix": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Campaign Matrix
+         * @description DUT x plan measurement; each cell pending, uploaded, analyzing, pass, fail, error (or
+         *     inconclusive), with links to its latest run and that run's results.
+         *
+         *     The answer carries an ETag (its ``version``): with ``If-None-Match`` set to it, the answer
+         *     is 304 without building the matrix while nothing changed, so a page can poll cheaply.
+         */
+        get: operations["get_campaign_matrix"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/campaigns": {
         parameters: {
             query?: never;
@@ -184,6 +250,67 @@ export interface paths {
          * @description Record a new calibration (certificate, calibrated on, due on).
          */
         put: operations["record_calibration"];
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/runs/{run_id}/figures": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Run Figures
+         * @description The figures of the run's current analysis (empty before it is analysed).
+         */
+        get: operations["get_run_figures"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/duts/{dut_id}/figures": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Dut Figures
+         * @description The figures of the DUT's runs the verdict uses (latest valid attempt of each
+         *     measurement), in run order.
+         */
+        get: operations["get_dut_figures"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/lots/{lot_id}/figures/allan": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Lot Allan Figure
+         * @description The lot overlay of Allan deviation curves with the model's limit lines.
+         */
+        get: operations["get_lot_allan_figure"];
+        put?: never;
         post?: never;
         delete?: never;
         options?: never;
@@ -422,6 +549,88 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/runs/{run_id}/results": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Run Results
+         * @description The run's current result set (or every version), with the run's analysis status.
+         */
+        get: operations["get_run_results"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/runs/{run_id}/reanalyze": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Reanalyze Run
+         * @description Analyse the run again now (a new result version; the old one is marked superseded),
+         *     re-judge its DUT; the reason is kept in the new results' inputs.
+         */
+        post: operations["reanalyze_run"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/duts/{dut_id}/results": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Dut Results
+         * @description The DUT's current results (of its runs and DUT-level ones), or every version.
+         */
+        get: operations["get_dut_results"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/duts/{dut_id}/verdicts": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Dut Verdicts
+         * @description The DUT's disposition (pass, fail or incomplete, with reasons) and per-item verdicts
+         *     under the configured decision rule, with the stored verdict rows (limit versions).
+         */
+        get: operations["get_dut_verdicts"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/runs": {
         parameters: {
             query?: never;
@@ -576,6 +785,22 @@ export interface components {
              * @default
              */
             notes: string;
+        };
+        /** CampaignMatrixResponse */
+        CampaignMatrixResponse: {
+            /** Campaign Id */
+            campaign_id: number;
+            /** Dut Ids */
+            dut_ids: number[];
+            /** Plan Measurement Ids */
+            plan_measurement_ids: number[];
+            /** Cells */
+            cells: components["schemas"]["MatrixCellLinks"][];
+            /**
+             * Version
+             * @description changes whenever any cell can change; also the ETag of the answer, so a poller sends it back as If-None-Match and gets 304 while nothing changed
+             */
+            version: string;
         };
         /** CampaignOut */
         CampaignOut: {
@@ -746,6 +971,41 @@ export interface components {
              */
             golden?: boolean | null;
         };
+        /**
+         * DutVerdictOut
+         * @description The DUT disposition (``domain.verdicts.DutVerdict``).
+         */
+        DutVerdictOut: {
+            /**
+             * Verdict
+             * @description pass, fail or incomplete
+             */
+            verdict: string;
+            /** Reasons */
+            reasons: string[];
+            /** Warnings */
+            warnings: string[];
+            /** Mandatory */
+            mandatory: string[];
+            /** Items */
+            items: components["schemas"]["ItemVerdictOut"][];
+        };
+        /** DutVerdictsOut */
+        DutVerdictsOut: {
+            /** Dut Id */
+            dut_id: number;
+            /**
+             * Decision Rule
+             * @description simple or guarded acceptance (ISO 14253-1)
+             */
+            decision_rule: string;
+            dut: components["schemas"]["DutVerdictOut"];
+            /**
+             * Verdicts
+             * @description stored verdicts: result and limit versions
+             */
+            verdicts: components["schemas"]["VerdictOut"][];
+        };
         /** EquipmentCreate */
         EquipmentCreate: {
             /** Calibration Certificate */
@@ -808,6 +1068,24 @@ export interface components {
              */
             days_to_due: number | null;
         };
+        /** GoldenPointOut */
+        GoldenPointOut: {
+            /** Dut Id */
+            dut_id: number;
+            /** Run Id */
+            run_id: number | null;
+            /** Station Id */
+            station_id: number | null;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Value */
+            value: number;
+            /** Unit */
+            unit: string;
+        };
         /** GyroModelCreate */
         GyroModelCreate: {
             /** Part Number */
@@ -859,6 +1137,71 @@ export interface components {
         HTTPValidationError: {
             /** Detail */
             detail?: components["schemas"]["ValidationError"][];
+        };
+        /** ItemStatisticsOut */
+        ItemStatisticsOut: {
+            /** Item */
+            item: string;
+            /** Unit */
+            unit: string;
+            /** N */
+            n: number;
+            /** Mean */
+            mean: number | null;
+            /** Std */
+            std: number | null;
+            /** Min */
+            min: number | null;
+            /** Max */
+            max: number | null;
+            /** Cpk */
+            cpk: number | null;
+            /** Cpk Note */
+            cpk_note: string;
+            /** Worst Dut */
+            worst_dut: number | null;
+            /** Worst Value */
+            worst_value: number | null;
+            /** Lower */
+            lower: number | null;
+            /** Upper */
+            upper: number | null;
+        };
+        /**
+         * ItemVerdictOut
+         * @description A judged item (``domain.verdicts.ItemVerdict``).
+         */
+        ItemVerdictOut: {
+            /** Item */
+            item: string;
+            /** Verdict */
+            verdict: string;
+            /** Reason */
+            reason: string;
+            /** Decision Rule */
+            decision_rule: string;
+            /** Result Key */
+            result_key: string | null;
+            /** Result Qualifier */
+            result_qualifier: string | null;
+            /** Value */
+            value: number | null;
+            /** Unit */
+            unit: string | null;
+            /** Expanded Uncertainty */
+            expanded_uncertainty: number | null;
+            /** Lower */
+            lower: number | null;
+            /** Upper */
+            upper: number | null;
+            /** Magnitude */
+            magnitude: boolean;
+            /** Limit Id */
+            limit_id: number | null;
+            /** Limit Version */
+            limit_version: number | null;
+            /** Definition */
+            definition: string | null;
         };
         /** LimitCreate */
         LimitCreate: {
@@ -1032,6 +1375,65 @@ export interface components {
             /** Dut Count */
             dut_count: number;
         };
+        /** LotSummaryResponse */
+        LotSummaryResponse: {
+            /** N Duts */
+            n_duts: number;
+            /** N Golden */
+            n_golden: number;
+            /** N Pass */
+            n_pass: number;
+            /** N Fail */
+            n_fail: number;
+            /** N Incomplete */
+            n_incomplete: number;
+            /** First Pass Yield */
+            first_pass_yield: number | null;
+            /** Final Yield */
+            final_yield: number | null;
+            /** Items */
+            items: {
+                [key: string]: components["schemas"]["ItemStatisticsOut"];
+            };
+            /** Lot Id */
+            lot_id: number;
+            /** Decision Rule */
+            decision_rule: string;
+        };
+        /** LotTrendPoint */
+        LotTrendPoint: {
+            /** Lot Id */
+            lot_id: number;
+            statistics: components["schemas"]["ItemStatisticsOut"];
+        };
+        /** MatrixCellLinks */
+        MatrixCellLinks: {
+            /** Dut Id */
+            dut_id: number;
+            /** Plan Measurement Id */
+            plan_measurement_id: number;
+            /**
+             * State
+             * @description pending, uploaded, analyzing, pass, fail, error (and inconclusive)
+             */
+            state: string;
+            /** Run Id */
+            run_id: number | null;
+            /** Attempts */
+            attempts: number[];
+            /** Result Ids */
+            result_ids: number[];
+            /** Verdict Ids */
+            verdict_ids: number[];
+            /** Items */
+            items: string[];
+            /** Error */
+            error: string | null;
+            /** Run Url */
+            run_url: string | null;
+            /** Results Url */
+            results_url: string | null;
+        };
         /** MeasurementIn */
         MeasurementIn: {
             kind: components["schemas"]["RunKind"];
@@ -1100,6 +1502,28 @@ export interface components {
              * @description items mandatory for the model's category that have no current limit
              */
             missing_mandatory: components["schemas"]["MissingItemOut"][];
+        };
+        /** ModelTrendOut */
+        ModelTrendOut: {
+            /** Model Id */
+            model_id: number;
+            /** Key */
+            key: string;
+            /**
+             * Item
+             * @description IEC item whose lot statistics are trended
+             */
+            item: string | null;
+            /**
+             * Lots
+             * @description the item's statistics per lot, oldest first
+             */
+            lots: components["schemas"]["LotTrendPoint"][];
+            /**
+             * Golden
+             * @description golden units' results of the key in time
+             */
+            golden: components["schemas"]["GoldenPointOut"][];
         };
         /** Page[CampaignOut] */
         Page_CampaignOut_: {
@@ -1363,6 +1787,90 @@ export interface components {
             /** Updated At */
             updated_at: string | null;
         };
+        /** ReanalyzeIn */
+        ReanalyzeIn: {
+            /**
+             * Reason
+             * @description why again
+             */
+            reason: string;
+        };
+        /** ReanalyzeOut */
+        ReanalyzeOut: {
+            /** Run Id */
+            run_id: number;
+            /**
+             * Status
+             * @description received, queued, analyzing, analyzed or failed
+             */
+            status: string;
+            /** Progress */
+            progress: number | null;
+            /** Error Message */
+            error_message: string | null;
+            /** Error Id */
+            error_id: string | null;
+            /** Results */
+            results: components["schemas"]["ResultOut"][];
+            /**
+             * Version
+             * @description the new result version (None when it failed)
+             */
+            version: number | null;
+            /**
+             * Reanalysed Runs
+             * @description other runs re-analysed (new scale factor)
+             */
+            reanalysed_runs: number[];
+        };
+        /**
+         * ResultOut
+         * @description One stored result version (``results`` row).
+         */
+        ResultOut: {
+            /** Id */
+            id: number;
+            /** Dut Id */
+            dut_id: number;
+            /**
+             * Run Id
+             * @description None for DUT-level (multi-run) results
+             */
+            run_id: number | null;
+            /** Key */
+            key: string;
+            /**
+             * Item
+             * @description IEC 62047-20 item, e.g. 4.4.20; '' beyond the standard
+             */
+            item: string;
+            /** Clause */
+            clause: string;
+            /** Qualifier */
+            qualifier: string;
+            /** Value */
+            value: number | null;
+            /** Unit */
+            unit: string;
+            /** Uncertainty */
+            uncertainty: number | null;
+            /** Status */
+            status: string;
+            /** Reason */
+            reason: string | null;
+            /** Inputs */
+            inputs: {
+                [key: string]: unknown;
+            };
+            /** Algorithm Version */
+            algorithm_version: string;
+            /** Version */
+            version: number;
+            /** Superseded At */
+            superseded_at: string | null;
+            /** Created At */
+            created_at: string | null;
+        };
         /**
          * RunData
          * @description Channel data for plotting: exact values, or a min/max envelope when decimated.
@@ -1465,6 +1973,24 @@ export interface components {
             /** Channels */
             channels?: components["schemas"]["ChannelOut"][];
         };
+        /** RunFiguresOut */
+        RunFiguresOut: {
+            /** Run Id */
+            run_id: number;
+            /** Kind */
+            kind: string;
+            /** Attempt */
+            attempt: number;
+            /**
+             * Figures
+             * @description plotly figure JSON by series name
+             */
+            figures: {
+                [key: string]: {
+                    [key: string]: unknown;
+                };
+            };
+        };
         /**
          * RunKind
          * @enum {string}
@@ -1525,6 +2051,24 @@ export interface components {
             }[];
             /** Created At */
             created_at: string | null;
+        };
+        /** RunResultsOut */
+        RunResultsOut: {
+            /** Run Id */
+            run_id: number;
+            /**
+             * Status
+             * @description received, queued, analyzing, analyzed or failed
+             */
+            status: string;
+            /** Progress */
+            progress: number | null;
+            /** Error Message */
+            error_message: string | null;
+            /** Error Id */
+            error_id: string | null;
+            /** Results */
+            results: components["schemas"]["ResultOut"][];
         };
         /**
          * Series
@@ -1590,6 +2134,40 @@ export interface components {
             /** Context */
             ctx?: Record<string, never>;
         };
+        /**
+         * VerdictOut
+         * @description One stored verdict (``verdicts`` row): the result version and limit version judged.
+         */
+        VerdictOut: {
+            /** Id */
+            id: number;
+            /** Dut Id */
+            dut_id: number;
+            /** Item */
+            item: string;
+            /** Result Id */
+            result_id: number | null;
+            /** Limit Id */
+            limit_id: number;
+            /** Limit Version */
+            limit_version: number;
+            /** Verdict */
+            verdict: string;
+            /** Reason */
+            reason: string;
+            /** Decision Rule */
+            decision_rule: string;
+            /** Value */
+            value: number | null;
+            /** Unit */
+            unit: string | null;
+            /** Expanded Uncertainty */
+            expanded_uncertainty: number | null;
+            /** Superseded At */
+            superseded_at: string | null;
+            /** Created At */
+            created_at: string | null;
+        };
     };
     responses: never;
     parameters: never;
@@ -1617,6 +2195,111 @@ export interface operations {
                     "application/json": {
                         [key: string]: string;
                     };
+                };
+            };
+        };
+    };
+    get_lot_summary: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                lot_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["LotSummaryResponse"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_model_trend: {
+        parameters: {
+            query: {
+                /** @description result key or IEC item */
+                key: string;
+            };
+            header?: never;
+            path: {
+                model_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ModelTrendOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_campaign_matrix: {
+        parameters: {
+            query?: never;
+            header?: {
+                "if-none-match"?: string | null;
+            };
+            path: {
+                campaign_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["CampaignMatrixResponse"];
+                };
+            };
+            /** @description nothing changed since the version sent as If-None-Match */
+            304: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
                 };
             };
         };
@@ -2089,6 +2772,101 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["EquipmentOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_run_figures: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                run_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RunFiguresOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_dut_figures: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                dut_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RunFiguresOut"][];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_lot_allan_figure: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                lot_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": {
+                        [key: string]: unknown;
+                    };
                 };
             };
             /** @description Validation Error */
@@ -2803,6 +3581,140 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["PlanOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_run_results: {
+        parameters: {
+            query?: {
+                /** @description superseded versions too */
+                all_versions?: boolean;
+            };
+            header?: never;
+            path: {
+                run_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RunResultsOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    reanalyze_run: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                run_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ReanalyzeIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ReanalyzeOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_dut_results: {
+        parameters: {
+            query?: {
+                /** @description superseded versions too */
+                all_versions?: boolean;
+            };
+            header?: never;
+            path: {
+                dut_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ResultOut"][];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_dut_verdicts: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                dut_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DutVerdictsOut"];
                 };
             };
             /** @description Validation Error */
