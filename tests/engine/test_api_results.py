@@ -111,6 +111,7 @@ def test_results_reanalysis_verdicts_matrix(session: Session, client: Any, tmp_p
     assert v["decision_rule"] == "simple"
     item = {i["item"]: i for i in v["dut"]["items"]}["4.4.3"]
     assert item["verdict"] == "fail" and item["limit_version"] == 1
+    assert item["result_id"] == sf[0]["id"]  # the verdict names the result it judged
     assert v["dut"]["verdict"] == "fail" and v["dut"]["reasons"]
     stored = {x["item"]: x for x in v["verdicts"]}["4.4.3"]
     assert stored["verdict"] == "fail" and stored["result_id"] == sf[0]["id"]

@@ -1202,6 +1202,11 @@ export interface components {
             limit_version: number | null;
             /** Definition */
             definition: string | null;
+            /**
+             * Result Id
+             * @description the result row judged (its run and result version)
+             */
+            result_id?: number | null;
         };
         /** LimitCreate */
         LimitCreate: {

@@ -14,7 +14,7 @@ from sqlalchemy import select
 from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import IdPath
 from gyroqual.domain.analysis.dut import process_run
-from gyroqual.domain.analysis.judging import dut_verdict
+from gyroqual.domain.analysis.judging import dut_verdict_with_results
 from gyroqual.domain.analysis.schemas import DutVerdictOut, ResultOut, VerdictOut
 from gyroqual.domain.errors import NotFound
 from gyroqual.persistence.models import Dut, ResultRow
@@ -138,11 +138,16 @@ def get_dut_verdicts(session: SessionDep, settings: SettingsDep, dut_id: IdPath)
     """The DUT's disposition (pass, fail or incomplete, with reasons) and per-item verdicts
     under the configured decision rule, with the stored verdict rows (limit versions)."""
     _dut_or_404(session, dut_id)
-    verdict = dut_verdict(session=session, dut_id=dut_id, rule=settings.decision_rule)
+    verdict, result_ids = dut_verdict_with_results(
+        session=session, dut_id=dut_id, rule=settings.decision_rule
+    )
+    dut = DutVerdictOut.model_validate(verdict)
+    for item in dut.items:
+        item.result_id = result_ids.get(item.item)
     return DutVerdictsOut(
         dut_id=dut_id,
         decision_rule=settings.decision_rule,
-        dut=DutVerdictOut.model_validate(verdict),
+        dut=dut,
         verdicts=[
             VerdictOut.model_validate(v)
             for v in verdicts_repo.current_for_dut(session, dut_id=dut_id)

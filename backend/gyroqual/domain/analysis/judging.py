@@ -249,11 +249,21 @@ def dut_verdict(
 ) -> DutVerdict:
     """The DUT verdict computed from stored results, storing nothing (``first`` attempts
     give the first-pass verdict of the yield)."""
+    return dut_verdict_with_results(session=session, dut_id=dut_id, rule=rule, attempts=attempts)[0]
+
+
+def dut_verdict_with_results(
+    *, session: Session, dut_id: int, rule: DecisionRule = "simple", attempts: Attempts = "latest"
+) -> tuple[DutVerdict, dict[str, int]]:
+    """:func:`dut_verdict` and, per judged item, the id of the result row it was decided on
+    (its run and result version), for a page that links each verdict to its source."""
     ctx = _context(session, dut_id)
-    ivs, _ = item_verdicts(session, ctx, rule=rule, attempts=attempts)
-    return judge_dut(
+    ivs, rows = item_verdicts(session, ctx, rule=rule, attempts=attempts)
+    result_ids = {v.item: rows[v.result_index].id for v in ivs if v.result_index is not None}
+    verdict = judge_dut(
         category=ctx.model.iec_category, output_kind=ctx.model.output_kind, item_verdicts=ivs
     )
+    return verdict, result_ids
 
 
 def lot_summary_service(

@@ -75,6 +75,9 @@ class ItemVerdictOut(BaseModel):
     limit_id: int | None
     limit_version: int | None
     definition: str | None
+    result_id: int | None = Field(
+        default=None, description="the result row judged (its run and result version)"
+    )
 
 
 class DutVerdictOut(BaseModel):
