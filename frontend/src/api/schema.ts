@@ -460,7 +460,11 @@ export interface paths {
          */
         get: operations["list_model_limits"];
         put?: never;
-        /** Add Model Limit */
+        /**
+         * Add Model Limit
+         * @description Add an item's first limit; the model's DUTs outside closed campaigns are judged
+         *     against it.
+         */
         post: operations["add_model_limit"];
         delete?: never;
         options?: never;
@@ -482,7 +486,9 @@ export interface paths {
         get: operations["get_model_limit_history"];
         /**
          * Version Model Limit
-         * @description Supersede the current limit of an item with a new version (the old one is kept).
+         * @description Supersede the current limit of an item with a new version (the old one is kept); the
+         *     model's DUTs outside closed campaigns are re-judged against it (their old verdicts stay,
+         *     superseded).
          */
         put: operations["version_model_limit"];
         post?: never;
@@ -3704,7 +3710,10 @@ export interface operations {
     };
     get_dut_verdicts: {
         parameters: {
-            query?: never;
+            query?: {
+                /** @description superseded verdict rows too (e.g. before a limit change) */
+                all_versions?: boolean;
+            };
             header?: never;
             path: {
                 dut_id: number;

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Query, status
 
-from gyroqual.api.deps import SessionDep
+from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import IdPath, PageDep
 from gyroqual.domain.catalogue import get_item
 from gyroqual.domain.catalogue.schemas import MissingItemOut
@@ -76,8 +76,16 @@ def list_model_limits(
 @router.post(
     "/{model_id}/limits", operation_id="add_model_limit", status_code=status.HTTP_201_CREATED
 )
-def add_model_limit(session: SessionDep, model_id: IdPath, body: LimitCreate) -> LimitOut:
-    return _limit(service.add_limit(session=session, model_id=model_id, data=body))
+def add_model_limit(
+    session: SessionDep, settings: SettingsDep, model_id: IdPath, body: LimitCreate
+) -> LimitOut:
+    """Add an item's first limit; the model's DUTs outside closed campaigns are judged
+    against it."""
+    return _limit(
+        service.add_limit(
+            session=session, model_id=model_id, data=body, rule=settings.decision_rule
+        )
+    )
 
 
 @router.put(
@@ -86,11 +94,19 @@ def add_model_limit(session: SessionDep, model_id: IdPath, body: LimitCreate) ->
     status_code=status.HTTP_201_CREATED,
 )
 def version_model_limit(
-    session: SessionDep, model_id: IdPath, item_code: str, body: LimitValues
+    session: SessionDep, settings: SettingsDep, model_id: IdPath, item_code: str, body: LimitValues
 ) -> LimitOut:
-    """Supersede the current limit of an item with a new version (the old one is kept)."""
+    """Supersede the current limit of an item with a new version (the old one is kept); the
+    model's DUTs outside closed campaigns are re-judged against it (their old verdicts stay,
+    superseded)."""
     return _limit(
-        service.version_limit(session=session, model_id=model_id, item_code=item_code, data=body)
+        service.version_limit(
+            session=session,
+            model_id=model_id,
+            item_code=item_code,
+            data=body,
+            rule=settings.decision_rule,
+        )
     )
 
 

@@ -134,10 +134,22 @@ def get_dut_results(
 
 
 @router.get("/duts/{dut_id}/verdicts", operation_id="get_dut_verdicts")
-def get_dut_verdicts(session: SessionDep, settings: SettingsDep, dut_id: IdPath) -> DutVerdictsOut:
+def get_dut_verdicts(
+    session: SessionDep,
+    settings: SettingsDep,
+    dut_id: IdPath,
+    all_versions: bool = Query(
+        default=False, description="superseded verdict rows too (e.g. before a limit change)"
+    ),
+) -> DutVerdictsOut:
     """The DUT's disposition (pass, fail or incomplete, with reasons) and per-item verdicts
     under the configured decision rule, with the stored verdict rows (limit versions)."""
     _dut_or_404(session, dut_id)
+    rows = (
+        verdicts_repo.history_for_dut(session, dut_id=dut_id)
+        if all_versions
+        else verdicts_repo.current_for_dut(session, dut_id=dut_id)
+    )
     verdict, result_ids = dut_verdict_with_results(
         session=session, dut_id=dut_id, rule=settings.decision_rule
     )
@@ -148,8 +160,5 @@ def get_dut_verdicts(session: SessionDep, settings: SettingsDep, dut_id: IdPath)
         dut_id=dut_id,
         decision_rule=settings.decision_rule,
         dut=dut,
-        verdicts=[
-            VerdictOut.model_validate(v)
-            for v in verdicts_repo.current_for_dut(session, dut_id=dut_id)
-        ],
+        verdicts=[VerdictOut.model_validate(v) for v in rows],
     )

@@ -1,7 +1,9 @@
 """Gyro models and datasheet limits (IEC 62047-20 clause 4, Tables 2 to 4).
 
 Limits are versioned, never overwritten: :func:`version_limit` stamps the current row's
-``superseded_at`` and adds ``version + 1``.
+``superseded_at`` and adds ``version + 1``. A new limit (version or first one) re-judges the
+model's DUTs outside frozen lots (``domain.analysis.rejudging``) under the decision rule the
+caller passes, in the same unit of work.
 """
 
 from __future__ import annotations
@@ -12,10 +14,12 @@ from datetime import UTC, date, datetime
 from sqlalchemy.orm import Session
 
 from gyroqual.analysis.results import UNITS
+from gyroqual.domain.analysis.rejudging import rejudge_open_lots
 from gyroqual.domain.catalogue import definitions, get_item, mandatory_items
 from gyroqual.domain.catalogue.items import IecItem
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
 from gyroqual.domain.models.schemas import GyroModelCreate, LimitCreate, LimitValues
+from gyroqual.domain.verdicts import DecisionRule
 from gyroqual.persistence.models import DatasheetLimit, GyroModel
 from gyroqual.persistence.repositories import datasheet_limits as limits_repo
 from gyroqual.persistence.repositories import gyro_models as models_repo
@@ -110,8 +114,12 @@ def _today() -> date:
     return datetime.now(UTC).date()
 
 
-def add_limit(*, session: Session, model_id: int, data: LimitCreate) -> DatasheetLimit:
-    """Add the first version of a model's limit for one item; Conflict if one exists."""
+def add_limit(
+    *, session: Session, model_id: int, data: LimitCreate, rule: DecisionRule | None = None
+) -> DatasheetLimit:
+    """Add the first version of a model's limit for one item; Conflict if one exists.
+    With ``rule``, the model's open DUTs are re-judged (the demo seed, adding limits before
+    any run, passes none)."""
     get_model(session=session, model_id=model_id)
     item = _item(data.item_code)
     _check_values(item, data)
@@ -130,13 +138,17 @@ def add_limit(*, session: Session, model_id: int, data: LimitCreate) -> Datashee
         effective_from=data.effective_from or _today(),
         **values,
     )
-    return limits_repo.add(session, limit)
+    added = limits_repo.add(session, limit)
+    if rule is not None:
+        rejudge_open_lots(session=session, model_id=model_id, rule=rule)
+    return added
 
 
 def version_limit(
-    *, session: Session, model_id: int, item_code: str, data: LimitValues
+    *, session: Session, model_id: int, item_code: str, data: LimitValues, rule: DecisionRule
 ) -> DatasheetLimit:
-    """Supersede the current limit of ``item_code`` with a new version."""
+    """Supersede the current limit of ``item_code`` with a new version and re-judge the
+    model's DUTs outside frozen lots under ``rule``."""
     get_model(session=session, model_id=model_id)
     item = _item(item_code)
     _check_values(item, data)
@@ -162,7 +174,9 @@ def version_limit(
         effective_from=effective,
         **data.model_dump(exclude={"effective_from"}),
     )
-    return limits_repo.add(session, limit)
+    added = limits_repo.add(session, limit)
+    rejudge_open_lots(session=session, model_id=model_id, rule=rule)
+    return added
 
 
 def list_limits(

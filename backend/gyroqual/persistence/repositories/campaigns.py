@@ -8,7 +8,15 @@ from typing import Any
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
-from gyroqual.persistence.models import Campaign, Dut, PlanMeasurement, ResultRow, Run, VerdictRow
+from gyroqual.persistence.models import (
+    Campaign,
+    Dut,
+    Lot,
+    PlanMeasurement,
+    ResultRow,
+    Run,
+    VerdictRow,
+)
 from gyroqual.persistence.repositories._paging import page
 
 
@@ -43,6 +51,17 @@ def list_all(
 def plan_is_used(session: Session, plan_id: int) -> bool:
     stmt = select(Campaign.id).where(Campaign.plan_id == plan_id).limit(1)
     return session.scalar(stmt) is not None
+
+
+def lot_ids_with_status(session: Session, *, model_id: int, status: str) -> set[int]:
+    """Ids of the model's lots that have at least one campaign in ``status``."""
+    stmt = (
+        select(Campaign.lot_id)
+        .join(Lot, Lot.id == Campaign.lot_id)
+        .where(Lot.model_id == model_id, Campaign.status == status)
+        .distinct()
+    )
+    return set(session.scalars(stmt).all())
 
 
 def add(session: Session, campaign: Campaign) -> Campaign:

@@ -34,6 +34,16 @@ def current_for_duts(session: Session, *, dut_ids: Iterable[int]) -> Sequence[Ve
     return session.scalars(stmt).all()
 
 
+def history_for_dut(session: Session, *, dut_id: int) -> Sequence[VerdictRow]:
+    """Every verdict of a DUT, current and superseded, by item, oldest first."""
+    stmt = (
+        select(VerdictRow)
+        .where(VerdictRow.dut_id == dut_id)
+        .order_by(VerdictRow.item, VerdictRow.id)
+    )
+    return session.scalars(stmt).all()
+
+
 def history_for_item(session: Session, *, dut_id: int, item: str) -> Sequence[VerdictRow]:
     """Every verdict of one DUT item, oldest first."""
     stmt = (

@@ -1,0 +1,41 @@
+"""Re-judging after a datasheet limit change (issue 4 "Work flow": every verdict records the
+limit version it was judged against, and a limit change re-judges open lots, never signed
+ones).
+
+:func:`frozen_lot_ids` is the one rule that says which lots keep their verdicts; today a lot
+is frozen when one of its campaigns is ``closed`` (there is no signing yet: a signed
+disposition, when it exists, adds its lots here). :func:`rejudge_open_lots` re-judges every
+other DUT of the model against the current limits: the changed verdicts are stored with the
+new limit version and the old rows are stamped superseded (still listed by
+``GET /duts/{id}/verdicts?all_versions=true``). Nothing here commits.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+
+from sqlalchemy.orm import Session
+
+from gyroqual.domain.analysis.matrix import rejudge_model
+from gyroqual.domain.verdicts import DecisionRule, DutVerdict
+from gyroqual.persistence.repositories import campaigns as campaigns_repo
+
+
+def frozen_lot_ids(session: Session, *, model_id: int) -> set[int]:
+    """The lots of model ``model_id`` whose verdicts a limit change must not touch: those
+    with a closed campaign."""
+    return campaigns_repo.lot_ids_with_status(session, model_id=model_id, status="closed")
+
+
+def rejudge_open_lots(
+    *, session: Session, model_id: int, rule: DecisionRule, now: datetime | None = None
+) -> dict[int, DutVerdict]:
+    """Re-judge the DUTs of model ``model_id`` outside the frozen lots (see module doc);
+    the DUT verdicts by DUT id."""
+    return rejudge_model(
+        session=session,
+        model_id=model_id,
+        rule=rule,
+        closed_lot_ids=frozen_lot_ids(session, model_id=model_id),
+        now=now,
+    )

@@ -1,0 +1,123 @@
+"""A limit change re-judges open lots, never closed ones (issue 4 "Work flow"), through the
+API on both backends.
+
+Hand example: the default virtual gyro's rate sweep has an initial scale factor variation
+(4.4.3) of +1.72 % (simulator truth, tests/engine/test_matrix.py). Against max 2.5 % it
+passes; the vendor tightens the limit to +/-1.5 % (version 2) and it fails, since
+1.72 > 1.5. A DUT of a lot whose campaign is closed keeps its version-1 pass.
+"""
+
+from __future__ import annotations
+
+from datetime import date
+from pathlib import Path
+from typing import Any
+
+from sqlalchemy.orm import Session
+
+from gyroqual.cli.simulate import write_run_csv
+from gyroqual.domain.analysis.dut import process_run
+from gyroqual.domain.analysis.rejudging import frozen_lot_ids
+from gyroqual.domain.runs.service import ingest_run
+from gyroqual.persistence.models import (
+    Campaign,
+    DatasheetLimit,
+    Dut,
+    GyroModel,
+    Lot,
+    PlanMeasurement,
+    TestPlan,
+)
+from gyroqual.settings import Settings
+from gyroqual.simulate.procedures import simulate
+
+API = "/api/v1"
+
+
+def _analysed_sweep(
+    session: Session, settings: Settings, tmp: Path, serial: str, campaign: str
+) -> None:
+    sim = simulate("rate_sweep", seed=1, dut=serial)
+    path = tmp / f"{serial}.csv"
+    write_run_csv(sim, path)
+    run, _ = ingest_run(
+        session=session,
+        settings=settings,
+        upload_path=path,
+        filename=path.name,
+        meta=dict(sim.meta, campaign=campaign),
+    )
+    process_run(session=session, run_id=run.id)
+
+
+def _item(verdicts: dict[str, Any], item: str) -> list[dict[str, Any]]:
+    return [v for v in verdicts["verdicts"] if v["item"] == item]
+
+
+def test_limit_change_rejudges_open_lots_only(
+    session: Session, settings: Settings, client: Any, tmp_path: Path
+) -> None:
+    model = GyroModel(part_number="SIM-RJ", manufacturer="Virtual", iec_category=2, output_kind="V")
+    session.add(model)
+    session.flush()
+    open_lot = Lot(model_id=model.id, lot_code="L-OPEN", size=1)
+    closed_lot = Lot(model_id=model.id, lot_code="L-CLOSED", size=1)
+    plan = TestPlan(name="qual", model_id=model.id, version=1)
+    session.add_all([open_lot, closed_lot, plan])
+    session.flush()
+    session.add(
+        PlanMeasurement(plan_id=plan.id, ordinal=1, kind="rate_sweep", label="sf", conditions={})
+    )
+    a = Dut(model_id=model.id, lot_id=open_lot.id, serial_number="RJ-OPEN")
+    b = Dut(model_id=model.id, lot_id=closed_lot.id, serial_number="RJ-CLOSED")
+    closing = Campaign(code="C-CLOSED", plan_id=plan.id, lot_id=closed_lot.id, status="complete")
+    session.add_all(
+        [
+            a,
+            b,
+            Campaign(code="C-OPEN", plan_id=plan.id, lot_id=open_lot.id, status="active"),
+            closing,
+            DatasheetLimit(
+                model_id=model.id,
+                item_code="4.4.3",
+                min=-2.5,
+                max=2.5,
+                unit="%",
+                effective_from=date(2025, 1, 1),
+            ),
+        ]
+    )
+    session.flush()
+    _analysed_sweep(session, settings, tmp_path, "RJ-OPEN", "C-OPEN")
+    _analysed_sweep(session, settings, tmp_path, "RJ-CLOSED", "C-CLOSED")
+    closing.status = "closed"
+    session.commit()
+    assert frozen_lot_ids(session, model_id=model.id) == {closed_lot.id}
+
+    for dut in (a, b):
+        (v,) = _item(client.get(f"{API}/duts/{dut.id}/verdicts").json(), "4.4.3")
+        assert (v["verdict"], v["limit_version"]) == ("pass", 1), v
+        assert abs(v["value"] - 1.72) < 0.3  # the simulator's truth, inside 2.5 %
+
+    r = client.put(
+        f"{API}/models/{model.id}/limits/4.4.3",
+        json={"min": -1.5, "max": 1.5, "unit": "%", "effective_from": "2026-12-01"},
+    )
+    assert r.status_code == 201, r.text
+    assert r.json()["version"] == 2
+
+    # the open lot's DUT: now judged against version 2 and failing (1.72 % > 1.5 %)
+    body = client.get(f"{API}/duts/{a.id}/verdicts").json()
+    (v,) = _item(body, "4.4.3")
+    assert (v["verdict"], v["limit_version"], v["superseded_at"]) == ("fail", 2, None)
+    assert body["dut"]["verdict"] == "fail"
+    # the old verdict stays visible, superseded
+    hist = _item(client.get(f"{API}/duts/{a.id}/verdicts?all_versions=true").json(), "4.4.3")
+    assert [(h["verdict"], h["limit_version"]) for h in hist] == [("pass", 1), ("fail", 2)]
+    assert hist[0]["superseded_at"] is not None and hist[1]["superseded_at"] is None
+
+    # the closed lot's DUT keeps its stored version-1 pass
+    hist_b = _item(client.get(f"{API}/duts/{b.id}/verdicts?all_versions=true").json(), "4.4.3")
+    assert [(h["verdict"], h["limit_version"], h["superseded_at"]) for h in hist_b] == [
+        ("pass", 1, None)
+    ]
