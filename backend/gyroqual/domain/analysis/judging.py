@@ -310,3 +310,16 @@ def item_trend_service(
         if st is not None and st.n:
             out.append((lot_id, st))
     return out
+
+
+def judged_dut(
+    *, session: Session, dut_id: int, rule: DecisionRule = "simple"
+) -> tuple[DutVerdict, list[ResultRow]]:
+    """The DUT verdict from stored results (storing nothing) and the result rows it judged
+    (each item verdict's ``result_index`` indexes them): what a report prints per DUT."""
+    ctx = _context(session, dut_id)
+    ivs, rows = item_verdicts(session, ctx, rule=rule)
+    verdict = judge_dut(
+        category=ctx.model.iec_category, output_kind=ctx.model.output_kind, item_verdicts=ivs
+    )
+    return verdict, rows

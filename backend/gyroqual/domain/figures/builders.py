@@ -643,3 +643,46 @@ def series_figure(series: Series, *, title: str | None = None) -> Figure:
         xaxis=_axis(x_name, str(series.units.get(x_name, ""))),
         yaxis=_axis(names[1], y_unit),
     )
+
+
+# --- lot distributions ---------------------------------------------------------------------
+
+
+def item_distribution_figure(
+    item: str,
+    values: Sequence[tuple[str, float]],
+    *,
+    unit: str,
+    lower: float | None = None,
+    upper: float | None = None,
+    title: str | None = None,
+) -> Figure:
+    """The values of one item over a lot's DUTs (label, value in the limit's unit), one point
+    per DUT, with the lot mean and the datasheet limits as lines (issue 4 "Lot summary")."""
+    if not values:
+        raise ValueError(f"values: item {item} has no value to draw")
+    labels = [label for label, _ in values]
+    ys = np.array([v for _, v in values], dtype=float)
+    fig = go.Figure()
+    fig.add_trace(
+        go.Scatter(x=labels, y=ys, mode="markers", name=f"{item} per DUT", meta={"role": "points"})
+    )
+    lines = [("lot mean", float(np.mean(ys)), "dot", "gray")]
+    lines += [(f"limit {b:g} {unit}", b, "dash", "red") for b in (lower, upper) if b is not None]
+    for name, level, dash, color in lines:
+        fig.add_trace(
+            go.Scatter(
+                x=[labels[0], labels[-1]],
+                y=[level, level],
+                mode="lines",
+                line={"dash": dash, "color": color},
+                name=name,
+                meta={"role": "mean" if name == "lot mean" else "limit", "item": item},
+            )
+        )
+    return _finish(
+        fig,
+        title or f"{item} over the lot",
+        xaxis=_axis("DUT", ""),
+        yaxis=_axis(item, unit),
+    )

@@ -75,6 +75,11 @@ def get_many(session: Session, ids: Iterable[int]) -> Sequence[Lot]:
     return session.scalars(select(Lot).where(Lot.id.in_(wanted))).all()
 
 
+def by_code(session: Session, lot_code: str) -> Sequence[Lot]:
+    """The lots of any model whose code is exactly ``lot_code``."""
+    return session.scalars(select(Lot).where(Lot.lot_code == lot_code).order_by(Lot.id)).all()
+
+
 def find(session: Session, *, model_id: int, lot_code: str) -> Lot | None:
     stmt = select(Lot).where(Lot.model_id == model_id, Lot.lot_code == lot_code)
     return session.scalars(stmt).one_or_none()

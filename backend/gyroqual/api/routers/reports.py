@@ -1,0 +1,45 @@
+"""Lot qualification reports (issue 6 "Qualification report"): JSON and PDF of one content."""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+from fastapi import APIRouter
+from fastapi.responses import Response
+
+from gyroqual.api.deps import SessionDep, SettingsDep
+from gyroqual.api.paging import IdPath
+from gyroqual.domain.reports.pdf import render_pdf
+from gyroqual.domain.reports.service import lot_report, report_document
+
+router = APIRouter(tags=["reports"])
+
+_UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
+
+
+@router.get("/lots/{lot_id}/report.json", operation_id="get_lot_report_json")
+def get_lot_report_json(session: SessionDep, settings: SettingsDep, lot_id: IdPath) -> Any:
+    """The lot's qualification report as JSON, with ``sha256``: the SHA-256 of the UTF-8
+    JSON (sorted keys, no spaces) of every other key."""
+    report = lot_report(session=session, lot_id=lot_id, rule=settings.decision_rule)
+    return report_document(report)
+
+
+@router.get(
+    "/lots/{lot_id}/report.pdf",
+    operation_id="get_lot_report_pdf",
+    response_class=Response,
+    responses={200: {"content": {"application/pdf": {}}, "description": "the report as PDF"}},
+)
+def get_lot_report_pdf(session: SessionDep, settings: SettingsDep, lot_id: IdPath) -> Response:
+    """The lot's qualification report as PDF; its JSON document is attached to the PDF
+    (``report.json``) and its SHA-256 printed on every page."""
+    report = lot_report(session=session, lot_id=lot_id, rule=settings.decision_rule)
+    data = render_pdf(report, document=report_document(report))
+    name = _UNSAFE.sub("_", report.lot.lot_code) or f"lot-{lot_id}"
+    return Response(
+        content=data,
+        media_type="application/pdf",
+        headers={"Content-Disposition": f'attachment; filename="{name}-report.pdf"'},
+    )

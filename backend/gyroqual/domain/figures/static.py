@@ -1,0 +1,285 @@
+"""Static PNG images of the engine's plotly figure JSON, drawn with matplotlib (no browser).
+
+The reports print the same figures as the browser (:mod:`gyroqual.domain.figures.builders`):
+this module reads the figure JSON (traces, axes with their domains and log types, shapes,
+annotations) and draws it with matplotlib's Agg canvas, so a worker renders a PDF without
+Chromium or kaleido. It draws what the builders use: scatter traces (lines, markers, text,
+``fill="toself"`` bands, ``error_y`` bars) on one or more stacked axes, horizontal and vertical
+line shapes, and text annotations; anything else in a figure is left out.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import re
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure as MplFigure
+
+Figure = Mapping[str, Any]
+
+#: plotly's default colour sequence, so a report's curves have the browser's colours.
+COLORWAY = (
+    "#636efa",
+    "#EF553B",
+    "#00cc96",
+    "#ab63fa",
+    "#FFA15A",
+    "#19d3f3",
+    "#FF6692",
+    "#B6E880",
+    "#FF97FF",
+    "#FECB52",
+)
+_DASH = {"dash": "--", "dot": ":", "dashdot": "-.", "longdash": "--", "solid": "-"}
+_MARKER = {"triangle-up": "^", "triangle-down": "v", "square": "s", "diamond": "D", "x": "x"}
+_RGBA = re.compile(r"rgba?\(([^)]*)\)")
+
+
+def _color(value: Any) -> Any:
+    """A plotly colour as matplotlib takes it (``rgba(r,g,b,a)`` -> a tuple of 0..1)."""
+    if not isinstance(value, str):
+        return None
+    m = _RGBA.fullmatch(value.replace(" ", ""))
+    if not m:
+        return value
+    parts = [float(p) for p in m.group(1).split(",")]
+    rgb = [p / 255.0 for p in parts[:3]]
+    return (*rgb, parts[3] if len(parts) > 3 else 1.0)
+
+
+def _text(obj: Any) -> str:
+    if isinstance(obj, Mapping):
+        return str(obj.get("text") or "")
+    return "" if obj is None else str(obj)
+
+
+def _axis_name(ref: str, letter: str) -> str:
+    """``x2`` -> ``xaxis2``; ``x`` -> ``xaxis``."""
+    return f"{letter}axis{ref[1:]}"
+
+
+def _numbers(values: Sequence[Any] | None) -> list[float]:
+    return [math.nan if v is None else float(v) for v in (values or [])]
+
+
+def _xs(values: Sequence[Any] | None) -> list[Any]:
+    vals = list(values or [])
+    if any(isinstance(v, str) for v in vals):
+        return [str(v) for v in vals]
+    return _numbers(vals)
+
+
+class _Canvas:
+    """The matplotlib axes of one plotly figure, one per (xaxis, yaxis) pair in use."""
+
+    def __init__(
+        self,
+        fig: MplFigure,
+        layout: Mapping[str, Any],
+        refs: list[tuple[str, str]],
+        *,
+        bottom: float,
+    ):
+        self.layout = layout
+        self.axes: dict[tuple[str, str], Axes] = {}
+        left, right, top = 0.11, 0.97, 0.90
+        for xref, yref in refs:
+            xa = layout.get(_axis_name(xref, "x"), {})
+            ya = layout.get(_axis_name(yref, "y"), {})
+            x0, x1 = xa.get("domain", [0.0, 1.0])
+            y0, y1 = ya.get("domain", [0.0, 1.0])
+            rect = (
+                left + x0 * (right - left),
+                bottom + y0 * (top - bottom),
+                (x1 - x0) * (right - left),
+                (y1 - y0) * (top - bottom),
+            )
+            ax = fig.add_axes(rect)
+            if xa.get("type") == "log":
+                ax.set_xscale("log")
+            if ya.get("type") == "log":
+                ax.set_yscale("log")
+            ax.set_xlabel(_text(xa.get("title")), fontsize=7)
+            ax.set_ylabel(_text(ya.get("title")), fontsize=7)
+            ax.tick_params(labelsize=6)
+            if ya.get("type") != "log":
+                ax.ticklabel_format(axis="y", useOffset=False)
+            ax.grid(True, which="major", linewidth=0.4, alpha=0.5)
+            self.axes[(xref, yref)] = ax
+
+    def of(self, xref: str, yref: str) -> Axes:
+        return self.axes.get((xref, yref)) or next(iter(self.axes.values()))
+
+    def by_x(self, xref: str) -> list[Axes]:
+        return [a for (x, _), a in self.axes.items() if x == xref] or list(self.axes.values())
+
+    def by_y(self, yref: str) -> list[Axes]:
+        return [a for (_, y), a in self.axes.items() if y == yref] or list(self.axes.values())
+
+    def is_log(self, ref: str, letter: str) -> bool:
+        return self.layout.get(_axis_name(ref, letter), {}).get("type") == "log"
+
+
+def _draw_trace(canvas: _Canvas, trace: Mapping[str, Any], color: Any) -> None:
+    ax = canvas.of(trace.get("xaxis", "x"), trace.get("yaxis", "y"))
+    x, y = _xs(trace.get("x")), _numbers(trace.get("y"))
+    if not x or not y:
+        return
+    name = str(trace.get("name") or "")
+    line = trace.get("line") or {}
+    marker = trace.get("marker") or {}
+    c = _color(line.get("color")) or _color(marker.get("color")) or color
+    if trace.get("fill") == "toself":
+        ax.fill(
+            x, y, color=_color(trace.get("fillcolor")) or (0.2, 0.4, 0.7, 0.2), lw=0, label=name
+        )
+        return
+    mode = str(trace.get("mode") or "lines")
+    style = _DASH.get(str(line.get("dash") or "solid"), "-") if "lines" in mode else "none"
+    mk = _MARKER.get(str(marker.get("symbol") or ""), "o") if "markers" in mode else None
+    err = trace.get("error_y") or {}
+    if err.get("array"):
+        ax.errorbar(
+            x,
+            y,
+            yerr=_numbers(err["array"]),
+            color=c,
+            linestyle=style,
+            marker=mk,
+            markersize=3,
+            lw=1.0,
+            capsize=2,
+            elinewidth=0.6,
+            label=name,
+        )
+    else:
+        ax.plot(x, y, color=c, linestyle=style, marker=mk, markersize=3, lw=1.0, label=name)
+    if "text" in mode and trace.get("text"):
+        for xi, yi, t in zip(x, y, trace["text"], strict=False):
+            ax.annotate(
+                str(t), (xi, yi), fontsize=6, xytext=(0, 4), textcoords="offset points", ha="center"
+            )
+
+
+def _draw_shape(canvas: _Canvas, shape: Mapping[str, Any]) -> None:
+    if shape.get("type") != "line":
+        return
+    xref, yref = str(shape.get("xref", "x")), str(shape.get("yref", "y"))
+    style = _DASH.get(str((shape.get("line") or {}).get("dash") or "solid"), "-")
+    color = _color((shape.get("line") or {}).get("color")) or "gray"
+    if xref.endswith("domain") or xref == "paper":  # a horizontal line across the plot
+        for ax in canvas.by_y(yref.split()[0]):
+            ax.axhline(float(shape.get("y0", 0.0)), color=color, linestyle=style, lw=0.8)
+    elif yref.endswith("domain") or yref == "paper":  # a vertical line
+        for ax in canvas.by_x(xref.split()[0]):
+            ax.axvline(float(shape.get("x0", 0.0)), color=color, linestyle=style, lw=0.8)
+
+
+def _draw_annotation(fig: MplFigure, canvas: _Canvas, ann: Mapping[str, Any]) -> None:
+    text = re.sub(r"<[^>]+>", " ", str(ann.get("text") or "")).strip()
+    if not text:
+        return
+    xref, yref = str(ann.get("xref", "x")), str(ann.get("yref", "y"))
+    x, y = ann.get("x"), ann.get("y")
+    if x is None or y is None:
+        return
+    if xref == "paper" and yref == "paper":
+        ax = next(iter(canvas.axes.values()))
+        ax.text(
+            float(x),
+            float(y),
+            text,
+            transform=ax.transAxes,
+            fontsize=6,
+            ha="right",
+            va="top",
+            bbox={"facecolor": "white", "alpha": 0.7, "lw": 0},
+        )
+        return
+    xr, yr = xref.split()[0], yref.split()[0]
+    ax = canvas.of(xr, yr)
+    # on a log axis plotly places annotations at log10 of the value
+    xv = 10.0 ** float(x) if canvas.is_log(xr, "x") and not xref.endswith("domain") else x
+    yv = 10.0 ** float(y) if canvas.is_log(yr, "y") and not yref.endswith("domain") else y
+    if xref.endswith("domain"):
+        ax.text(
+            float(x),
+            float(yv),
+            text,
+            transform=ax.get_yaxis_transform(),
+            fontsize=6,
+            ha="right",
+            va="bottom",
+        )
+    elif yref.endswith("domain"):
+        ax.text(
+            float(xv),
+            float(y),
+            text,
+            transform=ax.get_xaxis_transform(),
+            fontsize=6,
+            ha="left",
+            va="top",
+            rotation=90,
+        )
+    else:
+        ax.annotate(text, (xv, yv), fontsize=6, xytext=(6, 6), textcoords="offset points")
+
+
+def render_png(
+    figure: Figure, *, width_in: float = 7.0, height_in: float = 4.4, dpi: int = 150
+) -> bytes:
+    """The figure JSON as a PNG image of ``width_in`` x ``height_in`` inches.
+
+    Raises
+    ------
+    ValueError
+        The figure has no ``data`` list.
+    """
+    traces = figure.get("data")
+    if not isinstance(traces, list):
+        raise ValueError("figure: no 'data' list of traces")
+    layout: Mapping[str, Any] = figure.get("layout") or {}
+    fig = MplFigure(figsize=(width_in, height_in), dpi=dpi)
+    FigureCanvasAgg(fig)
+    refs = []
+    for t in traces:
+        ref = (str(t.get("xaxis", "x")), str(t.get("yaxis", "y")))
+        if ref not in refs:
+            refs.append(ref)
+    # room below the plot for the x axis title and the legend (about 0.11 in a row)
+    n_legend = sum(1 for t in traces if t.get("name"))
+    ncol = 3 if n_legend > 6 else 2
+    legend_in = 0.12 * math.ceil(n_legend / ncol) + 0.05 if n_legend else 0.0
+    bottom = (0.45 + legend_in) / height_in
+    canvas = _Canvas(fig, layout, refs or [("x", "y")], bottom=bottom)
+    for i, t in enumerate(traces):
+        _draw_trace(canvas, t, COLORWAY[i % len(COLORWAY)])
+    for s in layout.get("shapes") or []:
+        _draw_shape(canvas, s)
+    for a in layout.get("annotations") or []:
+        _draw_annotation(fig, canvas, a)
+    fig.suptitle(_text(layout.get("title")), fontsize=9, y=0.98)
+    handles, labels = [], []
+    for ax in canvas.axes.values():
+        h, lab = ax.get_legend_handles_labels()
+        handles += h
+        labels += lab
+    if handles:
+        fig.legend(
+            handles,
+            labels,
+            loc="lower center",
+            ncol=ncol,
+            fontsize=5.5,
+            frameon=False,
+            bbox_to_anchor=(0.5, 0.0),
+        )
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()

@@ -1,0 +1,594 @@
+"""The PDF of a lot's qualification report (issue 6), rendered with reportlab.
+
+:func:`render_pdf` prints the content built by :func:`gyroqual.domain.reports.service.lot_report`
+(nothing is looked up here) on A4 pages: scope and decision rule, dispositions, datasheet
+limits, the plan's specified conditions, equipment and calibration, lot statistics, per DUT
+the verdicts and results, the figures (PNG images drawn by
+:func:`gyroqual.domain.figures.static.render_png` from the engine's figure JSON), the raw
+files with their SHA-256 and the software versions. Every page footer carries the report's
+SHA-256 (of its JSON content, :func:`~gyroqual.domain.reports.service.report_document`).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from collections.abc import Mapping, Sequence
+from datetime import date, datetime
+from typing import Any
+from xml.sax.saxutils import escape
+
+from pypdf import PdfReader, PdfWriter
+from reportlab.lib import colors
+from reportlab.lib.pagesizes import A4
+from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
+from reportlab.lib.units import mm
+from reportlab.platypus import (
+    Image,
+    KeepTogether,
+    PageBreak,
+    Paragraph,
+    SimpleDocTemplate,
+    Spacer,
+    Table,
+    TableStyle,
+)
+
+from gyroqual.domain.figures.static import render_png
+from gyroqual.domain.reports.service import LotReport, ReportDut
+
+_SS = getSampleStyleSheet()
+H1 = _SS["Heading1"]
+H2 = _SS["Heading2"]
+H3 = _SS["Heading3"]
+BODY = ParagraphStyle("body", parent=_SS["BodyText"], fontSize=8.5, leading=11)
+CELL = ParagraphStyle("cell", parent=_SS["BodyText"], fontSize=6.5, leading=8)
+MONO = ParagraphStyle("mono", parent=CELL, fontName="Courier", fontSize=5.2, leading=7)
+HEAD = ParagraphStyle("head", parent=CELL, fontName="Helvetica-Bold")
+FAIL = colors.HexColor("#fbe3e3")
+WARN = colors.HexColor("#fff4d6")
+PAGE_W, PAGE_H = A4
+MARGIN = 15 * mm
+FRAME_W = PAGE_W - 2 * MARGIN
+FIG_W_IN, FIG_H_IN = 7.0, 4.4
+
+
+def _fmt(v: Any) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    if isinstance(v, datetime):
+        return v.strftime("%Y-%m-%d %H:%M:%S UTC")
+    if isinstance(v, date):
+        return v.isoformat()
+    if isinstance(v, list | tuple):
+        return ", ".join(_fmt(x) for x in v)
+    return str(v)
+
+
+def _p(v: Any, style: ParagraphStyle = CELL) -> Paragraph:
+    return Paragraph(escape(_fmt(v)), style)
+
+
+def _table(
+    header: Sequence[str],
+    rows: Sequence[Sequence[Any]],
+    widths: Sequence[float],
+    *,
+    shade: Sequence[Any] | None = None,
+    mono: Sequence[int] = (),
+) -> Table:
+    """A table with a repeated bold header; ``widths`` are fractions of the frame width;
+    ``shade`` a background per row (or None); columns in ``mono`` in Courier."""
+    data = [[Paragraph(escape(h), HEAD) for h in header]]
+    for r in rows:
+        data.append(
+            [
+                v if isinstance(v, Paragraph) else _p(v, MONO if i in mono else CELL)
+                for i, v in enumerate(r)
+            ]
+        )
+    t = Table(data, colWidths=[w * FRAME_W for w in widths], repeatRows=1)
+    style = [
+        ("GRID", (0, 0), (-1, -1), 0.25, colors.grey),
+        ("BACKGROUND", (0, 0), (-1, 0), colors.HexColor("#e8ecf3")),
+        ("VALIGN", (0, 0), (-1, -1), "TOP"),
+        ("LEFTPADDING", (0, 0), (-1, -1), 2),
+        ("RIGHTPADDING", (0, 0), (-1, -1), 2),
+        ("TOPPADDING", (0, 0), (-1, -1), 1),
+        ("BOTTOMPADDING", (0, 0), (-1, -1), 1),
+    ]
+    for i, bg in enumerate(shade or []):
+        if bg is not None:
+            style.append(("BACKGROUND", (0, i + 1), (-1, i + 1), bg))
+    t.setStyle(TableStyle(style))
+    return t
+
+
+def _kv(rows: Sequence[tuple[str, Any]]) -> Table:
+    t = Table(
+        [
+            [Paragraph(escape(k), HEAD), v if isinstance(v, Paragraph) else _p(v, BODY)]
+            for k, v in rows
+        ],
+        colWidths=[0.25 * FRAME_W, 0.75 * FRAME_W],
+    )
+    t.setStyle(
+        TableStyle(
+            [
+                ("VALIGN", (0, 0), (-1, -1), "TOP"),
+                ("LINEBELOW", (0, 0), (-1, -1), 0.25, colors.lightgrey),
+            ]
+        )
+    )
+    return t
+
+
+def _verdict_shade(verdict: str) -> Any:
+    return (
+        FAIL
+        if verdict == "fail"
+        else WARN
+        if verdict in ("incomplete", "marginal", "inconclusive", "not_measured")
+        else None
+    )
+
+
+def _scope(rep: LotReport, sha256: str) -> list[Any]:
+    m, lot, sw = rep.model, rep.lot, rep.software
+    return [
+        Paragraph(f"Qualification report: lot {escape(lot.lot_code)}", H1),
+        Paragraph(
+            escape(
+                f"IEC 62047-20 qualification of {lot.n_duts} DUTs of the {m.manufacturer} "
+                f"{m.part_number}, IEC category {m.iec_category} (Table 1)."
+            ),
+            BODY,
+        ),
+        Spacer(1, 4),
+        _kv(
+            [
+                (
+                    "Lot",
+                    f"{lot.lot_code} (id {lot.lot_id}), size {_fmt(lot.size)}, "
+                    f"manufactured {_fmt(lot.manufactured_on)}, received {_fmt(lot.received_on)}",
+                ),
+                (
+                    "Model",
+                    f"{m.manufacturer} {m.part_number} (id {m.model_id}), output "
+                    f"{m.output_kind}{', ratiometric' if m.ratiometric else ''}; {m.notes}",
+                ),
+                ("IEC category", f"{m.iec_category} (IEC 62047-20 Table 1)"),
+                ("Decision rule", f"{rep.decision_rule}: {rep.decision_rule_text}"),
+                ("Generated", f"{_fmt(rep.generated_at)} by {rep.generated_by}"),
+                (
+                    "Software",
+                    f"gyroqual {sw.gyroqual_version}; analysis algorithm "
+                    f"{sw.algorithm_version}; results computed by algorithm versions "
+                    f"{_fmt(sw.result_algorithm_versions) or '-'}",
+                ),
+                ("Report SHA-256", Paragraph(escape(sha256), MONO)),
+                (
+                    "Of what",
+                    "SHA-256 of the report's JSON content: every key of the attached "
+                    "report.json but sha256, as UTF-8 JSON with sorted keys and no spaces "
+                    "(the same document as GET /api/v1/lots/{id}/report.json)",
+                ),
+            ]
+        ),
+    ]
+
+
+def _dispositions(rep: LotReport) -> list[Any]:
+    st = rep.statistics
+    out: list[Any] = [Paragraph("Dispositions", H2)]
+    out.append(
+        Paragraph(
+            escape(
+                f"{st.n_duts} DUTs (golden units excluded: {st.n_golden}): {st.n_pass} pass, "
+                f"{st.n_fail} fail, {st.n_incomplete} incomplete; first-pass yield "
+                f"{_pct(st.first_pass_yield)}, final yield {_pct(st.final_yield)}."
+            ),
+            BODY,
+        )
+    )
+    rows, shade = [], []
+    for d in rep.duts:
+        failing = [v.item for v in d.verdicts if v.verdict == "fail"]
+        rows.append(
+            [
+                d.serial_number,
+                "golden" if d.golden else "",
+                d.verdict,
+                ", ".join(failing),
+                _short(d.reasons),
+            ]
+        )
+        shade.append(_verdict_shade(d.verdict))
+    out.append(
+        _table(
+            ["DUT", "", "verdict", "failing items", "reasons"],
+            rows,
+            [0.11, 0.06, 0.08, 0.12, 0.63],
+            shade=shade,
+        )
+    )
+    return out
+
+
+def _short(reasons: Sequence[str], n: int = 3) -> str:
+    """The first ``n`` reasons; the DUT's section lists them all."""
+    if len(reasons) <= n:
+        return "; ".join(reasons) or "-"
+    return "; ".join(reasons[:n]) + f"; and {len(reasons) - n} more (see the DUT's section)"
+
+
+def _pct(v: float | None) -> str:
+    return "-" if v is None else f"{100 * v:.1f} %"
+
+
+def _limits(rep: LotReport) -> list[Any]:
+    rows = [
+        [
+            lim.item,
+            lim.name,
+            lim.min,
+            lim.typ,
+            lim.max,
+            lim.unit,
+            f"{lim.definition or '(IEC)'}: {lim.definition_text}",
+            lim.version,
+            lim.effective_from,
+            lim.note,
+        ]
+        for lim in rep.limits
+    ]
+    return [
+        Paragraph("Datasheet limits (current versions)", H2),
+        _table(
+            ["item", "name", "min", "typ", "max", "unit", "definition", "ver.", "from", "source"],
+            rows,
+            [0.05, 0.13, 0.06, 0.06, 0.06, 0.07, 0.25, 0.04, 0.08, 0.20],
+        ),
+    ]
+
+
+def _plans(rep: LotReport) -> list[Any]:
+    out: list[Any] = [Paragraph("Test plan and specified conditions (Tables 5 to 8)", H2)]
+    for p in rep.plans:
+        out.append(
+            Paragraph(
+                escape(
+                    f"Campaign {p.campaign_code} ({p.campaign_status}): plan {p.plan_name!r} "
+                    f"v{p.plan_version} (id {p.plan_id})"
+                ),
+                H3,
+            )
+        )
+        rows = [
+            [
+                m.ordinal,
+                m.kind,
+                m.label,
+                m.repeats,
+                "; ".join(
+                    f"{c.name} = {_fmt(c.value)}{' ' + c.unit if c.unit else ''}"
+                    for c in m.conditions
+                )
+                or "-",
+            ]
+            for m in p.measurements
+        ]
+        out.append(
+            _table(
+                ["#", "kind", "measurement", "rep.", "specified conditions"],
+                rows,
+                [0.04, 0.11, 0.22, 0.05, 0.58],
+            )
+        )
+    return out
+
+
+def _equipment(rep: LotReport) -> list[Any]:
+    rows, shade = [], []
+    for e in rep.equipment:
+        flag = f"PAST DUE for runs {_fmt(e.past_due_run_ids)}" if e.past_due_run_ids else "-"
+        if e.past_due_on_report_date:
+            flag += " (past due on the report date)"
+        rows.append(
+            [
+                e.station or "-",
+                e.kind,
+                f"{e.manufacturer} {e.model}",
+                e.serial_number,
+                e.calibration_certificate,
+                e.calibrated_on,
+                e.calibration_due_on,
+                len(e.run_ids),
+                flag,
+            ]
+        )
+        shade.append(FAIL if e.past_due_run_ids else None)
+    return [
+        Paragraph("Stations and equipment (Annex A)", H2),
+        Paragraph(
+            "A run recorded with an instrument past its calibration due date is "
+            "accepted and flagged; the flags are listed here and with the raw files.",
+            BODY,
+        ),
+        _table(
+            [
+                "station",
+                "kind",
+                "instrument",
+                "s/n",
+                "certificate",
+                "calibrated",
+                "due",
+                "runs",
+                "flag",
+            ],
+            rows,
+            [0.08, 0.12, 0.16, 0.09, 0.10, 0.08, 0.08, 0.05, 0.24],
+            shade=shade,
+        ),
+    ]
+
+
+def _statistics(rep: LotReport) -> list[Any]:
+    rows = [
+        [
+            i.item,
+            i.name,
+            i.unit,
+            i.n,
+            i.mean,
+            i.std,
+            i.min,
+            i.max,
+            i.lower,
+            i.upper,
+            i.cpk,
+            i.cpk_note,
+            f"{i.worst_dut or '-'} ({_fmt(i.worst_value)})",
+        ]
+        for i in rep.statistics.items
+    ]
+    return [
+        Paragraph("Lot statistics", H2),
+        Paragraph(
+            "Over the non-golden DUTs, in the limit's unit; std with n - 1; Cpk from "
+            "the limits (one-sided when one is given); worst DUT: nearest a limit.",
+            BODY,
+        ),
+        _table(
+            [
+                "item",
+                "name",
+                "unit",
+                "n",
+                "mean",
+                "std",
+                "min",
+                "max",
+                "LSL",
+                "USL",
+                "Cpk",
+                "Cpk note",
+                "worst DUT",
+            ],
+            rows,
+            [0.05, 0.13, 0.07, 0.03, 0.07, 0.07, 0.07, 0.07, 0.06, 0.06, 0.06, 0.11, 0.15],
+        ),
+    ]
+
+
+def _dut(d: ReportDut) -> list[Any]:
+    out: list[Any] = [
+        Paragraph(
+            escape(f"DUT {d.serial_number}: {d.verdict}{' (golden unit)' if d.golden else ''}"), H3
+        ),
+    ]
+    if d.reasons:
+        out.append(Paragraph(escape("Reasons: " + "; ".join(d.reasons)), BODY))
+    if d.warnings:
+        out.append(Paragraph(escape("Warnings: " + "; ".join(d.warnings)), BODY))
+    if d.verdicts:
+        rows = [
+            [
+                v.item,
+                v.name,
+                v.verdict,
+                v.value,
+                v.expanded_uncertainty,
+                v.lower,
+                v.upper,
+                v.unit,
+                f"{v.limit_version or '-'}{' ' + v.definition if v.definition else ''}",
+                v.result_id,
+                v.reason,
+            ]
+            for v in d.verdicts
+        ]
+        out.append(
+            _table(
+                [
+                    "item",
+                    "name",
+                    "verdict",
+                    "value",
+                    "U (k=2)",
+                    "lower",
+                    "upper",
+                    "unit",
+                    "limit v.",
+                    "result",
+                    "reason",
+                ],
+                rows,
+                [0.05, 0.12, 0.07, 0.07, 0.07, 0.06, 0.06, 0.07, 0.08, 0.05, 0.30],
+                shade=[_verdict_shade(v.verdict) for v in d.verdicts],
+            )
+        )
+    if d.results:
+        out.append(Spacer(1, 3))
+        rows = [
+            [
+                r.item,
+                r.key + (f" ({r.qualifier})" if r.qualifier else ""),
+                r.clause,
+                r.value,
+                r.unit,
+                r.uncertainty,
+                r.status + (f": {r.reason}" if r.reason else ""),
+                r.algorithm_version,
+                r.version,
+                r.result_id,
+                _fmt(r.run_ids) or "DUT-level",
+            ]
+            for r in d.results
+        ]
+        out.append(
+            _table(
+                [
+                    "item",
+                    "result",
+                    "clause",
+                    "value",
+                    "unit",
+                    "u",
+                    "status",
+                    "alg.",
+                    "ver.",
+                    "id",
+                    "runs",
+                ],
+                rows,
+                [0.05, 0.21, 0.08, 0.08, 0.09, 0.07, 0.17, 0.04, 0.04, 0.05, 0.12],
+            )
+        )
+    else:
+        out.append(Paragraph("No analysed run.", BODY))
+    return out
+
+
+def _figure_cell(png: bytes, caption: str, width: float) -> list[Any]:
+    return [
+        Image(io.BytesIO(png), width=width, height=width * FIG_H_IN / FIG_W_IN),
+        Paragraph(escape(caption), CELL),
+        Spacer(1, 6),
+    ]
+
+
+def _figures(rep: LotReport) -> list[Any]:
+    """The lot and run figures a page wide; the per-item distributions two to a row."""
+    out: list[Any] = [Paragraph("Figures", H2)]
+    grid: list[list[Any]] = []
+    for f in rep.figures:
+        caption = f"{f.title}. Source: {f.source}."
+        if f.key.startswith("distribution_"):
+            png = render_png(f.figure, width_in=4.2, height_in=4.2 * FIG_H_IN / FIG_W_IN, dpi=150)
+            grid.append(_figure_cell(png, caption, FRAME_W / 2 - 4))
+            continue
+        png = render_png(f.figure, width_in=FIG_W_IN, height_in=FIG_H_IN)
+        out.append(KeepTogether(_figure_cell(png, caption, FRAME_W)))
+    if grid:
+        out.append(Paragraph("Distributions of the judged values over the lot", H3))
+        rows = [grid[i : i + 2] + [[]] * (2 - len(grid[i : i + 2])) for i in range(0, len(grid), 2)]
+        t = Table(rows, colWidths=[FRAME_W / 2, FRAME_W / 2])
+        t.setStyle(TableStyle([("VALIGN", (0, 0), (-1, -1), "TOP")]))
+        out.append(t)
+    return out
+
+
+def _raw_files(rep: LotReport) -> list[Any]:
+    rows, shade = [], []
+    for r in rep.runs:
+        rows.append(
+            [
+                r.run_id,
+                r.dut,
+                f"{r.kind} #{r.attempt}, {r.status}",
+                "yes" if r.used_for_verdict else "no",
+                r.recorded_at,
+                f"{r.filename} ({r.size_bytes} B)",
+                r.sha256,
+                "; ".join(r.flags) or "-",
+            ]
+        )
+        shade.append(FAIL if r.flags else None)
+    return [
+        Paragraph("Raw files", H2),
+        Paragraph(
+            "Every run of the lot's DUTs, stored verbatim under its SHA-256; "
+            "'verdict' says whether the run is the attempt the verdicts use.",
+            BODY,
+        ),
+        _table(
+            ["run", "DUT", "kind, status", "verdict", "recorded", "file", "SHA-256", "flags"],
+            rows,
+            [0.04, 0.07, 0.10, 0.045, 0.08, 0.11, 0.41, 0.145],
+            shade=shade,
+            mono=(6,),
+        ),
+    ]
+
+
+#: The name of the JSON document attached to the PDF.
+ATTACHMENT = "report.json"
+
+
+def render_pdf(report: LotReport, *, document: Mapping[str, Any]) -> bytes:
+    """The report as PDF bytes, with ``document`` (its JSON,
+    :func:`~gyroqual.domain.reports.service.report_document`) attached as
+    :data:`ATTACHMENT` and the document's ``sha256`` in every page footer, so that the PDF
+    alone carries the content its hash is of."""
+    sha256 = str(document["sha256"])
+    buf = io.BytesIO()
+    title = f"Qualification report {report.lot.lot_code}"
+
+    def footer(canvas: Any, doc: Any) -> None:
+        canvas.saveState()
+        canvas.setFont("Helvetica", 6.5)
+        canvas.drawString(MARGIN, 8 * mm, f"{title} - generated {_fmt(report.generated_at)}")
+        canvas.drawRightString(PAGE_W - MARGIN, 8 * mm, f"page {doc.page}")
+        canvas.setFont("Courier", 6)
+        canvas.drawString(MARGIN, 5 * mm, f"report SHA-256 {sha256}")
+        canvas.restoreState()
+
+    doc = SimpleDocTemplate(
+        buf,
+        pagesize=A4,
+        leftMargin=MARGIN,
+        rightMargin=MARGIN,
+        topMargin=MARGIN,
+        bottomMargin=16 * mm,
+        title=title,
+        author=report.generated_by,
+        subject=f"IEC 62047-20 lot qualification, SHA-256 {sha256}",
+        creator=f"gyroqual {report.software.gyroqual_version}",
+    )
+    story: list[Any] = []
+    story += _scope(report, sha256)
+    story += _dispositions(report)
+    story += _limits(report)
+    story += _plans(report)
+    story += _equipment(report)
+    story += _statistics(report)
+    story.append(PageBreak())
+    story.append(Paragraph("Results and verdicts per DUT", H2))
+    for d in report.duts:
+        story += _dut(d)
+    story.append(PageBreak())
+    story += _figures(report)
+    story.append(PageBreak())
+    story += _raw_files(report)
+    doc.build(story, onFirstPage=footer, onLaterPages=footer)
+    writer = PdfWriter(clone_from=PdfReader(io.BytesIO(buf.getvalue())))
+    writer.add_attachment(ATTACHMENT, json.dumps(document, indent=1).encode("utf-8"))
+    out = io.BytesIO()
+    writer.write(out)
+    return out.getvalue()

@@ -1,0 +1,743 @@
+"""The content of a lot's qualification report (issue 6 "Qualification report").
+
+:func:`lot_report` gathers, from the stored records and without changing any of them:
+
+- the lot, its model and IEC category (Table 1) and the ISO 14253-1 decision rule;
+- the current datasheet limits with their version and definition;
+- the plans of the lot's campaigns with the specified conditions of each measurement
+  (Tables 5 to 8), each with its unit (taken from the condition's name);
+- the stations and equipment the runs were recorded with, their calibration certificate and
+  dates, and the runs recorded while an instrument was past its calibration due date
+  (Annex A: accepted and flagged);
+- per DUT the current results of its latest valid attempts and its DUT-level results (item,
+  clause, value, unit, uncertainty, algorithm version, result version, runs) and its item
+  and DUT verdicts with their reasons;
+- the lot statistics (counts, yields, per item n, mean, std, Cpk, worst DUT);
+- figures drawn from the engine's figure data (:mod:`gyroqual.domain.figures`): the lot's
+  Allan overlay, per-item distributions and the figures of the runs behind each fail;
+- every raw file with its SHA-256, the software and algorithm versions, generated at / by.
+
+:func:`report_document` is the JSON of that content plus ``sha256``, the SHA-256 of the
+canonical JSON (:func:`canonical_json`) of everything else; the PDF prints that hash.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, is_dataclass
+from datetime import UTC, date, datetime
+from typing import Any
+
+from sqlalchemy.orm import Session
+
+from gyroqual import __version__
+from gyroqual.analysis.procedures import ALGORITHM_VERSION
+from gyroqual.domain.actor import actor_of
+from gyroqual.domain.analysis.judging import (
+    chosen_runs,
+    judged_dut,
+    lot_summary_service,
+)
+from gyroqual.domain.catalogue.items import definitions, get_item
+from gyroqual.domain.errors import NotFound
+from gyroqual.domain.figures.builders import Figure, item_distribution_figure
+from gyroqual.domain.figures.service import figures_for_run, lot_allan_overlay
+from gyroqual.domain.verdicts import DecisionRule
+from gyroqual.persistence.models import Dut, Run
+from gyroqual.persistence.repositories import campaigns as campaigns_repo
+from gyroqual.persistence.repositories import datasheet_limits as limits_repo
+from gyroqual.persistence.repositories import duts as duts_repo
+from gyroqual.persistence.repositories import equipment as equipment_repo
+from gyroqual.persistence.repositories import gyro_models as models_repo
+from gyroqual.persistence.repositories import lots as lots_repo
+from gyroqual.persistence.repositories import plans as plans_repo
+from gyroqual.persistence.repositories import results as results_repo
+from gyroqual.persistence.repositories import runs as runs_repo
+from gyroqual.persistence.repositories import stations as stations_repo
+
+REPORT_SCHEMA = "gyroqual.lot-report/1"
+
+#: What each decision rule means (ISO 14253-1), printed with the verdicts.
+DECISION_RULE_TEXT: dict[str, str] = {
+    "simple": "simple acceptance (ISO 14253-1): a value passes when it lies within the "
+    "datasheet limits; the measurement uncertainty is stated but not subtracted",
+    "guarded": "guarded acceptance (ISO 14253-1): a value passes only when the value "
+    "+/- its expanded uncertainty (k = 2) lies within the datasheet limits",
+}
+
+#: Units of the specified conditions (Tables 5 to 8), read from the end of their names.
+_CONDITION_UNITS: tuple[tuple[str, str], ...] = (
+    ("_degc_per_min", "degC/min"),
+    ("_dps", "deg/s"),
+    ("_degc", "degC"),
+    ("_hz", "Hz"),
+    ("_deg", "deg"),
+    ("_pct", "%"),
+    ("_kpa", "kPa"),
+    ("_v", "V"),
+    ("_s", "s"),
+)
+
+#: Figures of the runs behind failing items: at most this many runs per failing DUT.
+MAX_FAIL_RUNS_PER_DUT = 3
+
+
+def condition_unit(name: str) -> str:
+    """The unit of a specified condition from its name (``settle_time_s`` -> ``s``)."""
+    for suffix, unit in _CONDITION_UNITS:
+        if name.endswith(suffix):
+            return unit
+    return ""
+
+
+# --- the content ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ReportLot:
+    lot_id: int
+    lot_code: str
+    size: int | None
+    manufactured_on: date | None
+    received_on: date | None
+    n_duts: int
+
+
+@dataclass(frozen=True)
+class ReportModel:
+    model_id: int
+    manufacturer: str
+    part_number: str
+    iec_category: int
+    output_kind: str
+    ratiometric: bool
+    notes: str
+
+
+@dataclass(frozen=True)
+class ReportLimit:
+    limit_id: int
+    item: str
+    name: str
+    min: float | None
+    typ: float | None
+    max: float | None
+    unit: str
+    definition: str | None
+    definition_text: str
+    version: int
+    effective_from: date
+    note: str
+
+
+@dataclass(frozen=True)
+class ReportCondition:
+    name: str
+    value: Any
+    unit: str
+
+
+@dataclass(frozen=True)
+class ReportMeasurement:
+    plan_measurement_id: int
+    ordinal: int
+    kind: str
+    label: str
+    repeats: int
+    conditions: tuple[ReportCondition, ...]
+
+
+@dataclass(frozen=True)
+class ReportPlan:
+    campaign_id: int
+    campaign_code: str
+    campaign_status: str
+    plan_id: int
+    plan_name: str
+    plan_version: int
+    measurements: tuple[ReportMeasurement, ...]
+
+
+@dataclass(frozen=True)
+class ReportEquipment:
+    equipment_id: int
+    station: str | None
+    kind: str
+    manufacturer: str
+    model: str
+    serial_number: str
+    calibration_certificate: str | None
+    calibrated_on: date | None
+    calibration_due_on: date | None
+    past_due_on_report_date: bool
+    run_ids: tuple[int, ...]
+    """The lot's runs recorded with this instrument."""
+    past_due_run_ids: tuple[int, ...]
+    """Those recorded while its calibration was past due (Annex A flag)."""
+
+
+@dataclass(frozen=True)
+class ReportRun:
+    run_id: int
+    dut: str
+    kind: str
+    attempt: int
+    status: str
+    station: str | None
+    filename: str
+    format: str
+    size_bytes: int
+    sha256: str
+    recorded_at: datetime
+    equipment_ids: tuple[int, ...]
+    flags: tuple[str, ...]
+    used_for_verdict: bool
+
+
+@dataclass(frozen=True)
+class ReportResult:
+    result_id: int
+    key: str
+    item: str
+    clause: str
+    qualifier: str
+    value: float | None
+    unit: str
+    uncertainty: float | None
+    status: str
+    reason: str | None
+    algorithm_version: str
+    version: int
+    run_ids: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class ReportVerdict:
+    item: str
+    name: str
+    verdict: str
+    reason: str
+    value: float | None
+    unit: str | None
+    expanded_uncertainty: float | None
+    lower: float | None
+    upper: float | None
+    limit_id: int | None
+    limit_version: int | None
+    definition: str | None
+    result_id: int | None
+
+
+@dataclass(frozen=True)
+class ReportDut:
+    dut_id: int
+    serial_number: str
+    golden: bool
+    input_axis: str
+    verdict: str
+    reasons: tuple[str, ...]
+    warnings: tuple[str, ...]
+    verdicts: tuple[ReportVerdict, ...]
+    results: tuple[ReportResult, ...]
+
+
+@dataclass(frozen=True)
+class ReportItemStatistics:
+    item: str
+    name: str
+    unit: str
+    n: int
+    mean: float | None
+    std: float | None
+    min: float | None
+    max: float | None
+    cpk: float | None
+    cpk_note: str
+    worst_dut: str | None
+    worst_value: float | None
+    lower: float | None
+    upper: float | None
+
+
+@dataclass(frozen=True)
+class ReportStatistics:
+    n_duts: int
+    n_golden: int
+    n_pass: int
+    n_fail: int
+    n_incomplete: int
+    first_pass_yield: float | None
+    final_yield: float | None
+    items: tuple[ReportItemStatistics, ...]
+
+
+@dataclass(frozen=True)
+class ReportFigure:
+    key: str
+    title: str
+    source: str
+    figure: Figure
+
+
+@dataclass(frozen=True)
+class ReportSoftware:
+    gyroqual_version: str
+    algorithm_version: str
+    """The version the analysis engine runs now."""
+    result_algorithm_versions: tuple[str, ...]
+    """The versions that computed the reported results."""
+
+
+@dataclass(frozen=True)
+class LotReport:
+    """Everything a lot's qualification report states (see module doc)."""
+
+    schema: str
+    lot: ReportLot
+    model: ReportModel
+    decision_rule: str
+    decision_rule_text: str
+    limits: tuple[ReportLimit, ...]
+    plans: tuple[ReportPlan, ...]
+    equipment: tuple[ReportEquipment, ...]
+    runs: tuple[ReportRun, ...]
+    duts: tuple[ReportDut, ...]
+    statistics: ReportStatistics
+    figures: tuple[ReportFigure, ...]
+    software: ReportSoftware
+    generated_at: datetime
+    generated_by: str
+
+
+# --- building it ----------------------------------------------------------------------------
+
+
+def _item_name(code: str) -> str:
+    item = get_item(code)
+    return item.name if item else ""
+
+
+def _definition_text(item: str, definition: str | None) -> str:
+    if not definition:
+        return "the item as IEC 62047-20 defines it"
+    for d in definitions(item):
+        if d.definition == definition:
+            return d.description
+    return "unknown definition"
+
+
+def _plans(session: Session, lot_id: int) -> tuple[ReportPlan, ...]:
+    campaigns, _ = campaigns_repo.list_all(session, lot_id=lot_id, limit=100_000)
+    out = []
+    for c in sorted(campaigns, key=lambda c: c.id):
+        plan = plans_repo.get(session, c.plan_id)
+        if plan is None:
+            continue
+        out.append(
+            ReportPlan(
+                campaign_id=c.id,
+                campaign_code=c.code,
+                campaign_status=c.status,
+                plan_id=plan.id,
+                plan_name=plan.name,
+                plan_version=plan.version,
+                measurements=tuple(
+                    ReportMeasurement(
+                        plan_measurement_id=m.id,
+                        ordinal=m.ordinal,
+                        kind=m.kind,
+                        label=m.label,
+                        repeats=m.repeats,
+                        conditions=tuple(
+                            ReportCondition(k, v, condition_unit(k))
+                            for k, v in sorted((m.conditions or {}).items())
+                        ),
+                    )
+                    for m in plan.measurements
+                ),
+            )
+        )
+    return tuple(out)
+
+
+def _run_ids_of(row_run_id: int | None, inputs: Mapping[str, Any] | None) -> tuple[int, ...]:
+    if row_run_id is not None:
+        return (row_run_id,)
+    sources = (inputs or {}).get("sources") or []
+    return tuple(sorted({int(s["run_id"]) for s in sources if s.get("run_id")}))
+
+
+@dataclass
+class _DutRecords:
+    dut: Dut
+    runs: Sequence[Run]
+    chosen: set[int]
+
+
+def _dut_report(session: Session, rec: _DutRecords, rule: DecisionRule) -> ReportDut:
+    verdict, judged = judged_dut(session=session, dut_id=rec.dut.id, rule=rule)
+    rows = [
+        r
+        for r in results_repo.current_for_dut(session, dut_id=rec.dut.id)
+        if r.run_id is None or r.run_id in rec.chosen
+    ]
+    results = tuple(
+        ReportResult(
+            result_id=r.id,
+            key=r.key,
+            item=r.item,
+            clause=r.clause,
+            qualifier=r.qualifier,
+            value=r.value,
+            unit=r.unit,
+            uncertainty=r.uncertainty,
+            status=r.status,
+            reason=r.reason,
+            algorithm_version=r.algorithm_version,
+            version=r.version,
+            run_ids=_run_ids_of(r.run_id, r.inputs),
+        )
+        for r in sorted(rows, key=lambda r: (_item_key(r.item), r.key, r.qualifier, r.id))
+    )
+    verdicts = tuple(
+        ReportVerdict(
+            item=v.item,
+            name=_item_name(v.item),
+            verdict=v.verdict,
+            reason=v.reason,
+            value=v.value,
+            unit=v.unit,
+            expanded_uncertainty=v.expanded_uncertainty,
+            lower=v.lower,
+            upper=v.upper,
+            limit_id=v.limit_id,
+            limit_version=v.limit_version,
+            definition=v.definition,
+            result_id=judged[v.result_index].id if v.result_index is not None else None,
+        )
+        for v in sorted(verdict.items, key=lambda v: _item_key(v.item))
+    )
+    return ReportDut(
+        dut_id=rec.dut.id,
+        serial_number=rec.dut.serial_number,
+        golden=bool(rec.dut.golden),
+        input_axis=rec.dut.input_axis,
+        verdict=verdict.verdict,
+        reasons=verdict.reasons,
+        warnings=verdict.warnings,
+        verdicts=verdicts,
+        results=results,
+    )
+
+
+def _item_key(code: str) -> tuple[int, ...]:
+    return tuple(int(p) for p in code.split(".") if p.isdigit())
+
+
+def _runs_and_equipment(
+    session: Session, records: Sequence[_DutRecords], today: date
+) -> tuple[tuple[ReportRun, ...], tuple[ReportEquipment, ...]]:
+    stations: dict[int, str] = {}
+
+    def station_name(station_id: int | None) -> str | None:
+        if station_id is None:
+            return None
+        if station_id not in stations:
+            st = stations_repo.get(session, station_id)
+            stations[station_id] = st.name if st else f"station {station_id}"
+        return stations[station_id]
+
+    runs: list[ReportRun] = []
+    used: dict[int, list[int]] = {}
+    past_due: dict[int, list[int]] = {}
+    for rec in records:
+        for run in sorted(rec.runs, key=lambda r: r.id):
+            links = runs_repo.equipment_of(session, run.id)
+            for link in links:
+                used.setdefault(link.equipment_id, []).append(run.id)
+                if link.past_due:
+                    past_due.setdefault(link.equipment_id, []).append(run.id)
+            flags = tuple(
+                f"{f.get('code', 'flag')}: {f.get('kind', '')} s/n {f.get('serial_number', '')}"
+                f" (calibration due {f.get('calibration_due_on')})"
+                for f in (run.equipment_flags or [])
+            )
+            runs.append(
+                ReportRun(
+                    run_id=run.id,
+                    dut=rec.dut.serial_number,
+                    kind=run.kind,
+                    attempt=run.attempt,
+                    status=run.status,
+                    station=station_name(run.station_id),
+                    filename=run.filename,
+                    format=run.format,
+                    size_bytes=int(run.size_bytes),
+                    sha256=run.sha256,
+                    recorded_at=run.created_at,
+                    equipment_ids=tuple(link.equipment_id for link in links),
+                    flags=flags,
+                    used_for_verdict=run.id in rec.chosen,
+                )
+            )
+    equipment = []
+    for eid in sorted(used):
+        e = equipment_repo.get(session, eid)
+        if e is None:
+            continue
+        equipment.append(
+            ReportEquipment(
+                equipment_id=e.id,
+                station=station_name(e.station_id),
+                kind=e.kind,
+                manufacturer=e.manufacturer,
+                model=e.model,
+                serial_number=e.serial_number,
+                calibration_certificate=e.calibration_certificate,
+                calibrated_on=e.calibrated_on,
+                calibration_due_on=e.calibration_due_on,
+                past_due_on_report_date=e.is_calibration_due(today),
+                run_ids=tuple(used[eid]),
+                past_due_run_ids=tuple(past_due.get(eid, ())),
+            )
+        )
+    return tuple(runs), tuple(equipment)
+
+
+def _statistics(
+    session: Session, lot_id: int, rule: DecisionRule, serial: Mapping[int, str]
+) -> ReportStatistics:
+    s = lot_summary_service(session=session, lot_id=lot_id, rule=rule)
+    items = tuple(
+        ReportItemStatistics(
+            item=st.item,
+            name=_item_name(st.item),
+            unit=st.unit,
+            n=st.n,
+            mean=st.mean,
+            std=st.std,
+            min=st.min,
+            max=st.max,
+            cpk=st.cpk,
+            cpk_note=st.cpk_note,
+            worst_dut=serial.get(st.worst_dut) if isinstance(st.worst_dut, int) else None,
+            worst_value=st.worst_value,
+            lower=st.lower,
+            upper=st.upper,
+        )
+        for st in sorted(s.items.values(), key=lambda st: _item_key(st.item))
+    )
+    return ReportStatistics(
+        n_duts=s.n_duts,
+        n_golden=s.n_golden,
+        n_pass=s.n_pass,
+        n_fail=s.n_fail,
+        n_incomplete=s.n_incomplete,
+        first_pass_yield=s.first_pass_yield,
+        final_yield=s.final_yield,
+        items=items,
+    )
+
+
+def _figures(session: Session, lot_id: int, duts: Sequence[ReportDut]) -> tuple[ReportFigure, ...]:
+    out: list[ReportFigure] = []
+    overlay = lot_allan_overlay(session=session, lot_id=lot_id)
+    if overlay is not None:
+        out.append(
+            ReportFigure(
+                "lot_allan",
+                "Allan deviation of the lot (IEC 62047-20 5.4.5)",
+                f"lot {lot_id}: latest analysed static run of each DUT",
+                overlay,
+            )
+        )
+    # per item: the judged value of each non-golden DUT in the limit's unit
+    per_item: dict[str, list[ReportVerdict]] = {}
+    labels: dict[int, str] = {}
+    for d in duts:
+        if d.golden:
+            continue
+        for v in d.verdicts:
+            if v.value is not None and v.verdict in ("pass", "marginal", "fail"):
+                per_item.setdefault(v.item, []).append(v)
+                labels[id(v)] = d.serial_number
+    for item in sorted(per_item, key=_item_key):
+        vs = per_item[item]
+        out.append(
+            ReportFigure(
+                f"distribution_{item}",
+                f"{item} {_item_name(item)} over the lot",
+                "judged values of the DUTs' current verdicts",
+                item_distribution_figure(
+                    item,
+                    [(labels[id(v)], float(v.value or 0.0)) for v in vs],
+                    unit=vs[0].unit or "",
+                    lower=vs[0].lower,
+                    upper=vs[0].upper,
+                ),
+            )
+        )
+    for d in duts:
+        if d.verdict != "fail":
+            continue
+        failing = {v.result_id for v in d.verdicts if v.verdict == "fail"}
+        run_ids: list[int] = []
+        for r in d.results:
+            if r.result_id in failing:
+                run_ids += [i for i in r.run_ids if i not in run_ids]
+        for run_id in run_ids[:MAX_FAIL_RUNS_PER_DUT]:
+            items = ", ".join(
+                sorted({v.item for v in d.verdicts if v.verdict == "fail"}, key=_item_key)
+            )
+            for name, fig in figures_for_run(session=session, run_id=run_id).items():
+                out.append(
+                    ReportFigure(
+                        f"dut_{d.serial_number}_run_{run_id}_{name}",
+                        f"{d.serial_number} (fails {items}): run {run_id} {name}",
+                        f"run {run_id}, current analysis",
+                        fig,
+                    )
+                )
+    return tuple(out)
+
+
+def lot_report(
+    *,
+    session: Session,
+    lot_id: int,
+    rule: DecisionRule = "simple",
+    generated_by: str | None = None,
+    now: datetime | None = None,
+) -> LotReport:
+    """The qualification report content of lot ``lot_id`` (see module doc); stores nothing.
+
+    ``generated_by`` defaults to the actor of the unit of work (:func:`actor_of`).
+
+    Raises
+    ------
+    NotFound
+        No such lot (or its model).
+    """
+    lot = lots_repo.get(session, lot_id)
+    if lot is None:
+        raise NotFound(f"lot {lot_id} not found", field="lot_id")
+    model = models_repo.get(session, lot.model_id)
+    if model is None:
+        raise NotFound(f"lot {lot_id}: model {lot.model_id} not found", field="lot_id")
+    at = now or datetime.now(UTC)
+    duts, _ = duts_repo.list_all(session, lot_id=lot_id, limit=100_000)
+    records = []
+    for d in duts:
+        dut_runs, _ = runs_repo.list_runs(session, dut_id=d.id, limit=100_000)
+        records.append(_DutRecords(d, dut_runs, {r.id for r in chosen_runs(dut_runs)}))
+    dut_reports = tuple(_dut_report(session, rec, rule) for rec in records)
+    report_runs, equipment = _runs_and_equipment(session, records, at.date())
+    limits = tuple(
+        ReportLimit(
+            limit_id=r.id,
+            item=r.item_code,
+            name=_item_name(r.item_code),
+            min=r.min,
+            typ=r.typ,
+            max=r.max,
+            unit=r.unit,
+            definition=r.definition,
+            definition_text=_definition_text(r.item_code, r.definition),
+            version=r.version,
+            effective_from=r.effective_from,
+            note=r.note,
+        )
+        for r in sorted(
+            limits_repo.list_for_model(session, model_id=model.id),
+            key=lambda r: _item_key(r.item_code),
+        )
+    )
+    versions = sorted({r.algorithm_version for d in dut_reports for r in d.results})
+    return LotReport(
+        schema=REPORT_SCHEMA,
+        lot=ReportLot(
+            lot_id=lot.id,
+            lot_code=lot.lot_code,
+            size=lot.size,
+            manufactured_on=lot.manufactured_on,
+            received_on=lot.received_on,
+            n_duts=len(duts),
+        ),
+        model=ReportModel(
+            model_id=model.id,
+            manufacturer=model.manufacturer,
+            part_number=model.part_number,
+            iec_category=model.iec_category,
+            output_kind=model.output_kind,
+            ratiometric=bool(model.ratiometric),
+            notes=model.notes,
+        ),
+        decision_rule=rule,
+        decision_rule_text=DECISION_RULE_TEXT[rule],
+        limits=limits,
+        plans=_plans(session, lot.id),
+        equipment=equipment,
+        runs=report_runs,
+        duts=dut_reports,
+        statistics=_statistics(session, lot.id, rule, {d.id: d.serial_number for d in duts}),
+        figures=_figures(session, lot.id, dut_reports),
+        software=ReportSoftware(
+            gyroqual_version=__version__,
+            algorithm_version=ALGORITHM_VERSION,
+            result_algorithm_versions=tuple(versions),
+        ),
+        generated_at=at,
+        generated_by=generated_by or actor_of(session).name,
+    )
+
+
+def find_lot_id(*, session: Session, lot_code: str) -> int:
+    """The id of the lot whose code is ``lot_code`` (any model).
+
+    Raises
+    ------
+    NotFound
+        No lot has that code, or several models have a lot of that code.
+    """
+    rows = lots_repo.by_code(session, lot_code)
+    if not rows:
+        raise NotFound(f"no lot {lot_code!r}", field="lot_code")
+    if len(rows) > 1:
+        raise NotFound(f"lot code {lot_code!r} names {len(rows)} lots", field="lot_code")
+    return rows[0].id
+
+
+# --- JSON and its hash ----------------------------------------------------------------------
+
+
+def _jsonable(obj: Any) -> Any:
+    if is_dataclass(obj) and not isinstance(obj, type):
+        return _jsonable(asdict(obj))
+    if isinstance(obj, Mapping):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, datetime):
+        return (obj if obj.tzinfo else obj.replace(tzinfo=UTC)).astimezone(UTC).isoformat()
+    if isinstance(obj, date):
+        return obj.isoformat()
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    return obj
+
+
+def canonical_json(content: Mapping[str, Any]) -> bytes:
+    """UTF-8 JSON with sorted keys and no spaces: the bytes the report's SHA-256 is of."""
+    return json.dumps(
+        content, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False
+    ).encode("utf-8")
+
+
+def report_document(report: LotReport) -> dict[str, Any]:
+    """The report as JSON: its content and ``sha256``, the SHA-256 of
+    :func:`canonical_json` of the content (every key but ``sha256``)."""
+    content: dict[str, Any] = _jsonable(report)
+    return {**content, "sha256": hashlib.sha256(canonical_json(content)).hexdigest()}
