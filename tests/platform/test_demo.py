@@ -29,11 +29,13 @@ from gyroqual.cli.demo_runs import (
     MISSING_RUN,
     STIM300_LOT,
 )
+from gyroqual.domain.analysis.disposition import lot_counts_service, lot_verdicts_service
 from gyroqual.domain.analysis.judging import dut_verdict, lot_summary_service
 from gyroqual.domain.catalogue import get_item
 from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.persistence.models import Lot, Run
 from gyroqual.persistence.repositories import duts as duts_repo
+from gyroqual.persistence.repositories import gyro_models as models_repo
 from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.settings import Settings, get_settings
 
@@ -96,9 +98,23 @@ def _check_lot(session: Session, lot: Lot) -> None:
         N_FAIL,
         N_INCOMPLETE,
     )
+    # the lots list and the lot review read the stored verdicts: they agree with the summary
+    model = models_repo.get(session, lot.model_id)
+    assert model is not None
+    counts = lot_counts_service(session=session, models={lot.id: model})[lot.id]
+    assert (counts.n_pass, counts.n_fail, counts.n_incomplete) == (N_PASS, N_FAIL, N_INCOMPLETE)
+    assert (counts.first_pass_yield, counts.final_yield) == (
+        summary.first_pass_yield,
+        summary.final_yield,
+    )
+    stored = {
+        d.dut.serial_number: d.disposition
+        for d in lot_verdicts_service(session=session, lot_id=lot.id, limit=100)[0]
+    }
     duts = {d.serial_number: d for d in duts_repo.list_all(session, lot_id=lot.id, limit=100)[0]}
     for serial, dut in duts.items():
         v = dut_verdict(session=session, dut_id=dut.id)
+        assert (stored[serial].verdict, stored[serial].reasons) == (v.verdict, v.reasons), serial
         failing = tuple(sorted((i.item for i in v.items if i.verdict == "fail"), key=_code))
         if serial in FAILING_ITEMS:
             assert v.verdict == "fail", (serial, v.reasons)

@@ -42,6 +42,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/lots/{lot_id}/verdicts": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Lot Verdicts
+         * @description A page of the lot's DUTs (by serial) with every current item verdict (value,
+         *     uncertainty, reason) and the DUT disposition with its reasons, from the stored verdicts.
+         */
+        get: operations["list_lot_verdicts"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/models/{model_id}/trend": {
         parameters: {
             query?: never;
@@ -1339,6 +1360,32 @@ export interface components {
              */
             effective_from?: string | null;
         };
+        /**
+         * LotCountsOut
+         * @description DUTs of the lot by disposition (golden units excluded, counted apart).
+         */
+        LotCountsOut: {
+            /**
+             * Pass
+             * @description DUTs that pass every item asked of them
+             */
+            pass: number;
+            /**
+             * Fail
+             * @description DUTs with an item that fails
+             */
+            fail: number;
+            /**
+             * Incomplete
+             * @description DUTs with a mandatory item not judged, none failing
+             */
+            incomplete: number;
+            /**
+             * Golden
+             * @description golden (reference) units, excluded from counts and yield
+             */
+            golden: number;
+        };
         /** LotCreate */
         LotCreate: {
             /** Model Id */
@@ -1354,6 +1401,74 @@ export interface components {
             manufactured_on?: string | null;
             /** Received On */
             received_on?: string | null;
+        };
+        /**
+         * LotDutVerdictsOut
+         * @description A DUT of the lot: its disposition with the reasons and its item verdicts.
+         */
+        LotDutVerdictsOut: {
+            /** Dut Id */
+            dut_id: number;
+            /** Serial Number */
+            serial_number: string;
+            /** Golden */
+            golden: boolean;
+            /**
+             * Verdict
+             * @description pass, fail or incomplete
+             */
+            verdict: string;
+            /** Reasons */
+            reasons: string[];
+            /** Warnings */
+            warnings: string[];
+            /** Items */
+            items: components["schemas"]["LotItemVerdictOut"][];
+        };
+        /**
+         * LotItemVerdictOut
+         * @description One current verdict of a DUT item, as stored (the limit's unit).
+         */
+        LotItemVerdictOut: {
+            /** Item */
+            item: string;
+            /**
+             * Verdict
+             * @description pass, marginal, fail, inconclusive or not_measured
+             */
+            verdict: string;
+            /** Reason */
+            reason: string;
+            /**
+             * Mandatory
+             * @description mandatory for the model's category
+             */
+            mandatory: boolean;
+            /**
+             * Value
+             * @description judged value in the limit's unit
+             */
+            value: number | null;
+            /** Unit */
+            unit: string | null;
+            /**
+             * Uncertainty
+             * @description standard uncertainty of value, same unit
+             */
+            uncertainty: number | null;
+            /**
+             * Expanded Uncertainty
+             * @description U (k = 2), guarded rule only
+             */
+            expanded_uncertainty: number | null;
+            /** Decision Rule */
+            decision_rule: string;
+            /** Result Id */
+            result_id: number | null;
+            /** Limit Id */
+            limit_id: number;
+            /** Limit Version */
+            limit_version: number;
         };
         /** LotOut */
         LotOut: {
@@ -1385,6 +1500,9 @@ export interface components {
             state: "none" | "planned" | "active" | "complete" | "closed";
             /** Dut Count */
             dut_count: number;
+            /** @description from the DUTs' current stored verdicts */
+            counts: components["schemas"]["LotCountsOut"];
+            yield_pct: components["schemas"]["LotYieldOut"];
         };
         /** LotSummaryResponse */
         LotSummaryResponse: {
@@ -1416,6 +1534,41 @@ export interface components {
             /** Lot Id */
             lot_id: number;
             statistics: components["schemas"]["ItemStatisticsOut"];
+        };
+        /** LotVerdictsPage */
+        LotVerdictsPage: {
+            /** Items */
+            items: components["schemas"]["LotDutVerdictsOut"][];
+            /**
+             * Total
+             * @description rows matching the filters, over all pages
+             */
+            total: number;
+            /** Limit */
+            limit: number;
+            /** Offset */
+            offset: number;
+            /**
+             * Mandatory
+             * @description measurable items mandatory for the category
+             */
+            mandatory: string[];
+        };
+        /**
+         * LotYieldOut
+         * @description Yield in % of the DUTs counted (golden excluded); None while the lot has no DUT.
+         */
+        LotYieldOut: {
+            /**
+             * First Pass
+             * @description % passing on their first attempts
+             */
+            first_pass: number | null;
+            /**
+             * Final
+             * @description % passing on their latest valid attempts
+             */
+            final: number | null;
         };
         /** MatrixCellLinks */
         MatrixCellLinks: {
@@ -2228,6 +2381,42 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["LotSummaryResponse"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    list_lot_verdicts: {
+        parameters: {
+            query?: {
+                /** @description page size */
+                limit?: number;
+                /** @description rows to skip */
+                offset?: number;
+            };
+            header?: never;
+            path: {
+                lot_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["LotVerdictsPage"];
                 };
             };
             /** @description Validation Error */

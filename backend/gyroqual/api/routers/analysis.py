@@ -11,7 +11,8 @@ from pydantic import BaseModel, Field
 from sqlalchemy import select
 
 from gyroqual.api.deps import SessionDep, SettingsDep
-from gyroqual.api.paging import TEXT_FILTER, IdPath
+from gyroqual.api.paging import TEXT_FILTER, IdPath, PageDep
+from gyroqual.domain.analysis.disposition import lot_verdicts_service
 from gyroqual.domain.analysis.judging import item_trend_service, lot_summary_service
 from gyroqual.domain.analysis.matrix import campaign_matrix, golden_trend, matrix_version
 from gyroqual.domain.analysis.schemas import (
@@ -21,6 +22,7 @@ from gyroqual.domain.analysis.schemas import (
     MatrixCellOut,
 )
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.pagination import Page
 from gyroqual.persistence.models import Dut, GyroModel, Lot, ResultRow
 
 router = APIRouter(tags=["analysis"])
@@ -55,6 +57,39 @@ class ModelTrendOut(BaseModel):
     golden: list[GoldenPointOut] = Field(description="golden units' results of the key in time")
 
 
+class LotItemVerdictOut(BaseModel):
+    """One current verdict of a DUT item, as stored (the limit's unit)."""
+
+    item: str
+    verdict: str = Field(description="pass, marginal, fail, inconclusive or not_measured")
+    reason: str
+    mandatory: bool = Field(description="mandatory for the model's category")
+    value: float | None = Field(description="judged value in the limit's unit")
+    unit: str | None
+    uncertainty: float | None = Field(description="standard uncertainty of value, same unit")
+    expanded_uncertainty: float | None = Field(description="U (k = 2), guarded rule only")
+    decision_rule: str
+    result_id: int | None
+    limit_id: int
+    limit_version: int
+
+
+class LotDutVerdictsOut(BaseModel):
+    """A DUT of the lot: its disposition with the reasons and its item verdicts."""
+
+    dut_id: int
+    serial_number: str
+    golden: bool
+    verdict: str = Field(description="pass, fail or incomplete")
+    reasons: list[str]
+    warnings: list[str]
+    items: list[LotItemVerdictOut]
+
+
+class LotVerdictsPage(Page[LotDutVerdictsOut]):
+    mandatory: list[str] = Field(description="measurable items mandatory for the category")
+
+
 class MatrixCellLinks(MatrixCellOut):
     run_url: str | None
     results_url: str | None
@@ -80,6 +115,49 @@ def get_lot_summary(
     out = LotSummaryOut.model_validate(summary)
     return LotSummaryResponse(
         **out.model_dump(), lot_id=lot_id, decision_rule=settings.decision_rule
+    )
+
+
+@router.get("/lots/{lot_id}/verdicts", operation_id="list_lot_verdicts")
+def list_lot_verdicts(session: SessionDep, lot_id: IdPath, paging: PageDep) -> LotVerdictsPage:
+    """A page of the lot's DUTs (by serial) with every current item verdict (value,
+    uncertainty, reason) and the DUT disposition with its reasons, from the stored verdicts."""
+    rows, total, mandatory = lot_verdicts_service(
+        session=session, lot_id=lot_id, limit=paging.limit, offset=paging.offset
+    )
+    return LotVerdictsPage(
+        items=[
+            LotDutVerdictsOut(
+                dut_id=r.dut.id,
+                serial_number=r.dut.serial_number,
+                golden=bool(r.dut.golden),
+                verdict=r.disposition.verdict,
+                reasons=list(r.disposition.reasons),
+                warnings=list(r.disposition.warnings),
+                items=[
+                    LotItemVerdictOut(
+                        item=i.row.item,
+                        verdict=i.row.verdict,
+                        reason=i.row.reason,
+                        mandatory=i.mandatory,
+                        value=i.row.value,
+                        unit=i.row.unit,
+                        uncertainty=i.uncertainty,
+                        expanded_uncertainty=i.row.expanded_uncertainty,
+                        decision_rule=i.row.decision_rule,
+                        result_id=i.row.result_id,
+                        limit_id=i.row.limit_id,
+                        limit_version=i.row.limit_version,
+                    )
+                    for i in r.items
+                ],
+            )
+            for r in rows
+        ],
+        total=total,
+        limit=paging.limit,
+        offset=paging.offset,
+        mandatory=list(mandatory),
     )
 
 

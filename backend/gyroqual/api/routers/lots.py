@@ -6,7 +6,7 @@ from datetime import date
 
 from fastapi import APIRouter, Query, status
 
-from gyroqual.api.deps import SessionDep
+from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import TEXT_FILTER, IdPath, IdQuery, PageDep
 from gyroqual.domain.duts import service as duts_service
 from gyroqual.domain.duts.schemas import DutFields, DutOut
@@ -20,6 +20,7 @@ router = APIRouter(prefix="/lots", tags=["lots"])
 @router.get("", operation_id="list_lots")
 def list_lots(
     session: SessionDep,
+    settings: SettingsDep,
     model_id: IdQuery = None,
     state: LotState | None = Query(default=None, description="status of the newest campaign"),
     received_from: date | None = None,
@@ -49,7 +50,13 @@ def list_lots(
         limit=limit,
         offset=offset,
     )
-    return LotPage(items=[LotOut.of(r) for r in rows], total=total, limit=limit, offset=offset)
+    counts = service.lot_counts(session=session, rows=rows, rule=settings.decision_rule)
+    return LotPage(
+        items=[LotOut.of(r, counts.get(r.lot.id)) for r in rows],
+        total=total,
+        limit=limit,
+        offset=offset,
+    )
 
 
 @router.post("", operation_id="create_lot", status_code=status.HTTP_201_CREATED)
@@ -58,8 +65,10 @@ def create_lot(session: SessionDep, body: LotCreate) -> LotOut:
 
 
 @router.get("/{lot_id}", operation_id="get_lot")
-def get_lot(session: SessionDep, lot_id: IdPath) -> LotOut:
-    return LotOut.of(service.get_lot(session=session, lot_id=lot_id))
+def get_lot(session: SessionDep, settings: SettingsDep, lot_id: IdPath) -> LotOut:
+    row = service.get_lot(session=session, lot_id=lot_id)
+    counts = service.lot_counts(session=session, rows=[row], rule=settings.decision_rule)
+    return LotOut.of(row, counts.get(lot_id))
 
 
 @router.get("/{lot_id}/duts", operation_id="list_lot_duts")

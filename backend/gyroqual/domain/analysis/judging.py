@@ -36,6 +36,7 @@ from gyroqual.domain.statistics import (
 from gyroqual.domain.verdicts import (
     DecisionRule,
     DutVerdict,
+    DutVerdictValue,
     ItemVerdict,
     Limit,
     LimitError,
@@ -149,12 +150,20 @@ def item_verdicts(
     attempts: Attempts = "latest",
 ) -> tuple[list[ItemVerdict], list[ResultRow]]:
     """The item verdicts of a DUT and the result rows they index (``result_index``)."""
+    current = results_repo.current_for_dut(session, dut_id=ctx.dut.id)
+    return judge_results(ctx, current, rule=rule, attempts=attempts)
+
+
+def judge_results(
+    ctx: _Context,
+    current: Sequence[ResultRow],
+    *,
+    rule: DecisionRule,
+    attempts: Attempts = "latest",
+) -> tuple[list[ItemVerdict], list[ResultRow]]:
+    """:func:`item_verdicts` over the DUT's current result rows, already read."""
     run_ids = {r.id for r in chosen_runs(ctx.runs, attempts) if not off_base(r)}
-    rows = [
-        r
-        for r in results_repo.current_for_dut(session, dut_id=ctx.dut.id)
-        if r.run_id is None or r.run_id in run_ids
-    ]
+    rows = [r for r in current if r.run_id is None or r.run_id in run_ids]
     results = [result_of(r) for r in rows]
     out: list[ItemVerdict] = []
     for lim_row in ctx.limits:
@@ -296,6 +305,37 @@ def lot_summary_service(
                 values.setdefault(v.item, []).append((dut.id, v.value))
                 limits.setdefault(v.item, ItemLimits(v.lower, v.upper, v.unit or ""))
     return lot_summary(outcomes, values, limits)
+
+
+def first_pass_verdicts(
+    *, session: Session, dut_ids: Sequence[int], rule: DecisionRule = "simple"
+) -> dict[int, DutVerdictValue]:
+    """The first-pass verdict (first analysed attempts) of several DUTs, reading their runs,
+    results and limits in a few queries for all of them (not per DUT)."""
+    duts = duts_repo.get_many(session, dut_ids)
+    if not duts:
+        return {}
+    runs: dict[int, list[Run]] = {}
+    for run in runs_repo.for_duts(session, dut_ids=[d.id for d in duts]):
+        runs.setdefault(run.dut_id, []).append(run)
+    results: dict[int, list[ResultRow]] = {}
+    for row in results_repo.current_for_duts(session, dut_ids=[d.id for d in duts]):
+        results.setdefault(row.dut_id, []).append(row)
+    models: dict[int, tuple[GyroModel, Sequence[DatasheetLimit]]] = {}
+    out: dict[int, DutVerdictValue] = {}
+    for dut in duts:
+        if dut.model_id not in models:
+            model = models_repo.get(session, dut.model_id)
+            if model is None:
+                continue
+            models[dut.model_id] = (model, limits_repo.list_for_model(session, model_id=model.id))
+        model, limits = models[dut.model_id]
+        ctx = _Context(dut, model, limits, runs.get(dut.id, []))
+        ivs, _ = judge_results(ctx, results.get(dut.id, []), rule=rule, attempts="first")
+        out[dut.id] = judge_dut(
+            category=model.iec_category, output_kind=model.output_kind, item_verdicts=ivs
+        ).verdict
+    return out
 
 
 def item_trend_service(

@@ -7,6 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from gyroqual.domain.analysis.disposition import LotCounts
 from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId, Page
 from gyroqual.domain.timestamps import UtcDatetime
@@ -26,6 +27,27 @@ class LotCreate(InputModel):
     received_on: date | None = None
 
 
+class LotCountsOut(BaseModel):
+    """DUTs of the lot by disposition (golden units excluded, counted apart)."""
+
+    model_config = ConfigDict(populate_by_name=True)
+    pass_: int = Field(alias="pass", description="DUTs that pass every item asked of them")
+    fail: int = Field(description="DUTs with an item that fails")
+    incomplete: int = Field(description="DUTs with a mandatory item not judged, none failing")
+    golden: int = Field(description="golden (reference) units, excluded from counts and yield")
+
+
+class LotYieldOut(BaseModel):
+    """Yield in % of the DUTs counted (golden excluded); None while the lot has no DUT."""
+
+    first_pass: float | None = Field(description="% passing on their first attempts")
+    final: float | None = Field(description="% passing on their latest valid attempts")
+
+
+def _pct(fraction: float | None) -> float | None:
+    return None if fraction is None else 100.0 * fraction
+
+
 class LotOut(BaseModel):
     id: int
     model_id: int
@@ -39,10 +61,13 @@ class LotOut(BaseModel):
     created_at: UtcDatetime | None
     state: LotState = Field(description="status of the lot's newest campaign, 'none' without")
     dut_count: int
+    counts: LotCountsOut = Field(description="from the DUTs' current stored verdicts")
+    yield_pct: LotYieldOut
 
     @classmethod
-    def of(cls, row: LotRow) -> LotOut:
+    def of(cls, row: LotRow, counts: LotCounts | None = None) -> LotOut:
         lot, model = row.lot, row.model
+        c = counts or LotCounts()
         return cls(
             id=lot.id,
             model_id=lot.model_id,
@@ -56,6 +81,15 @@ class LotOut(BaseModel):
             created_at=lot.created_at,
             state=row.state,  # type: ignore[arg-type]
             dut_count=row.dut_count,
+            counts=LotCountsOut.model_validate(
+                {
+                    "pass": c.n_pass,
+                    "fail": c.n_fail,
+                    "incomplete": c.n_incomplete,
+                    "golden": c.n_golden,
+                }
+            ),
+            yield_pct=LotYieldOut(first_pass=_pct(c.first_pass_yield), final=_pct(c.final_yield)),
         )
 
 

@@ -7,9 +7,11 @@ from datetime import date
 
 from sqlalchemy.orm import Session
 
+from gyroqual.domain.analysis.disposition import LotCounts, lot_counts_service
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
 from gyroqual.domain.lots.schemas import LotCreate
 from gyroqual.domain.models.service import get_model
+from gyroqual.domain.verdicts import DecisionRule
 from gyroqual.persistence.models import Lot
 from gyroqual.persistence.repositories import lots as lots_repo
 from gyroqual.persistence.repositories.lots import LotRow
@@ -81,4 +83,14 @@ def list_lots(
         sort=sort,
         limit=limit,
         offset=offset,
+    )
+
+
+def lot_counts(
+    *, session: Session, rows: Sequence[LotRow], rule: DecisionRule = "simple"
+) -> dict[int, LotCounts]:
+    """Pass / fail / incomplete counts and yields of these lots (a fixed number of queries
+    for the whole page, from the stored verdicts; see ``domain.analysis.disposition``)."""
+    return lot_counts_service(
+        session=session, models={r.lot.id: r.model for r in rows}, rule=rule
     )

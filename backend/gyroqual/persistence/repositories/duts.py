@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session
@@ -13,6 +13,13 @@ from gyroqual.persistence.repositories._paging import page
 
 def get(session: Session, dut_id: int) -> Dut | None:
     return session.get(Dut, dut_id)
+
+
+def get_many(session: Session, ids: Iterable[int]) -> Sequence[Dut]:
+    wanted = sorted(set(ids))
+    if not wanted:
+        return []
+    return session.scalars(select(Dut).where(Dut.id.in_(wanted)).order_by(Dut.id)).all()
 
 
 def by_serial(

@@ -32,6 +32,17 @@ def current_for_dut(
     return session.scalars(stmt.order_by(ResultRow.key, ResultRow.qualifier, ResultRow.id)).all()
 
 
+def current_for_duts(session: Session, *, dut_ids: Iterable[int]) -> Sequence[ResultRow]:
+    """Every current result of several DUTs (one query), by DUT then key."""
+    ids = sorted(set(dut_ids))
+    if not ids:
+        return []
+    stmt = select(ResultRow).where(ResultRow.dut_id.in_(ids), ResultRow.superseded_at.is_(None))
+    return session.scalars(
+        stmt.order_by(ResultRow.dut_id, ResultRow.key, ResultRow.qualifier, ResultRow.id)
+    ).all()
+
+
 def history_for_run(session: Session, *, run_id: int) -> Sequence[ResultRow]:
     """Every version of every result of a run, oldest version first."""
     stmt = (

@@ -63,6 +63,16 @@ def list_runs(
     return rows, total
 
 
+def for_duts(session: Session, *, dut_ids: Iterable[int]) -> Sequence[Run]:
+    """Every run of several DUTs (one query), by DUT then id."""
+    ids = sorted(set(dut_ids))
+    if not ids:
+        return []
+    return session.scalars(
+        select(Run).where(Run.dut_id.in_(ids)).order_by(Run.dut_id, Run.id)
+    ).all()
+
+
 def add(session: Session, run: Run) -> Run:
     session.add(run)
     session.flush()

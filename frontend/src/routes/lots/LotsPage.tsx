@@ -33,7 +33,9 @@ function sortValue(lot: Lot, sort: LotSort): unknown {
     case "incomplete":
       return c.incomplete;
     case "yield":
-      return c.yieldPct;
+      return c.finalPct;
+    case "first_pass":
+      return c.firstPassPct;
     case "received_on":
       return lot.received_on ?? lot.created_at;
     default:
@@ -160,10 +162,21 @@ export function LotsPage() {
                   {header("iec_category", "Category", true, "IEC 62047-20 Table 1 category")}
                   {header("state", "Campaign state")}
                   {header("dut_count", "DUTs", true)}
-                  {header("pass", "Pass", true, "DUTs passing every item (from the qualification engine)")}
-                  {header("fail", "Fail", true)}
-                  {header("incomplete", "Incomplete", true)}
-                  {header("yield", "Yield", true)}
+                  {header("pass", "Pass", true, "DUTs passing every item asked of them (golden units excluded)")}
+                  {header("fail", "Fail", true, "DUTs with an item that fails")}
+                  {header("incomplete", "Incomplete", true, "DUTs with a mandatory item not judged yet")}
+                  {header(
+                    "yield",
+                    "Final yield",
+                    true,
+                    "Passing on their latest valid attempts, golden units excluded",
+                  )}
+                  {header(
+                    "first_pass",
+                    "First-pass yield",
+                    true,
+                    "Passing on their first attempts, golden units excluded",
+                  )}
                   {header("received_on", "Received")}
                 </tr>
               </thead>
@@ -189,11 +202,17 @@ export function LotsPage() {
                         {lot.dut_count}
                         {lot.size ? <span className="sub"> / {lot.size}</span> : null}
                       </td>
-                      <td className="num">{c.pass ?? MISSING}</td>
-                      <td className="num">{c.fail ?? MISSING}</td>
-                      <td className="num">{c.incomplete ?? MISSING}</td>
+                      <td className="num">{c.pass}</td>
                       <td className="num">
-                        {c.yieldPct === null ? MISSING : withUnit(formatNumber(c.yieldPct, 3), "%")}
+                        <span className={c.fail ? "count-fail" : undefined}>{c.fail}</span>
+                      </td>
+                      <td className="num">{c.incomplete}</td>
+                      <td className="num">
+                        {c.finalPct === null ? MISSING : withUnit(formatNumber(c.finalPct, 3), "%")}
+                        {c.golden ? <span className="sub"> ({c.golden} golden excluded)</span> : null}
+                      </td>
+                      <td className="num">
+                        {c.firstPassPct === null ? MISSING : withUnit(formatNumber(c.firstPassPct, 3), "%")}
                       </td>
                       <td className="nowrap">{formatDate(lot.received_on)}</td>
                     </tr>
@@ -201,7 +220,7 @@ export function LotsPage() {
                 })}
                 {rows.length === 0 && (
                   <tr>
-                    <td colSpan={10} className="empty">
+                    <td colSpan={11} className="empty">
                       No lot matches these filters.
                     </td>
                   </tr>
@@ -210,7 +229,8 @@ export function LotsPage() {
             </table>
           </div>
           <p className="hint">
-            Pass, fail, incomplete and yield appear once the lot's runs are analysed; {MISSING} means not known yet.
+            Counts and yields come from each DUT's current verdicts: a DUT stays incomplete until every item mandatory
+            for its category is measured and judged; {MISSING} means no DUT to count yet.
           </p>
         </>
       )}

@@ -1,33 +1,38 @@
 /**
- * Verdict counts of a lot, when the API gives them. LotOut carries `dut_count` today; the
- * qualification engine (issue 4) adds pass/fail/incomplete counts and yield. They are read
- * here from `counts: {pass, fail, incomplete}` and `yield_pct` (or `yield` as a fraction), and
- * shown as absent until then: an unknown count is never shown as 0.
+ * Verdict counts of a lot as the API states them (`LotOut.counts`, `LotOut.yield_pct`): DUTs
+ * that pass, fail or are incomplete (golden units counted apart, excluded from the yield), and
+ * the first-pass and final yield in % (issue 4 "Retests"). A yield the API does not know (a lot
+ * without DUTs) stays null and is shown as absent, never as 0.
  */
 
+import type { Schemas } from "../../api/client";
+
 export interface LotCounts {
-  pass: number | null;
-  fail: number | null;
-  incomplete: number | null;
-  /** First-pass or final yield in %, as the API states it. */
-  yieldPct: number | null;
+  pass: number;
+  fail: number;
+  incomplete: number;
+  golden: number;
+  /** DUTs counted in the yield (golden units excluded). */
+  counted: number;
+  /** % of the counted DUTs passing on their first attempts. */
+  firstPassPct: number | null;
+  /** % of the counted DUTs passing on their latest valid attempts. */
+  finalPct: number | null;
 }
 
 function num(v: unknown): number | null {
   return typeof v === "number" && Number.isFinite(v) ? v : null;
 }
 
-export function lotCounts(lot: object): LotCounts {
-  const l = lot as Record<string, unknown>;
-  const c = (typeof l.counts === "object" && l.counts !== null ? l.counts : l) as Record<string, unknown>;
-  const pass = num(c.pass ?? c.pass_count);
-  const fail = num(c.fail ?? c.fail_count);
-  const incomplete = num(c.incomplete ?? c.incomplete_count);
-  let yieldPct = num(l.yield_pct);
-  if (yieldPct === null && num(l.yield) !== null) yieldPct = (l.yield as number) * 100;
-  if (yieldPct === null && pass !== null && fail !== null && incomplete !== null) {
-    const judged = pass + fail + incomplete;
-    yieldPct = judged > 0 ? (100 * pass) / judged : null;
-  }
-  return { pass, fail, incomplete, yieldPct };
+export function lotCounts(lot: Pick<Schemas["LotOut"], "counts" | "yield_pct">): LotCounts {
+  const { counts: c, yield_pct: y } = lot;
+  return {
+    pass: c.pass,
+    fail: c.fail,
+    incomplete: c.incomplete,
+    golden: c.golden,
+    counted: c.pass + c.fail + c.incomplete,
+    firstPassPct: num(y.first_pass),
+    finalPct: num(y.final),
+  };
 }

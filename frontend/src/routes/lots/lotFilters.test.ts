@@ -59,14 +59,26 @@ describe("search by lot code or DUT serial", () => {
 });
 
 describe("lotCounts", () => {
-  it("never invents counts the API did not give", () => {
-    expect(lotCounts({ dut_count: 12 })).toEqual({ pass: null, fail: null, incomplete: null, yieldPct: null });
+  const lot = {
+    counts: { pass: 9, fail: 2, incomplete: 1, golden: 1 },
+    yield_pct: { first_pass: 66.66666666666667, final: 75 },
+  };
+  it("reads the counts and both yields the API states; golden units are not counted", () => {
+    expect(lotCounts(lot)).toEqual({
+      pass: 9,
+      fail: 2,
+      incomplete: 1,
+      golden: 1,
+      counted: 12,
+      firstPassPct: 66.66666666666667,
+      finalPct: 75,
+    });
   });
-  it("derives the yield from the counts: 9 pass of 12 judged is 75 %", () => {
-    expect(lotCounts({ counts: { pass: 9, fail: 2, incomplete: 1 } }).yieldPct).toBe(75);
-  });
-  it("prefers the yield the API states (fraction or %)", () => {
-    expect(lotCounts({ counts: { pass: 9, fail: 2, incomplete: 1 }, yield_pct: 81.8 }).yieldPct).toBe(81.8);
-    expect(lotCounts({ pass: 1, fail: 1, incomplete: 0, yield: 0.5 }).yieldPct).toBe(50);
+  it("keeps an unknown yield (a lot without DUTs) absent, never 0", () => {
+    const empty = lotCounts({
+      counts: { pass: 0, fail: 0, incomplete: 0, golden: 0 },
+      yield_pct: { first_pass: null, final: null },
+    });
+    expect([empty.firstPassPct, empty.finalPct]).toEqual([null, null]);
   });
 });

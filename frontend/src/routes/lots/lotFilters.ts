@@ -18,6 +18,7 @@ export const LOT_SORTS = [
   "fail",
   "incomplete",
   "yield",
+  "first_pass",
   "received_on",
 ] as const;
 export type LotSort = (typeof LOT_SORTS)[number];
