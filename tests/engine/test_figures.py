@@ -150,6 +150,13 @@ def test_bode_figure_markers_and_peak() -> None:
     assert labels["f-3dB = 148 Hz"] == pytest.approx(math.log10(148.0))
     peak = _trace(fig, "gain_peak")
     assert peak["x"] == [90.6] and "4.85 dB" in peak["text"][0]
+    # the peak's label is an annotation on the gain panel pointing at (90.6 Hz, 4.85 dB),
+    # placed below the marker so the top of the panel does not cut it off
+    (label,) = (a for a in lay["annotations"] if a["text"].startswith("gain peak"))
+    assert label["text"] == "gain peak 4.85 dB at 90.6 Hz"
+    assert (label["xref"], label["yref"]) == ("x", "y")
+    assert label["x"] == pytest.approx(math.log10(90.6)) and label["y"] == 4.85
+    assert label["showarrow"] and label["ay"] > 0
     assert _roles(fig)[:2] == ["gain", "phase"]
 
 
@@ -189,6 +196,7 @@ def test_scale_factor_figure() -> None:
     assert "0.005 % of full scale" in _texts(fig)
     assert fig["layout"]["yaxis"]["title"]["text"] == "output [LSB]"
     assert fig["layout"]["xaxis2"]["title"]["text"] == "applied rate [deg/s]"
+    assert fig["layout"]["yaxis2"]["title"]["text"] == "linearity error<br>[% of full scale]"
 
 
 def test_bias_temperature_loop() -> None:
@@ -212,6 +220,13 @@ def test_bias_temperature_loop() -> None:
     down = _trace(fig, "down")
     # the down leg starts at the last up point (85 degC) so the loop is drawn closed
     assert down["x"][:2] == [85.0, 55.0]
+    # the up leg TBASE -> TMAX and its return from TMIN are two runs: a gap (null) between
+    # them, not a line from 85 degC across to -40 degC; the return starts at the last down
+    # point so the loop closes there too
+    up = _trace(fig, "up")
+    assert up["x"] == [25.0, 55.0, 85.0, None, -7.5, -40.0, -7.5, 25.0]
+    assert up["y"][3] is None and up["error_y"]["array"][3] is None
+    assert up["y"][4] == pytest.approx(0.001 * -7.5 + 0.002)  # a down-leg point (hysteresis)
     assert "hysteresis = 0.002 deg/s" in _texts(fig)
     assert fig["layout"]["xaxis"]["title"]["text"] == "temperature [degC]"
     assert fig["layout"]["yaxis"]["title"]["text"] == "bias [deg/s]"

@@ -391,19 +391,31 @@ def bode_figure(
             _vline_log(fig, r.value, f"{label} = {r.value:.4g} Hz", axis="" if row == 1 else "2")
     peak, fpeak = _find(results, "gain_peak"), _find(results, "gain_peak_frequency")
     if peak is not None and fpeak is not None and fpeak.value and fpeak.value > 0:
+        peak_text = f"gain peak {peak.value:.3g} dB at {fpeak.value:.4g} Hz"
         fig.add_trace(
             go.Scatter(
                 x=[fpeak.value],
                 y=[peak.value],
-                mode="markers+text",
+                mode="markers",
                 marker={"symbol": "triangle-up", "size": 10},
-                text=[f"gain peak {peak.value:.3g} dB at {fpeak.value:.4g} Hz"],
-                textposition="top center",
+                text=[peak_text],
                 name="gain peak",
                 meta={"role": "gain_peak"},
             ),
             row=1,
             col=1,
+        )
+        # The peak sits at the top of the gain panel, where text above the marker would be
+        # cut off: the label hangs below-left of it on an arrow (x at log10 f, log axis).
+        fig.add_annotation(
+            xref="x",
+            yref="y",
+            x=math.log10(fpeak.value),
+            y=peak.value,
+            text=peak_text,
+            showarrow=True,
+            ax=-60,
+            ay=40,
         )
     fig.update_layout(template=TEMPLATE, title={"text": title})
     fig.update_xaxes(type="log", exponentformat="power")
@@ -426,7 +438,7 @@ def scale_factor_figure(
     y, out_unit = _col(series, ("out_mean", "out"))
     fit, _ = _col(series, ("fit",), required=False)
     lin, lin_unit = _col(series, ("linearity_error_pct",), required=False)
-    fig = make_subplots(rows=2, cols=1, shared_xaxes=True, row_heights=[0.7, 0.3])
+    fig = make_subplots(rows=2, cols=1, shared_xaxes=True, row_heights=[0.65, 0.35])
     fig.add_trace(
         go.Scatter(x=x, y=y, mode="markers", name="step means", meta={"role": "points"}),
         row=1,
@@ -488,11 +500,34 @@ def scale_factor_figure(
     fig.update_layout(template=TEMPLATE, title={"text": title})
     fig.update_xaxes(title_text="applied rate [deg/s]", row=2, col=1)
     fig.update_yaxes(title_text=f"output [{out_unit}]", row=1, col=1)
-    fig.update_yaxes(title_text=f"linearity error [{lin_unit or '% of full scale'}]", row=2, col=1)
+    # two lines: the residual panel is too short for the title on one
+    fig.update_yaxes(
+        title_text=f"linearity error<br>[{lin_unit or '% of full scale'}]", row=2, col=1
+    )
     return _to_json(fig)
 
 
 # --- bias over temperature, tilt ---------------------------------------------------------
+
+
+def _loop_segments(idx: np.ndarray) -> np.ndarray:
+    """Indices of one leg of the temperature profile as contiguous runs, each run started at
+    the point before it (so the loop is drawn closed) and runs separated by -1 (a gap: the up
+    leg TBASE-TMAX and its return TMIN-TBASE are not joined by a line across the plot)."""
+    out: list[int] = []
+    runs = np.split(idx, np.flatnonzero(np.diff(idx) != 1) + 1) if idx.size else []
+    for run in runs:
+        if out:
+            out.append(-1)
+        if int(run[0]) > 0:
+            out.append(int(run[0]) - 1)
+        out.extend(int(i) for i in run)
+    return np.array(out, dtype=int)
+
+
+def _take(col: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """``col[idx]`` with NaN (a line break in plotly) where ``idx`` is -1."""
+    return np.where(idx < 0, np.nan, col[np.maximum(idx, 0)])
 
 
 def bias_temperature_figure(
@@ -511,19 +546,14 @@ def bias_temperature_figure(
         else (("profile", np.ones_like(temp, bool)),)
     )
     for name, sel in groups:
-        idx = np.flatnonzero(sel)
-        if name == "down" and idx.size:
-            # join the loop: start the down leg at the last point before it
-            prev = int(idx[0]) - 1
-            if prev >= 0:
-                idx = np.insert(idx, 0, prev)
+        idx = _loop_segments(np.flatnonzero(sel))
         if not idx.size:
             continue
-        err = {"type": "data", "array": u[idx]} if u.size else None
+        err = {"type": "data", "array": _take(u, idx)} if u.size else None
         fig.add_trace(
             go.Scatter(
-                x=temp[idx],
-                y=bias[idx],
+                x=_take(temp, idx),
+                y=_take(bias, idx),
                 error_y=err,
                 mode="lines+markers",
                 name=f"{name} leg",
