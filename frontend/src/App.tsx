@@ -2,6 +2,8 @@
 
 import { useEffect, useRef } from "react";
 import { Link, Navigate, NavLink, Route, Routes, useLocation } from "react-router";
+import { CampaignPage } from "./routes/campaign/CampaignPage";
+import { CampaignsPage } from "./routes/campaign/CampaignsPage";
 import { DutPage } from "./routes/dut/DutPage";
 import { LotPage } from "./routes/lot/LotPage";
 import { LotsPage } from "./routes/lots/LotsPage";
@@ -14,6 +16,7 @@ import { UploadPage } from "./routes/runs/UploadPage";
 
 const NAV = [
   { to: "/lots", label: "Lots" },
+  { to: "/campaigns", label: "Campaigns" },
   { to: "/models", label: "Models & limits" },
   { to: "/plans", label: "Plans" },
   { to: "/runs/upload", label: "Upload runs" },
@@ -74,6 +77,8 @@ export function App() {
           <Route path="/" element={<Navigate to="/lots" replace />} />
           <Route path="/lots" element={<LotsPage />} />
           <Route path="/lots/:lotId" element={<LotPage />} />
+          <Route path="/campaigns" element={<CampaignsPage />} />
+          <Route path="/campaigns/:campaignId" element={<CampaignPage />} />
           <Route path="/duts/:dutId" element={<DutPage />} />
           <Route path="/models" element={<ModelsPage />} />
           <Route path="/models/:modelId" element={<ModelPage />} />

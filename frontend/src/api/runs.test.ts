@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { buildRunMeta } from "./runs";
+import { buildRunMeta, uploadRate } from "./runs";
 
 const base = {
   dut: " SN0001 ",
@@ -44,5 +44,15 @@ describe("buildRunMeta: the meta JSON of POST /api/v1/runs (issue 2 contract)", 
     expect(() => buildRunMeta({ ...base, conditionsJson: "{oops" })).toThrow(/^Conditions: not valid JSON/);
     expect(() => buildRunMeta({ ...base, conditionsJson: "[1]" })).toThrow("Conditions: must be a JSON object");
     expect(() => buildRunMeta({ ...base, scaleFactor: "abc" })).toThrow("Scale factor: a non-zero number");
+  });
+});
+
+describe("uploadRate: throughput and time left of an upload", () => {
+  it("8 MiB of 32 MiB in 2 s: 4 MiB/s, 6 s left", () => {
+    expect(uploadRate(8 * 2 ** 20, 32 * 2 ** 20, 2)).toEqual({ bytesPerS: 4 * 2 ** 20, remainingS: 6 });
+  });
+  it("says nothing before half a second or any byte", () => {
+    expect(uploadRate(1000, 2000, 0.2)).toBeNull();
+    expect(uploadRate(0, 2000, 3)).toBeNull();
   });
 });

@@ -52,6 +52,17 @@ export interface UploadProgress {
   total: number;
 }
 
+/** Throughput and time left of an upload under way (null until there is something to tell). */
+export function uploadRate(
+  loaded: number,
+  total: number,
+  elapsedS: number,
+): { bytesPerS: number; remainingS: number } | null {
+  if (elapsedS < 0.5 || loaded <= 0 || total <= 0) return null;
+  const bytesPerS = loaded / elapsedS;
+  return { bytesPerS, remainingS: Math.max(0, total - loaded) / bytesPerS };
+}
+
 /**
  * The meta JSON from the form's fields; empty optional fields are left out, and a campaign
  * given as digits is sent as its id. Throws an Error naming the field that is wrong.

@@ -120,7 +120,10 @@ export function LotPage() {
         <ul className="campaigns">
           {campaigns.data.items.map((c) => (
             <li key={c.id}>
-              <strong>{c.code}</strong> <span className={`state state-${c.status}`}>{c.status}</span> — plan{" "}
+              <Link to={`/campaigns/${c.id}`} title="the campaign's live DUT x measurement matrix">
+                <strong>{c.code}</strong>
+              </Link>{" "}
+              <span className={`state state-${c.status}`}>{c.status}</span> — plan{" "}
               <Link to={`/plans/${c.plan_id}`}>
                 {c.plan_name || `#${c.plan_id}`}
                 {c.plan_version ? ` v${c.plan_version}` : ""}

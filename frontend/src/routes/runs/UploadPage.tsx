@@ -1,22 +1,25 @@
 /**
  * Runs upload: drop files (or choose them), fill the meta form (prefilled from the campaign's
- * plan), and send each file as POST /api/v1/runs (multipart `file` + `meta` JSON). A rejected
- * file shows the API's problem text next to it; nothing is retried behind the user's back.
+ * plan: `?dut=&kind=&campaign=&plan_measurement=` as the campaign matrix links a pending cell),
+ * and send each file as POST /api/v1/runs (multipart `file` + `meta` JSON) with its progress.
+ * A rejected file shows the API's problem text next to it; nothing is retried behind the
+ * user's back. An accepted run shows its analysis status live and links its matrix cell.
  */
 
 import { type DragEvent, type KeyboardEvent, useEffect, useId, useRef, useState } from "react";
 import { Link, useSearchParams } from "react-router";
 import { apiGet, fetchAllPages } from "../../api/client";
 import { errorText } from "../../api/problem";
-import { buildRunMeta, RUN_KINDS, type RunAccepted, type RunMeta, uploadRun } from "../../api/runs";
+import { buildRunMeta, RUN_KINDS, type RunAccepted, type RunMeta, uploadRate, uploadRun } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox } from "../../components/ErrorBox";
 import { conditionRows } from "../../lib/conditions";
 import { formatBytes } from "../../lib/format";
+import { useRunStatus } from "./useRunStatus";
 
 type FileState =
   | { state: "queued" }
-  | { state: "uploading"; loaded: number; total: number }
+  | { state: "uploading"; loaded: number; total: number; startedAt: number; cancel: () => void }
   | { state: "accepted"; run: RunAccepted }
   | { state: "rejected"; message: string };
 
@@ -39,6 +42,7 @@ export function UploadPage() {
   const [equipment, setEquipment] = useState("");
   const [notes, setNotes] = useState("");
   const [planMeasurement, setPlanMeasurement] = useState<number | null>(null);
+  const wantedMeasurement = Number(search.get("plan_measurement")) || null;
   const [files, setFiles] = useState<QueuedFile[]>([]);
   const [formError, setFormError] = useState<string | null>(null);
   const [dragging, setDragging] = useState(false);
@@ -58,7 +62,7 @@ export function UploadPage() {
 
   // Prefill the conditions from the plan's measurement of the chosen kind.
   const measurements = plan.data?.measurements.filter((m) => m.kind === kind) ?? [];
-  const firstMeasurement = measurements[0];
+  const firstMeasurement = measurements.find((m) => m.id === wantedMeasurement) ?? measurements[0];
   // biome-ignore lint/correctness/useExhaustiveDependencies: prefill once per measurement, not on each render of its object.
   useEffect(() => {
     if (firstMeasurement) {
@@ -119,9 +123,16 @@ export function UploadPage() {
     }
     setBusy(true);
     for (const f of pending) {
-      setStatus(f.key, { state: "uploading", loaded: 0, total: f.file.size });
+      const ctrl = new AbortController();
+      const started = { startedAt: performance.now(), cancel: () => ctrl.abort() };
+      setStatus(f.key, { state: "uploading", loaded: 0, total: f.file.size, ...started });
       try {
-        const run = await uploadRun(f.file, meta, (p) => setStatus(f.key, { state: "uploading", ...p }));
+        const run = await uploadRun(
+          f.file,
+          meta,
+          (p) => setStatus(f.key, { state: "uploading", ...p, ...started }),
+          ctrl.signal,
+        );
         setStatus(f.key, { state: "accepted", run });
       } catch (e) {
         setStatus(f.key, { state: "rejected", message: errorText(e) });
@@ -196,10 +207,30 @@ export function UploadPage() {
           </label>
           {campaigns.error && <ErrorBox message={campaigns.error} />}
           {plan.error && <ErrorBox message={plan.error} />}
+          {measurements.length > 1 && (
+            <label>
+              Plan measurement
+              <select
+                name="plan_measurement"
+                value={planMeasurement ?? ""}
+                onChange={(e) => {
+                  const pm = measurements.find((m) => String(m.id) === e.target.value);
+                  setPlanMeasurement(pm?.id ?? null);
+                  if (pm) setConditionsJson(JSON.stringify(pm.conditions, null, 2));
+                }}
+              >
+                {measurements.map((m) => (
+                  <option key={m.id} value={m.id}>
+                    {m.ordinal}. {m.label || m.kind}
+                  </option>
+                ))}
+              </select>
+            </label>
+          )}
           {chosen && plan.data && (
             <p className="hint" aria-live="polite">
               {measurements.length
-                ? `Conditions prefilled from plan “${plan.data.name}”, measurement ${firstMeasurement?.ordinal}.`
+                ? `Conditions prefilled from plan “${plan.data.name}”, measurement ${measurements.find((m) => m.id === planMeasurement)?.ordinal ?? firstMeasurement?.ordinal}.`
                 : `Plan “${plan.data.name}” has no ${kind} measurement.`}{" "}
               <Link to={`/plans/${plan.data.id}`}>See the plan</Link>
             </p>
@@ -328,29 +359,41 @@ function FileStatus({ status }: { status: FileState }) {
       return <p className="sub">Ready to upload</p>;
     case "uploading": {
       const pct = status.total ? Math.round((100 * status.loaded) / status.total) : 0;
+      const rate = uploadRate(status.loaded, status.total, (performance.now() - status.startedAt) / 1000);
       return (
         <p>
           <progress max={100} value={pct} aria-label="Upload progress" /> {pct} % ({formatBytes(status.loaded)} of{" "}
-          {formatBytes(status.total)})
+          {formatBytes(status.total)}
+          {rate ? `, ${formatBytes(rate.bytesPerS)}/s, about ${Math.ceil(rate.remainingS)} s left` : ""}){" "}
+          {status.loaded < status.total && (
+            <button type="button" className="link" onClick={status.cancel}>
+              Cancel
+            </button>
+          )}
+          {status.total > 0 && status.loaded >= status.total && <span className="sub">checking the file…</span>}
         </p>
       );
     }
     case "accepted": {
       const { run, created } = status.run;
       return (
-        <p className="ok-text" role="status">
-          ✓ {created ? "Stored as" : "Already stored (same bytes, same DUT and kind):"}{" "}
-          <Link to={`/runs/${run.id}`}>run #{run.id}</Link>, attempt {run.attempt}, status {run.status}; {run.n_samples}{" "}
-          samples in {run.output_unit}, {run.format}
-          {run.flags.length > 0 && (
-            <span className="warn">
-              {" "}
-              — flagged: {run.flags.map((f) => String(f.message ?? f.detail ?? f.code ?? JSON.stringify(f))).join("; ")}
-            </span>
-          )}
-          <br />
-          SHA-256 <code className="hash">{run.sha256}</code>
-        </p>
+        <>
+          <p className="ok-text" role="status">
+            ✓ {created ? "Stored as" : "Already stored (same bytes, same DUT and kind):"}{" "}
+            <Link to={`/runs/${run.id}`}>run #{run.id}</Link>, attempt {run.attempt}, status {run.status};{" "}
+            {run.n_samples} samples in {run.output_unit}, {run.format}
+            {run.flags.length > 0 && (
+              <span className="warn">
+                {" "}
+                — flagged:{" "}
+                {run.flags.map((f) => String(f.message ?? f.detail ?? f.code ?? JSON.stringify(f))).join("; ")}
+              </span>
+            )}
+            <br />
+            SHA-256 <code className="hash">{run.sha256}</code>
+          </p>
+          <RunAnalysis run={run} />
+        </>
       );
     }
     case "rejected":
@@ -360,4 +403,27 @@ function FileStatus({ status }: { status: FileState }) {
         </p>
       );
   }
+}
+
+/** The accepted run's analysis, followed live, and its cell in the campaign matrix. */
+function RunAnalysis({ run }: { run: RunAccepted["run"] }) {
+  const live = useRunStatus(run.id, run.status);
+  const cell =
+    run.campaign_id !== null && run.plan_measurement_id !== null
+      ? `/campaigns/${run.campaign_id}#cell-${run.dut_id}-${run.plan_measurement_id}`
+      : run.campaign_id !== null
+        ? `/campaigns/${run.campaign_id}`
+        : null;
+  return (
+    <p className="run-analysis" aria-live="polite">
+      Analysis: <span className={`state state-${live.status}`}>{live.status}</span>
+      {live.status === "analyzing" && live.progress !== null ? ` ${Math.round(100 * live.progress)} %` : ""}
+      {live.error && <span className="error-text"> — {live.error}</span>}{" "}
+      {cell && (
+        <Link to={cell}>
+          {run.plan_measurement_id !== null ? "See its cell in the campaign matrix" : "See the campaign matrix"}
+        </Link>
+      )}
+    </p>
+  );
 }

@@ -1,0 +1,262 @@
+// Campaign matrix (live cell states), upload progress and the run's way to its cell, and the
+// plan form (issue 5 "Campaign", "Runs", "Plans"). The demo (backend/gyroqual/cli/demo.py):
+// DUT N2612-11 of the STIM300 lot has no resolution run (5.6.4, item 4.4.25 mandatory for
+// category 3), so it is incomplete; every other measurement of it passes.
+
+import { spawnSync } from "node:child_process";
+import { readFileSync } from "node:fs";
+import { dirname, join, resolve } from "node:path";
+import { fileURLToPath } from "node:url";
+
+const REPO = resolve(dirname(fileURLToPath(import.meta.url)), "..", "..", "..");
+const BIN = join(REPO, ".venv", "bin");
+
+/**
+ * A resolution run (5.6.4) of DUT N2612-11 made by the simulator with the demo's own unit
+ * parameters for it and the demo's procedure options (backend/gyroqual/cli/demo_runs.py):
+ * the run the demo left out on purpose. Returns the CSV path and the simulated meta.
+ */
+function simulateResolutionRun(work) {
+  const out = join(work, "sim-N2612-11");
+  const params = join(work, "N2612-11-params.json");
+  const py = spawnSync(
+    join(BIN, "python"),
+    [
+      "-c",
+      "import dataclasses, json, sys\n" +
+        "from gyroqual.cli.demo_runs import DESIGNS, STIM300_LOT, unit_params\n" +
+        "json.dump(dataclasses.asdict(unit_params(DESIGNS[STIM300_LOT], 11, 'N2612-11')), open(sys.argv[1], 'w'))",
+      params,
+    ],
+    { cwd: REPO, encoding: "utf8" },
+  );
+  if (py.status !== 0) throw new Error(`unit parameters of N2612-11: ${py.stderr}`);
+  const sim = spawnSync(
+    join(BIN, "gyroqual"),
+    [
+      "simulate",
+      "resolution",
+      "--seed",
+      "2612011",
+      "--out",
+      out,
+      "--params",
+      params,
+      "--dut",
+      "N2612-11",
+      "--option",
+      "filter_s=1.0",
+      "--option",
+      "increments_dps=[0.004, 0.008, 0.012, 0.02]",
+      "--option",
+      "step_s=20",
+    ],
+    { cwd: REPO, encoding: "utf8" },
+  );
+  if (sim.status !== 0) throw new Error(`gyroqual simulate: ${sim.stderr}`);
+  return { csv: join(out, "run.csv"), meta: JSON.parse(readFileSync(join(out, "meta.json"), "utf8")) };
+}
+
+export default function (h) {
+  const { test, openPage, shot, api, assert, work, stimLot, state } = h;
+
+  async function stimCampaign() {
+    const campaigns = (await api(`/campaigns?lot_id=${stimLot.id}`)).items;
+    const c = campaigns.find((x) => x.code === "DEMO-STIM300-2612");
+    assert(c, "the demo campaign of the STIM300 lot");
+    return c;
+  }
+
+  test("campaign matrix: DUT x measurement with each cell's state in words, reached from the lot page", async () => {
+    const campaign = await stimCampaign();
+    const { page, errors } = await openPage(`/lots/${stimLot.id}`);
+    await page.getByRole("link", { name: "DEMO-STIM300-2612" }).click();
+    await page.waitForURL(new RegExp(`/campaigns/${campaign.id}$`));
+    await page.getByRole("heading", { name: "Campaign DEMO-STIM300-2612" }).waitFor();
+    const table = page.getByRole("table", { name: "Campaign matrix" });
+    await table.locator("tbody tr").first().waitFor();
+    const m = await api(`/campaigns/${campaign.id}/matrix`);
+    const plan = await api(`/plans/${campaign.plan_id}`);
+    assert((await table.locator("tbody tr").count()) === m.dut_ids.length, "a row per DUT");
+    assert((await table.locator("td.cell").count()) === m.cells.length, "a cell per DUT x measurement");
+    // the cells say what the API says, in words (not colour alone)
+    for (const s of ["pass", "fail", "pending"]) {
+      const n = m.cells.filter((c) => c.state === s).length;
+      assert((await page.getByTestId(`count-${s}`).innerText()) === String(n), `${n} ${s} cells counted`);
+      if (n) assert((await table.locator(`td[data-state="${s}"]`).first().innerText()).includes(s), `${s} written`);
+    }
+    // the demo's designed outcomes: N2612-04 and -08 fail, -11 misses its resolution run
+    const row = (serial) => table.locator(`tr[data-dut="${serial}"]`);
+    assert((await row("N2612-04").getByTestId("row-state").innerText()).includes("fail"), "N2612-04 fails");
+    assert((await row("N2612-08").getByTestId("row-state").innerText()).includes("fail"), "N2612-08 fails");
+    assert((await row("N2612-01").getByTestId("row-state").innerText()).includes("all pass"), "N2612-01 passes");
+    assert((await row("N2612-11").getByTestId("row-state").innerText()).includes("incomplete"), "N2612-11 incomplete");
+    const resolution = plan.measurements.find((pm) => pm.kind === "resolution");
+    const pending = row("N2612-11").locator(`td[data-state="pending"]`);
+    assert((await pending.count()) === 1, "one pending cell of N2612-11");
+    const href = await pending.getByRole("link").getAttribute("href");
+    assert(
+      href === `/runs/upload?dut=N2612-11&kind=resolution&campaign=${campaign.id}&plan_measurement=${resolution.id}`,
+      `the pending cell links the upload page prefilled: ${href}`,
+    );
+    // a cell with a run opens the run
+    const failing = row("N2612-04").locator('td[data-state="fail"] a').first();
+    assert(/^\/runs\/\d+$/.test(await failing.getAttribute("href")), "a failing cell links its run");
+    await page.getByText(/● Live: checked/).waitFor();
+    await shot(page, "40-campaign");
+    assert(!errors.length, `page errors: ${errors.join("; ")}`);
+    await page.close();
+  });
+
+  test("campaign matrix: upload N2612-11's missing resolution run; its cell turns pass without a reload", async () => {
+    const campaign = await stimCampaign();
+    const plan = await api(`/plans/${campaign.plan_id}`);
+    const resolution = plan.measurements.find((pm) => pm.kind === "resolution");
+    const dut = (await api("/duts?serial=N2612-11")).items[0];
+    const { csv, meta } = simulateResolutionRun(work);
+
+    // the matrix page stays open; count its polls and their 304s, and mark the document so a
+    // reload would show (the mark is gone after one)
+    const { page: matrixPage, errors } = await openPage(`/campaigns/${campaign.id}`);
+    const polls = { ok: 0, notModified: 0 };
+    matrixPage.on("response", (r) => {
+      if (!r.url().endsWith(`/campaigns/${campaign.id}/matrix`)) return;
+      if (r.status() === 304) polls.notModified += 1;
+      else if (r.status() === 200) polls.ok += 1;
+    });
+    const cell = matrixPage.locator(`#cell-${dut.id}-${resolution.id}`);
+    await cell.waitFor();
+    assert((await cell.getAttribute("data-state")) === "pending", "pending before the upload");
+    const before = await matrixPage.getByTestId("dispositions").innerText();
+    await matrixPage.evaluate(() => {
+      window.__sameDocument = true;
+    });
+    const seen = ["pending"];
+    const watch = setInterval(async () => {
+      const s = await cell.getAttribute("data-state").catch(() => null);
+      if (s && s !== seen.at(-1)) seen.push(s);
+    }, 150);
+
+    // the upload page, opened from the pending cell's link, prefilled for that cell
+    const href = await cell.getByRole("link").getAttribute("href");
+    const { page, errors: uploadErrors } = await openPage(href);
+    await page.getByText("Known DUT").waitFor();
+    assert((await page.getByLabel("Measurement (run kind)").inputValue()) === "resolution", "kind prefilled");
+    await page.getByText(/Conditions prefilled from plan .*measurement 13/).waitFor();
+    const prefilled = JSON.parse(await page.getByLabel(/Specified conditions/).inputValue());
+    assert(prefilled.resolution_filter_s === 1 && prefilled.t_base_degc === 25, "the plan's conditions");
+    // the station's conditions of this recording (rates and settling) on top of the plan's
+    await page.getByLabel(/Specified conditions/).fill(JSON.stringify({ ...prefilled, ...meta.conditions }, null, 2));
+    // a slow line, so the progress of the 0.85 MB file can be seen
+    const cdp = await page.context().newCDPSession(page);
+    await cdp.send("Network.enable");
+    await cdp.send("Network.emulateNetworkConditions", {
+      offline: false,
+      latency: 20,
+      downloadThroughput: -1,
+      uploadThroughput: 256 * 1024,
+    });
+    await page.getByLabel("Or choose files").setInputFiles(csv);
+    await page.getByRole("button", { name: "Upload" }).click();
+    const progress = page.getByRole("progressbar", { name: "Upload progress" });
+    let sawProgress = false;
+    try {
+      await progress.waitFor({ timeout: 5_000 });
+      await page.getByText(/\d+ % \(.* of .*\/s, about \d+ s left\)/).waitFor({ timeout: 5_000 });
+      sawProgress = true;
+      await shot(page, "40-campaign-upload-progress");
+    } catch {
+      /* a fast machine may finish before the bar is painted: not a failure of the page */
+    }
+    await cdp.send("Network.emulateNetworkConditions", {
+      offline: false,
+      latency: 0,
+      downloadThroughput: -1,
+      uploadThroughput: -1,
+    });
+    const ok = page.locator(".file-accepted");
+    await ok.waitFor({ timeout: 60_000 });
+    const text = await ok.innerText();
+    assert(/Stored as run #\d+/.test(text), `accepted: ${text}`);
+    const runId = Number(/run #(\d+)/.exec(text)[1]);
+    state.resolutionRunId = runId;
+    const run = await api(`/runs/${runId}`);
+    assert(run.plan_measurement_id === resolution.id && run.campaign_id === campaign.id, "the run is the cell's");
+    const toCell = page.getByRole("link", { name: "See its cell in the campaign matrix" });
+    assert(
+      (await toCell.getAttribute("href")) === `/campaigns/${campaign.id}#cell-${dut.id}-${resolution.id}`,
+      "the accepted upload links its matrix cell",
+    );
+
+    // back on the untouched matrix page: the cell turns pass by itself
+    await matrixPage.waitForFunction(
+      (sel) => document.querySelector(sel)?.getAttribute("data-state") === "pass",
+      `#cell-${dut.id}-${resolution.id}`,
+      { timeout: 120_000, polling: 250 },
+    );
+    clearInterval(watch);
+    assert(await matrixPage.evaluate(() => window.__sameDocument === true), "no reload happened");
+    const row = matrixPage.locator(`tr[data-dut="N2612-11"]`);
+    assert((await row.getByTestId("row-state").innerText()).includes("all pass"), "N2612-11: every measurement passes");
+    // the lot's dispositions follow: one more pass, one fewer incomplete
+    const [p0, , i0] = before.match(/\d+/g).map(Number);
+    await matrixPage.getByTestId("dispositions").filter({ hasText: `${p0 + 1} pass` }).waitFor();
+    const after = (await matrixPage.getByTestId("dispositions").innerText()).match(/\d+/g).map(Number);
+    assert(after[2] === i0 - 1, `incomplete ${i0} -> ${after[2]}`);
+    const verdicts = await api(`/duts/${dut.id}/verdicts`);
+    assert(verdicts.dut.verdict === "pass", `DUT N2612-11 passes: ${verdicts.dut.verdict} ${verdicts.dut.reasons}`);
+    // the next poll finds nothing new: 304, no matrix built or sent
+    for (let i = 0; i < 80 && polls.notModified === 0; i++) await matrixPage.waitForTimeout(250);
+    console.log(
+      `     cell states seen: ${seen.join(" -> ")}; polls ${polls.ok} x 200, ${polls.notModified} x 304; progress bar seen: ${sawProgress}`,
+    );
+    assert(polls.notModified > 0, `unchanged polls answered 304 (${polls.notModified} of ${polls.ok + polls.notModified})`);
+    await shot(matrixPage, "40-campaign-live");
+    // the upload page follows the run's analysis to its end too
+    await page.getByText(/Analysis: analyzed/).waitFor({ timeout: 30_000 });
+    await toCell.click();
+    await page.waitForURL(new RegExp(`/campaigns/${campaign.id}#cell-`));
+    await page.locator(`#cell-${dut.id}-${resolution.id}.cell-target`).waitFor();
+    assert(!errors.length && !uploadErrors.length, `page errors: ${[...errors, ...uploadErrors].join("; ")}`);
+    await page.close();
+    await matrixPage.close();
+  });
+
+  test("campaign matrix: no polling while the tab is hidden, at once when shown again", async () => {
+    const campaign = await stimCampaign();
+    const { page, errors } = await openPage(`/campaigns/${campaign.id}`);
+    await page.getByText(/● Live: checked/).waitFor();
+    let requests = 0;
+    page.on("request", (r) => {
+      if (r.url().includes(`/campaigns/${campaign.id}/matrix`)) requests += 1;
+    });
+    const setHidden = (hidden) =>
+      page.evaluate((h) => {
+        Object.defineProperty(document, "visibilityState", { configurable: true, get: () => (h ? "hidden" : "visible") });
+        document.dispatchEvent(new Event("visibilitychange"));
+      }, hidden);
+    await setHidden(true);
+    await page.getByText("Paused while this tab is hidden").waitFor();
+    requests = 0;
+    await page.waitForTimeout(7_000); // longer than the idle poll period
+    assert(requests === 0, `${requests} requests while hidden`);
+    await setHidden(false);
+    await page.getByText(/● Live: checked/).waitFor();
+    assert(requests === 1, `one request when shown again, got ${requests}`);
+    assert(!errors.length, `page errors: ${errors.join("; ")}`);
+    await page.close();
+  });
+
+  test("campaign pages fit a 1024 px laptop window; the campaign list links the matrix", async () => {
+    const campaign = await stimCampaign();
+    const { page, errors } = await openPage("/campaigns");
+    await page.setViewportSize({ width: 1024, height: 700 });
+    await page.getByRole("table", { name: "Campaigns" }).getByRole("link", { name: campaign.code }).click();
+    await page.getByRole("table", { name: "Campaign matrix" }).locator("tbody tr").first().waitFor();
+    const width = await page.evaluate(() => document.documentElement.scrollWidth);
+    assert(width <= 1024, `the campaign page is ${width} px wide at a 1024 px window`);
+    await shot(page, "40-campaign-1024");
+    assert(!errors.length, `page errors: ${errors.join("; ")}`);
+    await page.close();
+  });
+}
