@@ -35,7 +35,6 @@ from functools import lru_cache
 from sqlalchemy.exc import DBAPIError
 from sqlalchemy.orm import Session, sessionmaker
 
-from gyroqual.domain.analysis.dut import process_run
 from gyroqual.domain.runs import on_run_accepted
 from gyroqual.persistence.db import make_engine, make_session_factory, unit_of_work
 from gyroqual.persistence.repositories import runs as runs_repo
@@ -100,6 +99,10 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
         run.status = "analyzing"
         run.progress = 0.0
         run.error_id = None
+    # Imported here: the analysis core (scipy, numba) costs the web process some 200 MB of
+    # memory it does not need until a run is analysed (issue 2 memory goal).
+    from gyroqual.domain.analysis.dut import process_run
+
     try:
         with unit_of_work(factory) as session:
             outcome = process_run(session=session, run_id=run_id, rule=settings.decision_rule)

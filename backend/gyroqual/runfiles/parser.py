@@ -16,6 +16,9 @@ See ``docs/run-files.md`` for the contract. Decisions taken here:
   {0, 1}, ``axis`` in x/y/z). Only on error is the file scanned line by line, to name the
   first bad row as a text editor numbers it (1-based line of the file; for Parquet the 1-based
   data row).
+- Arrow arrays become numpy arrays through their data buffers, not ``to_numpy()``: pyarrow's
+  conversions import pandas when it is installed (some 55 MB in a server that never uses it);
+  ``pyarrow.parquet`` and ``pyarrow.compute`` are imported only for the files that need them.
 """
 
 from __future__ import annotations
@@ -30,16 +33,17 @@ from collections.abc import Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import pyarrow as pa
-import pyarrow.compute as pc
 import pyarrow.csv as pacsv
-import pyarrow.parquet as pq
 
 from gyroqual.runfiles.kinds import AXIS_CODES, COLUMNS, KINDS, RunKind
 from gyroqual.runfiles.profile import ImportProfile
+
+if TYPE_CHECKING:
+    import pyarrow.parquet as pq
 
 RunFormat = Literal["csv", "csv.gz", "parquet"]
 
@@ -74,7 +78,30 @@ def _read_csv_piece(
 
 
 _SNIFF_LINES = 20
-_AXIS_VALUES = pa.array(sorted(AXIS_CODES, key=AXIS_CODES.__getitem__))
+
+
+def _axis_values() -> pa.Array:
+    """The axis letters as an Arrow string array, in code order (built from buffers)."""
+    letters = sorted(AXIS_CODES, key=AXIS_CODES.__getitem__)
+    offsets = np.cumsum([0, *(len(s) for s in letters)], dtype=np.int32)
+    data = "".join(letters).encode()
+    return pa.Array.from_buffers(
+        pa.string(), len(letters), [None, pa.py_buffer(offsets), pa.py_buffer(data)]
+    )
+
+
+def _numpy(arr: pa.Array) -> np.ndarray:
+    """A float64 numpy view (or copy, for other numeric types) of a null-free Arrow array."""
+    if arr.type != pa.float64():
+        arr = arr.cast(pa.float64())
+    return np.frombuffer(arr.buffers()[1], dtype=np.float64, count=len(arr), offset=8 * arr.offset)
+
+
+def _first_null(arr: pa.Array) -> int:
+    """The index of the first null of an Arrow array that has nulls."""
+    bits = np.frombuffer(arr.buffers()[0], dtype=np.uint8)
+    valid = np.unpackbits(bits, bitorder="little")[arr.offset : arr.offset + len(arr)]
+    return int(np.flatnonzero(valid == 0)[0])
 
 
 class RunFileError(ValueError):
@@ -219,6 +246,8 @@ class RunFileReader:
     # -- header ------------------------------------------------------------------------
 
     def _open_parquet(self) -> tuple[str, ...]:
+        import pyarrow.parquet as pq
+
         try:
             self._parquet = pq.ParquetFile(self.path)
         except (pa.ArrowException, OSError) as exc:
@@ -501,18 +530,17 @@ class RunFileReader:
         for source, canonical in self._kept:
             arr = batch.column(source)
             if arr.null_count:
-                k = int(np.flatnonzero(arr.is_null().to_numpy(zero_copy_only=False))[0])
-                raise _LocalError("empty value (null)", k, source)
+                raise _LocalError("empty value (null)", _first_null(arr), source)
             if canonical == "axis":
-                codes = pc.index_in(pc.utf8_lower(pc.utf8_trim_whitespace(arr)), _AXIS_VALUES)
+                import pyarrow.compute as pc
+
+                codes = pc.index_in(pc.utf8_lower(pc.utf8_trim_whitespace(arr)), _axis_values())
                 if codes.null_count:
-                    k = int(np.flatnonzero(codes.is_null().to_numpy(zero_copy_only=False))[0])
+                    k = _first_null(codes)
                     raise _LocalError(f"axis value {arr[k].as_py()!r} is not x, y or z", k, source)
-                values = codes.to_numpy(zero_copy_only=False).astype(np.float64)
+                values = _numpy(codes)
             else:
-                values = arr.to_numpy(zero_copy_only=False)
-                if values.dtype != np.float64:
-                    values = values.astype(np.float64)
+                values = _numpy(arr)
                 scale = self.profile.scale.get(canonical)
                 shift = self.profile.offset.get(canonical)
                 if scale is not None:

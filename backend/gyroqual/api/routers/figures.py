@@ -1,7 +1,12 @@
-"""Plotly figure JSON built server-side (issue 4 "Figures"): per run, per DUT, lot Allan overlay."""
+"""Plotly figure JSON built server-side (issue 4 "Figures"): per run, per DUT, lot Allan overlay.
+
+The figure service (plotly, pandas) is imported on a figure's first request, not with the app:
+a web process that only ingests runs stays small (issue 2 memory goal).
+"""
 
 from __future__ import annotations
 
+from types import ModuleType
 from typing import Any
 
 from fastapi import APIRouter
@@ -11,13 +16,18 @@ from gyroqual.api.deps import SessionDep
 from gyroqual.api.paging import IdPath
 from gyroqual.domain.analysis.judging import chosen_runs
 from gyroqual.domain.errors import NotFound
-from gyroqual.domain.figures.service import figures_for_run, lot_allan_overlay
 from gyroqual.persistence.models import Dut, Lot
 from gyroqual.persistence.repositories import runs as runs_repo
 
 router = APIRouter(tags=["figures"])
 
 Figure = dict[str, Any]
+
+
+def _figures() -> ModuleType:
+    from gyroqual.domain.figures import service
+
+    return service
 
 
 class RunFiguresOut(BaseModel):
@@ -37,7 +47,7 @@ def get_run_figures(session: SessionDep, run_id: IdPath) -> RunFiguresOut:
         run_id=run.id,
         kind=run.kind,
         attempt=run.attempt,
-        figures=figures_for_run(session=session, run_id=run_id),
+        figures=_figures().figures_for_run(session=session, run_id=run_id),
     )
 
 
@@ -53,7 +63,7 @@ def get_dut_figures(session: SessionDep, dut_id: IdPath) -> list[RunFiguresOut]:
             run_id=r.id,
             kind=r.kind,
             attempt=r.attempt,
-            figures=figures_for_run(session=session, run_id=r.id),
+            figures=_figures().figures_for_run(session=session, run_id=r.id),
         )
         for r in sorted(chosen_runs(runs), key=lambda r: r.id)
     ]
@@ -64,7 +74,7 @@ def get_lot_allan_figure(session: SessionDep, lot_id: IdPath) -> Figure:
     """The lot overlay of Allan deviation curves with the model's limit lines."""
     if session.get(Lot, lot_id) is None:
         raise NotFound(f"lot {lot_id} not found", field="lot_id")
-    fig = lot_allan_overlay(session=session, lot_id=lot_id)
+    fig = _figures().lot_allan_overlay(session=session, lot_id=lot_id)
     if fig is None:
         raise NotFound(f"lot {lot_id}: no DUT has an analysed static run", field="lot_id")
     return fig

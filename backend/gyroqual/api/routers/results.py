@@ -13,7 +13,6 @@ from sqlalchemy import select
 
 from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import IdPath
-from gyroqual.domain.analysis.dut import process_run
 from gyroqual.domain.analysis.judging import dut_verdict_with_results
 from gyroqual.domain.analysis.schemas import DutVerdictOut, ResultOut, VerdictOut
 from gyroqual.domain.errors import NotFound
@@ -98,6 +97,8 @@ def reanalyze_run(
 ) -> ReanalyzeOut:
     """Analyse the run again now (a new result version; the old one is marked superseded),
     re-judge its DUT; the reason is kept in the new results' inputs."""
+    from gyroqual.domain.analysis.dut import process_run  # scipy, numba: on first use only
+
     _run_or_404(session, run_id)
     out = process_run(session=session, run_id=run_id, rule=settings.decision_rule, force=True)
     run = _run_or_404(session, run_id)
