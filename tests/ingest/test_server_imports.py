@@ -1,9 +1,9 @@
 """The web process stays small until it analyses (issue 2: server peak memory < 3x the arrays).
 
-scipy and numba (the analysis core), plotly (figures) and pandas (which pyarrow's ``to_numpy``
-imports when it is installed) cost some 250 MB of RSS together; building the app and parsing a
-run file must import none of them. Checked in a fresh interpreter, since the test session
-itself has imported everything.
+scipy and numba (the analysis core), plotly (figures), matplotlib and reportlab (PDF reports)
+and pandas (which pyarrow's ``to_numpy`` imports when it is installed) cost some 250 MB of RSS
+together; building the app and parsing a run file must import none of them. Checked in a fresh
+interpreter, since the test session itself has imported everything.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
-HEAVY = ("scipy", "numba", "plotly", "pandas")
+HEAVY = ("scipy", "numba", "plotly", "pandas", "matplotlib", "reportlab")
 
 _PROBE = """
 import json, sys

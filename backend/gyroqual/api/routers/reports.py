@@ -1,4 +1,9 @@
-"""Lot qualification reports (issue 6 "Qualification report"): JSON and PDF of one content."""
+"""Lot qualification reports (issue 6 "Qualification report"): JSON and PDF of one content.
+
+The report service (the analysis core, matplotlib, reportlab) is imported on a report's first
+request, not with the app: a web process that only ingests runs stays small (issue 2 memory
+goal, ``tests/ingest/test_server_imports.py``).
+"""
 
 from __future__ import annotations
 
@@ -10,8 +15,6 @@ from fastapi.responses import Response
 
 from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import IdPath
-from gyroqual.domain.reports.pdf import render_pdf
-from gyroqual.domain.reports.service import lot_report, report_document
 
 router = APIRouter(tags=["reports"])
 
@@ -22,6 +25,8 @@ _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
 def get_lot_report_json(session: SessionDep, settings: SettingsDep, lot_id: IdPath) -> Any:
     """The lot's qualification report as JSON, with ``sha256``: the SHA-256 of the UTF-8
     JSON (sorted keys, no spaces) of every other key."""
+    from gyroqual.domain.reports.service import lot_report, report_document
+
     report = lot_report(session=session, lot_id=lot_id, rule=settings.decision_rule)
     return report_document(report)
 
@@ -35,6 +40,9 @@ def get_lot_report_json(session: SessionDep, settings: SettingsDep, lot_id: IdPa
 def get_lot_report_pdf(session: SessionDep, settings: SettingsDep, lot_id: IdPath) -> Response:
     """The lot's qualification report as PDF; its JSON document is attached to the PDF
     (``report.json``) and its SHA-256 printed on every page."""
+    from gyroqual.domain.reports.pdf import render_pdf
+    from gyroqual.domain.reports.service import lot_report, report_document
+
     report = lot_report(session=session, lot_id=lot_id, rule=settings.decision_rule)
     data = render_pdf(report, document=report_document(report))
     name = _UNSAFE.sub("_", report.lot.lot_code) or f"lot-{lot_id}"
