@@ -33,7 +33,7 @@ import numpy as np
 from scipy import optimize, special, stats
 
 from gyroqual.analysis import _allan_kernel as _k
-from gyroqual.analysis.results import Result, Series, Unit
+from gyroqual.analysis.results import Progress, Result, Series, Unit, part, report
 
 #: sqrt(2 ln 2 / pi) = 0.6643: Allan plateau of flicker rate noise over B (IEEE 952 C.3).
 #: 5.4.5.3 divides the minimum by its rounded value 0.664.
@@ -421,6 +421,10 @@ def _factors(
     return np.unique(m.astype(np.int64))
 
 
+#: Blocks of taus between two progress reports of :func:`overlapping_adev`.
+ALLAN_PROGRESS_BLOCKS = 8
+
+
 def _allan(
     rate: np.ndarray | Sequence[float],
     dt_s: float,
@@ -430,12 +434,20 @@ def _allan(
     confidence: float,
     per_decade: int,
     alpha: int | Sequence[int] | None,
+    progress: Progress | None = None,
 ) -> AllanCurve:
     y = _as_rate(rate, "rate")
     dt = _check_dt(dt_s)
     ms = _factors(taus, y.size, dt, per_decade)
     x = _k.integrate_rate(y, _mean_finite(y, "rate"))
-    sums, counts = _k.allan_sums(x, ms, overlapping)
+    # the sums in blocks of taus (each tau is one pass over the phase), the noise
+    # identification after them: progress 0..0.7, 0.7..1
+    sums = np.empty(ms.size, dtype=np.float64)
+    counts = np.empty(ms.size, dtype=np.int64)
+    blocks = np.array_split(np.arange(ms.size), max(1, min(ALLAN_PROGRESS_BLOCKS, ms.size)))
+    for k, idx in enumerate(blocks):
+        sums[idx], counts[idx] = _k.allan_sums(x, ms[idx], overlapping)
+        report(progress, 0.7 * (k + 1) / len(blocks))
     msf = ms.astype(np.float64)
     adev = np.sqrt(sums / (2.0 * msf * msf * counts))
     if alpha is None:
@@ -449,8 +461,10 @@ def _allan(
                 a = prev
             alphas[i] = -9 if a is None else a
             prev = a
+            report(progress, 0.7 + 0.3 * (i + 1) / ms.size)
     else:
         alphas = np.broadcast_to(np.asarray(alpha, dtype=np.int64), ms.shape).copy()
+    report(progress, 1.0)
     del x
     edf = np.full(ms.size, np.nan)
     for i, m in enumerate(ms):
@@ -481,6 +495,7 @@ def overlapping_adev(
     confidence: float = ONE_SIGMA,
     per_decade: int = 10,
     alpha: int | Sequence[int] | None = None,
+    progress: Progress | None = None,
 ) -> AllanCurve:
     """Overlapping Allan deviation of a rate record (IEEE 952 C; NIST SP 1065 (14)).
 
@@ -501,6 +516,8 @@ def overlapping_adev(
         Points per decade of the ``"decade"`` grid.
     alpha : int or sequence, optional
         Noise exponent(s) for the EDF instead of identifying them from the data.
+    progress : callable, optional
+        Called with the fraction done (0..1) after each block of taus.
 
     Memory: one phase array (N + 1 floats) beside the input; no other array of size N.
 
@@ -518,6 +535,7 @@ def overlapping_adev(
         confidence=confidence,
         per_decade=per_decade,
         alpha=alpha,
+        progress=progress,
     )
 
 
@@ -1353,6 +1371,7 @@ def analyze_noise(
     taus: TauGrid | np.ndarray | Sequence[float] = "decade",
     per_decade: int = 10,
     psd_nperseg: int | None = None,
+    progress: Progress | None = None,
 ) -> NoiseAnalysis:
     """5.4.5: noise readings of a static record in deg/s sampled every dt_s.
 
@@ -1361,7 +1380,8 @@ def analyze_noise(
     (quantisation noise, rate random walk, and fitted ARW / bias instability under the
     qualifier ``"model_fit"``) and the tangent reading of K (qualifier ``"tangent"``).
     Series ``"allan"`` (tau_s, adev_dps, lower_dps, upper_dps, edf) and ``"psd"`` (f_hz,
-    psd_dps2_per_hz).
+    psd_dps2_per_hz). ``progress`` (optional) is called with the fraction done (0..1): per
+    block of taus of the Allan curve, after the model fit, after the PSD.
 
     Raises
     ------
@@ -1371,8 +1391,9 @@ def analyze_noise(
     y = _as_rate(rate_dps, "rate_dps")
     _mean_finite(y, "rate_dps")
     dt = _check_dt(dt_s)
-    curve = overlapping_adev(y, dt, taus, per_decade=per_decade)
+    curve = overlapping_adev(y, dt, taus, per_decade=per_decade, progress=part(progress, 0, 0.7))
     fit = fit_noise_model(curve) if np.count_nonzero(curve.adev > 0) >= 3 else None
+    report(progress, 0.8)
     results: list[Result] = [arw_reading(curve, arw_tau_range_s, fit=fit)]
     results.extend(bias_instability_reading(curve, bias_instability_tau_range_s))
     if fit is not None:
@@ -1391,6 +1412,7 @@ def analyze_noise(
     results.append(rate_random_walk_tangent(curve, fit=fit))
     psd = welch_psd(y, dt, nperseg=psd_nperseg)
     results.extend(noise_levels(y, dt, frequency_band_hz=frequency_band_hz, psd=psd))
+    report(progress, 1.0)
     series = {
         "allan": Series(
             "allan",

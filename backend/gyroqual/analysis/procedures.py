@@ -38,7 +38,7 @@ import numpy as np
 
 from gyroqual.analysis import bias, cross_axis, frequency_response, noise, resolution, scale_factor
 from gyroqual.analysis.conditions import Conditions, Device
-from gyroqual.analysis.results import Result, RunAnalysis, Series
+from gyroqual.analysis.results import Progress, Result, RunAnalysis, Series, part, report
 
 #: Version of the analysis algorithms as a whole; stored with every result set.
 ALGORITHM_VERSION = "1.0"
@@ -72,6 +72,10 @@ REQUIRED: dict[str, tuple[str, ...]] = {
     "frequency_response": ("out", "ref"),
     "resolution": ("out", "rate"),
 }
+#: Share of a static run's analysis time taken by its bias family (5.3.4.1), the rest being
+#: the noise family (5.4.5); measured on 1 h at 200 Hz. Only the progress reports use it.
+STATIC_BIAS_SHARE = 0.5
+
 #: Kinds whose analysis needs a time axis (``t``, or ``conditions.sample_rate_hz``).
 NEEDS_TIME = frozenset(REQUIRED) - {"rate_sweep", "cross_axis"}
 
@@ -114,10 +118,15 @@ def static_noise_window(t_s: np.ndarray, conditions: Conditions) -> tuple[slice,
 
 
 def _static(
-    ch: Mapping[str, np.ndarray], t: np.ndarray, conditions: Conditions, device: Device
+    ch: Mapping[str, np.ndarray],
+    t: np.ndarray,
+    conditions: Conditions,
+    device: Device,
+    progress: Progress | None = None,
 ) -> tuple[list[Result], dict[str, Series]]:
     out = _channel(ch, "out", "static")
     b = bias.analyze_static_bias(t_s=t, out=out, conditions=conditions, device=device)
+    report(progress, STATIC_BIAS_SHARE)
     a, a_src = scale_factor.conversion_scale_factor(device, None, None)
     window, w_inputs = static_noise_window(t, conditions)
     seg_t = t[window]
@@ -132,6 +141,7 @@ def _static(
         frequency_band_hz=device.frequency_band_hz,
         arw_tau_range_s=conditions.arw_tau_range_s,
         bias_instability_tau_range_s=conditions.bias_instability_tau_range_s,
+        progress=part(progress, STATIC_BIAS_SHARE, 1.0),
     )
     extra = {**w_inputs, "conversion_scale_factor": a, "conversion_source": a_src}
     noise_results = [replace(r, inputs={**r.inputs, **extra}) for r in n.results]
@@ -139,7 +149,11 @@ def _static(
 
 
 def _dispatch(
-    kind: str, ch: Mapping[str, np.ndarray], conditions: Conditions, device: Device
+    kind: str,
+    ch: Mapping[str, np.ndarray],
+    conditions: Conditions,
+    device: Device,
+    progress: Progress | None,
 ) -> tuple[list[Result], dict[str, Series]]:
     out = _channel(ch, "out", kind)
     t = _time(ch, conditions, kind, out.size)
@@ -197,7 +211,7 @@ def _dispatch(
     }
     if kind == "static":
         assert t is not None
-        return _static(ch, t, conditions, device)
+        return _static(ch, t, conditions, device, progress)
     family = calls[kind]()
     return list(family.results), dict(family.series)
 
@@ -208,6 +222,7 @@ def analyze_run(
     *,
     conditions: Conditions,
     device: Device,
+    progress: Progress | None = None,
 ) -> RunAnalysis:
     """Every result of one run of ``kind`` (IEC 62047-20 clause 5, see the module table).
 
@@ -218,6 +233,8 @@ def analyze_run(
         in ``device.output_unit``; ``axis`` as codes x = 0, y = 1, z = 2).
     conditions : the run's specified conditions (Tables 5 to 8).
     device : device facts (output unit, scale factor for conversion, datasheet values).
+    progress : optional callback of the fraction done (0..1): a static run reports after
+        its bias family and per block of Allan taus; every kind reports 1.0 at the end.
 
     Returns
     -------
@@ -231,7 +248,8 @@ def analyze_run(
         raise ValueError(f"unknown run kind {kind!r}; known: {', '.join(RUN_KINDS)}")
     for name in REQUIRED[kind]:
         _channel(channels, name, kind)
-    results, series = _dispatch(kind, channels, conditions, device)
+    results, series = _dispatch(kind, channels, conditions, device, progress)
+    report(progress, 1.0)
     return RunAnalysis(
         kind=kind, results=tuple(results), series=series, algorithm_version=ALGORITHM_VERSION
     )

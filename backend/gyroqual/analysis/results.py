@@ -8,7 +8,7 @@ produced it. A result that the data cannot support is returned with ``status ==
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -41,6 +41,23 @@ Unit = Literal[
 UNITS: tuple[str, ...] = Unit.__args__  # type: ignore[attr-defined]
 
 Status = Literal["ok", "inconclusive"]
+
+#: An optional progress callback of a long analysis: called with the fraction done, 0..1,
+#: non-decreasing, in steps (per family, per block of taus); 1.0 last.
+Progress = Callable[[float], None]
+
+
+def report(progress: Progress | None, fraction: float) -> None:
+    """Call ``progress`` (when given) with ``fraction`` clipped to 0..1."""
+    if progress is not None:
+        progress(min(max(float(fraction), 0.0), 1.0))
+
+
+def part(progress: Progress | None, lo: float, hi: float) -> Progress | None:
+    """A callback for one step of a longer analysis: its 0..1 mapped onto ``lo``..``hi``."""
+    if progress is None:
+        return None
+    return lambda f: report(progress, lo + (hi - lo) * min(max(f, 0.0), 1.0))
 
 
 @dataclass(frozen=True)
