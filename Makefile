@@ -55,13 +55,15 @@ demo: $(STAMP) frontend
 	$(BIN)/gyroqual seed-demo
 	$(BIN)/uvicorn --factory gyroqual.api.app:create_app --host $(HOST) --port $(PORT)
 
-# Deployment processes without Docker: API and a Celery worker against
+# Deployment processes without Docker: API, a Celery worker and beat (the re-queue sweeper) against
 # GYROQUAL_DATABASE_URL / GYROQUAL_BROKER_URL (PostgreSQL, Redis), as in docker-compose.yml.
 serve: $(STAMP)
 	GYROQUAL_MODE=deployment $(BIN)/gyroqual migrate
+	mkdir -p var
 	GYROQUAL_MODE=deployment $(BIN)/celery -A gyroqual.worker.main:celery_app worker --loglevel=info --concurrency=2 -Q analysis & \
+	GYROQUAL_MODE=deployment $(BIN)/celery -A gyroqual.worker.main:celery_app beat -s var/celerybeat-schedule --loglevel=info & \
 	GYROQUAL_MODE=deployment $(BIN)/uvicorn --factory gyroqual.api.app:create_app --host $(HOST) --port $(PORT); \
-	kill %1 2>/dev/null || true
+	kill %1 %2 2>/dev/null || true
 
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[dev,bench]"

@@ -65,6 +65,16 @@ services:
       migrate: {condition: service_completed_successfully}
       redis: {condition: service_healthy}
 
+  # Sends gyroqual.requeue_runs every 5 minutes (runs a lost message or a dead worker left
+  # received, queued or analyzing); exactly one beat per deployment.
+  beat:
+    <<: *gyroqual-image
+    environment: *gyroqual-env
+    command: ["celery", "-A", "gyroqual.worker.main:celery_app", "beat", "-s", "/tmp/celerybeat-schedule", "--loglevel", "info"]
+    depends_on:
+      migrate: {condition: service_completed_successfully}
+      redis: {condition: service_healthy}
+
 volumes:
   pgdata:
   rawdata:

@@ -14,9 +14,10 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from sqlalchemy.orm import Session
+from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.cli.simulate import write_run_csv
+from gyroqual.domain import jobs
 from gyroqual.persistence.models import (
     Campaign,
     DatasheetLimit,
@@ -26,6 +27,7 @@ from gyroqual.persistence.models import (
     PlanMeasurement,
     TestPlan,
 )
+from gyroqual.settings import Settings
 from gyroqual.simulate.procedures import simulate
 
 API = "/api/v1"
@@ -75,6 +77,16 @@ def _upload(client: Any, tmp: Path, kind: str, serial: str, seed: int, **kw: Any
     return int(r.json()["id"])
 
 
+@pytest.fixture
+def analyse_now(app: Any, settings: Settings, session_factory: sessionmaker[Session]) -> None:
+    """Re-analyses run at once after the request's commit, on the test's connection (the
+    app's own queue is a background thread on a connection of its own)."""
+    app.state.enqueue_analysis = lambda run_id: jobs.run_analysis(
+        run_id, settings=settings, factory=session_factory
+    )
+
+
+@pytest.mark.usefixtures("analyse_now")
 def test_results_reanalysis_verdicts_matrix(session: Session, client: Any, tmp_path: Path) -> None:
     s = _setup(session, max_pct=1.0)
     dut1, dut2 = s["duts"]
@@ -82,15 +94,23 @@ def test_results_reanalysis_verdicts_matrix(session: Session, client: Any, tmp_p
     before = client.get(f"{API}/runs/{run}/results").json()
     assert (before["status"], before["results"]) == ("received", [])
 
-    assert client.post(f"{API}/runs/{run}/reanalyze", json={}).status_code == 422
     assert client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "  "}).status_code == 422
     first = client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "first look"})
-    assert first.status_code == 200, first.text
-    first_body = first.json()
-    assert first_body["status"] == "analyzed" and first_body["version"] == 1
+    assert first.status_code == 202, first.text
+    first_body = first.json()  # answered queued; the job ran after the commit (analyse_now)
+    assert (first_body["id"], first_body["status"], first_body["reason"]) == (
+        run,
+        "queued",
+        "first look",
+    )
+    assert first_body["supersedes_version"] is None and first_body["run_url"].endswith(str(run))
+    assert client.get(f"{API}/runs/{run}").json()["status"] == "analyzed"
     second = client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "new fixture"}).json()
-    assert second["version"] == 2
-    assert {r["inputs"]["reanalysis_reason"] for r in second["results"]} == {"new fixture"}
+    assert second["supersedes_version"] == 1
+    results = client.get(f"{API}/runs/{run}/results").json()
+    assert (results["status"], results["progress"]) == ("analyzed", 1.0)
+    assert {r["version"] for r in results["results"]} == {2}
+    assert {r["inputs"]["reanalysis_reason"] for r in results["results"]} == {"new fixture"}
 
     current = client.get(f"{API}/runs/{run}/results").json()["results"]
     assert {r["version"] for r in current} == {2}
@@ -143,12 +163,12 @@ def test_results_reanalysis_verdicts_matrix(session: Session, client: Any, tmp_p
 
 
 @pytest.mark.slow
+@pytest.mark.usefixtures("analyse_now")
 def test_lot_allan_overlay_route(session: Session, client: Any, tmp_path: Path) -> None:
     s = _setup(session, max_pct=5.0)
     run = _upload(client, tmp_path, "static", "API-2", 8, warmup_s=10.0, data_length_s=300.0)
-    assert client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "x"}).json()["status"] == (
-        "analyzed"
-    )
+    assert client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "x"}).status_code == 202
+    assert client.get(f"{API}/runs/{run}").json()["status"] == "analyzed"
     fig = client.get(f"{API}/lots/{s['lot'].id}/figures/allan").json()
     names = [t.get("name", "") for t in fig["data"]]
     assert any("API-2" in n for n in names), names

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
 from pathlib import Path
 
 from fastapi import APIRouter, FastAPI, HTTPException
@@ -9,7 +11,7 @@ from fastapi.responses import FileResponse
 
 from gyroqual import __version__
 from gyroqual.api.problems import install_problem_handlers
-from gyroqual.domain.jobs import install_enqueue
+from gyroqual.domain.jobs import install_enqueue, requeue_runs
 from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.settings import Settings, get_settings
 
@@ -27,18 +29,28 @@ def create_app(
     """
     settings = settings or get_settings()
     settings.check_safe()
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        if settings.tasks_in_process and settings.analyze_on_accept:
+            # embedded: runs a crash left received, queued or analyzing are analysed again
+            requeue_runs(factory=app.state.session_factory, enqueue=app.state.enqueue_analysis)
+        yield
+
     app = FastAPI(
         title="gyroqual",
         version=__version__,
         description="Gyroscope qualification per IEC 62047-20",
         openapi_url=f"{API_PREFIX}/openapi.json",
         docs_url="/docs",
+        lifespan=lifespan,
     )
     app.state.settings = settings
     app.state.engine = make_engine(settings.database_url)
     app.state.session_factory = make_session_factory(app.state.engine)
     install_problem_handlers(app)
-    install_enqueue(settings)  # accepted uploads are analysed (queued, or in-process)
+    # accepted uploads are analysed (queued, or in-process); re-analyses use the same queue
+    app.state.enqueue_analysis = install_enqueue(settings)
 
     api = APIRouter(prefix=API_PREFIX)
 

@@ -1,14 +1,29 @@
-"""Analysis jobs (issue 4 "Work flow" and "Workers"): the body of the ``analyze_run`` task and
-the enqueueing of accepted uploads.
+"""Analysis jobs (issue 4 "Work flow" and "Workers"): the body of the ``analyze_run`` task,
+the enqueueing of accepted uploads and re-analyses, and the re-queueing of stuck runs.
 
-:func:`run_analysis` analyses one accepted run with
+:func:`run_analysis` analyses one run with
 :func:`gyroqual.domain.analysis.dut.process_run` (the run's clause 5 analysis, the DUT-level
-results that depend on it, the DUT's verdicts) in its own unit of work. The run row records
-the progress: ``analyzing`` (progress 0, committed before the analysis starts), then
-``analyzed`` (progress 1) or ``failed`` with the error message and an error id that the log
-prints next to the traceback. It is idempotent (``process_run`` keeps one result set per run
-and algorithm version; the analysis transaction commits whole or not at all), so at-least-once
-delivery is safe.
+results that depend on it, the DUT's verdicts). The run row records the progress:
+``analyzing`` (progress 0, committed before the analysis starts), the fraction done while the
+analysis reads and computes (:func:`progress_writer`, committed in steps from a connection of
+its own: the analysis reads in a read-only transaction first, then stores in one unit of
+work), then ``analyzed`` (progress 1) or ``failed`` with the error message and an error id
+that the log prints next to the traceback. It is idempotent (``process_run`` keeps one result
+set per run and algorithm version; the storing transaction commits whole or not at all), so
+at-least-once delivery is safe.
+
+A re-analysis (:func:`request_reanalysis`, ``POST /runs/{id}/reanalyze``) is recorded on the
+run (``runs.reanalysis``: reason, the result version it supersedes) and queued after the
+commit; the task forces a new version only while the current one is still that version, so
+a redelivered message adds nothing, and a lost one is re-queued by :func:`requeue_runs` with
+the request still on the row.
+
+:func:`requeue_runs` re-sends the runs left ``received`` or ``queued`` (a crashed server, a
+lost broker message) and those ``analyzing`` longer than a task may run (a dead worker): at
+app start-up in embedded mode (everything, the process just started), by
+``gyroqual requeue-runs`` and by the Celery beat task ``gyroqual.requeue_runs`` in
+deployment (only runs older than :func:`stale_ages`, so a run waiting in a long queue is not
+sent twice).
 
 :func:`install_enqueue` (called by ``create_app`` and the worker entry point) appends ONE hook
 to :data:`gyroqual.domain.runs.on_run_accepted` for the life of the process; each call only
@@ -30,23 +45,42 @@ import time
 import uuid
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
-from functools import lru_cache
+from dataclasses import dataclass
+from datetime import UTC, datetime, timedelta
+from functools import lru_cache, partial
+from typing import TYPE_CHECKING
 
 from sqlalchemy.exc import DBAPIError
 from sqlalchemy.orm import Session, sessionmaker
 
+from gyroqual.analysis.results import Progress
+from gyroqual.domain.errors import Conflict, NotFound
 from gyroqual.domain.runs import on_run_accepted
 from gyroqual.persistence.db import make_engine, make_session_factory, unit_of_work
+from gyroqual.persistence.models import Run
+from gyroqual.persistence.repositories import results as results_repo
 from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.settings import Settings
+
+if TYPE_CHECKING:
+    from gyroqual.domain.analysis.service import PreparedAnalysis
 
 log = logging.getLogger(__name__)
 
 TASK_NAME = "gyroqual.analyze_run"
+REQUEUE_TASK_NAME = "gyroqual.requeue_runs"
 ANALYSIS_QUEUE = "analysis"
 #: statuses from which an accepted run may be (re-)queued
 QUEUEABLE = ("received", "failed", "queued")
 EMBEDDED_RETRIES = 3
+#: Progress stored while the analysis reads and computes (storing and judging: the rest).
+COMPUTED = 0.9
+#: Smallest progress change worth a write (at most about 20 writes per analysis).
+PROGRESS_STEP = 0.05
+#: A run still ``received`` this long after its upload lost its enqueue (deployment).
+RECEIVED_STALE_S = 60.0
+
+Enqueue = Callable[[int], None]
 
 
 @lru_cache(maxsize=8)
@@ -82,6 +116,54 @@ def new_error_id() -> str:
     return uuid.uuid4().hex[:16]
 
 
+def progress_writer(factory: sessionmaker[Session], run_id: int) -> Progress:
+    """A progress callback that stores the fraction done (scaled to 0..:data:`COMPUTED`) on
+    run ``run_id`` in short transactions of its own, in steps of :data:`PROGRESS_STEP`.
+    Best effort: a failed write is logged, the analysis goes on."""
+    last = [0.0]
+
+    def write(fraction: float) -> None:
+        value = round(COMPUTED * fraction, 4)
+        if value - last[0] < PROGRESS_STEP and fraction < 1.0:
+            return
+        last[0] = value
+        try:
+            with unit_of_work(factory) as session:
+                runs_repo.set_progress(session, run_id, value)
+        except DBAPIError:
+            log.warning("analyze_run %s: progress %.2f not stored", run_id, value, exc_info=True)
+
+    return write
+
+
+@dataclass(frozen=True)
+class _Start:
+    force: bool
+    reason: str | None
+    reuse: bool
+
+
+def _start(factory: sessionmaker[Session], run_id: int) -> _Start | None:
+    """Set the run ``analyzing`` (committed); None when there is no such run."""
+    from gyroqual.domain.analysis.service import results_are_current  # see run_analysis
+
+    with unit_of_work(factory) as session:
+        run = runs_repo.get(session, run_id)
+        if run is None:
+            return None
+        request = dict(run.reanalysis or {})
+        force = bool(request) and results_repo.max_version(
+            session, dut_id=run.dut_id, run_id=run.id
+        ) <= int(request.get("after_version") or 0)
+        if request and not force:  # honoured already (a redelivered message)
+            run.reanalysis = None
+        run.status = "analyzing"
+        run.progress = 0.0
+        run.error_id = None
+        reuse = not force and results_are_current(session, run_id=run.id)
+        return _Start(force, request.get("reason") if force else None, reuse)
+
+
 def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Session]) -> str:
     """Analyse run ``run_id``; its final status (``analyzed``, ``failed``, or ``missing`` when
     there is no such run). See module doc.
@@ -91,21 +173,38 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
     sqlalchemy.exc.DBAPIError
         A database error, for the caller to retry (nothing of the analysis was committed).
     """
-    with unit_of_work(factory) as session:
-        run = runs_repo.get(session, run_id)
-        if run is None:
-            log.warning("analyze_run: run %s not found", run_id)
-            return "missing"
-        run.status = "analyzing"
-        run.progress = 0.0
-        run.error_id = None
     # Imported here: the analysis core (scipy, numba) costs the web process some 200 MB of
     # memory it does not need until a run is analysed (issue 2 memory goal).
     from gyroqual.domain.analysis.dut import process_run
+    from gyroqual.domain.analysis.service import prepare_analysis
 
+    start = _start(factory, run_id)
+    if start is None:
+        log.warning("analyze_run: run %s not found", run_id)
+        return "missing"
     try:
+        prepared: PreparedAnalysis | None = None
+        if not start.reuse:  # read and compute in a read-only transaction, reporting progress
+            reader = factory()
+            try:
+                prepared = prepare_analysis(
+                    session=reader, run_id=run_id, progress=progress_writer(factory, run_id)
+                )
+            finally:
+                reader.rollback()
+                reader.close()
         with unit_of_work(factory) as session:
-            outcome = process_run(session=session, run_id=run_id, rule=settings.decision_rule)
+            outcome = process_run(
+                session=session,
+                run_id=run_id,
+                rule=settings.decision_rule,
+                force=start.force,
+                reason=start.reason,
+                prepared=prepared,
+            )
+            run = runs_repo.get(session, run_id)
+            if run is not None and start.force:
+                run.reanalysis = None
         if outcome.run.status == "failed":  # the analysis rejected the data: message on the row
             log.info("analyze_run %s failed: %s", run_id, outcome.run.error)
         return outcome.run.status
@@ -116,6 +215,92 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
         log.exception("analyze_run %s failed [error id %s]", run_id, error_id)
         mark_failed(factory, run_id, f"{type(exc).__name__}: {exc}", error_id)
         return "failed"
+
+
+def request_reanalysis(
+    *,
+    session: Session,
+    run_id: int,
+    reason: str | None,
+    enqueue: Enqueue,
+    now: datetime | None = None,
+) -> tuple[Run, int]:
+    """Record a re-analysis of run ``run_id`` (issue 4: a new result version supersedes the
+    current one) and queue it once ``session`` commits (``session.info["after_commit"]``).
+    The run and the result version the re-analysis supersedes (0: none yet).
+
+    Raises
+    ------
+    NotFound
+        No run ``run_id``.
+    Conflict
+        The run is being analysed now.
+    """
+    run = runs_repo.get(session, run_id)
+    if run is None:
+        raise NotFound(f"run {run_id} not found", field="run_id")
+    if run.status == "analyzing":
+        raise Conflict(
+            f"run {run_id} is being analysed; ask again once it is analyzed or failed",
+            field="run_id",
+        )
+    current = results_repo.max_version(session, dut_id=run.dut_id, run_id=run.id)
+    run.reanalysis = {
+        "reason": reason,
+        "after_version": current,
+        "requested_at": (now or datetime.now(UTC)).isoformat(),
+    }
+    run.status = "queued"
+    run.progress = None
+    session.flush()
+    session.info.setdefault("after_commit", []).append(partial(enqueue, run.id))
+    return run, current
+
+
+def stale_ages(settings: Settings) -> tuple[float, float, float]:
+    """Seconds after which a ``received``, ``queued`` and ``analyzing`` run is taken as lost
+    in deployment: a minute; the broker's redelivery (visibility) timeout; the task's hard
+    time limit (the worker would have killed it)."""
+    visibility = settings.task_visibility_timeout_s or settings.task_time_limit_s * 2
+    return RECEIVED_STALE_S, float(visibility), float(settings.task_time_limit_s)
+
+
+def requeue_runs(
+    *,
+    factory: sessionmaker[Session],
+    enqueue: Enqueue,
+    ages_s: tuple[float, float, float] | None = None,
+    now: datetime | None = None,
+) -> list[int]:
+    """Queue again the runs left ``received``, ``queued`` or ``analyzing`` (see module doc)
+    whose row changed more than ``ages_s`` (received, queued, analyzing) seconds ago; None:
+    every such run (embedded start-up). The ids sent, oldest first."""
+    at = now or datetime.now(UTC)
+    received_s, queued_s, analyzing_s = ages_s or (0.0, 0.0, 0.0)
+
+    def before(age_s: float) -> datetime | None:
+        return at - timedelta(seconds=age_s) if ages_s is not None else None
+
+    with unit_of_work(factory) as session:
+        ids = runs_repo.ids_in_status(
+            session, statuses=["received"], updated_before=before(received_s)
+        )
+        ids += runs_repo.ids_in_status(
+            session, statuses=["queued"], updated_before=before(queued_s)
+        )
+        stuck = runs_repo.ids_in_status(
+            session, statuses=["analyzing"], updated_before=before(analyzing_s)
+        )
+        for run_id in stuck:  # a dead worker's run: queueable again
+            run = runs_repo.get(session, run_id)
+            if run is not None:
+                run.status = "queued"
+                run.progress = None
+    ids = sorted(ids + stuck)
+    for run_id in ids:
+        log.info("requeue: run %s", run_id)
+        enqueue(run_id)
+    return ids
 
 
 def run_analysis_retrying(
@@ -135,7 +320,7 @@ def run_analysis_retrying(
     raise AssertionError("unreachable")
 
 
-_dispatch: list[Callable[[int], None]] = []
+_dispatch: list[Enqueue] = []
 _executor: list[ThreadPoolExecutor] = []
 #: futures of the embedded analyses not finished yet, for callers that must wait
 pending: list[Future[str]] = []
@@ -152,7 +337,7 @@ def _embedded_executor() -> ThreadPoolExecutor:
     return _executor[0]
 
 
-def make_dispatcher(settings: Settings) -> Callable[[int], None]:
+def make_dispatcher(settings: Settings) -> Enqueue:
     """The callable that queues run ``run_id`` for analysis under ``settings``."""
     factory = session_factory_for(settings.database_url)
     if settings.tasks_in_process:
@@ -180,11 +365,14 @@ def make_dispatcher(settings: Settings) -> Callable[[int], None]:
     return deployment
 
 
-def install_enqueue(settings: Settings) -> None:
+def install_enqueue(settings: Settings) -> Enqueue:
     """Analyse every accepted run under ``settings`` from now on (nothing when
-    ``settings.analyze_on_accept`` is false); idempotent, see module doc."""
+    ``settings.analyze_on_accept`` is false); idempotent, see module doc. Returns the
+    dispatcher, for re-analyses and re-queued runs (queued whatever ``analyze_on_accept``)."""
     if _on_run_accepted not in on_run_accepted:
         on_run_accepted.append(_on_run_accepted)
     _dispatch.clear()
+    dispatcher = make_dispatcher(settings)
     if settings.analyze_on_accept:
-        _dispatch.append(make_dispatcher(settings))
+        _dispatch.append(dispatcher)
+    return dispatcher

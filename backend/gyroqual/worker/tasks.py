@@ -7,6 +7,11 @@ which the idempotent analysis makes safe. Database errors (a restarted PostgreSQ
 SQLite file) are retried with exponential backoff; after the last retry the run ends
 ``failed`` with the message and an error id. The hard time limit is the app's
 ``task_time_limit`` (settings ``task_time_limit_s``); the soft one ends the run ``failed``.
+
+``requeue_runs`` (task name ``gyroqual.requeue_runs``, run by Celery beat every
+``REQUEUE_EVERY_S``) calls :func:`gyroqual.domain.jobs.requeue_runs` with the deployment's
+ages (:func:`gyroqual.domain.jobs.stale_ages`): runs a lost message or a dead worker left
+received, queued or analyzing are sent again.
 """
 
 from __future__ import annotations
@@ -25,6 +30,8 @@ log = logging.getLogger(__name__)
 
 TASK_NAME = jobs.TASK_NAME
 MAX_RETRIES = 5
+#: How often Celery beat sends ``gyroqual.requeue_runs``.
+REQUEUE_EVERY_S = 300.0
 
 
 def settings_of(app: Celery) -> Settings:
@@ -66,3 +73,14 @@ def analyze_run(self: Task[Any, Any], run_id: int) -> str:
             except DBAPIError:
                 log.exception("analyze_run %s: could not record the failure", run_id)
         raise
+
+
+@shared_task(bind=True, name=jobs.REQUEUE_TASK_NAME, ignore_result=True)
+def requeue_runs(self: Task[Any, Any]) -> list[int]:
+    """Send again the runs left received, queued or analyzing too long; their ids."""
+    settings = settings_of(self.app)
+    return jobs.requeue_runs(
+        factory=jobs.session_factory_for(settings.database_url),
+        enqueue=jobs.make_dispatcher(settings),
+        ages_s=jobs.stale_ages(settings),
+    )

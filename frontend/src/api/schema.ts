@@ -649,8 +649,10 @@ export interface paths {
         put?: never;
         /**
          * Reanalyze Run
-         * @description Analyse the run again now (a new result version; the old one is marked superseded),
-         *     re-judge its DUT; the reason is kept in the new results' inputs.
+         * @description Queue the run for analysis again (202): it moves queued, analyzing, analyzed (poll
+         *     ``GET /runs/{id}``, ``progress`` 0..1); the new result version supersedes
+         *     ``supersedes_version`` and the DUT is re-judged. The reason is kept in the new results'
+         *     inputs (``reanalysis_reason``).
          */
         post: operations["reanalyze_run"];
         delete?: never;
@@ -1999,35 +2001,79 @@ export interface components {
              * Reason
              * @description why again
              */
-            reason: string;
+            reason?: string | null;
         };
-        /** ReanalyzeOut */
+        /**
+         * ReanalyzeOut
+         * @description The run, queued for re-analysis (status ``queued``).
+         */
         ReanalyzeOut: {
-            /** Run Id */
-            run_id: number;
-            /**
-             * Status
-             * @description received, queued, analyzing, analyzed or failed
-             */
+            /** Id */
+            id: number;
+            /** Dut Id */
+            dut_id: number;
+            /** Kind */
+            kind: string;
+            /** Campaign Id */
+            campaign_id: number | null;
+            /** Plan Measurement Id */
+            plan_measurement_id: number | null;
+            /** Station Id */
+            station_id: number | null;
+            /** Attempt */
+            attempt: number;
+            /** Attempt Reason */
+            attempt_reason: string | null;
+            /** Status */
             status: string;
-            /** Progress */
-            progress: number | null;
             /** Error Message */
             error_message: string | null;
             /** Error Id */
             error_id: string | null;
-            /** Results */
-            results: components["schemas"]["ResultOut"][];
+            /** Progress */
+            progress: number | null;
+            /** Sha256 */
+            sha256: string;
+            /** Filename */
+            filename: string;
+            /** Format */
+            format: string;
+            /** Size Bytes */
+            size_bytes: number;
+            /** N Samples */
+            n_samples: number;
+            /** Output Unit */
+            output_unit: string;
+            /** Scale Factor */
+            scale_factor: number | null;
+            /** Conditions */
+            conditions: {
+                [key: string]: unknown;
+            };
+            /** Notes */
+            notes: string;
+            /** Flags */
+            flags: {
+                [key: string]: unknown;
+            }[];
+            /** Created At */
+            created_at: string | null;
             /**
-             * Version
-             * @description the new result version (None when it failed)
+             * Reason
+             * @description why again, as given
              */
-            version: number | null;
+            reason?: string | null;
             /**
-             * Reanalysed Runs
-             * @description other runs re-analysed (new scale factor)
+             * Supersedes Version
+             * @description the current result version the re-analysis will supersede (None: none yet)
              */
-            reanalysed_runs: number[];
+            supersedes_version?: number | null;
+            /**
+             * Run Url
+             * @description poll it for status and progress
+             * @default
+             */
+            run_url: string;
         };
         /**
          * ResultOut
@@ -3941,20 +3987,27 @@ export interface operations {
             };
             cookie?: never;
         };
-        requestBody: {
+        requestBody?: {
             content: {
-                "application/json": components["schemas"]["ReanalyzeIn"];
+                "application/json": components["schemas"]["ReanalyzeIn"] | null;
             };
         };
         responses: {
             /** @description Successful Response */
-            200: {
+            202: {
                 headers: {
                     [name: string]: unknown;
                 };
                 content: {
                     "application/json": components["schemas"]["ReanalyzeOut"];
                 };
+            };
+            /** @description the run is being analysed */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
             };
             /** @description Validation Error */
             422: {

@@ -5,9 +5,9 @@ re-analysis that adds a version, and a DUT's verdict with the limit version and 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Annotated, Any
 
-from fastapi import APIRouter, Query
+from fastapi import APIRouter, Depends, Query, Request, status
 from pydantic import BaseModel, Field
 from sqlalchemy import select
 
@@ -16,6 +16,8 @@ from gyroqual.api.paging import IdPath
 from gyroqual.domain.analysis.judging import dut_verdict_with_results
 from gyroqual.domain.analysis.schemas import DutVerdictOut, ResultOut, VerdictOut
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.jobs import Enqueue, request_reanalysis
+from gyroqual.domain.runs.schemas import RunOut
 from gyroqual.persistence.models import Dut, ResultRow
 from gyroqual.persistence.repositories import results as results_repo
 from gyroqual.persistence.repositories import runs as runs_repo
@@ -34,12 +36,20 @@ class RunResultsOut(BaseModel):
 
 
 class ReanalyzeIn(BaseModel):
-    reason: str = Field(min_length=1, max_length=2000, pattern=r"\S", description="why again")
+    reason: str | None = Field(
+        default=None, min_length=1, max_length=2000, pattern=r"\S", description="why again"
+    )
 
 
-class ReanalyzeOut(RunResultsOut):
-    version: int | None = Field(description="the new result version (None when it failed)")
-    reanalysed_runs: list[int] = Field(description="other runs re-analysed (new scale factor)")
+class ReanalyzeOut(RunOut):
+    """The run, queued for re-analysis (status ``queued``)."""
+
+    reason: str | None = Field(default=None, description="why again, as given")
+    supersedes_version: int | None = Field(
+        default=None,
+        description="the current result version the re-analysis will supersede (None: none yet)",
+    )
+    run_url: str = Field(default="", description="poll it for status and progress")
 
 
 class DutVerdictsOut(BaseModel):
@@ -91,26 +101,37 @@ def get_run_results(
     return RunResultsOut(**_run_results(run, rows))
 
 
-@router.post("/runs/{run_id}/reanalyze", operation_id="reanalyze_run")
-def reanalyze_run(
-    session: SessionDep, settings: SettingsDep, run_id: IdPath, body: ReanalyzeIn
-) -> ReanalyzeOut:
-    """Analyse the run again now (a new result version; the old one is marked superseded),
-    re-judge its DUT; the reason is kept in the new results' inputs."""
-    from gyroqual.domain.analysis.dut import process_run  # scipy, numba: on first use only
+def _enqueue(request: Request) -> Enqueue:
+    """The app's analysis queue (Celery in deployment, the background thread embedded)."""
+    return request.app.state.enqueue_analysis  # type: ignore[no-any-return]
 
-    _run_or_404(session, run_id)
-    out = process_run(session=session, run_id=run_id, rule=settings.decision_rule, force=True)
-    run = _run_or_404(session, run_id)
-    rows = results_repo.current_for_run(session, run_id=run_id)
-    if out.run.status == "analyzed" and not out.run.reused:
-        for r in rows:
-            r.inputs = {**(r.inputs or {}), "reanalysis_reason": body.reason.strip()}
-        session.flush()
-    return ReanalyzeOut(
-        **_run_results(run, rows),
-        version=out.run.version,
-        reanalysed_runs=list(out.reanalysed),
+
+@router.post(
+    "/runs/{run_id}/reanalyze",
+    operation_id="reanalyze_run",
+    status_code=status.HTTP_202_ACCEPTED,
+    responses={409: {"description": "the run is being analysed"}},
+)
+def reanalyze_run(
+    session: SessionDep,
+    run_id: IdPath,
+    enqueue: Annotated[Enqueue, Depends(_enqueue)],
+    body: ReanalyzeIn | None = None,
+) -> ReanalyzeOut:
+    """Queue the run for analysis again (202): it moves queued, analyzing, analyzed (poll
+    ``GET /runs/{id}``, ``progress`` 0..1); the new result version supersedes
+    ``supersedes_version`` and the DUT is re-judged. The reason is kept in the new results'
+    inputs (``reanalysis_reason``)."""
+    reason = body.reason.strip() if body is not None and body.reason else None
+    run, current = request_reanalysis(
+        session=session, run_id=run_id, reason=reason, enqueue=enqueue
+    )
+    return ReanalyzeOut.model_validate(run).model_copy(
+        update={
+            "reason": reason,
+            "supersedes_version": current or None,
+            "run_url": f"/api/v1/runs/{run.id}",
+        }
     )
 
 

@@ -33,6 +33,7 @@ from gyroqual.analysis.scale_factor import scale_factor_over_temperature, scale_
 from gyroqual.domain.analysis.judging import chosen_runs, judge_dut_service, result_of
 from gyroqual.domain.analysis.service import (
     AnalyzeOutcome,
+    PreparedAnalysis,
     analyze_run_service,
     jsonable,
     measured_scale_factor,
@@ -293,9 +294,14 @@ def process_run(
     rule: DecisionRule = "simple",
     force: bool = False,
     now: datetime | None = None,
+    reason: str | None = None,
+    prepared: PreparedAnalysis | None = None,
 ) -> ProcessOutcome:
-    """Analyse an accepted run, update what depends on it and re-judge its DUT."""
-    outcome = analyze_run_service(session=session, run_id=run_id, force=force, now=now)
+    """Analyse an accepted run (``prepared``: its analysis computed already; ``reason``: a
+    re-analysis's), update what depends on it and re-judge its DUT."""
+    outcome = analyze_run_service(
+        session=session, run_id=run_id, force=force, now=now, reason=reason, prepared=prepared
+    )
     run = runs_repo.get(session, run_id)
     assert run is not None
     reanalysed: list[int] = []

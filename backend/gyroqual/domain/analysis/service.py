@@ -23,7 +23,7 @@ from sqlalchemy.orm import Session
 
 from gyroqual.analysis.conditions import Device
 from gyroqual.analysis.procedures import ALGORITHM_VERSION, analyze_run
-from gyroqual.analysis.results import RunAnalysis
+from gyroqual.analysis.results import Progress, RunAnalysis, part, report
 from gyroqual.domain.analysis.judging import chosen_runs, off_base
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.runs.data import read_channels
@@ -150,9 +150,16 @@ def device_for_run(session: Session, *, run: Run, dut: Dut, model: GyroModel) ->
 
 
 def store_run_analysis(
-    session: Session, *, run: Run, analysis: RunAnalysis, at: datetime, device: Device | None = None
+    session: Session,
+    *,
+    run: Run,
+    analysis: RunAnalysis,
+    at: datetime,
+    device: Device | None = None,
+    reason: str | None = None,
 ) -> tuple[int, list[ResultRow]]:
-    """Store ``analysis`` as the next version of ``run``'s results and series."""
+    """Store ``analysis`` as the next version of ``run``'s results and series (a
+    re-analysis's ``reason`` in their inputs)."""
     version = results_repo.max_version(session, dut_id=run.dut_id, run_id=run.id) + 1
     old = results_repo.current_for_run(session, run_id=run.id)
     results_repo.supersede(session, ids=[r.id for r in old], at=at)
@@ -163,6 +170,8 @@ def store_run_analysis(
             "conversion_scale_factor_source": device.scale_factor_source,
             "conversion_scale_factor": device.scale_factor,
         }
+    if reason:
+        extra["reanalysis_reason"] = reason
     rows = [
         ResultRow(
             dut_id=run.dut_id,
@@ -216,23 +225,99 @@ def _check_unique(analysis: RunAnalysis) -> None:
         seen.add(k)
 
 
-def analyze_run_service(
-    *, session: Session, run_id: int, force: bool = False, now: datetime | None = None
-) -> AnalyzeOutcome:
-    """Analyse run ``run_id`` and store its results as a new version (see module doc).
+@dataclass(frozen=True)
+class PreparedAnalysis:
+    """A run's analysis computed from what :func:`prepare_analysis` read, not stored yet."""
 
-    A run whose data the analysis rejects (a missing channel, bad conditions, a method not
-    implemented) ends ``failed`` with the message in ``run.error_message``; that is bad
-    input, returned (not raised) so the caller commits the status and does not retry.
+    run_id: int
+    device: Device | None
+    analysis: RunAnalysis | None
+    error: str | None = None
+    """Why the analysis rejected the data (bad input: the run ends ``failed``)."""
+
+
+#: Progress of :func:`prepare_analysis` once the channels are read (the rest is the analysis).
+CHANNELS_READ = 0.3
+
+
+def _run(session: Session, run_id: int) -> Run:
+    run = runs_repo.get(session, run_id)
+    if run is None:
+        raise NotFound(f"run {run_id} not found", field="run_id")
+    return run
+
+
+def results_are_current(session: Session, *, run_id: int) -> bool:
+    """True when the run's current result set exists and has :data:`ALGORITHM_VERSION`."""
+    current = results_repo.current_for_run(session, run_id=run_id)
+    return bool(current) and all(r.algorithm_version == ALGORITHM_VERSION for r in current)
+
+
+def prepare_analysis(
+    *, session: Session, run_id: int, progress: Progress | None = None
+) -> PreparedAnalysis:
+    """Read run ``run_id`` (conditions, device facts, channels) and analyse it, writing
+    nothing; ``progress`` gets the fraction done (channels read, then the analysis's steps).
+
+    Reading only, so a task can do it in a short read-only transaction and report progress
+    from another connection meanwhile (SQLite: no write may interleave a writer's snapshot).
 
     Raises
     ------
     NotFound
         No run ``run_id`` (or its DUT / model vanished).
     """
-    run = runs_repo.get(session, run_id)
-    if run is None:
-        raise NotFound(f"run {run_id} not found", field="run_id")
+    run = _run(session, run_id)
+    dut = duts_repo.get(session, run.dut_id)
+    model = models_repo.get(session, dut.model_id) if dut else None
+    if dut is None or model is None:
+        raise NotFound(f"run {run_id}: its DUT or model is missing", field="run_id")
+    try:
+        conditions = conditions_adapter.validate_python(run.conditions or {})
+        device = device_for_run(session, run=run, dut=dut, model=model)
+        channels = read_channels(session, run.id)
+        report(progress, CHANNELS_READ)
+        analysis = analyze_run(
+            run.kind,
+            channels,
+            conditions=conditions,
+            device=device,
+            progress=part(progress, CHANNELS_READ, 1.0),
+        )
+        _check_unique(analysis)
+    except (ValueError, ValidationError, NotImplementedError) as exc:
+        msg = str(exc) or type(exc).__name__
+        if isinstance(exc, NotImplementedError):
+            msg = f"the analysis of {run.kind} runs is not implemented yet"
+        return PreparedAnalysis(run.id, None, None, msg)
+    return PreparedAnalysis(run.id, device, analysis)
+
+
+def analyze_run_service(
+    *,
+    session: Session,
+    run_id: int,
+    force: bool = False,
+    now: datetime | None = None,
+    reason: str | None = None,
+    prepared: PreparedAnalysis | None = None,
+    progress: Progress | None = None,
+) -> AnalyzeOutcome:
+    """Analyse run ``run_id`` and store its results as a new version (see module doc).
+
+    A run whose data the analysis rejects (a missing channel, bad conditions, a method not
+    implemented) ends ``failed`` with the message in ``run.error_message``; that is bad
+    input, returned (not raised) so the caller commits the status and does not retry.
+    ``prepared`` is the analysis :func:`prepare_analysis` computed already (else it is
+    computed here, reporting to ``progress``); ``reason`` (a re-analysis's) is kept in the
+    new results' inputs as ``reanalysis_reason``.
+
+    Raises
+    ------
+    NotFound
+        No run ``run_id`` (or its DUT / model vanished).
+    """
+    run = _run(session, run_id)
     current = results_repo.current_for_run(session, run_id=run.id)
     if current and not force and all(r.algorithm_version == ALGORITHM_VERSION for r in current):
         run.status = "analyzed"
@@ -240,32 +325,25 @@ def analyze_run_service(
         return AnalyzeOutcome(
             run.id, "analyzed", current[0].version, ALGORITHM_VERSION, len(current), True
         )
-    dut = duts_repo.get(session, run.dut_id)
-    model = models_repo.get(session, dut.model_id) if dut else None
-    if dut is None or model is None:
-        raise NotFound(f"run {run_id}: its DUT or model is missing", field="run_id")
     run.status = "analyzing"
-    run.progress = 0.0
-    try:
-        conditions = conditions_adapter.validate_python(run.conditions or {})
-        device = device_for_run(session, run=run, dut=dut, model=model)
-        channels = read_channels(session, run.id)
-        analysis = analyze_run(run.kind, channels, conditions=conditions, device=device)
-        _check_unique(analysis)
-    except (ValueError, ValidationError, NotImplementedError) as exc:
-        msg = str(exc) or type(exc).__name__
-        if isinstance(exc, NotImplementedError):
-            msg = f"the analysis of {run.kind} runs is not implemented yet"
+    if prepared is None or prepared.run_id != run.id:
+        prepared = prepare_analysis(session=session, run_id=run.id, progress=progress)
+    if prepared.analysis is None:
+        msg = prepared.error or "the analysis gave no result"
         run.status = "failed"
         run.error_message = msg
         return AnalyzeOutcome(run.id, "failed", None, ALGORITHM_VERSION, 0, False, msg)
     at = now or datetime.now(UTC)
-    version, rows = store_run_analysis(session, run=run, analysis=analysis, at=at, device=device)
+    version, rows = store_run_analysis(
+        session, run=run, analysis=prepared.analysis, at=at, device=prepared.device, reason=reason
+    )
     run.status = "analyzed"
     run.error_message = None
     run.progress = 1.0
     session.flush()
-    return AnalyzeOutcome(run.id, "analyzed", version, analysis.algorithm_version, len(rows), False)
+    return AnalyzeOutcome(
+        run.id, "analyzed", version, prepared.analysis.algorithm_version, len(rows), False
+    )
 
 
 def analyzed_runs(session: Session, *, dut_id: int) -> Sequence[Run]:

@@ -68,6 +68,8 @@ class Run(Base):
     error_message: Mapped[str | None] = mapped_column(Text, nullable=True)
     error_id: Mapped[str | None] = mapped_column(String(64), nullable=True)
     progress: Mapped[float | None] = mapped_column(Float, nullable=True)
+    #: a pending re-analysis: {"reason", "after_version", "requested_at"}; cleared when done
+    reanalysis: Mapped[dict[str, Any] | None] = mapped_column(JSONType, nullable=True)
     sha256: Mapped[str] = mapped_column(String(64), index=True)
     filename: Mapped[str] = mapped_column(String(255))
     format: Mapped[str] = mapped_column(String(8))

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from datetime import datetime
 
-from sqlalchemy import delete, func, insert, select
+from sqlalchemy import delete, func, insert, select, update
 from sqlalchemy.orm import Session
 
 from gyroqual.persistence.channels import EncodedBlock
@@ -222,3 +223,25 @@ def channel_block_index(
         .order_by(RunChannel.block_index)
     ).all()
     return [(int(r[0]), int(r[1]), float(r[2]), float(r[3])) for r in rows]
+
+
+def set_progress(session: Session, run_id: int, progress: float) -> bool:
+    """Store the progress (0..1) of a run being analysed; False when it is not ``analyzing``
+    (one UPDATE, its own statement, so a progress writer never loads the row)."""
+    stmt = (
+        update(Run)
+        .where(Run.id == run_id, Run.status == "analyzing")
+        .values(progress=progress)
+        .execution_options(synchronize_session=False)
+    )
+    return bool(session.execute(stmt).rowcount)  # type: ignore[attr-defined]
+
+
+def ids_in_status(
+    session: Session, *, statuses: Sequence[str], updated_before: datetime | None = None
+) -> list[int]:
+    """Ids of the runs in ``statuses`` (last changed before ``updated_before``), oldest first."""
+    stmt = select(Run.id).where(Run.status.in_(list(statuses))).order_by(Run.id)
+    if updated_before is not None:
+        stmt = stmt.where(Run.updated_at < updated_before)
+    return list(session.scalars(stmt).all())
