@@ -114,13 +114,16 @@ def measured_scale_factor(session: Session, *, dut_id: int, output_unit: str) ->
 
 def device_for_run(session: Session, *, run: Run, dut: Dut, model: GyroModel) -> Device:
     """Device facts of 5.x for one run: output unit, conversion scale factor (with its
-    source), aTYP (4.4.2 typ), nominal bias (4.4.10 typ), measurement range (4.4.1 max) and
+    source), aTYP (4.4.2 typ, in the output's scale factor unit; 1 for an output in deg/s
+    without one), nominal bias (4.4.10 typ), measurement range (4.4.1 max) and
     frequency band (4.4.23 min) from the model's current datasheet limits; meta ``device``
     facts override the datasheet."""
     limits = {lim.item_code: lim for lim in limits_repo.list_for_model(session, model_id=model.id)}
     out = run.output_unit
-    sf_unit = {"V": "V/(deg/s)", "LSB": "LSB/(deg/s)"}.get(out)
-    a_typ = _limit_value(limits.get("4.4.2"), "typ", sf_unit) if sf_unit else None
+    sf_unit = {"V": "V/(deg/s)", "LSB": "LSB/(deg/s)"}.get(out, "(deg/s)/(deg/s)")
+    a_typ = _limit_value(limits.get("4.4.2"), "typ", sf_unit)
+    if out == "dps" and not a_typ:
+        a_typ = 1.0  # an output in deg/s: aTYP is 1 (deg/s)/(deg/s) unless the datasheet says
     facts: dict[str, Any] = {
         "nominal_scale_factor": a_typ,
         "nominal_bias": _limit_value(limits.get("4.4.10"), "typ", out if out != "dps" else "deg/s"),
