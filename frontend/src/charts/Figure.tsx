@@ -11,6 +11,8 @@ import { ErrorBox } from "../components/ErrorBox";
 import { axesWithoutUnits, type FigureJson, isFigureJson, prepareFigure } from "./figure";
 
 type PlotlyModule = typeof import("plotly.js-dist-min");
+/** Width a plot is redrawn at for printing (CSS px inside the margins of an A4 page). */
+export const PRINT_WIDTH_PX = 680;
 let plotly: Promise<PlotlyModule> | null = null;
 function loadPlotly(): Promise<PlotlyModule> {
   plotly ??= import("plotly.js-dist-min").then(
@@ -57,8 +59,22 @@ export function Figure({ figure, label, height, onRelayout }: FigureProps) {
         });
       })
       .catch((e: unknown) => setError(`Could not draw the chart: ${errorText(e)}`));
+    // Print: plotly sizes its SVG in pixels for the screen; redraw it at the printed page's
+    // width (A4 / Letter portrait, about 680 CSS px inside the margins) and back afterwards.
+    const resize = (update: Record<string, unknown>) => () => {
+      if (!("_fullLayout" in el)) return; // not drawn yet
+      void loadPlotly()
+        .then((Plotly) => Plotly.relayout(el, update as never))
+        .catch(() => {});
+    };
+    const beforePrint = resize({ width: PRINT_WIDTH_PX });
+    const afterPrint = resize({ width: null, autosize: true });
+    window.addEventListener("beforeprint", beforePrint);
+    window.addEventListener("afterprint", afterPrint);
     return () => {
       cancelled = true;
+      window.removeEventListener("beforeprint", beforePrint);
+      window.removeEventListener("afterprint", afterPrint);
       void loadPlotly().then((Plotly) => Plotly.purge(el));
     };
   }, [figure, height]);

@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { axesWithoutUnits, axisTitle, type FigureJson, isFigureJson, prepareFigure } from "./figure";
+import { axesWithoutUnits, axisTitle, type FigureJson, isFigureJson, prepareFigure, sharedWith } from "./figure";
 
 // The shape plotly's Python `fig.to_json()` serves for an Allan deviation plot (log-log).
 const allan: FigureJson = {
@@ -39,5 +39,22 @@ describe("figure JSON", () => {
     };
     expect(axisTitle((bode.layout as Record<string, unknown>).xaxis)).toBe("frequency (Hz)");
     expect(axesWithoutUnits(bode)).toEqual(["yaxis2"]);
+  });
+  it("takes the unit of a shared axis from the axis it matches (subplots with shared x)", () => {
+    // plotly's make_subplots(shared_xaxes=True), as the Bode builder serves it: the gain
+    // panel's x axis matches the phase panel's, which carries the title.
+    const bode: FigureJson = {
+      data: [],
+      layout: {
+        xaxis: { matches: "x2", showticklabels: false, type: "log" },
+        xaxis2: { type: "log", title: { text: "frequency [Hz]" } },
+        yaxis: { title: { text: "gain [dB]" } },
+        yaxis2: { title: { text: "phase [deg]" } },
+      },
+    };
+    expect(sharedWith(bode.layout as Record<string, unknown>, "xaxis")).toBe("xaxis2");
+    expect(axesWithoutUnits(bode)).toEqual([]);
+    const untitled = { data: [], layout: { xaxis: { matches: "x2" }, xaxis2: {} } };
+    expect(axesWithoutUnits(untitled)).toEqual(["xaxis", "xaxis2"]);
   });
 });

@@ -46,7 +46,20 @@ export function axisTitle(axis: unknown): string {
  */
 export function axesWithoutUnits(fig: FigureJson): string[] {
   const layout = fig.layout ?? {};
-  return axisKeys(layout).filter((k) => !/[[(].+[\])]/.test(axisTitle(layout[k])));
+  const hasUnit = (k: string) => /[[(].+[\])]/.test(axisTitle(layout[k]));
+  return axisKeys(layout).filter((k) => !hasUnit(k) && !hasUnit(sharedWith(layout, k) ?? ""));
+}
+
+/**
+ * The layout key of the axis that `key` is tied to (`matches: "x2"` -> "xaxis2"): the top
+ * panel of a shared-x subplot (Bode gain over phase, scale-factor fit over its residuals)
+ * hides its tick labels and is titled, with its unit, once under the bottom panel.
+ */
+export function sharedWith(layout: Record<string, unknown>, key: string): string | null {
+  const axis = layout[key];
+  if (typeof axis !== "object" || axis === null) return null;
+  const m = /^([xy])(\d*)$/.exec(String((axis as { matches?: unknown }).matches ?? ""));
+  return m ? `${m[1]}axis${m[2]}` : null;
 }
 
 /** The served figure with our display defaults; the served layout wins where it says. */

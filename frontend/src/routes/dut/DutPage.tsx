@@ -1,14 +1,20 @@
 /**
- * A DUT: its facts and every run recorded for it (attempts included). The characteristics
- * grouped as in Table 4, with limits and verdicts, come here with the qualification engine.
+ * A DUT: its facts, its verdict with the reasons, the characteristics of Table 4 (limit,
+ * value ± uncertainty, verdict, clause, result version, source runs), the plots of the runs
+ * the verdict uses, and every run recorded for it (attempts included).
  */
 
+import { useMemo } from "react";
 import { Link, useParams } from "react-router";
 import { apiGet, fetchAllPages } from "../../api/client";
 import { RUN_KINDS } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { formatBytes, formatDate, MISSING } from "../../lib/format";
+import { CharacteristicsTable, DutVerdictSummary } from "./Characteristics";
+import { characteristicGroups } from "./characteristics";
+import { DutFigures } from "./DutFigures";
+import { figureFamilies } from "./dutFigures";
 
 export function DutPage() {
   const rawId = useParams().dutId;
@@ -27,6 +33,39 @@ export function DutPage() {
   const runs = useLoad(valid ? `runs:dut:${dutId}` : null, (signal) =>
     fetchAllPages("/api/v1/runs", { query: { dut: dutId }, signal }),
   );
+  const verdicts = useLoad(valid ? `verdicts:dut:${dutId}` : null, (signal) =>
+    apiGet("/api/v1/duts/{dut_id}/verdicts", { path: { dut_id: dutId }, signal }),
+  );
+  const results = useLoad(valid ? `results:dut:${dutId}` : null, (signal) =>
+    apiGet("/api/v1/duts/{dut_id}/results", { path: { dut_id: dutId }, query: { all_versions: true }, signal }),
+  );
+  const catalogue = useLoad("catalogue:items+definitions", (signal) =>
+    Promise.all([apiGet("/api/v1/catalogue/items", { signal }), apiGet("/api/v1/catalogue/definitions", { signal })]),
+  );
+  const limits = useLoad(d ? `limits:model:${d.model_id}` : null, (signal) =>
+    apiGet("/api/v1/models/{model_id}/limits", { path: { model_id: d!.model_id }, signal }),
+  );
+  const figures = useLoad(valid ? `figures:dut:${dutId}` : null, (signal) =>
+    apiGet("/api/v1/duts/{dut_id}/figures", { path: { dut_id: dutId }, signal }),
+  );
+  const groups = useMemo(() => {
+    if (!verdicts.data || !results.data || !catalogue.data || !limits.data) return null;
+    return characteristicGroups({
+      items: catalogue.data[0],
+      definitions: catalogue.data[1],
+      verdicts: verdicts.data.dut.items,
+      mandatory: verdicts.data.dut.mandatory,
+      results: results.data,
+      limits: limits.data.limits,
+      verdictRuns: figures.data ? figures.data.map((f) => f.run_id) : null,
+    });
+  }, [verdicts.data, results.data, catalogue.data, limits.data, figures.data]);
+  const families = useMemo(() => {
+    if (!figures.data) return null;
+    const byId = new Map((runs.data?.items ?? []).map((r) => [r.id, r.conditions as Record<string, unknown>]));
+    return figureFamilies(figures.data, (id) => byId.get(id));
+  }, [figures.data, runs.data]);
+  const charError = verdicts.error ?? results.error ?? catalogue.error ?? limits.error;
 
   if (!valid) return <ErrorBox message={`"${rawId}" is not a DUT id.`} />;
   return (
@@ -61,9 +100,30 @@ export function DutPage() {
           </div>
         </dl>
       )}
-      <p className="hint">
-        The characteristics of Table 4 with their limits and verdicts appear here once the runs are analysed.
-      </p>
+      {verdicts.data && <DutVerdictSummary verdicts={verdicts.data} />}
+
+      <h2 id="characteristics-title">Characteristics (IEC 62047-20 Table 4)</h2>
+      {charError && (
+        <ErrorBox
+          message={charError}
+          onRetry={() => {
+            verdicts.reload();
+            results.reload();
+            catalogue.reload();
+            limits.reload();
+          }}
+        />
+      )}
+      {!groups && !charError && <Loading what="the characteristics" />}
+      {groups && <CharacteristicsTable groups={groups} />}
+
+      <h2 id="plots-title">Plots</h2>
+      {figures.error && <ErrorBox message={figures.error} onRetry={figures.reload} />}
+      {figures.loading && !figures.data && <Loading what="the plots" />}
+      {families && families.length === 0 && (
+        <p className="empty">No analysed run yet {MISSING} the plots appear once a run is analysed.</p>
+      )}
+      {families && families.length > 0 && <DutFigures families={families} />}
 
       <h2 id="runs-title">Runs</h2>
       <p className="no-print">

@@ -13,6 +13,7 @@ import { channelUnit, relayoutRange, runDataQuery, runFigure } from "../../chart
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { conditionRows } from "../../lib/conditions";
 import { formatBytes, formatDate, formatNumber, MISSING, withUnit } from "../../lib/format";
+import { RunResults } from "./RunResults";
 
 const MAX_POINTS = 2000;
 
@@ -44,7 +45,15 @@ export function RunPage() {
   const kind = RUN_KINDS.find((k) => k.kind === r?.kind);
   return (
     <section aria-labelledby="run-title">
-      <p className="crumbs">{dut.data?.lot_id ? <Link to={`/lots/${dut.data.lot_id}`}>Lot</Link> : "Runs"} ›</p>
+      <p className="crumbs">
+        {dut.data?.lot_id ? <Link to={`/lots/${dut.data.lot_id}`}>Lot</Link> : "Runs"} ›
+        {dut.data ? (
+          <>
+            {" "}
+            <Link to={`/duts/${dut.data.id}`}>DUT {dut.data.serial_number}</Link> ›
+          </>
+        ) : null}
+      </p>
       <h1 id="run-title">
         Run #{runId}
         {r ? ` — ${r.kind}${dut.data ? ` of ${dut.data.serial_number}` : ""}` : ""}
@@ -118,6 +127,8 @@ export function RunPage() {
               </ul>
             </div>
           )}
+
+          <RunResults runId={r.id} onChanged={run.reload} />
 
           <h2>Time series</h2>
           <div className="filters">

@@ -1,0 +1,196 @@
+/**
+ * The DUT verdict with its reasons, and the characteristics of Table 4 grouped by measuring
+ * method: limit (version, definition), value ± standard uncertainty with its unit, verdict
+ * (colour plus icon and text), clause, result version and the runs it came from.
+ */
+
+import { Fragment } from "react";
+import { Link } from "react-router";
+import type { Schemas } from "../../api/client";
+import { formatLimit, formatMeasured, formatNumber, MISSING, withUnit } from "../../lib/format";
+import {
+  type CharacteristicGroup,
+  type CharacteristicRow,
+  VERDICT_TEXT,
+  type VerdictMark,
+  verdictCounts,
+} from "./characteristics";
+
+export function VerdictBadge({ verdict }: { verdict: VerdictMark }) {
+  const t = VERDICT_TEXT[verdict];
+  return (
+    <span className={`verdict verdict-${verdict}`}>
+      <span aria-hidden="true">{t.icon}</span> {t.text}
+    </span>
+  );
+}
+
+const DUT_VERDICT_TEXT: Record<string, { icon: string; text: string }> = {
+  pass: { icon: "✓", text: "pass" },
+  fail: { icon: "✗", text: "fail" },
+  incomplete: { icon: "○", text: "incomplete" },
+};
+
+/** The DUT disposition at the top of the page: what it is and why. */
+export function DutVerdictSummary({ verdicts }: { verdicts: Schemas["DutVerdictsOut"] }) {
+  const d = verdicts.dut;
+  const t = DUT_VERDICT_TEXT[d.verdict] ?? { icon: "?", text: d.verdict };
+  const heading =
+    d.verdict === "pass"
+      ? "every mandatory item is measured and passes"
+      : d.verdict === "fail"
+        ? "why it fails"
+        : "what is missing";
+  return (
+    <section className={`dut-verdict dut-verdict-${d.verdict}`} aria-labelledby="dut-verdict-title">
+      <h2 id="dut-verdict-title">
+        <span aria-hidden="true">{t.icon}</span> DUT verdict: {t.text}
+      </h2>
+      <p className="sub">
+        {heading} (decision rule {verdicts.decision_rule}, ISO 14253-1; {d.mandatory.length} mandatory items for the
+        category)
+      </p>
+      {d.reasons.length > 0 && (
+        <ul className="reasons">
+          {d.reasons.map((r) => (
+            <li key={r}>{r}</li>
+          ))}
+        </ul>
+      )}
+      {d.warnings.length > 0 && (
+        <>
+          <p>Marginal (inside the limits, in the warning band):</p>
+          <ul className="reasons">
+            {d.warnings.map((w) => (
+              <li key={w}>{w}</li>
+            ))}
+          </ul>
+        </>
+      )}
+    </section>
+  );
+}
+
+function LimitCell({ row }: { row: CharacteristicRow }) {
+  const l = row.limit;
+  if (!l) return <td className="empty">{row.mandatory ? "missing (mandatory)" : MISSING}</td>;
+  return (
+    <td>
+      <span className="nowrap">{formatLimit(l, l.unit)}</span>
+      <span className="sub">
+        {" "}
+        v{l.version} from {l.effective_from}
+      </span>
+      {(row.definition || l.definition) && (
+        <span className="sub definition">
+          {" "}
+          definition <code>{row.definition?.definition ?? l.definition}</code>
+          {row.definition?.description ? `: ${row.definition.description}` : ""}
+        </span>
+      )}
+    </td>
+  );
+}
+
+function ValueCell({ row }: { row: CharacteristicRow }) {
+  const r = row.result;
+  if (!r) return <td className="num empty">{MISSING}</td>;
+  return (
+    <td className="num">
+      <span className="nowrap">{withUnit(formatMeasured(r.value, r.uncertainty), r.unit)}</span>
+      {r.qualifier && <span className="sub"> [{r.qualifier}]</span>}
+      {row.judged && (
+        <span className="sub"> judged as {withUnit(formatNumber(row.judged.value), row.judged.unit)}</span>
+      )}
+      {r.status !== "ok" && r.reason && <span className="sub"> {r.reason}</span>}
+    </td>
+  );
+}
+
+function RunLinks({ ids }: { ids: number[] }) {
+  if (!ids.length) return <>{MISSING}</>;
+  return (
+    <>
+      {ids.map((id, i) => (
+        <Fragment key={id}>
+          {i > 0 && ", "}
+          <Link to={`/runs/${id}`}>#{id}</Link>
+        </Fragment>
+      ))}
+    </>
+  );
+}
+
+/** The table: one body per group (clause 5.1 ... 5.6), one row per item. */
+export function CharacteristicsTable({ groups }: { groups: CharacteristicGroup[] }) {
+  const counts = verdictCounts(groups);
+  const summary = (Object.keys(counts) as VerdictMark[])
+    .filter((k) => counts[k] > 0)
+    .map((k) => `${counts[k]} ${VERDICT_TEXT[k].text}`)
+    .join(", ");
+  return (
+    <>
+      <p className="hint">
+        {summary}. Values are shown ± their standard uncertainty (k = 1), rounded to it; the limit is the current
+        datasheet version of the model.
+      </p>
+      <div className="table-wrap">
+        <table className="data characteristics" aria-labelledby="characteristics-title">
+          <thead>
+            <tr>
+              <th scope="col">Item</th>
+              <th scope="col">Characteristic</th>
+              <th scope="col">Limit</th>
+              <th scope="col" className="num">
+                Value ± u
+              </th>
+              <th scope="col">Verdict</th>
+              <th scope="col">Clause</th>
+              <th scope="col">Result</th>
+              <th scope="col">Runs</th>
+            </tr>
+          </thead>
+          {groups.map((g) => (
+            <tbody key={g.clause || "none"}>
+              <tr className="group">
+                <th scope="colgroup" colSpan={8}>
+                  {g.title}
+                </th>
+              </tr>
+              {g.rows.map((row) => (
+                <tr key={row.code} data-item={row.code} data-verdict={row.verdict} className={`char-${row.verdict}`}>
+                  <th scope="row">{row.code}</th>
+                  <td>
+                    {row.name}
+                    {row.mandatory && <span className="mark mark-mandatory"> M</span>}
+                    <span className="sub"> [{row.unit}]</span>
+                  </td>
+                  <LimitCell row={row} />
+                  <ValueCell row={row} />
+                  <td title={row.reason || undefined}>
+                    <VerdictBadge verdict={row.verdict} />
+                    {row.reason && row.verdict !== "pass" && <span className="sub reason"> {row.reason}</span>}
+                  </td>
+                  <td className="nowrap">{row.result?.clause || row.clause || MISSING}</td>
+                  <td>
+                    {row.result ? (
+                      <>
+                        v{row.result.version}
+                        <span className="sub result-key"> {row.result.key}</span>
+                      </>
+                    ) : (
+                      MISSING
+                    )}
+                  </td>
+                  <td className="runs">
+                    <RunLinks ids={row.runIds} />
+                  </td>
+                </tr>
+              ))}
+            </tbody>
+          ))}
+        </table>
+      </div>
+    </>
+  );
+}
