@@ -9,6 +9,7 @@ import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { SortHeader } from "../../components/SortHeader";
 import { formatDate, MISSING } from "../../lib/format";
 import { type SortDir, sortRows } from "../../lib/sort";
+import { ReportLinks } from "./ReportLinks";
 
 export function LotPage() {
   const rawId = useParams().lotId;
@@ -67,6 +68,7 @@ export function LotPage() {
         <Link to="/lots">Lots</Link> ›
       </p>
       <h1 id="lot-title">Lot {l ? l.lot_code : lotId}</h1>
+      <ReportLinks lotId={lotId} lotCode={l?.lot_code} />
       {lot.error && <ErrorBox message={lot.error} onRetry={lot.reload} />}
       {lot.loading && !l && <Loading what="the lot" />}
       {l && (

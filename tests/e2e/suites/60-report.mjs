@@ -1,0 +1,44 @@
+// The lot's qualification report (issue 6): the lot page links the PDF, which downloads as a
+// PDF (content-type, %PDF header), and the JSON document that carries its own SHA-256.
+
+export default function (h) {
+  const { test, openPage, shot, assert, context, stimLot } = h;
+
+  test("lot page report link downloads the qualification PDF", async () => {
+    const { page, errors } = await openPage(`/lots/${stimLot.id}`);
+    const link = page.getByRole("link", { name: "Report (PDF)" });
+    await link.waitFor();
+    const href = await link.getAttribute("href");
+    assert(href === `/api/v1/lots/${stimLot.id}/report.pdf`, `report link ${href}`);
+    await shot(page, "60-lot-report-link", { fullPage: false });
+
+    // the route answers a PDF (the context carries the session once sign-in exists)
+    const res = await context.request.get(href, { timeout: 120_000 });
+    assert(res.status() === 200, `GET ${href}: HTTP ${res.status()}`);
+    assert(res.headers()["content-type"] === "application/pdf", `content-type ${res.headers()["content-type"]}`);
+    const body = await res.body();
+    assert(body.subarray(0, 5).toString("latin1") === "%PDF-", `header ${body.subarray(0, 8).toString("latin1")}`);
+
+    // clicking the link downloads the same file under the lot's name
+    const [download] = await Promise.all([page.waitForEvent("download", { timeout: 120_000 }), link.click()]);
+    assert(download.suggestedFilename() === `${stimLot.lot_code}-report.pdf`, `file ${download.suggestedFilename()}`);
+    const path = await download.path();
+    assert(path, "the download was saved");
+    const { readFileSync } = await import("node:fs");
+    assert(readFileSync(path).subarray(0, 5).toString("latin1") === "%PDF-", "downloaded file is a PDF");
+    assert(!errors.length, `page errors: ${errors.join("; ")}`);
+    await page.close();
+  });
+
+  test("lot report JSON names its decision rule and carries its SHA-256", async () => {
+    const res = await context.request.get(`/api/v1/lots/${stimLot.id}/report.json`, { timeout: 120_000 });
+    assert(res.status() === 200, `HTTP ${res.status()}`);
+    const doc = await res.json();
+    assert(/^[0-9a-f]{64}$/.test(doc.sha256), `sha256 ${doc.sha256}`);
+    assert(doc.lot.lot_code === stimLot.lot_code, `lot ${doc.lot.lot_code}`);
+    const bad = doc.duts.find((d) => d.serial_number === "N2612-04");
+    assert(bad && bad.verdict === "fail" && bad.verdicts.some((v) => v.item === "4.4.6" && v.verdict === "fail"),
+      "N2612-04 fails 4.4.6");
+    assert(doc.runs.every((r) => /^[0-9a-f]{64}$/.test(r.sha256)), "every run's SHA-256");
+  });
+}
