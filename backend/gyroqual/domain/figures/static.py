@@ -232,7 +232,7 @@ def _draw_annotation(fig: MplFigure, canvas: _Canvas, ann: Mapping[str, Any]) ->
 
 
 def render_png(
-    figure: Figure, *, width_in: float = 7.0, height_in: float = 4.4, dpi: int = 150
+    figure: Figure, *, width_in: float = 7.0, height_in: float = 4.4, dpi: int = 120
 ) -> bytes:
     """The figure JSON as a PNG image of ``width_in`` x ``height_in`` inches.
 

@@ -23,7 +23,9 @@ from reportlab.lib import colors
 from reportlab.lib.pagesizes import A4
 from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
 from reportlab.lib.units import mm
+from reportlab.pdfbase.pdfmetrics import stringWidth
 from reportlab.platypus import (
+    CondPageBreak,
     Image,
     KeepTogether,
     PageBreak,
@@ -51,6 +53,8 @@ PAGE_W, PAGE_H = A4
 MARGIN = 15 * mm
 FRAME_W = PAGE_W - 2 * MARGIN
 FIG_W_IN, FIG_H_IN = 7.0, 4.4
+#: Significant digits of the numbers printed (the JSON holds them in full).
+DIGITS = 4
 
 
 def _fmt(v: Any) -> str:
@@ -59,7 +63,7 @@ def _fmt(v: Any) -> str:
     if isinstance(v, bool):
         return "yes" if v else "no"
     if isinstance(v, float):
-        return f"{v:.6g}"
+        return f"{v:.{DIGITS}g}"
     if isinstance(v, datetime):
         return v.strftime("%Y-%m-%d %H:%M:%S UTC")
     if isinstance(v, date):
@@ -73,6 +77,15 @@ def _p(v: Any, style: ParagraphStyle = CELL) -> Paragraph:
     return Paragraph(escape(_fmt(v)), style)
 
 
+def _cell(v: Any, style: ParagraphStyle, width: float) -> Any:
+    """A plain string when the text fits the column on one line (a Paragraph costs far more
+    to lay out; a lot holds thousands of cells), else a wrapping Paragraph."""
+    text = _fmt(v)
+    if "\n" not in text and stringWidth(text, style.fontName, style.fontSize) <= width - 4:
+        return text
+    return Paragraph(escape(text), style)
+
+
 def _table(
     header: Sequence[str],
     rows: Sequence[Sequence[Any]],
@@ -83,16 +96,19 @@ def _table(
 ) -> Table:
     """A table with a repeated bold header; ``widths`` are fractions of the frame width;
     ``shade`` a background per row (or None); columns in ``mono`` in Courier."""
-    data = [[Paragraph(escape(h), HEAD) for h in header]]
+    cols = [w * FRAME_W for w in widths]
+    data: list[list[Any]] = [[Paragraph(escape(h), HEAD) for h in header]]
     for r in rows:
         data.append(
             [
-                v if isinstance(v, Paragraph) else _p(v, MONO if i in mono else CELL)
+                v if isinstance(v, Paragraph) else _cell(v, MONO if i in mono else CELL, cols[i])
                 for i, v in enumerate(r)
             ]
         )
-    t = Table(data, colWidths=[w * FRAME_W for w in widths], repeatRows=1)
-    style = [
+    t = Table(data, colWidths=cols, repeatRows=1)
+    style: list[Any] = [
+        ("FONT", (0, 1), (-1, -1), CELL.fontName, CELL.fontSize, CELL.leading),
+        *[("FONT", (i, 1), (i, -1), MONO.fontName, MONO.fontSize, MONO.leading) for i in mono],
         ("GRID", (0, 0), (-1, -1), 0.25, colors.grey),
         ("BACKGROUND", (0, 0), (-1, 0), colors.HexColor("#e8ecf3")),
         ("VALIGN", (0, 0), (-1, -1), "TOP"),
@@ -467,7 +483,7 @@ def _dut(d: ReportDut) -> list[Any]:
                     "runs",
                 ],
                 rows,
-                [0.05, 0.21, 0.08, 0.08, 0.09, 0.07, 0.17, 0.04, 0.04, 0.05, 0.12],
+                [0.05, 0.19, 0.07, 0.07, 0.11, 0.07, 0.17, 0.04, 0.04, 0.05, 0.14],
             )
         )
     else:
@@ -496,6 +512,7 @@ def _figures(rep: LotReport) -> list[Any]:
         png = render_png(f.figure, width_in=FIG_W_IN, height_in=FIG_H_IN)
         out.append(KeepTogether(_figure_cell(png, caption, FRAME_W)))
     if grid:
+        out.append(CondPageBreak(80 * mm))
         out.append(Paragraph("Distributions of the judged values over the lot", H3))
         rows = [grid[i : i + 2] + [[]] * (2 - len(grid[i : i + 2])) for i in range(0, len(grid), 2)]
         t = Table(rows, colWidths=[FRAME_W / 2, FRAME_W / 2])
@@ -580,6 +597,14 @@ def render_pdf(report: LotReport, *, document: Mapping[str, Any]) -> bytes:
     story += _statistics(report)
     story.append(PageBreak())
     story.append(Paragraph("Results and verdicts per DUT", H2))
+    story.append(
+        Paragraph(
+            f"Numbers are printed to {DIGITS} significant digits; the attached report.json "
+            "holds them in full. U is the expanded uncertainty (k = 2) in the limit's unit, u "
+            "the standard uncertainty of a result in its own unit.",
+            BODY,
+        )
+    )
     for d in report.duts:
         story += _dut(d)
     story.append(PageBreak())
