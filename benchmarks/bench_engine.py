@@ -25,8 +25,13 @@ both passes and later invocations.
 Uploads go one after the other from one station by default; ``--uploaders N`` runs N stations
 in parallel (threads, DUTs dealt round-robin), as a lab with several test stations does.
 
+Workers run with one BLAS / OpenMP thread each (``GYROQUAL_WORKER_THREADS``, the worker
+entry point's default); ``--worker-threads 0`` leaves the libraries' defaults (one thread per
+core in each worker) for comparison.
+
 Run: ``python -m benchmarks bench_engine`` (env ``BENCH_ENGINE_DUTS``, ``BENCH_ENGINE_WORKERS``
-e.g. ``1,2``, ``BENCH_ENGINE_UPLOADERS``, ``BENCH_ENGINE_VERBOSE=1`` for the phases), or
+e.g. ``1,2``, ``BENCH_ENGINE_UPLOADERS``, ``BENCH_ENGINE_WORKER_THREADS``,
+``BENCH_ENGINE_VERBOSE=1`` for the phases), or
 ``python -m benchmarks.bench_engine --dut-count 5 --workers 1,2 --uploaders 2``.
 """
 
@@ -222,9 +227,12 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def _env(db_url: str, broker: str, data_dir: Path) -> dict[str, str]:
+def _env(db_url: str, broker: str, data_dir: Path, worker_threads: str = "1") -> dict[str, str]:
     return dict(
         os.environ,
+        # BLAS / OpenMP threads per worker process (gyroqual.worker.main; "0": the libraries'
+        # defaults, one thread per core each)
+        GYROQUAL_WORKER_THREADS=worker_threads,
         GYROQUAL_MODE="deployment",
         GYROQUAL_DATABASE_URL=db_url,
         GYROQUAL_BROKER_URL=broker,
@@ -402,6 +410,7 @@ def one_pass(
     c3: ModuleType,
     timeout_s: float,
     uploaders: int = 1,
+    worker_threads: str = "1",
 ) -> PassResult:
     """Upload every file (``uploaders`` stations in parallel) with ``n_workers`` workers
     running; the timings of the pass."""
@@ -425,7 +434,7 @@ def one_pass(
         step("database and Redis ready")
         work = Path(tmp)
         serials = seed_lot(db_url, c3, len(files))
-        env = _env(db_url, broker, work / "data")
+        env = _env(db_url, broker, work / "data", worker_threads)
         events = EventLog(broker)
         engine = make_engine(db_url)
         factory = make_session_factory(engine)
@@ -550,6 +559,11 @@ def main(argv: list[str] | None = None) -> None:
     )
     ap.add_argument("--workers", default=os.environ.get("BENCH_ENGINE_WORKERS", "1,2"))
     ap.add_argument(
+        "--worker-threads",
+        default=os.environ.get("BENCH_ENGINE_WORKER_THREADS", "1"),
+        help="BLAS/OpenMP threads per worker (GYROQUAL_WORKER_THREADS; 0: library defaults)",
+    )
+    ap.add_argument(
         "--timeout-s", type=float, default=float(os.environ.get("BENCH_ENGINE_TIMEOUT_S", "7200"))
     )
     ap.add_argument(
@@ -567,10 +581,15 @@ def main(argv: list[str] | None = None) -> None:
     counts = [int(x) for x in str(args.workers).split(",") if x.strip()]
     c3 = _category3()
     files = run_files(c3, args.cache, args.dut_count)
-    print(f"uploaders: {args.uploaders} in parallel; workers: {args.workers}", flush=True)
+    threads = str(args.worker_threads).strip() or "1"
+    print(
+        f"{args.dut_count} DUTs; uploaders: {args.uploaders} in parallel; workers: {args.workers}; "
+        f"BLAS/OpenMP threads per worker: {'library default' if threads == '0' else threads}",
+        flush=True,
+    )
     results = {}
     for n in counts:
-        results[n] = one_pass(n, files, c3, args.timeout_s, max(1, args.uploaders))
+        results[n] = one_pass(n, files, c3, args.timeout_s, max(1, args.uploaders), threads)
         _report(results[n])
     if 1 in results and 2 in results:
         half = results[1].total_s / 2
