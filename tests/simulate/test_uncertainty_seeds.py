@@ -5,7 +5,8 @@ result must have an rms in [0.5, 2]. Why the band: with an honest standard uncer
 has unit variance, and for K = 12 independent Gaussian z the rms lies in [0.43, 1.66] with
 probability 0.998 (``sqrt(chi2_12 / 12)``, 0.1 % and 99.9 % quantiles); below 0.5 u is
 overstated about twice, above 2 understated twice, which is what the batch-means
-uncertainties were (nominal bias errors 3.8x to 16x u, thermal ~5x, ARW ~3x). K = 12 keeps
+uncertainties were (nominal bias errors 3.8x to 16x u, thermal ~5x, ARW ~3x), and the bias
+temperature coefficient's fit residual error (z rms about 0.05). K = 12 keeps
 the study under 20 s on this machine (short records: a static run is 600 s warm-up + 600 s
 at 50 Hz); the seeds are fixed, so the outcome is reproducible. Truths are the simulator's
 (noise-free means, model N and B).
@@ -68,6 +69,10 @@ def test_static_bias_and_noise_uncertainties(params: GyroParams) -> None:
 
 def test_thermal_supply_and_power_cycle_uncertainties() -> None:
     thermal = ["bias_temp_sensitivity_min", "bias_temp_sensitivity_max", "bias_hysteresis"]
+    # the coefficient's u was the fit's residual error, ~21x the seed spread (the residuals
+    # are the bias curve's hysteresis and curvature, the same every time)
+    thermal.append("bias_temp_coefficient")
     _check(_z("thermal", GyroParams(), thermal))
+    _check(_z("thermal", HARD, ["bias_temp_coefficient"]))  # with rate random walk: wander
     _check(_z("supply_steps", GyroParams(), ["bias_ratiometric_error"]))
     _check(_z("power_cycles", GyroParams(), ["bias_repeatability_min", "bias_repeatability_max"]))

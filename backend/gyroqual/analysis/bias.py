@@ -482,24 +482,43 @@ def _pool_plateaus(
     return out
 
 
-def _wander_var(rows: list[_PlateauBias], groups: tuple[list[int], list[int]], dt: float) -> float:
-    """Mean wander variance (:data:`WANDER_MODEL`) between plateaus of two groups."""
+def _wander_pair(b: float, c: float, ri: _PlateauBias, rj: _PlateauBias, dt: float) -> float:
+    """:data:`WANDER_MODEL` variance of the difference of two plateau means (0 for one)."""
+    d = abs((ri.t_steady_s + 0.5 * ri.n * dt) - (rj.t_steady_s + 0.5 * rj.n * dt))
+    length = 0.5 * (ri.n + rj.n) * dt
+    if d <= 0 or length <= 0:
+        return 0.0
+    return 3.0 * c / dt * d + b * max(math.log2(d / length), 0.0)
+
+
+def _wander_fit(rows: list[_PlateauBias]) -> tuple[float, float] | None:
     fits = [r.fit for r in rows if r.fit is not None]
     if not fits:
+        return None
+    return float(np.mean([f[1] for f in fits])), float(np.mean([f[2] for f in fits]))
+
+
+def _wander_var(rows: list[_PlateauBias], groups: tuple[list[int], list[int]], dt: float) -> float:
+    """Mean wander variance (:data:`WANDER_MODEL`) between plateaus of two groups."""
+    fit = _wander_fit(rows)
+    if fit is None:
         return 0.0
-    b = float(np.mean([f[1] for f in fits]))
-    c = float(np.mean([f[2] for f in fits]))
-    out = []
-    for i in groups[0]:
-        for j in groups[1]:
-            ri, rj = rows[i], rows[j]
-            d = abs((ri.t_steady_s + 0.5 * ri.n * dt) - (rj.t_steady_s + 0.5 * rj.n * dt))
-            length = 0.5 * (ri.n + rj.n) * dt
-            if d <= 0 or length <= 0:
-                out.append(0.0)
-                continue
-            out.append(3.0 * c / dt * d + b * max(math.log2(d / length), 0.0))
+    out = [_wander_pair(*fit, rows[i], rows[j], dt) for i in groups[0] for j in groups[1]]
     return float(np.mean(out)) if out else 0.0
+
+
+def _wander_var_of_contrast(rows: list[_PlateauBias], weights: np.ndarray, dt: float) -> float:
+    """Wander variance of ``sum_i w_i bias_i`` for weights summing to 0 (a slope, a
+    difference): ``-1/2 sum_ij w_i w_j s_ij`` with ``s_ij`` the pairwise variance of
+    :data:`WANDER_MODEL` (the variogram identity of an intrinsically stationary wander)."""
+    fit = _wander_fit(rows)
+    if fit is None:
+        return 0.0
+    total = 0.0
+    for i, ri in enumerate(rows):
+        for j in range(i + 1, len(rows)):
+            total -= weights[i] * weights[j] * _wander_pair(*fit, ri, rows[j], dt)
+    return max(total, 0.0)
 
 
 def _quad(*us: float | None) -> float | None:
@@ -1266,7 +1285,21 @@ def analyze_thermal(
         fit = fit_line(temps, [r.bias for r in rows])
         c_in["intercept_dps"] = fit.intercept
         c_in["dof"] = fit.dof
-        se = fit.slope_se if np.isfinite(fit.slope_se) else None
+        # The slope is sum_i w_i bias_i, w_i = (T_i - mean T) / Sxx: its uncertainty from
+        # the plateaus' own (Allan) uncertainties and the wander between them. The fit's
+        # residual standard error is not it: the residuals are mostly the bias curve's own
+        # departure from a line (hysteresis, curvature), the same in every repetition.
+        w = (temps - temps.mean()) / float(np.sum((temps - temps.mean()) ** 2))
+        u_own = _quad(
+            *[None if r.u is None else float(wi) * r.u for wi, r in zip(w, rows, strict=True)]
+        )
+        se = None
+        if u_own is not None:
+            se = math.sqrt(u_own**2 + _wander_var_of_contrast(rows, w, dt))
+        c_in["uncertainty_formula"] = (
+            "u^2 = sum_i w_i^2 u_i^2 + wander of sum_i w_i bias_i, w_i = (T_i - mean T) / Sxx"
+        )
+        c_in["fit_residual_slope_se"] = fit.slope_se if np.isfinite(fit.slope_se) else None
         results.append(
             Result(
                 "bias_temp_coefficient", "4.4.12", "5.3.3.6", fit.slope, "(deg/s)/degC", se, c_in
