@@ -7,6 +7,7 @@
 import { Fragment } from "react";
 import { Link } from "react-router";
 import type { Schemas } from "../../api/client";
+import { ColumnHeads } from "../../components/ColumnHeads";
 import { formatLimit, formatMeasured, formatNumber, MISSING, withUnit } from "../../lib/format";
 import {
   type CharacteristicGroup,
@@ -136,20 +137,18 @@ export function CharacteristicsTable({ groups }: { groups: CharacteristicGroup[]
       </p>
       <div className="table-wrap">
         <table className="data characteristics" aria-labelledby="characteristics-title">
-          <thead>
-            <tr>
-              <th scope="col">Item</th>
-              <th scope="col">Characteristic</th>
-              <th scope="col">Limit</th>
-              <th scope="col" className="num">
-                Value ± u
-              </th>
-              <th scope="col">Verdict</th>
-              <th scope="col">Clause</th>
-              <th scope="col">Result</th>
-              <th scope="col">Runs</th>
-            </tr>
-          </thead>
+          <ColumnHeads
+            cols={[
+              "Item",
+              "Characteristic",
+              "Limit",
+              { label: "Value ± u", num: true },
+              "Verdict",
+              "Clause",
+              "Result",
+              "Runs",
+            ]}
+          />
           {groups.map((g) => (
             <tbody key={g.clause || "none"}>
               <tr className="group">

@@ -8,6 +8,7 @@ import { useId, useState } from "react";
 import { apiGet, request } from "../../api/client";
 import { errorText } from "../../api/problem";
 import { useLoad } from "../../api/useApi";
+import { ColumnHeads } from "../../components/ColumnHeads";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { formatDate, formatMeasured, MISSING, withUnit } from "../../lib/format";
 import { latestVersion, reanalyze } from "./reanalyze";
@@ -96,20 +97,18 @@ export function RunResults({ runId, onChanged }: { runId: number; onChanged: () 
       {rows.length > 0 && (
         <div className="table-wrap">
           <table className="data run-results" aria-label="Results of the run, every version">
-            <thead>
-              <tr>
-                <th scope="col">Version</th>
-                <th scope="col">Result</th>
-                <th scope="col">Item</th>
-                <th scope="col">Clause</th>
-                <th scope="col" className="num">
-                  Value ± u
-                </th>
-                <th scope="col">Status</th>
-                <th scope="col">Algorithm</th>
-                <th scope="col">Made</th>
-              </tr>
-            </thead>
+            <ColumnHeads
+              cols={[
+                "Version",
+                "Result",
+                "Item",
+                "Clause",
+                { label: "Value ± u", num: true },
+                "Status",
+                "Algorithm",
+                "Made",
+              ]}
+            />
             {versions.map((v) => {
               const of = rows.filter((r) => r.version === v);
               const why = of.find((r) => typeof r.inputs.reanalysis_reason === "string")?.inputs.reanalysis_reason;
