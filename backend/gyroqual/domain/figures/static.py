@@ -228,7 +228,17 @@ def _draw_annotation(fig: MplFigure, canvas: _Canvas, ann: Mapping[str, Any]) ->
             rotation=90,
         )
     else:
-        ax.annotate(text, (xv, yv), fontsize=6, xytext=(6, 6), textcoords="offset points")
+        # a label in the right part of the plot is written leftwards, so it stays inside
+        frac = ax.transAxes.inverted().transform(ax.transData.transform((float(xv), float(yv))))
+        right = bool(frac[0] > 0.6)
+        ax.annotate(
+            text,
+            (xv, yv),
+            fontsize=6,
+            xytext=(-6 if right else 6, 6),
+            textcoords="offset points",
+            ha="right" if right else "left",
+        )
 
 
 def render_png(

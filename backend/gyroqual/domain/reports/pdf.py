@@ -355,10 +355,11 @@ def _equipment(rep: LotReport) -> list[Any]:
 
 
 def _statistics(rep: LotReport) -> list[Any]:
+    names = {lim.item: lim.name for lim in rep.limits}
     rows = [
         [
             i.item,
-            i.name,
+            names.get(i.item, ""),
             i.unit,
             i.n,
             i.mean,

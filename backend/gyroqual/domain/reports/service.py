@@ -27,7 +27,7 @@ import hashlib
 import json
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, is_dataclass
+from dataclasses import asdict, dataclass, is_dataclass, replace
 from datetime import UTC, date, datetime
 from typing import Any
 
@@ -45,6 +45,7 @@ from gyroqual.domain.catalogue.items import definitions, get_item
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.figures.builders import Figure, item_distribution_figure
 from gyroqual.domain.figures.service import figures_for_run, lot_allan_overlay
+from gyroqual.domain.statistics import ItemStatistics
 from gyroqual.domain.verdicts import DecisionRule
 from gyroqual.persistence.models import Dut, Run
 from gyroqual.persistence.repositories import campaigns as campaigns_repo
@@ -245,24 +246,6 @@ class ReportDut:
 
 
 @dataclass(frozen=True)
-class ReportItemStatistics:
-    item: str
-    name: str
-    unit: str
-    n: int
-    mean: float | None
-    std: float | None
-    min: float | None
-    max: float | None
-    cpk: float | None
-    cpk_note: str
-    worst_dut: str | None
-    worst_value: float | None
-    lower: float | None
-    upper: float | None
-
-
-@dataclass(frozen=True)
 class ReportStatistics:
     n_duts: int
     n_golden: int
@@ -271,7 +254,8 @@ class ReportStatistics:
     n_incomplete: int
     first_pass_yield: float | None
     final_yield: float | None
-    items: tuple[ReportItemStatistics, ...]
+    items: tuple[ItemStatistics, ...]
+    """Per item, its ``worst_dut`` the DUT's serial number."""
 
 
 @dataclass(frozen=True)
@@ -512,22 +496,7 @@ def _statistics(
 ) -> ReportStatistics:
     s = lot_summary_service(session=session, lot_id=lot_id, rule=rule)
     items = tuple(
-        ReportItemStatistics(
-            item=st.item,
-            name=_item_name(st.item),
-            unit=st.unit,
-            n=st.n,
-            mean=st.mean,
-            std=st.std,
-            min=st.min,
-            max=st.max,
-            cpk=st.cpk,
-            cpk_note=st.cpk_note,
-            worst_dut=serial.get(st.worst_dut) if isinstance(st.worst_dut, int) else None,
-            worst_value=st.worst_value,
-            lower=st.lower,
-            upper=st.upper,
-        )
+        replace(st, worst_dut=serial.get(st.worst_dut) if isinstance(st.worst_dut, int) else None)
         for st in sorted(s.items.values(), key=lambda st: _item_key(st.item))
     )
     return ReportStatistics(
