@@ -9,7 +9,7 @@ import { LotPage } from "./routes/lot/LotPage";
 import { LotsPage } from "./routes/lots/LotsPage";
 import { ModelPage } from "./routes/models/ModelPage";
 import { ModelsPage } from "./routes/models/ModelsPage";
-import { PlanPage } from "./routes/plans/PlanPage";
+import { NewPlanPage, PlanPage } from "./routes/plans/PlanPage";
 import { PlansPage } from "./routes/plans/PlansPage";
 import { RunPage } from "./routes/runs/RunPage";
 import { UploadPage } from "./routes/runs/UploadPage";
@@ -83,6 +83,7 @@ export function App() {
           <Route path="/models" element={<ModelsPage />} />
           <Route path="/models/:modelId" element={<ModelPage />} />
           <Route path="/plans" element={<PlansPage />} />
+          <Route path="/plans/new" element={<NewPlanPage />} />
           <Route path="/plans/:planId" element={<PlanPage />} />
           <Route path="/runs/upload" element={<UploadPage />} />
           <Route path="/runs/:runId" element={<RunPage />} />

@@ -259,4 +259,99 @@ export default function (h) {
     assert(!errors.length, `page errors: ${errors.join("; ")}`);
     await page.close();
   });
+
+  test("plan form: a bad condition value shows the API's error next to its field; a good one saves version 2", async () => {
+    const campaign = await stimCampaign();
+    const plan = await api(`/plans/${campaign.plan_id}`);
+    const target = plan.measurements.find((pm) => typeof pm.conditions.hold_time_s === "number");
+    assert(target, "a measurement of the plan with a hold time");
+    const { page, errors } = await openPage(`/plans/${plan.id}`);
+    await page.getByRole("button", { name: "Edit plan" }).click();
+    await page.waitForURL(/edit=1/);
+    await page.reload(); // the form is a deep link too
+    const form = page.getByRole("form", { name: "Plan form" });
+    const fieldset = form.getByRole("group", { name: `Measurement ${target.ordinal}`, exact: true });
+    const hold = fieldset.getByLabel("Hold time [s]");
+    assert((await hold.inputValue()) === String(target.conditions.hold_time_s), "the stored hold time");
+    const save = form.getByRole("button", { name: /^Save as version \d+$/ });
+    assert((await save.innerText()) === `Save as version ${plan.version + 1}`, await save.innerText());
+
+    // not a number: named before anything is sent
+    let posts = 0;
+    page.on("request", (r) => {
+      if (r.method() === "POST" && r.url().endsWith("/api/v1/plans")) posts += 1;
+    });
+    await hold.fill("sixty");
+    await save.click();
+    const row = fieldset.locator('tr[data-field="hold_time_s"]');
+    await row.locator(".field-error").filter({ hasText: 'not a number: "sixty"' }).waitFor();
+    assert(posts === 0, "nothing sent for an input that is not a value");
+
+    // a number the standard's conditions refuse: the API's words, next to the field it names
+    await hold.fill("-5");
+    await save.click();
+    const apiError = row.locator(".field-error");
+    await apiError.filter({ hasText: "must be > 0" }).waitFor();
+    const text = await apiError.innerText();
+    assert(/hold_time_s must be > 0, got -5/.test(text), `the API's error at the field: ${text}`);
+    assert((await hold.getAttribute("aria-invalid")) === "true", "the input is marked invalid");
+    const described = await hold.getAttribute("aria-describedby");
+    assert(described && (await page.locator(`[id="${described}"]`).innerText()) === text, "the input names its error");
+    assert(posts === 1, `one POST, got ${posts}`);
+    await page.getByRole("alert").filter({ hasText: `measurements[${target.ordinal - 1}].conditions.hold_time_s` }).first().waitFor();
+    await fieldset.scrollIntoViewIfNeeded();
+    await shot(page, "41-plan-form", { fullPage: false });
+
+    // a good value saves the next version of the plan, with the measurement changed
+    await hold.fill("90");
+    await save.click();
+    await page.waitForURL(/\/plans\/\d+\?saved=1$/);
+    await page.getByText(`Saved as version ${plan.version + 1} of`).waitFor();
+    const newId = Number(/\/plans\/(\d+)/.exec(page.url())[1]);
+    const saved = await api(`/plans/${newId}`);
+    assert(saved.name === plan.name && saved.version === plan.version + 1, "a new version of the same plan");
+    assert(saved.measurements.length === plan.measurements.length, "every measurement kept");
+    const changed = saved.measurements.find((pm) => pm.ordinal === target.ordinal);
+    assert(changed.conditions.hold_time_s === 90, `hold time saved: ${JSON.stringify(changed.conditions)}`);
+    assert((await api(`/campaigns/${campaign.id}`)).plan_id === plan.id, "the campaign keeps its version");
+    assert(!errors.some((e) => !/status of 422/.test(e)), `page errors: ${errors.join("; ")}`);
+    await page.close();
+  });
+
+  test("plan form: a new plan with a measurement and its conditions", async () => {
+    const { page, errors } = await openPage("/plans");
+    await page.getByRole("link", { name: "New plan" }).click();
+    await page.waitForURL(/\/plans\/new$/);
+    const form = page.getByRole("form", { name: "Plan form" });
+    await form.getByLabel("Model").selectOption(String(stimLot.model_id));
+    await form.getByRole("button", { name: /^Save plan$/ }).click();
+    await form.locator(".field-error").filter({ hasText: "a plan needs a name" }).waitFor();
+    await form.getByLabel("Plan name").fill("e2e bias check");
+    const m1 = form.getByRole("group", { name: "Measurement 1", exact: true });
+    await m1.getByLabel("Run kind").selectOption("static");
+    await m1.getByLabel("Label").fill("bias and noise at TBASE");
+    for (const [field, value] of [
+      ["data_length_s", "3600"],
+      ["t_base_degc", "25"],
+      ["arw_tau_range_s", "0.1, 10"],
+    ]) {
+      await m1.getByLabel("Add a condition").selectOption(field);
+      await m1.getByRole("button", { name: "Add", exact: true }).click();
+      await m1.locator(`tr[data-field="${field}"] input`).fill(value);
+    }
+    await form.getByRole("button", { name: /^Save plan$/ }).click();
+    await page.waitForURL(/\/plans\/\d+\?saved=1$/);
+    const id = Number(/\/plans\/(\d+)/.exec(page.url())[1]);
+    const p = await api(`/plans/${id}`);
+    assert(p.name === "e2e bias check" && p.version === 1 && p.model_id === stimLot.model_id, "the new plan");
+    assert(
+      JSON.stringify(p.measurements[0].conditions) ===
+        JSON.stringify({ t_base_degc: 25, data_length_s: 3600, arw_tau_range_s: [0.1, 10] }),
+      `its conditions: ${JSON.stringify(p.measurements[0].conditions)}`,
+    );
+    // the plan page names the mandatory items a static run alone cannot give
+    await page.getByText("No measurement of this plan produces these items").waitFor();
+    assert(!errors.length, `page errors: ${errors.join("; ")}`);
+    await page.close();
+  });
 }

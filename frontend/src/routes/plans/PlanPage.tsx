@@ -1,12 +1,19 @@
-/** A test plan: each measurement with its specified conditions (Tables 5 to 8), with units. */
+/**
+ * A test plan: each measurement with its specified conditions (Tables 5 to 8), with units;
+ * `?edit=1` (the "Edit plan" button) turns it into the plan form, which saves a new version.
+ * `/plans/new` is the same form for a new plan.
+ */
 
-import { Link, useParams } from "react-router";
-import { apiGet } from "../../api/client";
+import { useMemo } from "react";
+import { Link, useNavigate, useParams, useSearchParams } from "react-router";
+import { apiGet, fetchAllPages } from "../../api/client";
 import { RUN_KINDS } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { conditionRows } from "../../lib/conditions";
 import { formatDate } from "../../lib/format";
+import { PlanEditor } from "./PlanEditor";
+import { draftFromPlan, emptyMeasurement } from "./planForm";
 
 export function PlanPage() {
   const rawId = useParams().planId;
@@ -18,6 +25,20 @@ export function PlanPage() {
   const model = useLoad(plan.data ? `model:${plan.data.model_id}` : null, (signal) =>
     apiGet("/api/v1/models/{model_id}", { path: { model_id: plan.data!.model_id }, signal }),
   );
+  const [search, setSearch] = useSearchParams();
+  const navigate = useNavigate();
+  const editing = search.get("edit") === "1";
+  const saved = search.get("saved");
+  // the versions of this plan's name, for the number the next save gets
+  const siblings = useLoad(editing && plan.data ? `plans:${plan.data.model_id}` : null, (signal) =>
+    fetchAllPages("/api/v1/plans", { query: { model_id: plan.data!.model_id }, signal }),
+  );
+  const nextVersion = useMemo(() => {
+    const p = plan.data;
+    if (!p || !siblings.data) return null;
+    return Math.max(p.version, ...siblings.data.items.filter((x) => x.name === p.name).map((x) => x.version)) + 1;
+  }, [plan.data, siblings.data]);
+  const draft = useMemo(() => (plan.data ? draftFromPlan(plan.data) : null), [plan.data]);
   if (!valid) return <ErrorBox message={`"${rawId}" is not a plan id.`} />;
   const p = plan.data;
   return (
@@ -28,8 +49,28 @@ export function PlanPage() {
       <h1 id="plan-title">{p ? `${p.name} (version ${p.version})` : `Plan ${planId}`}</h1>
       {plan.error && <ErrorBox message={plan.error} onRetry={plan.reload} />}
       {plan.loading && !p && <Loading what="the plan" />}
-      {p && (
+      {saved && p && (
+        <p className="summary complete" role="status">
+          ✓ Saved as version {p.version} of “{p.name}”.
+        </p>
+      )}
+      {p && editing && draft && (
+        <PlanEditor
+          initial={draft}
+          models={model.data ? [model.data] : []}
+          fixedModel
+          nextVersion={nextVersion}
+          onSaved={(s) => navigate(`/plans/${s.id}?saved=1`)}
+          onCancel={() => setSearch({})}
+        />
+      )}
+      {p && !editing && (
         <>
+          <p className="no-print">
+            <button type="button" onClick={() => setSearch({ edit: "1" })}>
+              Edit plan
+            </button>
+          </p>
           <dl className="facts">
             <div>
               <dt>Model</dt>
@@ -110,6 +151,37 @@ export function PlanPage() {
           })}
           {p.measurements.length === 0 && <p className="empty">This plan has no measurement yet.</p>}
         </>
+      )}
+    </section>
+  );
+}
+
+/** A new plan: the plan form, empty but for one measurement, with the model to choose. */
+export function NewPlanPage() {
+  const navigate = useNavigate();
+  const [search] = useSearchParams();
+  const models = useLoad("models", (signal) => fetchAllPages("/api/v1/models", { signal }));
+  const initial = useMemo(
+    () => ({ name: "", modelId: search.get("model") ?? "", notes: "", measurements: [emptyMeasurement()] }),
+    [search],
+  );
+  return (
+    <section aria-labelledby="new-plan-title">
+      <p className="crumbs">
+        <Link to="/plans">Plans</Link> ›
+      </p>
+      <h1 id="new-plan-title">New test plan</h1>
+      {models.error && <ErrorBox message={models.error} onRetry={models.reload} />}
+      {models.loading && !models.data && <Loading what="the models" />}
+      {models.data && (
+        <PlanEditor
+          initial={initial}
+          models={models.data.items}
+          fixedModel={false}
+          nextVersion={null}
+          onSaved={(s) => navigate(`/plans/${s.id}?saved=1`)}
+          onCancel={() => navigate("/plans")}
+        />
       )}
     </section>
   );

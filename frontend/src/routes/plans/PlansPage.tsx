@@ -17,6 +17,11 @@ export function PlansPage() {
   return (
     <section aria-labelledby="plans-title">
       <h1 id="plans-title">Test plans</h1>
+      <p className="no-print">
+        <Link className="action" to="/plans/new">
+          New plan
+        </Link>
+      </p>
       {plans.error && <ErrorBox message={plans.error} onRetry={plans.reload} />}
       {models.error && <ErrorBox message={models.error} onRetry={models.reload} />}
       {plans.loading && !plans.data && <Loading what="plans" />}
