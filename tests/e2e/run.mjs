@@ -382,7 +382,7 @@ test("run page: the raw time-series viewer plots the channels with units and re-
   await shot(page, "09-run-zoomed");
   // the lot page lists the run on its DUT's row, linked
   await page.goto(`/lots/${stimLot.id}`);
-  const row = page.getByRole("row", { name: /N2612-02/ });
+  const row = page.getByRole("table", { name: "DUTs", exact: true }).getByRole("row", { name: /N2612-02/ });
   // (the demo may hold runs of its own for this DUT: look for ours by its link)
   const link = row.locator(`a[href="/runs/${goodRunId}"]`);
   await link.waitFor();

@@ -1,14 +1,13 @@
-/** Lot: the lot's facts, its campaigns and the DUT table (verdicts per item come with the engine). */
+/** Lot: the lot's facts, its review (disposition, verdicts by DUT and item, statistics, item
+ * distribution, Allan curves), its campaigns and its DUTs with their runs. */
 
-import { useMemo, useState } from "react";
 import { Link, useParams } from "react-router";
 import { apiGet, fetchAllPages } from "../../api/client";
-import { RUN_KINDS } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
-import { SortHeader } from "../../components/SortHeader";
 import { formatDate, MISSING } from "../../lib/format";
-import { type SortDir, sortRows } from "../../lib/sort";
+import { DutRunsTable } from "./DutRunsTable";
+import { LotReview } from "./LotReview";
 import { ReportLinks } from "./ReportLinks";
 
 export function LotPage() {
@@ -18,47 +17,13 @@ export function LotPage() {
   const lot = useLoad(valid ? `lot:${lotId}` : null, (signal) =>
     apiGet("/api/v1/lots/{lot_id}", { path: { lot_id: lotId }, signal }),
   );
-  const duts = useLoad(valid ? `duts:${lotId}` : null, (signal) =>
-    fetchAllPages("/api/v1/lots/{lot_id}/duts", { path: { lot_id: lotId }, signal }),
-  );
   const campaigns = useLoad(valid ? `campaigns:${lotId}` : null, (signal) =>
     fetchAllPages("/api/v1/campaigns", { query: { lot_id: lotId }, signal }),
   );
-  // Runs recorded for the lot's campaigns, grouped by DUT.
   const campaignIds = (campaigns.data?.items ?? []).map((c) => c.id);
-  const runs = useLoad(campaignIds.length ? `runs:${campaignIds.join(",")}` : null, async (signal) => {
-    const pages = await Promise.all(
-      campaignIds.map((campaign) => fetchAllPages("/api/v1/runs", { query: { campaign }, signal })),
-    );
-    return pages.flatMap((p) => p.items);
-  });
-  const runsByDut = useMemo(() => {
-    const m = new Map<number, NonNullable<typeof runs.data>>();
-    for (const r of runs.data ?? []) m.set(r.dut_id, [...(m.get(r.dut_id) ?? []), r]);
-    // In the order of clause 5 (the run kinds), then by upload.
-    const rank = (kind: string) => RUN_KINDS.findIndex((k) => k.kind === kind);
-    for (const list of m.values()) list.sort((a, b) => rank(a.kind) - rank(b.kind) || a.id - b.id);
-    return m;
-  }, [runs.data]);
   const model = useLoad(lot.data ? `model:${lot.data.model_id}` : null, (signal) =>
     apiGet("/api/v1/models/{model_id}", { path: { model_id: lot.data!.model_id }, signal }),
   );
-
-  const [filter, setFilter] = useState("");
-  const [sort, setSort] = useState("serial_number");
-  const [dir, setDir] = useState<SortDir>("asc");
-  const onSort = (id: string) => {
-    if (id === sort) setDir(dir === "asc" ? "desc" : "asc");
-    else {
-      setSort(id);
-      setDir("asc");
-    }
-  };
-  const rows = useMemo(() => {
-    const needle = filter.trim().toLowerCase();
-    const found = (duts.data?.items ?? []).filter((d) => !needle || d.serial_number.toLowerCase().includes(needle));
-    return sortRows(found, (d) => (d as Record<string, unknown>)[sort], dir);
-  }, [duts.data, filter, sort, dir]);
 
   if (!valid) return <ErrorBox message={`"${rawId}" is not a lot id.`} />;
   const l = lot.data;
@@ -113,6 +78,8 @@ export function LotPage() {
         </dl>
       )}
 
+      {l && <LotReview lotId={lotId} />}
+
       <h2>Campaigns</h2>
       {campaigns.error && <ErrorBox message={campaigns.error} onRetry={campaigns.reload} />}
       {campaigns.data && campaigns.data.items.length === 0 && (
@@ -140,64 +107,7 @@ export function LotPage() {
         </ul>
       )}
 
-      <h2 id="duts-title">DUTs</h2>
-      <div className="filters">
-        <label>
-          Filter by serial
-          <input type="search" value={filter} onChange={(e) => setFilter(e.target.value)} />
-        </label>
-      </div>
-      {duts.error && <ErrorBox message={duts.error} onRetry={duts.reload} />}
-      {runs.error && <ErrorBox message={`Runs: ${runs.error}`} onRetry={runs.reload} />}
-      {duts.loading && !duts.data && <Loading what="DUTs" />}
-      {duts.data && (
-        <div className="table-wrap">
-          <table className="data" aria-labelledby="duts-title">
-            <thead>
-              <tr>
-                <SortHeader id="serial_number" label="Serial number" sort={sort} dir={dir} onSort={onSort} />
-                <SortHeader id="input_axis" label="Input axis" sort={sort} dir={dir} onSort={onSort} />
-                <th scope="col">Mounting</th>
-                <SortHeader id="golden" label="Golden unit" sort={sort} dir={dir} onSort={onSort} />
-                <SortHeader id="created_at" label="Registered" sort={sort} dir={dir} onSort={onSort} />
-                <th scope="col">Runs (campaign)</th>
-              </tr>
-            </thead>
-            <tbody>
-              {rows.map((d) => (
-                <tr key={d.id}>
-                  <th scope="row">
-                    <Link to={`/duts/${d.id}`}>{d.serial_number}</Link>
-                  </th>
-                  <td>{d.input_axis}</td>
-                  <td>{d.input_axis_definition || MISSING}</td>
-                  <td>{d.golden ? "yes (excluded from yield)" : "no"}</td>
-                  <td className="nowrap">{formatDate(d.created_at)}</td>
-                  <td>
-                    {(runsByDut.get(d.id) ?? []).map((r) => (
-                      <span key={r.id} className="run-chip">
-                        <Link to={`/runs/${r.id}`}>{r.kind}</Link>
-                        {r.attempt > 1 ? ` #${r.attempt}` : ""}{" "}
-                        <span className={`state state-${r.status}`}>{r.status}</span>
-                      </span>
-                    ))}
-                    <Link className="no-print" to={`/runs/upload?dut=${encodeURIComponent(d.serial_number)}`}>
-                      Upload a run
-                    </Link>
-                  </td>
-                </tr>
-              ))}
-              {rows.length === 0 && (
-                <tr>
-                  <td colSpan={6} className="empty">
-                    {duts.data.items.length ? "No DUT matches the filter." : "No DUT registered in this lot."}
-                  </td>
-                </tr>
-              )}
-            </tbody>
-          </table>
-        </div>
-      )}
+      {valid && <DutRunsTable lotId={lotId} campaignIds={campaignIds} />}
     </section>
   );
 }

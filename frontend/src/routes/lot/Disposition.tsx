@@ -1,0 +1,86 @@
+/** The lot disposition: counts, first-pass and final yield, and why each DUT that does not pass. */
+
+import { Link } from "react-router";
+import { formatNumber, MISSING, withUnit } from "../../lib/format";
+import { type DutVerdicts, type LotSummary, verdictMark } from "./lotReview";
+
+function pct(fraction: number | null | undefined): string {
+  return fraction === null || fraction === undefined ? MISSING : withUnit(formatNumber(100 * fraction, 3), "%");
+}
+
+export function Disposition({ summary, duts }: { summary: LotSummary | undefined; duts: readonly DutVerdicts[] }) {
+  const open = duts.filter((d) => d.verdict !== "pass");
+  return (
+    <div className="disposition">
+      {summary && (
+        <dl className="facts disposition-counts">
+          <div>
+            <dt>Pass</dt>
+            <dd>
+              <span className="verdict verdict-pass">
+                <span aria-hidden="true">✓</span> {summary.n_pass}
+              </span>
+            </dd>
+          </div>
+          <div>
+            <dt>Fail</dt>
+            <dd>
+              <span className="verdict verdict-fail">
+                <span aria-hidden="true">✗</span> {summary.n_fail}
+              </span>
+            </dd>
+          </div>
+          <div>
+            <dt>Incomplete</dt>
+            <dd>
+              <span className="verdict verdict-incomplete">
+                <span aria-hidden="true">…</span> {summary.n_incomplete}
+              </span>
+            </dd>
+          </div>
+          <div>
+            <dt>First-pass yield</dt>
+            <dd>{pct(summary.first_pass_yield)}</dd>
+          </div>
+          <div>
+            <dt>Final yield</dt>
+            <dd>{pct(summary.final_yield)}</dd>
+          </div>
+          <div>
+            <dt>Counted</dt>
+            <dd>
+              {summary.n_duts} DUTs{summary.n_golden ? `, ${summary.n_golden} golden excluded` : ""}
+            </dd>
+          </div>
+          <div>
+            <dt>Decision rule</dt>
+            <dd>{summary.decision_rule} acceptance (ISO 14253-1)</dd>
+          </div>
+        </dl>
+      )}
+      {open.length === 0 ? (
+        duts.length > 0 && <p className="empty">Every DUT passes.</p>
+      ) : (
+        <ul className="open-duts" aria-label="DUTs that do not pass">
+          {open.map((d) => {
+            const m = verdictMark(d.verdict);
+            return (
+              <li key={d.dut_id}>
+                <Link to={`/duts/${d.dut_id}`}>{d.serial_number}</Link>{" "}
+                <span className={m.className}>
+                  <span aria-hidden="true">{m.icon}</span> {m.text}
+                </span>
+                {d.golden ? <span className="sub"> (golden, not counted)</span> : null}
+                <ul>
+                  {d.reasons.map((r) => (
+                    <li key={r}>{r}</li>
+                  ))}
+                </ul>
+              </li>
+            );
+          })}
+        </ul>
+      )}
+    </div>
+  );
+}

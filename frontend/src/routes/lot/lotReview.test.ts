@@ -1,0 +1,218 @@
+import { createElement } from "react";
+import { renderToString } from "react-dom/server";
+import { MemoryRouter } from "react-router";
+import { describe, expect, it } from "vitest";
+
+// Node's CPU clock (the tests run in Node; the app's types do not include Node's).
+declare const process: { cpuUsage(previous?: { user: number; system: number }): { user: number; system: number } };
+
+import {
+  buildReviewTable,
+  compareItemCodes,
+  type DutVerdicts,
+  distributionFigure,
+  highlightWorst,
+  type ItemVerdict,
+  type LotSummary,
+  worstAllanDut,
+} from "./lotReview";
+import { ReviewTableView } from "./ReviewTable";
+
+function iv(
+  item: string,
+  verdict: string,
+  value: number | null,
+  unit: string,
+  extra: Partial<ItemVerdict> = {},
+): ItemVerdict {
+  return {
+    item,
+    verdict,
+    reason: `${item} ${verdict}`,
+    mandatory: false,
+    value,
+    unit,
+    uncertainty: null,
+    expanded_uncertainty: null,
+    decision_rule: "simple",
+    result_id: null,
+    limit_id: 1,
+    limit_version: 1,
+    ...extra,
+  };
+}
+
+function dut(id: number, serial: string, verdict: string, items: ItemVerdict[], golden = false): DutVerdicts {
+  return {
+    dut_id: id,
+    serial_number: serial,
+    golden,
+    verdict,
+    reasons: verdict === "pass" ? [] : ["why"],
+    warnings: [],
+    items,
+  };
+}
+
+function stats(
+  item: string,
+  unit: string,
+  over: Partial<LotSummary["items"][string]> = {},
+): LotSummary["items"][string] {
+  return {
+    item,
+    unit,
+    n: 2,
+    mean: 0.25,
+    std: 0.05,
+    min: 0.2,
+    max: 0.3,
+    cpk: 1.667,
+    cpk_note: "one-sided (USL)",
+    worst_dut: 2,
+    worst_value: 0.3,
+    lower: null,
+    upper: 0.5,
+    ...over,
+  };
+}
+
+const DUTS = [
+  dut(1, "N-01", "pass", [
+    iv("4.4.21", "pass", 0.2, "deg/h", { uncertainty: 0.012345 }),
+    iv("4.4.10", "pass", 1.5, "deg/s"),
+  ]),
+  dut(2, "N-02", "fail", [
+    iv("4.4.21", "fail", 0.3, "deg/h", { reason: "0.3 deg/h > max 0.25 deg/h" }),
+    iv("4.4.6", "not_measured", null, "%"),
+  ]),
+  dut(3, "N-03", "pass", [iv("4.4.21", "pass", 0.9, "deg/h")], true),
+];
+const SUMMARY = { items: { "4.4.21": stats("4.4.21", "deg/h") } };
+
+describe("buildReviewTable", () => {
+  const table = buildReviewTable(DUTS, SUMMARY, new Map([["4.4.21", "bias instability"]]), ["4.4.10"]);
+  it("has one column per judged item in the standard's order (4.4.6 < 4.4.10 < 4.4.21)", () => {
+    expect(table.columns.map((c) => c.code)).toEqual(["4.4.6", "4.4.10", "4.4.21"]);
+    expect(table.columns.map((c) => [c.unit, c.mandatory])).toEqual([
+      ["%", false],
+      ["deg/s", true],
+      ["deg/h", false],
+    ]);
+    expect(compareItemCodes("4.4.2", "4.4.10")).toBeLessThan(0);
+  });
+  it("writes each value rounded to its uncertainty with its unit, and the verdict as a word", () => {
+    const cell = table.rows[0]?.cells[2];
+    expect(cell?.text).toBe("0.200 ± 0.012 deg/h");
+    expect([cell?.icon, cell?.word, cell?.className]).toEqual(["✓", "pass", "rv rv-pass"]);
+  });
+  it("says why a failing cell fails in its title, and marks not measured and absent cells in words", () => {
+    const [nm, absent, fail] = table.rows[1]?.cells ?? [];
+    expect(fail?.word).toBe("fail");
+    expect(fail?.title).toBe("4.4.21 bias instability — fail: 0.3 deg/h > max 0.25 deg/h");
+    expect([nm?.word, nm?.text]).toEqual(["not measured", "—"]);
+    expect([absent?.verdict, absent?.word]).toEqual([null, "no limit"]);
+  });
+  it("adds the statistics rows n, mean, std, min, max, Cpk and the worst DUT by serial", () => {
+    expect(table.stats.map((s) => s.label)).toEqual(["n", "mean", "std", "min", "max", "Cpk", "worst DUT"]);
+    const col = 2;
+    expect(table.stats.map((s) => s.cells[col])).toEqual([
+      "2",
+      "0.25 deg/h",
+      "0.05 deg/h",
+      "0.2 deg/h",
+      "0.3 deg/h",
+      "1.67",
+      "N-02 (0.3 deg/h)",
+    ]);
+    expect(table.stats[0]?.cells[0]).toBe("0"); // no statistics of 4.4.6: n = 0
+  });
+});
+
+describe("distributionFigure", () => {
+  const table = buildReviewTable(DUTS, SUMMARY, new Map([["4.4.21", "bias instability"]]));
+  const column = table.columns.find((c) => c.code === "4.4.21");
+  const fig = distributionFigure(column!, DUTS, SUMMARY.items["4.4.21"]);
+  it("histograms the values of the DUTs counted (golden excluded) and marks each DUT by verdict", () => {
+    expect(fig.data[0]?.type).toBe("histogram");
+    expect(fig.data[0]?.x).toEqual([0.2, 0.3]);
+    const marks = fig.data.slice(1).map((t) => [(t.meta as { verdict: string }).verdict, t.text]);
+    expect(marks).toEqual([
+      ["pass", ["N-01"]],
+      ["fail", ["N-02"]],
+    ]);
+  });
+  it("draws the limit lines and the mean, with units on both axes", () => {
+    const layout = fig.layout as Record<string, { title?: { text: string } } & unknown[]>;
+    const shapes = layout.shapes as unknown as { x0: number }[];
+    expect(shapes.map((s) => s.x0)).toEqual([0.5, 0.25]);
+    const notes = (layout.annotations as unknown as { text: string }[]).map((a) => a.text);
+    expect(notes).toEqual(["upper limit 0.5 deg/h", "mean 0.25 deg/h"]);
+    expect(layout.xaxis?.title?.text).toBe("4.4.21 bias instability [deg/h]");
+    expect(layout.yaxis?.title?.text).toBe("DUTs [count]");
+  });
+});
+
+describe("Allan overlay", () => {
+  const served = {
+    data: [
+      { name: "N-01", meta: { role: "adev" } },
+      { name: "N-02", meta: { role: "adev" } },
+      { name: "BI limit 0.5 deg/h", meta: { role: "limit" }, line: { dash: "dash", color: "red" } },
+    ],
+    layout: {},
+  };
+  it("takes the worst bias instability DUT from the summary", () => {
+    expect(worstAllanDut(SUMMARY, new Map([[2, "N-02"]]))).toEqual({ serial: "N-02", item: "4.4.21" });
+    expect(worstAllanDut({ items: {} }, new Map())).toBeNull();
+  });
+  it("draws the worst curve thick and last, the others thin and grey, the limit lines as served", () => {
+    const fig = highlightWorst(served, { serial: "N-02", label: "worst BI" });
+    expect(fig.data.map((t) => t.name)).toEqual(["N-01", "BI limit 0.5 deg/h", "N-02 — worst BI"]);
+    const width = (i: number) => (fig.data[i]?.line as { width?: number } | undefined)?.width;
+    expect([width(2), width(0)]).toEqual([4, 1]);
+    expect(fig.data[1]).toBe(served.data[2]);
+    expect(served.data[1]?.name).toBe("N-02"); // the served figure is not changed
+  });
+});
+
+describe("50 DUTs x 25 items", () => {
+  const codes = Array.from({ length: 25 }, (_, i) => `4.4.${i + 1}`);
+  const verdicts = ["pass", "pass", "pass", "marginal", "fail", "inconclusive", "not_measured"];
+  const duts = Array.from({ length: 50 }, (_, d) =>
+    dut(
+      d + 1,
+      `SN-${String(d + 1).padStart(3, "0")}`,
+      "pass",
+      codes.map((c, i) => {
+        const v = verdicts[(d + i) % verdicts.length] as string;
+        return iv(c, v, v === "not_measured" ? null : 1 + d * 0.01 + i, "deg/s", { uncertainty: 0.0123 });
+      }),
+    ),
+  );
+  const summary = { items: Object.fromEntries(codes.map((c) => [c, stats(c, "deg/s", { worst_dut: 7 })])) };
+  it("builds and renders the whole table in well under 1 s", () => {
+    // CPU time of this process (user + system), so a busy shared machine does not make the
+    // number up; the wall-clock time is logged beside it. React runs in its (slower) dev mode here.
+    const cpu0 = process.cpuUsage();
+    const t0 = performance.now();
+    const table = buildReviewTable(duts, summary);
+    const html = renderToString(
+      createElement(
+        MemoryRouter,
+        null,
+        createElement(ReviewTableView, { table, selected: "4.4.1", onSelect: () => {} }),
+      ),
+    );
+    const wallMs = performance.now() - t0;
+    const used = process.cpuUsage(cpu0);
+    const cpuMs = (used.user + used.system) / 1000;
+    console.info(
+      `lot review table, 50 DUTs x 25 items: built and rendered in ${cpuMs.toFixed(0)} ms CPU (${wallMs.toFixed(0)} ms wall)`,
+    );
+    expect(table.rows).toHaveLength(50);
+    expect(table.columns).toHaveLength(25);
+    expect(html.match(/<td /g)?.length).toBe(50 * 25 + 7 * 25);
+    expect(cpuMs).toBeLessThan(1000);
+  });
+});
