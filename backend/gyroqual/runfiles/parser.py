@@ -33,7 +33,7 @@ from collections.abc import Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any, BinaryIO, Literal, Protocol
 
 import numpy as np
 import pyarrow as pa
@@ -165,11 +165,40 @@ class ParsedRun:
     decimal: str | None = None
 
 
-def detect_format(path: Path, filename: str | None = None) -> RunFormat:
+class GrowingFile(Protocol):
+    """A file still being written (an upload streaming in), read while it grows.
+
+    ``follow()`` opens a binary reader from its start that waits for bytes not written yet
+    and ends at the last one; ``wait()`` blocks until the file is complete. Both raise
+    ``OSError`` when the upload is broken off.
+    """
+
+    def follow(self) -> BinaryIO: ...
+
+    def wait(self) -> object: ...
+
+
+class _OwningGzipFile(gzip.GzipFile):
+    """A gzip reader that also closes the file object it decompresses."""
+
+    def __init__(self, raw: BinaryIO) -> None:
+        super().__init__(fileobj=raw, mode="rb")
+        self._raw = raw
+
+    def close(self) -> None:
+        try:
+            super().close()
+        finally:
+            self._raw.close()
+
+
+def detect_format(
+    path: Path, filename: str | None = None, *, growing: GrowingFile | None = None
+) -> RunFormat:
     """The format from the file's magic bytes (gzip ``1f 8b``, Parquet ``PAR1``)."""
     name = filename or path.name
     try:
-        with open(path, "rb") as fh:
+        with growing.follow() if growing is not None else open(path, "rb") as fh:
             head = fh.read(4)
     except OSError as exc:
         raise RunFileError(f"cannot open the file: {exc.strerror}", file=name) from None
@@ -222,9 +251,11 @@ class RunFileReader:
         kind: RunKind | str,
         profile: ImportProfile | None = None,
         filename: str | None = None,
+        growing: GrowingFile | None = None,
     ) -> None:
         self.path = Path(path)
         self.name = filename or self.path.name
+        self._growing = growing
         try:
             self.kind = RunKind(kind)
         except ValueError:
@@ -233,7 +264,7 @@ class RunFileReader:
                 file=self.name,
             ) from None
         self.profile = profile or ImportProfile()
-        self.format: RunFormat = detect_format(self.path, filename)
+        self.format: RunFormat = detect_format(self.path, filename, growing=growing)
         self.delimiter: str | None = None
         self.decimal: str | None = None
         self.header_line: int | None = None
@@ -248,15 +279,25 @@ class RunFileReader:
     def _open_parquet(self) -> tuple[str, ...]:
         import pyarrow.parquet as pq
 
+        if self._growing is not None:
+            self._growing.wait()  # the footer comes last
         try:
             self._parquet = pq.ParquetFile(self.path)
         except (pa.ArrowException, OSError) as exc:
             raise RunFileError(f"not a valid Parquet file: {exc}", file=self.name) from None
         return tuple(self._parquet.schema_arrow.names)
 
+    def _binary(self) -> BinaryIO:
+        """The file's (decompressed) bytes from the start; follows a growing upload."""
+        raw = self._growing.follow() if self._growing is not None else open(self.path, "rb")  # noqa: SIM115
+        if self.format == "csv.gz":
+            return _OwningGzipFile(raw)  # type: ignore[return-value]
+        return raw
+
     def _text(self) -> io.TextIOBase:
-        raw: Any = gzip.open(self.path, "rb") if self.format == "csv.gz" else open(self.path, "rb")  # noqa: SIM115
-        return io.TextIOWrapper(raw, encoding="utf-8-sig", errors="replace", newline=None)
+        return io.TextIOWrapper(
+            self._binary(), encoding="utf-8-sig", errors="replace", newline=None
+        )
 
     def _sniff_csv(self) -> tuple[str, ...]:
         pre = 0
@@ -429,10 +470,9 @@ class RunFileReader:
         lines end in a lone CR has no newline to cut at and comes as one piece.
         """
         assert self.header_line is not None
-        opener: Any = gzip.open if self.format == "csv.gz" else open
         carry = b""
         need_lines = self.header_line
-        with opener(self.path, "rb") as fh:
+        with self._binary() as fh:
             while True:
                 data = fh.read(CSV_CHUNK_BYTES)
                 if not data:
@@ -672,15 +712,19 @@ def open_run_file(
     kind: RunKind | str,
     profile: ImportProfile | None = None,
     filename: str | None = None,
+    growing: GrowingFile | None = None,
 ) -> RunFileReader:
     """Open a run file for streaming; reads and checks the header (columns, kind) now.
+
+    ``growing`` reads ``path`` while it is still being written (an upload streaming in):
+    parsing then keeps pace with the transfer, and Parquet waits for the whole file.
 
     Raises
     ------
     RunFileError
         Empty file, unknown or missing columns, wrong Parquet schema, corrupt gzip.
     """
-    return RunFileReader(Path(path), kind=kind, profile=profile, filename=filename)
+    return RunFileReader(Path(path), kind=kind, profile=profile, filename=filename, growing=growing)
 
 
 def parse_run_file(

@@ -2,15 +2,19 @@
 
 The upload is read from the request stream by a streaming multipart parser straight into a
 temp file under ``data_dir`` (hashed while it is written, never held in memory whole), with
-``max_upload_bytes`` enforced while streaming; the domain service then parses and stores it.
+``max_upload_bytes`` enforced while streaming. When the ``meta`` part comes before the
+``file`` part (as curl -F and httpx send them in that order), the domain service starts at the
+file's first byte and parses and stores it while it streams in; otherwise after the body.
 """
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import functools
 import queue
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -118,12 +122,18 @@ class _Upload:
     error: Exception | None = None
 
 
-async def receive_upload(request: Request, settings: Settings) -> tuple[_Upload, bytes]:
+async def receive_upload(
+    request: Request,
+    settings: Settings,
+    on_file: Callable[[_Upload, bytes], None] | None = None,
+) -> tuple[_Upload, bytes]:
     """Stream a ``multipart/form-data`` body (parts ``file`` and ``meta``) to disk.
 
     Raises ``PayloadTooLarge`` as soon as the file passes ``settings.max_upload_bytes``
     (or Content-Length announces more), ``InvalidInput`` for a missing or unknown part.
-    The returned temp file is the caller's to move or delete.
+    The returned temp file is the caller's to move or delete. ``on_file(upload, meta)`` is
+    called when the file part starts after a complete meta part; on any error the upload
+    is aborted (``Incoming.abort``) before this returns.
     """
     ctype, params = parse_options_header(request.headers.get("content-type", ""))
     boundary = params.get(b"boundary")
@@ -176,6 +186,8 @@ async def receive_upload(request: Request, settings: Settings) -> tuple[_Upload,
         up.part_name = name
         if name == "file":
             up.filename = opts.get(b"filename", b"").decode("utf-8", "replace") or "upload"
+            if on_file is not None and "meta" in up.seen:
+                on_file(up, bytes(up.meta))
 
     def on_part_data(data: bytes, start: int, end: int) -> None:
         if up.error is not None:
@@ -222,6 +234,7 @@ async def receive_upload(request: Request, settings: Settings) -> tuple[_Upload,
         if "meta" not in up.seen:
             raise InvalidInput("the upload has no 'meta' part (JSON)", field="meta")
     except BaseException as exc:
+        up.incoming.abort()  # before close(): a follower must not take it for complete
         with contextlib.suppress(Exception):  # the first error is the one to report
             await run_in_threadpool(up.writer.close)
         up.incoming.discard()
@@ -252,18 +265,37 @@ async def upload_run(
     201 with the new run; 200 with the existing run when the same bytes were uploaded for the
     same DUT and kind before.
     """
-    up, meta = await receive_upload(request, settings)
-    run, created = await run_in_threadpool(
-        functools.partial(
-            service.ingest_run,
-            session=session,
-            settings=settings,
-            upload_path=up.incoming.path,
-            filename=up.filename or "upload",
-            meta=meta,
-            sha256=up.incoming.sha256,
+    streaming: asyncio.Task[tuple[Run, bool]] | None = None
+
+    def ingest(up: _Upload, meta: bytes, *, streamed: bool) -> Any:
+        return run_in_threadpool(
+            functools.partial(
+                service.ingest_run,
+                session=session,
+                settings=settings,
+                upload_path=up.incoming.path,
+                filename=up.filename or "upload",
+                meta=meta,
+                sha256=None if streamed else up.incoming.sha256,
+                upload=up.incoming if streamed else None,
+            )
         )
-    )
+
+    def start(up: _Upload, meta: bytes) -> None:
+        nonlocal streaming
+        streaming = asyncio.ensure_future(ingest(up, meta, streamed=True))
+
+    try:
+        up, meta = await receive_upload(request, settings, on_file=start)
+    except BaseException:
+        if streaming is not None:  # it stops at the aborted upload; the body's error wins
+            with contextlib.suppress(BaseException):
+                await streaming
+        raise
+    if streaming is not None:
+        run, created = await streaming
+    else:  # the file came before the meta: ingest it now that it is whole
+        run, created = await ingest(up, meta, streamed=False)
     if not created:
         response.status_code = status.HTTP_200_OK
     return RunOut.model_validate(run)

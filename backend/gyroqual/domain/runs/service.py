@@ -6,6 +6,11 @@ parser, stores the channels as compressed float64 blocks, moves the original byt
 content-addressed raw store, and registers the after-commit hooks of :data:`on_run_accepted`.
 On any error nothing is stored: the database work runs in a savepoint that is rolled back and
 the uploaded file is deleted. Services never commit; the caller owns the transaction.
+
+An upload can be ingested while it still streams in (``upload=``, an ``Incoming`` being
+written): parsing, encoding and storing keep pace with the transfer, and the SHA-256 is known
+only at its end. The same-bytes check then comes last: a re-upload is parsed once more and
+rolled back, and answers with the existing run as before.
 """
 
 from __future__ import annotations
@@ -15,13 +20,14 @@ import hashlib
 import json
 import logging
 import math
+import secrets
 import threading
 from collections import deque
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import Future, ThreadPoolExecutor
 from datetime import UTC, date, datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from pydantic import ValidationError
@@ -50,7 +56,7 @@ from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.persistence.repositories import stations as stations_repo
 from gyroqual.runfiles.kinds import COLUMNS
 from gyroqual.runfiles.meta import RunMeta, conditions_adapter
-from gyroqual.runfiles.parser import RunFileError, open_run_file
+from gyroqual.runfiles.parser import GrowingFile, RunFileError, open_run_file
 from gyroqual.runfiles.profile import ImportProfile
 from gyroqual.settings import Settings
 
@@ -302,6 +308,7 @@ def ingest_run(
     filename: str,
     meta: RunMeta | Mapping[str, Any] | str | bytes,
     sha256: str | None = None,
+    upload: StreamedUpload | None = None,
 ) -> tuple[Run, bool]:
     """Store one uploaded run file; returns ``(run, created)``.
 
@@ -316,6 +323,9 @@ def ingest_run(
         The run's meta (``runfiles.meta.RunMeta``, or its JSON).
     sha256
         The file's SHA-256 when the caller hashed it while streaming.
+    upload
+        The upload at ``upload_path`` while it is still being written: read as it grows,
+        its SHA-256 and size taken from ``upload.wait()`` at the end.
 
     Returns
     -------
@@ -330,9 +340,23 @@ def ingest_run(
     """
     upload_path = Path(upload_path)
     try:
-        return _ingest(session, settings, upload_path, filename, meta, sha256)
+        return _ingest(session, settings, upload_path, filename, meta, sha256, upload)
     finally:
         upload_path.unlink(missing_ok=True)
+
+
+class StreamedUpload(GrowingFile, Protocol):
+    """An upload being written (``persistence.rawstore.Incoming``): read while it grows,
+    ``wait()`` gives its (SHA-256, size) once complete."""
+
+    def wait(self) -> tuple[str, int]: ...
+
+
+class _SameBytes(Exception):
+    """Leaves the savepoint of a streamed upload whose bytes were stored already."""
+
+    def __init__(self, run: Run) -> None:
+        self.run = run
 
 
 def _ingest(
@@ -342,6 +366,7 @@ def _ingest(
     filename: str,
     meta_in: RunMeta | Mapping[str, Any] | str | bytes,
     sha256: str | None,
+    upload: StreamedUpload | None,
 ) -> tuple[Run, bool]:
     meta, raw_meta = parse_meta(meta_in)
     campaign = _resolve_campaign(session, meta.campaign)
@@ -356,13 +381,16 @@ def _ingest(
             f"scale_factor must be a finite, non-zero number, got {sf!r}", field="meta.scale_factor"
         )
 
-    size = upload_path.stat().st_size
-    digest = sha256 or sha256_of(upload_path)
-    existing = runs_repo.find_same_bytes(
-        session, dut_id=dut.id, kind=meta.kind.value, sha256=digest
-    )
-    if existing is not None:
-        return existing, False
+    if upload is None:
+        size = upload_path.stat().st_size
+        digest = sha256 or sha256_of(upload_path)
+        existing = runs_repo.find_same_bytes(
+            session, dut_id=dut.id, kind=meta.kind.value, sha256=digest
+        )
+        if existing is not None:
+            return existing, False
+    else:  # known at the end; a unique stand-in until then (never committed)
+        size, digest = 0, secrets.token_hex(32)
 
     if "conditions" not in raw_meta and pm is not None and pm.conditions:
         conditions = dict(pm.conditions)
@@ -380,7 +408,9 @@ def _ingest(
     store = raw_store(settings)
     try:
         with session.begin_nested():
-            reader = open_run_file(upload_path, kind=meta.kind, profile=profile, filename=filename)
+            reader = open_run_file(
+                upload_path, kind=meta.kind, profile=profile, filename=filename, growing=upload
+            )
             run = runs_repo.add(
                 session,
                 Run(
@@ -411,6 +441,14 @@ def _ingest(
             }
             _store_channels(session, run.id, reader.columns, reader.batches(), units)
             run.n_samples = reader.n_rows
+            if upload is not None:
+                digest, size = upload.wait()
+                existing = runs_repo.find_same_bytes(
+                    session, dut_id=dut.id, kind=meta.kind.value, sha256=digest
+                )
+                if existing is not None:
+                    raise _SameBytes(existing)
+                run.sha256, run.size_bytes = digest, size
             runs_repo.add_equipment(
                 session, run.id, [(e.id, e.is_calibration_due(today)) for e in equipment]
             )
@@ -419,6 +457,8 @@ def _ingest(
         raise InvalidInput(
             str(exc), file=exc.file or filename, row=exc.row, column=exc.column
         ) from None
+    except _SameBytes as same:
+        return same.run, False
     except IntegrityError:
         # The same bytes were stored by a concurrent upload between our check and insert.
         existing = runs_repo.find_same_bytes(
