@@ -15,6 +15,8 @@ rolled back, and answers with the existing run as before.
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import functools
 import hashlib
 import json
@@ -85,6 +87,28 @@ def _encode_pool() -> ThreadPoolExecutor:
         if _POOL is None:
             _POOL = ThreadPoolExecutor(max_workers=_ENCODE_THREADS, thread_name_prefix="encode")
         return _POOL
+
+
+#: Allocations from this size up are separate mappings, returned to the OS when freed.
+_MMAP_THRESHOLD_BYTES = 4 << 20
+_M_MMAP_THRESHOLD = -3  # glibc mallopt parameter
+
+
+@functools.cache
+def _large_buffers_back_to_os() -> bool:
+    """Pin glibc's mmap threshold so the 8 MiB block buffers of an upload are returned to the
+    OS when freed (issue 2: server peak memory < 3x the arrays).
+
+    glibc raises its threshold dynamically after the first large free; later block buffers
+    then come from the heap arenas of the parse and encode threads, and fragmentation kept
+    some 50 to 90 MB per upload resident. Returns False where there is no glibc (no-op).
+    """
+    name = ctypes.util.find_library("c")
+    try:
+        libc = ctypes.CDLL(name)
+        return bool(libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD_BYTES))
+    except (OSError, AttributeError, TypeError):
+        return False
 
 
 def raw_store(settings: Settings) -> RawStore:
@@ -339,6 +363,7 @@ def ingest_run(
         Bad meta (field named) or a bad file (``file``, ``row``, ``column`` named).
     """
     upload_path = Path(upload_path)
+    _large_buffers_back_to_os()
     try:
         return _ingest(session, settings, upload_path, filename, meta, sha256, upload)
     finally:
