@@ -8,6 +8,10 @@ Prints MB/s and rows/s of
 - ``numpy.loadtxt`` and ``pandas.read_csv`` on the same file as baselines;
 and the server process's peak RSS (``VmHWM``) against the parsed arrays' size.
 
+Each row also gives the CPU seconds spent (all threads; for the upload the server process's):
+the machine is shared, and wall-clock ratios move with the load while CPU seconds barely do.
+Run it a few times and take the median of each goal's ratio.
+
 Goals: upload path faster than loadtxt; parse >= 3x loadtxt; peak memory < 3x arrays.
 Run: ``python -m benchmarks bench_ingest`` (``make bench`` runs every benchmark).
 Environment: ``BENCH_INGEST_SECONDS`` (default 3600) shortens the record for a quick look.
@@ -68,6 +72,13 @@ def _vm(pid: int, key: str) -> int:
     return 0
 
 
+def _cpu(pid: int) -> float:
+    """User + system CPU seconds of a process so far (``/proc/<pid>/stat``, Linux)."""
+    stat = Path(f"/proc/{pid}/stat").read_text()
+    fields = stat[stat.rindex(")") + 2 :].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def _seed_dut(url: str) -> None:
     from gyroqual.persistence.db import make_engine, make_session_factory
     from gyroqual.persistence.migrate import upgrade_head
@@ -118,12 +129,13 @@ def upload_path_timing(csv: Path, work: Path) -> dict[str, float]:
             raise RuntimeError("the server did not start")
         rss_idle = _vm(server.pid, "VmRSS")
         # One upload per round (a DUT each, so none is a re-upload); best of the rounds.
-        t_stored = t_readable = float("inf")
+        t_stored = t_readable = cpu_stored = cpu_readable = float("inf")
         rss_post = 0
         with httpx.Client(timeout=600) as client:
             for i in range(ROUNDS):
                 meta = f'{{"dut": "BENCH-{i + 1}", "kind": "static"}}'
                 with open(csv, "rb") as fh:
+                    c0 = _cpu(server.pid)
                     t0 = time.perf_counter()
                     resp = client.post(
                         f"{base}/runs",
@@ -131,18 +143,23 @@ def upload_path_timing(csv: Path, work: Path) -> dict[str, float]:
                         data={"meta": meta},
                     )
                     stored = time.perf_counter() - t0
+                    c_stored = _cpu(server.pid) - c0
                 if resp.status_code != 201:
                     raise RuntimeError(f"upload failed: {resp.status_code} {resp.text[:500]}")
                 run_id = resp.json()["id"]
                 rss_post = max(rss_post, _vm(server.pid, "VmHWM"))
                 data = client.get(f"{base}/runs/{run_id}/data", params={"channels": "out"})
                 readable = time.perf_counter() - t0
+                c_readable = _cpu(server.pid) - c0
                 if data.status_code != 200 or not data.json()["series"]["out"]["y"]:
                     raise RuntimeError(f"data not readable: {data.status_code}")
                 t_stored, t_readable = min(t_stored, stored), min(t_readable, readable)
+                cpu_stored, cpu_readable = min(cpu_stored, c_stored), min(cpu_readable, c_readable)
         return {
             "stored_s": t_stored,
             "readable_s": t_readable,
+            "stored_cpu_s": cpu_stored,
+            "readable_cpu_s": cpu_readable,
             "rss_idle": rss_idle,
             "rss_peak_post": rss_post,
             "rss_peak": _vm(server.pid, "VmHWM"),
@@ -152,11 +169,12 @@ def upload_path_timing(csv: Path, work: Path) -> dict[str, float]:
         server.wait(timeout=30)
 
 
-def _time(fn: object) -> float:
+def _time(fn: object) -> tuple[float, float]:
+    """(wall, CPU) seconds of one call; CPU counts every thread of this process."""
     gc.collect()
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     fn()  # type: ignore[operator]
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def main() -> None:
@@ -175,9 +193,10 @@ def main() -> None:
             f"file: {n} rows x 4 columns, {mb:.1f} MB (generated in {time.perf_counter() - t0:.1f} s)"
         )
 
-        def row(label: str, secs: float) -> None:
+        def row(label: str, secs: float, cpu: float) -> None:
             print(
                 f"  {label:<34} {secs:7.2f} s  {mb / secs:7.1f} MB/s  {n / secs / 1e6:6.2f} M rows/s"
+                f"  {cpu:6.2f} CPU s"
             )
 
         # Interleaved rounds, best of each: other load on the machine hits all alike.
@@ -191,17 +210,18 @@ def main() -> None:
             fns["pandas.read_csv"] = lambda: pd.read_csv(csv)
         except ImportError:
             print("  (pandas not installed: pip install .[bench])")
-        best = dict.fromkeys(fns, float("inf"))
+        best = dict.fromkeys(fns, (float("inf"), float("inf")))
         for _ in range(ROUNDS):
             for label, fn in fns.items():
-                best[label] = min(best[label], _time(fn))
-        for label, secs in best.items():
-            row(label, secs)
-        t_parse = best["parse_run_file (parse step)"]
-        t_loadtxt = best["numpy.loadtxt"]
+                wall, cpu = _time(fn)
+                best[label] = (min(best[label][0], wall), min(best[label][1], cpu))
+        for label, (secs, cpu) in best.items():
+            row(label, secs, cpu)
+        t_parse, c_parse = best["parse_run_file (parse step)"]
+        t_loadtxt, c_loadtxt = best["numpy.loadtxt"]
         up = upload_path_timing(csv, work)
-        row("upload: POST until 201 (stored)", up["stored_s"])
-        row("upload: until data readable", up["readable_s"])
+        row("upload: POST until 201 (stored)", up["stored_s"], up["stored_cpu_s"])
+        row("upload: until data readable", up["readable_s"], up["readable_cpu_s"])
         peak = up["rss_peak_post"]
         print(
             f"  server RSS: idle {up['rss_idle'] / 1e6:.0f} MB, peak during the upload "
@@ -211,11 +231,13 @@ def main() -> None:
         print("goals:")
         print(
             f"  upload path faster than loadtxt: {t_loadtxt / up['readable_s']:.2f}x "
-            f"({'met' if up['readable_s'] < t_loadtxt else 'NOT met'})"
+            f"({'met' if up['readable_s'] < t_loadtxt else 'NOT met'}; "
+            f"CPU seconds {c_loadtxt / up['readable_cpu_s']:.2f}x)"
         )
         print(
             f"  parse >= 3x loadtxt:             {t_loadtxt / t_parse:.2f}x "
-            f"({'met' if t_loadtxt / t_parse >= 3 else 'NOT met'})"
+            f"({'met' if t_loadtxt / t_parse >= 3 else 'NOT met'}; "
+            f"CPU seconds {c_loadtxt / c_parse:.2f}x)"
         )
         print(
             f"  peak memory < 3x arrays:         {peak / arrays:.2f}x "
