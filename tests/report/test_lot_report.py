@@ -102,6 +102,11 @@ def test_report_content_and_hash(session: Session, stim_lot: int) -> None:
     chamber = next(e for e in rep.equipment if e.kind == "thermal_chamber")
     assert chamber.past_due_on_report_date and len(chamber.past_due_run_ids) == 2
     assert {r.run_id for r in rep.runs if r.flags} == set(chamber.past_due_run_ids)
+    flags = {d.code: d for d in rep.deviations}
+    assert set(flags["equipment_past_due"].run_ids) == set(chamber.past_due_run_ids)
+    assert flags["equipment_past_due"].duts == SEEDED
+    # the static runs subtract the physical Earth-rate component, not the printed (24)
+    assert "erratum" in flags["earth_rate_formula"].text
     # the plan's conditions with units
     (plan,) = rep.plans
     settle = next(c for m in plan.measurements for c in m.conditions if c.name == "settle_time_s")
@@ -148,6 +153,7 @@ def test_report_pdf(session: Session, stim_lot: int, tmp_path: Path) -> None:
     flat = " ".join(text.split())
     assert "N2612-04" in flat and "4.4.6" in flat
     assert "simple acceptance (ISO 14253-1)" in flat
+    assert "Deviations and flags" in flat and "equipment_past_due" in flat
     for run in rep.runs:
         assert run.sha256 in flat.replace(" ", ""), run.run_id
     assert doc["sha256"] in flat.replace(" ", "")

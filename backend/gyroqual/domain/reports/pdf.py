@@ -242,6 +242,13 @@ def _short(reasons: Sequence[str], n: int = 3) -> str:
     return "; ".join(reasons[:n]) + f"; and {len(reasons) - n} more (see the DUT's section)"
 
 
+def _few(ids: Sequence[int], n: int = 24) -> str:
+    """At most ``n`` ids; the JSON lists them all."""
+    if len(ids) <= n:
+        return _fmt(ids) or "-"
+    return f"{_fmt(ids[:n])} ... ({len(ids)} in all; every one in report.json)"
+
+
 def _pct(v: float | None) -> str:
     return "-" if v is None else f"{100 * v:.1f} %"
 
@@ -311,7 +318,7 @@ def _plans(rep: LotReport) -> list[Any]:
 def _equipment(rep: LotReport) -> list[Any]:
     rows, shade = [], []
     for e in rep.equipment:
-        flag = f"PAST DUE for runs {_fmt(e.past_due_run_ids)}" if e.past_due_run_ids else "-"
+        flag = f"PAST DUE for runs {_few(e.past_due_run_ids)}" if e.past_due_run_ids else "-"
         if e.past_due_on_report_date:
             flag += " (past due on the report date)"
         rows.append(
@@ -352,6 +359,16 @@ def _equipment(rep: LotReport) -> list[Any]:
             shade=shade,
         ),
     ]
+
+
+def _deviations(rep: LotReport) -> list[Any]:
+    out: list[Any] = [Paragraph("Deviations and flags", H2)]
+    if not rep.deviations:
+        out.append(Paragraph("None.", BODY))
+        return out
+    rows = [[d.code, d.text, _fmt(d.duts) or "-", _fmt(d.run_ids) or "-"] for d in rep.deviations]
+    out.append(_table(["flag", "what", "DUTs", "runs"], rows, [0.13, 0.52, 0.15, 0.20]))
+    return out
 
 
 def _statistics(rep: LotReport) -> list[Any]:
@@ -595,6 +612,7 @@ def render_pdf(report: LotReport, *, document: Mapping[str, Any]) -> bytes:
     story += _limits(report)
     story += _plans(report)
     story += _equipment(report)
+    story += _deviations(report)
     story += _statistics(report)
     story.append(PageBreak())
     story.append(Paragraph("Results and verdicts per DUT", H2))

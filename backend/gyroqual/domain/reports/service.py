@@ -186,6 +186,7 @@ class ReportRun:
     dut: str
     kind: str
     attempt: int
+    attempt_reason: str | None
     status: str
     station: str | None
     filename: str
@@ -213,6 +214,10 @@ class ReportResult:
     algorithm_version: str
     version: int
     run_ids: tuple[int, ...]
+    earth_rate_formula: str | None = None
+    """The Earth-rate component subtracted (IEC 62047-20 5.3.3.1 (24)), when the result
+    used one; ``earth_rate_standard_formula`` is what the printed (24) gives."""
+    earth_rate_standard_formula: str | None = None
 
 
 @dataclass(frozen=True)
@@ -259,6 +264,18 @@ class ReportStatistics:
 
 
 @dataclass(frozen=True)
+class ReportDeviation:
+    """A deviation or flag the reader must know of (issue 6: out-of-calibration equipment,
+    superseded results, retests, the Earth-rate formula used, changed limits)."""
+
+    code: str
+    text: str
+    duts: tuple[str, ...] = ()
+    run_ids: tuple[int, ...] = ()
+    result_ids: tuple[int, ...] = ()
+
+
+@dataclass(frozen=True)
 class ReportFigure:
     key: str
     title: str
@@ -290,6 +307,7 @@ class LotReport:
     runs: tuple[ReportRun, ...]
     duts: tuple[ReportDut, ...]
     statistics: ReportStatistics
+    deviations: tuple[ReportDeviation, ...]
     figures: tuple[ReportFigure, ...]
     software: ReportSoftware
     generated_at: datetime
@@ -383,6 +401,8 @@ def _dut_report(session: Session, rec: _DutRecords, rule: DecisionRule) -> Repor
             algorithm_version=r.algorithm_version,
             version=r.version,
             run_ids=_run_ids_of(r.run_id, r.inputs),
+            earth_rate_formula=(r.inputs or {}).get("earth_rate_formula"),
+            earth_rate_standard_formula=(r.inputs or {}).get("earth_rate_standard_formula"),
         )
         for r in sorted(rows, key=lambda r: (_item_key(r.item), r.key, r.qualifier, r.id))
     )
@@ -455,6 +475,7 @@ def _runs_and_equipment(
                     dut=rec.dut.serial_number,
                     kind=run.kind,
                     attempt=run.attempt,
+                    attempt_reason=run.attempt_reason,
                     status=run.status,
                     station=station_name(run.station_id),
                     filename=run.filename,
@@ -573,6 +594,105 @@ def _figures(session: Session, lot_id: int, duts: Sequence[ReportDut]) -> tuple[
     return tuple(out)
 
 
+def _earth_rate_deviates(r: ReportResult) -> bool:
+    """A formula worth stating: one subtracted (the physical component, not the printed
+    (24)), or none because the conditions did not say where the input axis points. ("none"
+    because the Earth rate cancels in a difference or a slope is no deviation.)"""
+    f = r.earth_rate_formula or ""
+    if not f:
+        return False
+    return not f.startswith("none") or "not stated" in f or "not subtracted" in f
+
+
+def deviations(
+    *,
+    duts: Sequence[ReportDut],
+    runs: Sequence[ReportRun],
+    equipment: Sequence[ReportEquipment],
+    limits: Sequence[ReportLimit],
+) -> tuple[ReportDeviation, ...]:
+    """The deviations and flags of a report, from its own content (see
+    :class:`ReportDeviation`)."""
+    serial_of_run = {r.run_id: r.dut for r in runs}
+    out: list[ReportDeviation] = []
+    for e in equipment:
+        if e.past_due_run_ids:
+            out.append(
+                ReportDeviation(
+                    "equipment_past_due",
+                    f"{e.kind} {e.manufacturer} {e.model} s/n {e.serial_number} (certificate "
+                    f"{e.calibration_certificate or '-'}, due {e.calibration_due_on}): "
+                    f"{len(e.past_due_run_ids)} runs recorded past its calibration due date "
+                    "(IEC 62047-20 Annex A: accepted and flagged)",
+                    tuple(sorted({serial_of_run[i] for i in e.past_due_run_ids})),
+                    e.past_due_run_ids,
+                )
+            )
+    retests = [r for r in runs if not r.used_for_verdict]
+    if retests:
+        out.append(
+            ReportDeviation(
+                "runs_not_used",
+                f"{len(retests)} runs are not the attempt the verdicts use (an earlier "
+                "attempt of a measurement retested, or a run that did not end analysed): "
+                "stored and listed, not judged; "
+                + "; ".join(
+                    f"run {r.run_id} ({r.dut} {r.kind} #{r.attempt}, {r.status})"
+                    + (f": {r.attempt_reason}" if r.attempt_reason else "")
+                    for r in retests
+                ),
+                tuple(sorted({r.dut for r in retests})),
+                tuple(r.run_id for r in retests),
+            )
+        )
+    reanalysed = [(d.serial_number, r) for d in duts for r in d.results if r.version > 1]
+    if reanalysed:
+        out.append(
+            ReportDeviation(
+                "superseded_results",
+                f"{len(reanalysed)} reported results are version 2 or later: earlier versions "
+                "were superseded by a re-analysis and stay stored",
+                tuple(sorted({s for s, _ in reanalysed})),
+                tuple(sorted({i for _, r in reanalysed for i in r.run_ids})),
+                tuple(r.result_id for _, r in reanalysed),
+            )
+        )
+    by_formula: dict[tuple[str, str | None], list[tuple[str, ReportResult]]] = {}
+    for d in duts:
+        for r in d.results:
+            if _earth_rate_deviates(r):
+                key = (r.earth_rate_formula or "", r.earth_rate_standard_formula)
+                by_formula.setdefault(key, []).append((d.serial_number, r))
+    for (formula, printed), rows in sorted(
+        by_formula.items(), key=lambda kv: (kv[0][0], kv[0][1] or "")
+    ):
+        text = f"Earth rate (5.3.3.1 (24)): {formula}"
+        if printed and printed != formula:
+            text += (
+                f", the physical component, instead of the standard's printed {printed} "
+                "(sine and cosine swapped: erratum to (24))"
+            )
+        out.append(
+            ReportDeviation(
+                "earth_rate_formula",
+                f"{text}; {len(rows)} results",
+                tuple(sorted({s for s, _ in rows})),
+                tuple(sorted({i for _, r in rows for i in r.run_ids})),
+                tuple(r.result_id for _, r in rows),
+            )
+        )
+    for lim in limits:
+        if lim.version > 1:
+            out.append(
+                ReportDeviation(
+                    "limit_changed",
+                    f"limit {lim.item} {lim.name} is version {lim.version} (effective "
+                    f"{lim.effective_from}); earlier versions are superseded",
+                )
+            )
+    return tuple(out)
+
+
 def lot_report(
     *,
     session: Session,
@@ -652,6 +772,9 @@ def lot_report(
         runs=report_runs,
         duts=dut_reports,
         statistics=_statistics(session, lot.id, rule, {d.id: d.serial_number for d in duts}),
+        deviations=deviations(
+            duts=dut_reports, runs=report_runs, equipment=equipment, limits=limits
+        ),
         figures=_figures(session, lot.id, dut_reports),
         software=ReportSoftware(
             gyroqual_version=__version__,
