@@ -14,30 +14,19 @@ export function Disposition({ summary, duts }: { summary: LotSummary | undefined
     <div className="disposition">
       {summary && (
         <dl className="facts disposition-counts">
-          <div>
-            <dt>Pass</dt>
-            <dd>
-              <span className="verdict verdict-pass">
-                <span aria-hidden="true">✓</span> {summary.n_pass}
-              </span>
-            </dd>
-          </div>
-          <div>
-            <dt>Fail</dt>
-            <dd>
-              <span className="verdict verdict-fail">
-                <span aria-hidden="true">✗</span> {summary.n_fail}
-              </span>
-            </dd>
-          </div>
-          <div>
-            <dt>Incomplete</dt>
-            <dd>
-              <span className="verdict verdict-incomplete">
-                <span aria-hidden="true">…</span> {summary.n_incomplete}
-              </span>
-            </dd>
-          </div>
+          {(["pass", "fail", "incomplete"] as const).map((v) => {
+            const m = verdictMark(v);
+            return (
+              <div key={v}>
+                <dt>{m.text[0]?.toUpperCase() + m.text.slice(1)}</dt>
+                <dd>
+                  <span className={m.className}>
+                    <span aria-hidden="true">{m.icon}</span> {summary[`n_${v}`]}
+                  </span>
+                </dd>
+              </div>
+            );
+          })}
           <div>
             <dt>First-pass yield</dt>
             <dd>{pct(summary.first_pass_yield)}</dd>

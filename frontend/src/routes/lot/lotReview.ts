@@ -8,6 +8,7 @@
 import type { Schemas } from "../../api/client";
 import type { FigureJson } from "../../charts/figure";
 import { formatMeasured, formatNumber, MISSING, withUnit } from "../../lib/format";
+import { VERDICT_TEXT } from "../dut/characteristics";
 
 export type DutVerdicts = Schemas["LotDutVerdictsOut"];
 export type ItemVerdict = Schemas["LotItemVerdictOut"];
@@ -16,14 +17,8 @@ export type LotSummary = Schemas["LotSummaryResponse"];
 
 export type Verdict = "pass" | "marginal" | "fail" | "inconclusive" | "not_measured";
 
-/** Icon, word and CSS class of each verdict: the word is always shown, the colour only helps. */
-export const VERDICT_MARKS: Record<Verdict, { icon: string; text: string }> = {
-  pass: { icon: "✓", text: "pass" },
-  marginal: { icon: "!", text: "marginal" },
-  fail: { icon: "✗", text: "fail" },
-  inconclusive: { icon: "?", text: "inconclusive" },
-  not_measured: { icon: "–", text: "not measured" },
-};
+/** Icon and word of each item verdict: the DUT page's marks, so both pages read alike. */
+export const VERDICT_MARKS = VERDICT_TEXT;
 
 /** DUT dispositions (pass / fail / incomplete) with their marks. */
 export const DISPOSITION_MARKS: Record<string, { icon: string; text: string }> = {
@@ -93,8 +88,8 @@ export interface ReviewTable {
 const ABSENT: ReviewCell = {
   verdict: null,
   text: MISSING,
-  icon: "",
-  word: "no limit",
+  icon: VERDICT_TEXT.no_limit.icon,
+  word: VERDICT_TEXT.no_limit.text,
   className: "rv rv-none",
   title: "no verdict: the model states no limit for this item",
 };
