@@ -91,6 +91,9 @@ def test_allan_figure_log_log_with_fits_and_limits() -> None:
     assert "N = 0.1 deg/sqrt(h)" in text
     assert "B = 0.4518 deg/h" in text and "Allan min = 0.3 deg/h" in text
     assert "K = 2 deg/h/sqrt(h)" in text
+    # K is read at the right end of the curve: its label runs leftwards, inside the plot
+    (k_label,) = (a for a in fig["layout"]["annotations"] if a["text"].startswith("K = "))
+    assert k_label["xanchor"] == "right" and k_label["x"] == pytest.approx(math.log10(1000.0))
     bi_limit = next(t for t in fig["data"] if t["meta"].get("item") == "4.4.21")
     # a limit defined as min / 0.664 is drawn on the curve at 0.5 * 0.664 = 0.332 deg/h
     assert_allclose(bi_limit["y"], 0.5 * math.sqrt(2 * math.log(2) / math.pi), rtol=1e-12)

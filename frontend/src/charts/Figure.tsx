@@ -8,11 +8,36 @@ import { useEffect, useRef, useState } from "react";
 import { request } from "../api/client";
 import { errorText } from "../api/problem";
 import { ErrorBox } from "../components/ErrorBox";
-import { axesWithoutUnits, type FigureJson, isFigureJson, prepareFigure } from "./figure";
+import { axesWithoutUnits, type FigureJson, isFigureJson, prepareFigure, printRanges, screenRanges } from "./figure";
 
 type PlotlyModule = typeof import("plotly.js-dist-min");
 /** Width a plot is redrawn at for printing (CSS px inside the margins of an A4 page). */
 export const PRINT_WIDTH_PX = 680;
+/** Printed: page width, the legend under the plot so the plot keeps the width. */
+const PRINT_LAYOUT = {
+  width: PRINT_WIDTH_PX,
+  height: 560,
+  "legend.orientation": "h",
+  "legend.x": 0,
+  "legend.xanchor": "left",
+  "legend.y": -0.2,
+  "legend.yanchor": "top",
+};
+
+/** The relayout keys that undo PRINT_LAYOUT (the served layout's own values, else plotly's). */
+function screenLayout(layout: Record<string, unknown>): Record<string, unknown> {
+  const legend = (layout.legend ?? {}) as Record<string, unknown>;
+  return {
+    width: null,
+    autosize: true,
+    height: layout.height ?? null,
+    "legend.orientation": legend.orientation ?? "v",
+    "legend.x": legend.x ?? null,
+    "legend.xanchor": legend.xanchor ?? null,
+    "legend.y": legend.y ?? null,
+    "legend.yanchor": legend.yanchor ?? null,
+  };
+}
 let plotly: Promise<PlotlyModule> | null = null;
 function loadPlotly(): Promise<PlotlyModule> {
   plotly ??= import("plotly.js-dist-min").then(
@@ -61,14 +86,17 @@ export function Figure({ figure, label, height, onRelayout }: FigureProps) {
       .catch((e: unknown) => setError(`Could not draw the chart: ${errorText(e)}`));
     // Print: plotly sizes its SVG in pixels for the screen; redraw it at the printed page's
     // width (A4 / Letter portrait, about 680 CSS px inside the margins) and back afterwards.
-    const resize = (update: Record<string, unknown>) => () => {
-      if (!("_fullLayout" in el)) return; // not drawn yet
+    // The axes keep the ranges shown on screen: autorange at another width would make room
+    // for the annotations' text in data units (a log axis then spans 20 decades).
+    const resize = (update: (drawn: Record<string, unknown>) => Record<string, unknown>) => () => {
+      const drawn = (el as { _fullLayout?: Record<string, unknown> })._fullLayout;
+      if (!drawn) return; // not drawn yet
       void loadPlotly()
-        .then((Plotly) => Plotly.relayout(el, update as never))
+        .then((Plotly) => Plotly.relayout(el, update(drawn) as never))
         .catch(() => {});
     };
-    const beforePrint = resize({ width: PRINT_WIDTH_PX });
-    const afterPrint = resize({ width: null, autosize: true });
+    const beforePrint = resize((drawn) => ({ ...PRINT_LAYOUT, ...printRanges(drawn) }));
+    const afterPrint = resize(() => ({ ...screenLayout(prepared.layout), ...screenRanges(prepared.layout) }));
     window.addEventListener("beforeprint", beforePrint);
     window.addEventListener("afterprint", afterPrint);
     return () => {

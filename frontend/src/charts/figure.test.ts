@@ -1,5 +1,14 @@
 import { describe, expect, it } from "vitest";
-import { axesWithoutUnits, axisTitle, type FigureJson, isFigureJson, prepareFigure, sharedWith } from "./figure";
+import {
+  axesWithoutUnits,
+  axisTitle,
+  type FigureJson,
+  isFigureJson,
+  prepareFigure,
+  printRanges,
+  screenRanges,
+  sharedWith,
+} from "./figure";
 
 // The shape plotly's Python `fig.to_json()` serves for an Allan deviation plot (log-log).
 const allan: FigureJson = {
@@ -56,5 +65,15 @@ describe("figure JSON", () => {
     expect(axesWithoutUnits(bode)).toEqual([]);
     const untitled = { data: [], layout: { xaxis: { matches: "x2" }, xaxis2: {} } };
     expect(axesWithoutUnits(untitled)).toEqual(["xaxis", "xaxis2"]);
+  });
+});
+
+describe("print ranges", () => {
+  it("pins each drawn axis to its shown range, and gives autorange back afterwards", () => {
+    // plotly's _fullLayout of a drawn Allan plot: log axes hold log10 ranges
+    const drawn = { xaxis: { type: "log", range: [-2.1, 3.7] }, yaxis: { range: [-1.4, 1.6] }, width: 1200 };
+    expect(printRanges(drawn)).toEqual({ "xaxis.range": [-2.1, 3.7], "yaxis.range": [-1.4, 1.6] });
+    const served = { xaxis: { type: "log" }, yaxis: { range: [0, 1] } };
+    expect(screenRanges(served)).toEqual({ "xaxis.autorange": true });
   });
 });

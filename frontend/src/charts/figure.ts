@@ -81,3 +81,26 @@ export function prepareFigure(fig: FigureJson, opts: { height?: number; title?: 
     config: { responsive: true, displaylogo: false, ...(fig.config ?? {}) },
   };
 }
+
+/**
+ * Relayout keys that pin every drawn axis to the range it shows (`xaxis.range: [a, b]`), for
+ * redrawing a plot at another width (print) without a new autorange.
+ */
+export function printRanges(drawn: Record<string, unknown>): Record<string, unknown> {
+  const out: Record<string, unknown> = {};
+  for (const k of axisKeys(drawn)) {
+    const range = (drawn[k] as { range?: unknown } | undefined)?.range;
+    if (Array.isArray(range) && range.length === 2) out[`${k}.range`] = [...range];
+  }
+  return out;
+}
+
+/** Relayout keys that give back autorange to the axes the served layout did not fix. */
+export function screenRanges(served: Record<string, unknown>): Record<string, unknown> {
+  const out: Record<string, unknown> = {};
+  for (const k of axisKeys(served)) {
+    const axis = served[k] as { range?: unknown; autorange?: unknown } | undefined;
+    if (axis?.range === undefined) out[`${k}.autorange`] = axis?.autorange ?? true;
+  }
+  return out;
+}

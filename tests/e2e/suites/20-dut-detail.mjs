@@ -124,6 +124,18 @@ export default function (h) {
     await page.close();
   });
 
+  test("dut detail at laptop width (1024 px): the page does not scroll sideways, the table scrolls in its box", async () => {
+    const dut = state.dutDetailFailingDut ?? (await dutOf("N2612-04"));
+    const { page, errors } = await openPage(`/duts/${dut.id}`);
+    await page.setViewportSize({ width: 1024, height: 700 });
+    await page.getByRole("img", { name: /^Allan deviation of run/ }).locator(".main-svg").first().waitFor({ timeout: 60_000 });
+    await page.waitForTimeout(500); // plotly follows the window size
+    const width = await page.evaluate(() => document.documentElement.scrollWidth);
+    assert(width <= 1024, `the DUT page is ${width} px wide at a 1024 px window`);
+    assert(!errors.length, `page errors: ${errors.join("; ")}`);
+    await page.close();
+  });
+
   test("run page: results by version, re-analyse with a reason and see version 2", async () => {
     const dut = state.dutDetailFailingDut ?? (await dutOf("N2612-04"));
     const runs = (await api(`/runs?dut=${dut.id}&kind=frequency_response`)).items;

@@ -324,6 +324,8 @@ def allan_figure(
                 y=math.log10(float(y_k[-1])),
                 text=f"K = {k:.4g} deg/h/sqrt(h) (IEEE 952, beyond IEC 62047-20)",
                 showarrow=True,
+                # at the right end of the curve: the text runs to the left of its arrow
+                xanchor="right",
             )
     _limit_lines(fig, limits, tau, unit)
     return _finish(
