@@ -110,11 +110,8 @@ def test_matrix_states(session: Session, settings: Settings, tmp_path: Path) -> 
         campaign_matrix(session=session, campaign_id=10**9)
 
 
-def test_rejudge_open_lots_only(session: Session, settings: Settings, tmp_path: Path) -> None:
-    model, lot, duts, sweep, _, campaign, limit = _setup(session)
-    r1 = _upload(session, settings, tmp_path, "A-1", 1)
-    process_run(session=session, run_id=r1)
-    # the vendor widens 4.4.3 to +/-2.5 % (version 2): +1.72 % passes
+def _widen_limit(session: Session, model: GyroModel, limit: DatasheetLimit) -> None:
+    """The vendor widens 4.4.3 to +/-2.5 % (limit version 2): +1.72 % passes."""
     limit.superseded_at = datetime.now(UTC) - timedelta(seconds=1)
     session.add(
         DatasheetLimit(
@@ -128,6 +125,13 @@ def test_rejudge_open_lots_only(session: Session, settings: Settings, tmp_path: 
         )
     )
     session.flush()
+
+
+def test_rejudge_open_lots_only(session: Session, settings: Settings, tmp_path: Path) -> None:
+    model, lot, duts, sweep, _, campaign, limit = _setup(session)
+    r1 = _upload(session, settings, tmp_path, "A-1", 1)
+    process_run(session=session, run_id=r1)
+    _widen_limit(session, model, limit)
     # a closed (signed) lot keeps its verdicts
     assert rejudge_model(session=session, model_id=model.id, closed_lot_ids=[lot.id]) == {}
     (v,) = verdicts_repo.current_for_dut(session, dut_id=duts[0].id)
@@ -270,19 +274,7 @@ def test_matrix_version_follows_every_change(
     )
     assert version() == v_analysed
     # a new limit version and re-judging: new verdict rows, the cell turns to pass
-    limit.superseded_at = datetime.now(UTC) - timedelta(seconds=1)
-    session.add(
-        DatasheetLimit(
-            model_id=model.id,
-            item_code="4.4.3",
-            min=-2.5,
-            max=2.5,
-            unit="%",
-            version=2,
-            effective_from=date(2026, 1, 1),
-        )
-    )
-    session.flush()
+    _widen_limit(session, model, limit)
     rejudge_model(session=session, model_id=model.id)
     changed()
     session.add(Dut(model_id=model.id, lot_id=lot.id, serial_number="A-3"))  # a new row

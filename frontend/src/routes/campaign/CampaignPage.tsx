@@ -23,6 +23,7 @@ import {
   STATE_INFO,
   stateCounts,
 } from "./matrix";
+import { PlanLink } from "./PlanLink";
 import { useLiveMatrix } from "./useLiveMatrix";
 
 const time = (d: Date | null) => (d ? d.toLocaleTimeString(undefined, { hour12: false }) : "—");
@@ -94,10 +95,7 @@ export function CampaignPage() {
           <div>
             <dt>Plan</dt>
             <dd>
-              <Link to={`/plans/${c.plan_id}`}>
-                {c.plan_name || `#${c.plan_id}`}
-                {c.plan_version ? ` v${c.plan_version}` : ""}
-              </Link>
+              <PlanLink campaign={c} />
             </dd>
           </div>
           <div>

@@ -5,6 +5,7 @@ import { fetchAllPages } from "../../api/client";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { formatDate } from "../../lib/format";
+import { PlanLink } from "./PlanLink";
 
 export function CampaignsPage() {
   const campaigns = useLoad("campaigns", (signal) => fetchAllPages("/api/v1/campaigns", { signal }));
@@ -39,10 +40,7 @@ export function CampaignsPage() {
                     <Link to={`/lots/${c.lot_id}`}>{c.lot_code || `#${c.lot_id}`}</Link>
                   </td>
                   <td>
-                    <Link to={`/plans/${c.plan_id}`}>
-                      {c.plan_name || `#${c.plan_id}`}
-                      {c.plan_version ? ` v${c.plan_version}` : ""}
-                    </Link>
+                    <PlanLink campaign={c} />
                   </td>
                   <td className="nowrap">{formatDate(c.created_at)}</td>
                 </tr>

@@ -11,6 +11,7 @@ import { apiPost, type Schemas } from "../../api/client";
 import { errorText } from "../../api/problem";
 import { RUN_KINDS, type RunKind } from "../../api/runs";
 import { ErrorBox } from "../../components/ErrorBox";
+import { RunKindOptions } from "../../components/RunKindOptions";
 import { CONDITION_INFO, conditionLabel, conditionUnit } from "../../lib/conditions";
 import {
   buildPlanBody,
@@ -235,11 +236,7 @@ function MeasurementFields({
             onChange={(e) => onChange((x) => ({ ...x, kind: e.target.value as RunKind }))}
             {...invalid(paths.part(i, "kind"))}
           >
-            {RUN_KINDS.map((k) => (
-              <option key={k.kind} value={k.kind}>
-                {k.kind} — {k.title} ({k.clause})
-              </option>
-            ))}
+            <RunKindOptions />
           </select>
         </label>
         <label className="grow">

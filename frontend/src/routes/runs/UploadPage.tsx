@@ -10,9 +10,10 @@ import { type DragEvent, type KeyboardEvent, useEffect, useId, useRef, useState 
 import { Link, useSearchParams } from "react-router";
 import { apiGet, fetchAllPages } from "../../api/client";
 import { errorText } from "../../api/problem";
-import { buildRunMeta, RUN_KINDS, type RunAccepted, type RunMeta, uploadRate, uploadRun } from "../../api/runs";
+import { buildRunMeta, type RunAccepted, type RunMeta, uploadRate, uploadRun } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox } from "../../components/ErrorBox";
+import { RunKindOptions } from "../../components/RunKindOptions";
 import { conditionRows } from "../../lib/conditions";
 import { formatBytes } from "../../lib/format";
 import { useRunStatus } from "./useRunStatus";
@@ -183,11 +184,7 @@ export function UploadPage() {
           <label>
             Measurement (run kind)
             <select name="kind" value={kind} onChange={(e) => setKind(e.target.value)}>
-              {RUN_KINDS.map((k) => (
-                <option key={k.kind} value={k.kind}>
-                  {k.kind} — {k.title} ({k.clause})
-                </option>
-              ))}
+              <RunKindOptions />
             </select>
           </label>
           <label>
