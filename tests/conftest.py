@@ -9,13 +9,16 @@ other's rows.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack
 from pathlib import Path
+from typing import Any
 
 import pytest
 from sqlalchemy.engine import Connection, Engine
 from sqlalchemy.orm import Session, sessionmaker
 
+from gyroqual.domain.auth.passwords import hash_password
 from gyroqual.persistence.db import make_engine
 from gyroqual.persistence.migrate import upgrade_head
 from gyroqual.persistence.scratch import scratch_database
@@ -115,9 +118,71 @@ def app(settings: Settings, session_factory: sessionmaker[Session]):  # type: ig
     return application
 
 
+#: The password of every account the fixtures create (hashed once per test session).
+TEST_PASSWORD = "correct horse battery staple"
+
+
+@pytest.fixture(scope="session")
+def test_password_hash() -> str:
+    return hash_password(TEST_PASSWORD)
+
+
+@pytest.fixture(scope="session")
+def sign_in(test_password_hash: str) -> Callable[..., Any]:
+    """``sign_in(client, role="admin", username=None)``: a user of ``role`` (created, with
+    :data:`TEST_PASSWORD`, unless it exists) with a new session, its cookie and CSRF header
+    set on the test client, committed through the client's app. Returns the user."""
+    from gyroqual.api.access import CSRF_COOKIE, CSRF_HEADER, SESSION_COOKIE
+    from gyroqual.domain.auth import service
+    from gyroqual.persistence.models import User
+    from gyroqual.persistence.repositories import users as users_repo
+
+    def sign(client: Any, role: str = "admin", username: str | None = None) -> User:
+        app = client.app
+        name = username or f"test-{role}"
+        with app.state.session_factory() as s:
+            user = users_repo.by_username(s, name)
+            if user is None:
+                user = User(username=name, role=role, password_hash=test_password_hash)
+                users_repo.add(s, user)
+            signed = service.start_session(session=s, settings=app.state.settings, user=user)
+            s.commit()
+        client.cookies.set(SESSION_COOKIE, signed.secret)
+        client.cookies.set(CSRF_COOKIE, signed.auth_session.csrf_token)
+        client.headers[CSRF_HEADER] = signed.auth_session.csrf_token
+        return user
+
+    return sign
+
+
 @pytest.fixture
-def client(app):  # type: ignore[no-untyped-def]
+def client(app, sign_in):  # type: ignore[no-untyped-def]
+    """A test client signed in as admin (who may do everything), CSRF header set."""
     from fastapi.testclient import TestClient
 
     with TestClient(app) as c:
+        sign_in(c, "admin")
         yield c
+
+
+@pytest.fixture
+def client_as(app, sign_in):  # type: ignore[no-untyped-def]
+    """``client_as(role)``: another test client of the same app, signed in as ``role``
+    (``None``: no credentials at all)."""
+    from fastapi.testclient import TestClient
+
+    with ExitStack() as stack:
+
+        def make(role: str | None) -> TestClient:
+            c = stack.enter_context(TestClient(app))
+            if role is not None:
+                sign_in(c, role)
+            return c
+
+        yield make
+
+
+@pytest.fixture
+def anon_client(client_as):  # type: ignore[no-untyped-def]
+    """A test client without credentials."""
+    return client_as(None)

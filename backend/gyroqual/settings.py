@@ -38,6 +38,26 @@ class Settings(BaseSettings):
     analyze_on_accept: bool = Field(
         default=True, description="enqueue analyze_run for every accepted upload"
     )
+    session_max_age_s: int = Field(
+        default=8 * 3600, ge=60, description="a browser session expires this long after login"
+    )
+    cookie_secure: bool = Field(
+        default=False,
+        description="mark the session cookies Secure (set it when served over TLS; requests "
+        "that arrive over https get Secure cookies anyway)",
+    )
+    login_max_failures: int = Field(
+        default=5, ge=1, description="failed logins in a row before an account is locked"
+    )
+    login_lockout_s: int = Field(
+        default=60, ge=1, description="first lockout; doubles with each further failure"
+    )
+    login_rate_per_min: int = Field(
+        default=10, ge=1, description="login attempts per minute from one client address"
+    )
+    upload_rate_per_min: int = Field(
+        default=120, ge=1, description="run uploads per minute from one client or token"
+    )
 
     @property
     def tasks_in_process(self) -> bool:

@@ -11,11 +11,18 @@
 // migrations/ trees instead of seeding again; for development loops, CI leaves it unset).
 //
 // Tests live here and in suites/*.mjs: each suite's default export receives the harness
-// ({ test, openPage, shot, api, request, assert, base, context, work, lots, stimLot, state }) and
-// registers its tests with test(name, fn). Suites run after the tests of this file, in name order.
+// ({ test, openPage, shot, api, request, assert, base, context, work, lots, stimLot, state,
+// accounts, signIn }) and registers its tests with test(name, fn). Suites run after the tests
+// of this file, in name order.
+//
+// Sign-in (issue 6): the seed writes one demo account per role to work/demo-accounts.txt; the
+// browser context is signed in as admin before any test, and `api` / `request` go through
+// that context (its session cookie, and the CSRF header on requests that change data), so
+// suites use them rather than a bare fetch. `accounts[role]` is { username, password };
+// `signIn(role)` opens another browser context signed in as that role (close it when done).
 
 import { spawn, spawnSync } from "node:child_process";
-import { cpSync, existsSync, mkdirSync, mkdtempSync, readdirSync, rmSync, writeFileSync } from "node:fs";
+import { cpSync, existsSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSync } from "node:fs";
 import { createServer } from "node:net";
 import { tmpdir } from "node:os";
 import { dirname, join, resolve } from "node:path";
@@ -60,6 +67,8 @@ const env = {
   GYROQUAL_MODE: "embedded",
   GYROQUAL_DATABASE_URL: `sqlite:///${join(work, "e2e.db")}`,
   GYROQUAL_DATA_DIR: join(work, "data"),
+  // the suites sign in a few times a minute from one address; the limit itself is a pytest test
+  GYROQUAL_LOGIN_RATE_PER_MIN: "100",
 };
 
 function run(cmd, args) {
@@ -80,7 +89,7 @@ if (cached && existsSync(join(cached, "e2e.db"))) {
   console.log(`e2e: seeded database reused from ${cached}`);
 } else {
   run("gyroqual", ["migrate"]);
-  run("gyroqual", ["seed-demo"]);
+  run("gyroqual", ["seed-demo", "--accounts-file", join(work, "demo-accounts.txt")]);
   if (cached) {
     mkdirSync(cached, { recursive: true });
     cpSync(work, cached, { recursive: true });
@@ -118,19 +127,42 @@ async function waitHealthy() {
   fail("the server did not answer /api/v1/health within 60 s");
 }
 
+/** The demo accounts the seed wrote: { role: { username, password } }. */
+const accounts = Object.fromEntries(
+  readFileSync(join(work, "demo-accounts.txt"), "utf8")
+    .split("\n")
+    .filter((l) => l.trim() && !l.startsWith("#"))
+    .map((l) => {
+      const [role, username, password] = l.trim().split(/\s+/);
+      return [role, { username, password }];
+    }),
+);
+
+/** Sign browser context `ctx` in as `role` (through the login route: cookies land in it). */
+async function signInContext(ctx, role) {
+  const a = accounts[role];
+  if (!a) fail(`no demo account of role ${role} in demo-accounts.txt`);
+  const r = await ctx.request.post(`${base}/api/v1/auth/login`, { data: { username: a.username, password: a.password } });
+  if (!r.ok()) fail(`sign-in as ${role}: HTTP ${r.status()} ${await r.text()}`);
+  return (await r.json()).csrf_token;
+}
+
+let csrf = ""; // the CSRF token of the main context's session
+
 async function api(path) {
-  const r = await fetch(`${base}/api/v1${path}`);
-  if (!r.ok) throw new Error(`GET ${path}: HTTP ${r.status}`);
+  const r = await context.request.get(`${base}/api/v1${path}`);
+  if (!r.ok()) throw new Error(`GET ${path}: HTTP ${r.status()}`);
   return r.json();
 }
 
 /** A JSON request to the API (method, path under /api/v1, body): { status, body }. */
 async function request(method, path, body) {
-  const r = await fetch(`${base}/api/v1${path}`, {
+  const r = await context.request.fetch(`${base}/api/v1${path}`, {
     method,
-    headers: body === undefined ? {} : { "Content-Type": "application/json" },
-    body: body === undefined ? undefined : JSON.stringify(body),
+    headers: { "X-CSRF-Token": csrf },
+    data: body,
   });
+  const status = r.status();
   const text = await r.text();
   let parsed = text;
   try {
@@ -138,7 +170,7 @@ async function request(method, path, body) {
   } catch {
     /* not JSON */
   }
-  return { status: r.status, body: parsed };
+  return { status, body: parsed };
 }
 
 function assert(cond, msg) {
@@ -153,8 +185,17 @@ browser = await chromium.launch({
   headless: true,
   args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking"],
 });
-const context = await browser.newContext({ viewport: { width: 1280, height: 900 }, baseURL: base });
+const CONTEXT_OPTIONS = { viewport: { width: 1280, height: 900 }, baseURL: base };
+const context = await browser.newContext(CONTEXT_OPTIONS);
 context.setDefaultTimeout(15_000);
+csrf = await signInContext(context, "admin");
+
+/** Another browser context signed in as `role` ({ context, csrf }); close it when done. */
+async function signIn(role) {
+  const ctx = await browser.newContext(CONTEXT_OPTIONS);
+  ctx.setDefaultTimeout(15_000);
+  return { context: ctx, csrf: await signInContext(ctx, role) };
+}
 
 const tests = [];
 let goodRunId = null; // the run the upload test stores, viewed by the run page test
@@ -266,10 +307,10 @@ test("models page: limits per IEC item, mandatory items highlighted, missing one
   await shot(page, "03-model-limits");
   // a new version of a limit (PUT, as an engineer would): the page offers the earlier one
   const before = limits.limits.find((l) => l.item_code === "4.4.1");
-  const put = await fetch(`${base}/api/v1/models/${stimLot.model_id}/limits/4.4.1`, {
-    method: "PUT",
-    headers: { "Content-Type": "application/json" },
-    body: JSON.stringify({ max: 450, unit: before.unit, note: "e2e: range extended" }),
+  const put = await request("PUT", `/models/${stimLot.model_id}/limits/4.4.1`, {
+    max: 450,
+    unit: before.unit,
+    note: "e2e: range extended",
   });
   assert(put.status === 201, `PUT limit version: HTTP ${put.status}`);
   await page.reload();
@@ -441,7 +482,7 @@ test("unknown page and unknown lot say so in words", async () => {
 // Suites of other pages (suites/*.mjs), registered after the tests above.
 const SUITES = join(HERE, "suites");
 const state = {}; // values one test leaves for a later one (by name)
-const harness = { test, openPage, shot, api, request, assert, base, context, work, lots, stimLot, state };
+const harness = { test, openPage, shot, api, request, assert, base, context, work, lots, stimLot, state, accounts, signIn };
 if (existsSync(SUITES)) {
   for (const f of readdirSync(SUITES).filter((n) => n.endsWith(".mjs")).sort()) {
     const mod = await import(pathToFileURL(join(SUITES, f)).href);

@@ -81,24 +81,26 @@ def deploy_settings(pg_url: str, broker_url: str, tmp_path: Path) -> Settings:
 
 
 @contextmanager
-def _client(settings: Settings) -> Iterator[TestClient]:
-    """An API client on committed data; analyse-on-upload off again afterwards."""
+def _client(settings: Settings, sign_in: Callable[..., Any]) -> Iterator[TestClient]:
+    """An API client on committed data, signed in as admin; analyse-on-upload off again
+    afterwards."""
     try:
         with TestClient(create_app(settings)) as c:
+            sign_in(c, "admin")
             yield c
     finally:
         install_enqueue(settings.model_copy(update={"analyze_on_accept": False}))
 
 
 @pytest.fixture
-def client_for() -> Callable[[Settings], Any]:
+def client_for(sign_in: Callable[..., Any]) -> Callable[[Settings], Any]:
     """``with client_for(settings) as c:`` an API client of an app built for ``settings``."""
-    return _client
+    return lambda settings: _client(settings, sign_in)
 
 
 @pytest.fixture
-def deploy_client(deploy_settings: Settings) -> Iterator[TestClient]:
-    with _client(deploy_settings) as c:
+def deploy_client(deploy_settings: Settings, sign_in: Callable[..., Any]) -> Iterator[TestClient]:
+    with _client(deploy_settings, sign_in) as c:
         yield c
 
 

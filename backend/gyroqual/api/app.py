@@ -10,7 +10,10 @@ from fastapi import APIRouter, FastAPI, HTTPException
 from fastapi.responses import FileResponse
 
 from gyroqual import __version__
+from gyroqual.api.access import DEFAULT_ACCESS, PUBLIC, check_every_route_declares_access
 from gyroqual.api.problems import install_problem_handlers
+from gyroqual.api.ratelimit import RateLimiter
+from gyroqual.api.security import install_security_headers
 from gyroqual.domain.jobs import install_enqueue, requeue_runs
 from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.settings import Settings, get_settings
@@ -48,19 +51,23 @@ def create_app(
     app.state.settings = settings
     app.state.engine = make_engine(settings.database_url)
     app.state.session_factory = make_session_factory(app.state.engine)
+    app.state.rate_limiter = RateLimiter()
     install_problem_handlers(app)
+    install_security_headers(app)
     # accepted uploads are analysed (queued, or in-process); re-analyses use the same queue
     app.state.enqueue_analysis = install_enqueue(settings)
 
-    api = APIRouter(prefix=API_PREFIX)
+    # Every route needs a signed-in user unless it says otherwise (gyroqual.api.access).
+    api = APIRouter(prefix=API_PREFIX, dependencies=[DEFAULT_ACCESS])
 
-    @api.get("/health", operation_id="health")
+    @api.get("/health", operation_id="health", dependencies=[PUBLIC])
     def health() -> dict[str, str]:
         return {"status": "ok", "version": __version__}
 
     for router in _routers():
         api.include_router(router)
     app.include_router(api)
+    check_every_route_declares_access(app.routes)
     if frontend_dist is not None and frontend_dist.is_dir():
         mount_frontend(app, frontend_dist)
     return app

@@ -29,10 +29,12 @@ import argparse
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, date, datetime, timedelta
+from pathlib import Path
 from typing import Any
 
 from sqlalchemy.orm import Session
 
+from gyroqual.cli.accounts import DEMO_ACCOUNTS_FILE, seed_accounts, write_accounts_file
 from gyroqual.cli.demo_runs import DESIGNS, seed_dut_runs
 from gyroqual.domain.analysis.judging import dut_verdict
 from gyroqual.domain.campaigns.schemas import CampaignCreate
@@ -966,10 +968,15 @@ def _seed(args: argparse.Namespace) -> int:
         with unit_of_work(make_session_factory(engine)) as session:
             report = seed_demo(session=session)
             seed_runs(session=session, report=report, settings=settings)
+            accounts = seed_accounts(session=session)
     finally:
         engine.dispose()
     for line in report.lines:
         print(line)
+    write_accounts_file(args.accounts_file, accounts)
+    for a in accounts:
+        said = f"password {a.password}" if a.password else f"password in {args.accounts_file}"
+        print(f"{'created' if a.password else 'exists '}  account {a.username} ({a.role}): {said}")
     print(
         f"seed-demo: {report.created} created, {len(report.lines) - report.created} existed "
         f"({url.split('@')[-1]})"
@@ -984,4 +991,10 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         "analyse the lots' runs",
     )
     p.add_argument("--database-url", default=None, help="default: GYROQUAL_DATABASE_URL")
+    p.add_argument(
+        "--accounts-file",
+        type=Path,
+        default=DEMO_ACCOUNTS_FILE,
+        help=f"where the demo accounts' passwords are written (default {DEMO_ACCOUNTS_FILE})",
+    )
     p.set_defaults(func=_seed)

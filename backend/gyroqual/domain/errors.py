@@ -37,3 +37,28 @@ class InvalidInput(DomainError):
 class PayloadTooLarge(DomainError):
     status = 413
     title = "Payload too large"
+
+
+class Unauthorized(DomainError):
+    """No valid credentials (not signed in, session expired, bad password or token)."""
+
+    status = 401
+    title = "Unauthorized"
+
+
+class Forbidden(DomainError):
+    """Signed in, but the role (or the token's scope) does not allow this."""
+
+    status = 403
+    title = "Forbidden"
+
+
+class TooManyRequests(DomainError):
+    """Rate limit or login lockout; ``retry_after_s`` says when to try again."""
+
+    status = 429
+    title = "Too many requests"
+
+    def __init__(self, detail: str, *, retry_after_s: int, **extra: object) -> None:
+        super().__init__(detail, retry_after_s=retry_after_s, **extra)
+        self.retry_after_s = retry_after_s

@@ -7,6 +7,7 @@
 import { ApiError } from "./problem";
 import { buildQuery, fillPath, type QueryParams, remainingOffsets } from "./query";
 import type { components, paths } from "./schema";
+import { CSRF_HEADER, changesState, csrfToken } from "./session";
 
 export type Schemas = components["schemas"];
 
@@ -54,6 +55,7 @@ async function readBody(res: Response): Promise<unknown> {
 export async function request(url: string, init: RequestInit = {}): Promise<unknown> {
   const headers = new Headers(init.headers);
   headers.set("Accept", "application/json, application/problem+json");
+  if (changesState(init.method)) headers.set(CSRF_HEADER, csrfToken());
   const res = await fetch(url, { ...init, headers });
   const body = await readBody(res);
   if (!res.ok) throw new ApiError(res.status, body, res.statusText);

@@ -10,6 +10,7 @@
 
 import type { Schemas } from "./client";
 import { ApiError } from "./problem";
+import { CSRF_HEADER, csrfToken } from "./session";
 
 export const RUN_KINDS = [
   { kind: "rate_sweep", clause: "5.1.4.1", title: "Scale factor: stepped rates" },
@@ -130,6 +131,7 @@ export function uploadRun(
     const xhr = new XMLHttpRequest();
     xhr.open("POST", "/api/v1/runs");
     xhr.setRequestHeader("Accept", "application/json, application/problem+json");
+    xhr.setRequestHeader(CSRF_HEADER, csrfToken());
     xhr.upload.onprogress = (e) => {
       if (onProgress && e.lengthComputable) onProgress({ loaded: e.loaded, total: e.total });
     };

@@ -10,6 +10,7 @@ from fastapi import APIRouter, Header, Query, Response, status
 from pydantic import BaseModel, Field
 from sqlalchemy import select
 
+from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import TEXT_FILTER, IdPath, PageDep
 from gyroqual.domain.analysis.disposition import lot_verdicts_service
@@ -25,7 +26,7 @@ from gyroqual.domain.errors import NotFound
 from gyroqual.domain.pagination import Page
 from gyroqual.persistence.models import Dut, GyroModel, Lot, ResultRow
 
-router = APIRouter(tags=["analysis"])
+router = APIRouter(tags=["analysis"], dependencies=[router_access(write=())])
 
 _ITEM_CODE = re.compile(r"^\d+(\.\d+)+$")
 

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from fastapi import APIRouter, status
 
+from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep
 from gyroqual.api.paging import IdPath, IdQuery, PageDep
+from gyroqual.domain.auth.roles import ENGINEER
 from gyroqual.domain.campaigns import service
 from gyroqual.domain.campaigns.schemas import (
     CampaignCreate,
@@ -15,7 +17,9 @@ from gyroqual.domain.campaigns.schemas import (
 )
 from gyroqual.domain.pagination import Page
 
-router = APIRouter(prefix="/campaigns", tags=["campaigns"])
+router = APIRouter(
+    prefix="/campaigns", tags=["campaigns"], dependencies=[router_access(write=ENGINEER)]
+)
 
 
 @router.get("", operation_id="list_campaigns")

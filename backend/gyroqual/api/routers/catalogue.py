@@ -6,10 +6,11 @@ from typing import Literal
 
 from fastapi import APIRouter, Query
 
+from gyroqual.api.access import router_access
 from gyroqual.domain.catalogue import definitions, items, mandatory_items
 from gyroqual.domain.catalogue.schemas import CatalogueItemOut, LimitDefinitionOut
 
-router = APIRouter(prefix="/catalogue", tags=["catalogue"])
+router = APIRouter(prefix="/catalogue", tags=["catalogue"], dependencies=[router_access(write=())])
 
 
 @router.get("/items", operation_id="list_catalogue_items")

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Query, status
 
+from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep
 from gyroqual.api.paging import TEXT_FILTER, IdPath, IdQuery, PageDep
+from gyroqual.domain.auth.roles import ENGINEER
 from gyroqual.domain.duts import service
 from gyroqual.domain.duts.schemas import DutCreate, DutOut, DutUpdate
 from gyroqual.domain.pagination import Page
 
-router = APIRouter(prefix="/duts", tags=["duts"])
+router = APIRouter(prefix="/duts", tags=["duts"], dependencies=[router_access(write=ENGINEER)])
 
 
 @router.get("", operation_id="list_duts")

@@ -6,8 +6,10 @@ from datetime import UTC, date, datetime
 
 from fastapi import APIRouter, Query, status
 
+from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep
 from gyroqual.api.paging import IdPath, IdQuery, PageDep
+from gyroqual.domain.auth.roles import ENGINEER
 from gyroqual.domain.pagination import Page
 from gyroqual.domain.stations import service
 from gyroqual.domain.stations.schemas import (
@@ -17,7 +19,9 @@ from gyroqual.domain.stations.schemas import (
     EquipmentOut,
 )
 
-router = APIRouter(prefix="/equipment", tags=["equipment"])
+router = APIRouter(
+    prefix="/equipment", tags=["equipment"], dependencies=[router_access(write=ENGINEER)]
+)
 
 
 def _today() -> date:

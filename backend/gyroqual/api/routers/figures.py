@@ -12,6 +12,7 @@ from typing import Any
 from fastapi import APIRouter
 from pydantic import BaseModel, Field
 
+from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep
 from gyroqual.api.paging import IdPath
 from gyroqual.domain.analysis.judging import chosen_runs
@@ -19,7 +20,7 @@ from gyroqual.domain.errors import NotFound
 from gyroqual.persistence.models import Dut, Lot
 from gyroqual.persistence.repositories import runs as runs_repo
 
-router = APIRouter(tags=["figures"])
+router = APIRouter(tags=["figures"], dependencies=[router_access(write=())])
 
 Figure = dict[str, Any]
 

@@ -4,12 +4,18 @@ from __future__ import annotations
 
 from fastapi import APIRouter, status
 
+from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep
+from gyroqual.domain.auth.roles import ENGINEER
 from gyroqual.domain.runs import profiles as service
 from gyroqual.domain.runs.schemas import ProfileFields, ProfileIn, ProfileOut
 from gyroqual.persistence.models import ImportProfileRow
 
-router = APIRouter(prefix="/stations/{station_id}/profiles", tags=["import profiles"])
+router = APIRouter(
+    prefix="/stations/{station_id}/profiles",
+    tags=["import profiles"],
+    dependencies=[router_access(write=ENGINEER)],
+)
 
 
 def _out(row: ImportProfileRow) -> ProfileOut:

@@ -6,15 +6,17 @@ from datetime import date
 
 from fastapi import APIRouter, Query, status
 
+from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import TEXT_FILTER, IdPath, IdQuery, PageDep
+from gyroqual.domain.auth.roles import ENGINEER
 from gyroqual.domain.duts import service as duts_service
 from gyroqual.domain.duts.schemas import DutFields, DutOut
 from gyroqual.domain.lots import service
 from gyroqual.domain.lots.schemas import LotCreate, LotOut, LotPage, LotState
 from gyroqual.domain.pagination import DEFAULT_LIMIT, MAX_ID, MAX_LIMIT, Page
 
-router = APIRouter(prefix="/lots", tags=["lots"])
+router = APIRouter(prefix="/lots", tags=["lots"], dependencies=[router_access(write=ENGINEER)])
 
 
 @router.get("", operation_id="list_lots")

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Query, status
 
+from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import IdPath, PageDep
+from gyroqual.domain.auth.roles import ENGINEER
 from gyroqual.domain.catalogue import get_item
 from gyroqual.domain.catalogue.schemas import MissingItemOut
 from gyroqual.domain.models import service
@@ -20,7 +22,7 @@ from gyroqual.domain.models.schemas import (
 from gyroqual.domain.pagination import Page
 from gyroqual.persistence.models import DatasheetLimit
 
-router = APIRouter(prefix="/models", tags=["models"])
+router = APIRouter(prefix="/models", tags=["models"], dependencies=[router_access(write=ENGINEER)])
 
 
 def _limit(row: DatasheetLimit) -> LimitOut:

@@ -4,14 +4,16 @@ from __future__ import annotations
 
 from fastapi import APIRouter, status
 
+from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep
 from gyroqual.api.paging import IdPath, IdQuery, PageDep
+from gyroqual.domain.auth.roles import ENGINEER
 from gyroqual.domain.catalogue.schemas import MissingItemOut
 from gyroqual.domain.pagination import Page
 from gyroqual.domain.plans import service
 from gyroqual.domain.plans.schemas import MeasurementIn, MeasurementOut, PlanCreate, PlanOut
 
-router = APIRouter(prefix="/plans", tags=["plans"])
+router = APIRouter(prefix="/plans", tags=["plans"], dependencies=[router_access(write=ENGINEER)])
 
 
 def _out(view: service.PlanView) -> PlanOut:

@@ -11,10 +11,12 @@ from fastapi import APIRouter, Depends, Query, Request, status
 from pydantic import BaseModel, Field
 from sqlalchemy import select
 
+from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import IdPath
 from gyroqual.domain.analysis.judging import dut_verdict_with_results
 from gyroqual.domain.analysis.schemas import DutVerdictOut, ResultOut, VerdictOut
+from gyroqual.domain.auth.roles import OPERATOR
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.jobs import Enqueue, request_reanalysis
 from gyroqual.domain.runs.schemas import RunOut
@@ -23,7 +25,7 @@ from gyroqual.persistence.repositories import results as results_repo
 from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.persistence.repositories import verdicts as verdicts_repo
 
-router = APIRouter(tags=["results"])
+router = APIRouter(tags=["results"], dependencies=[router_access(write=OPERATOR)])
 
 
 class RunResultsOut(BaseModel):

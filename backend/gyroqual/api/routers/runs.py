@@ -24,8 +24,11 @@ from fastapi.responses import FileResponse
 from python_multipart.multipart import MultipartParser, parse_options_header
 from starlette.concurrency import run_in_threadpool
 
+from gyroqual.api.access import allow, router_access, station_token_of
 from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import PageDep
+from gyroqual.api.ratelimit import rate_limited
+from gyroqual.domain.auth.roles import OPERATOR
 from gyroqual.domain.errors import InvalidInput, PayloadTooLarge
 from gyroqual.domain.pagination import Page
 from gyroqual.domain.runs import data as data_service
@@ -37,7 +40,7 @@ from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.runfiles.kinds import RunKind
 from gyroqual.settings import Settings
 
-router = APIRouter(prefix="/runs", tags=["runs"])
+router = APIRouter(prefix="/runs", tags=["runs"], dependencies=[router_access(write=OPERATOR)])
 
 MAX_META_BYTES = 1 << 20
 #: Allowance for the multipart framing and the meta part on top of the file itself.
@@ -251,9 +254,13 @@ async def receive_upload(
     operation_id="upload_run",
     status_code=status.HTTP_201_CREATED,
     openapi_extra=_UPLOAD_BODY,
+    # operators sign in; test stations send ``Authorization: Bearer <station token>``
+    dependencies=[allow(OPERATOR, station_token=True), rate_limited("upload")],
     responses={
         200: {"description": "the same bytes were stored for this DUT and kind already"},
+        403: {"description": "the role or the station token may not upload this run"},
         413: {"description": "the file is larger than max_upload_bytes"},
+        429: {"description": "too many uploads a minute from this client or token"},
         422: {"description": "bad meta or file; names the file, row and column"},
     },
 )
@@ -265,6 +272,7 @@ async def upload_run(
     201 with the new run; 200 with the existing run when the same bytes were uploaded for the
     same DUT and kind before.
     """
+    token = station_token_of(request)
     streaming: asyncio.Task[tuple[Run, bool]] | None = None
 
     def ingest(up: _Upload, meta: bytes, *, streamed: bool) -> Any:
@@ -278,6 +286,7 @@ async def upload_run(
                 meta=meta,
                 sha256=None if streamed else up.incoming.sha256,
                 upload=up.incoming if streamed else None,
+                only_station_id=token.station_id if token else None,
             )
         )
 

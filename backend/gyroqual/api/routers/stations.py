@@ -6,13 +6,17 @@ from datetime import UTC, date, datetime
 
 from fastapi import APIRouter, Query, status
 
+from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep
 from gyroqual.api.paging import IdPath, PageDep
+from gyroqual.domain.auth.roles import ENGINEER
 from gyroqual.domain.pagination import Page
 from gyroqual.domain.stations import service
 from gyroqual.domain.stations.schemas import EquipmentOut, StationCreate, StationDetail, StationOut
 
-router = APIRouter(prefix="/stations", tags=["stations"])
+router = APIRouter(
+    prefix="/stations", tags=["stations"], dependencies=[router_access(write=ENGINEER)]
+)
 
 
 @router.get("", operation_id="list_stations")

@@ -37,7 +37,7 @@ from sqlalchemy import event
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
-from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
+from gyroqual.domain.errors import Conflict, Forbidden, InvalidInput, NotFound
 from gyroqual.domain.runs.measurement import measurement_key_of
 from gyroqual.persistence.channels import BLOCK_VALUES, EncodedBlock, ParallelBlockWriter
 from gyroqual.persistence.models import (
@@ -333,6 +333,7 @@ def ingest_run(
     meta: RunMeta | Mapping[str, Any] | str | bytes,
     sha256: str | None = None,
     upload: StreamedUpload | None = None,
+    only_station_id: int | None = None,
 ) -> tuple[Run, bool]:
     """Store one uploaded run file; returns ``(run, created)``.
 
@@ -350,6 +351,8 @@ def ingest_run(
     upload
         The upload at ``upload_path`` while it is still being written: read as it grows,
         its SHA-256 and size taken from ``upload.wait()`` at the end.
+    only_station_id
+        The run must be of this station (an upload with a station-scoped token, issue 6).
 
     Returns
     -------
@@ -361,11 +364,15 @@ def ingest_run(
     ------
     InvalidInput
         Bad meta (field named) or a bad file (``file``, ``row``, ``column`` named).
+    Forbidden
+        The run's station is not ``only_station_id``.
     """
     upload_path = Path(upload_path)
     _large_buffers_back_to_os()
     try:
-        return _ingest(session, settings, upload_path, filename, meta, sha256, upload)
+        return _ingest(
+            session, settings, upload_path, filename, meta, sha256, upload, only_station_id
+        )
     finally:
         upload_path.unlink(missing_ok=True)
 
@@ -392,6 +399,7 @@ def _ingest(
     meta_in: RunMeta | Mapping[str, Any] | str | bytes,
     sha256: str | None,
     upload: StreamedUpload | None,
+    only_station_id: int | None = None,
 ) -> tuple[Run, bool]:
     meta, raw_meta = parse_meta(meta_in)
     campaign = _resolve_campaign(session, meta.campaign)
@@ -399,6 +407,11 @@ def _ingest(
     pm = _resolve_plan_measurement(session, meta, campaign)
     equipment = _resolve_equipment(session, meta.equipment)
     station = _resolve_station(session, meta.station, equipment)
+    if only_station_id is not None and (station is None or station.id != only_station_id):
+        raise Forbidden(
+            f"this token uploads only runs of station {only_station_id}: name it in meta.station",
+            field="meta.station",
+        )
     profile = _resolve_profile(session, meta.profile, station)
     sf = meta.scale_factor
     if sf is not None and (sf == 0 or not math.isfinite(sf)):

@@ -1,11 +1,13 @@
 """One module per table; importing this package registers every table on ``Base.metadata``."""
 
 from gyroqual.persistence.db import Base
+from gyroqual.persistence.models.auth_session import AuthSession
 from gyroqual.persistence.models.campaign import CAMPAIGN_STATUSES, Campaign
 from gyroqual.persistence.models.datasheet_limit import DatasheetLimit
 from gyroqual.persistence.models.dut import INPUT_AXES, Dut
 from gyroqual.persistence.models.equipment import EQUIPMENT_KINDS, Equipment
 from gyroqual.persistence.models.gyro_model import IEC_CATEGORIES, OUTPUT_KINDS, GyroModel
+from gyroqual.persistence.models.login_throttle import LoginThrottle
 from gyroqual.persistence.models.lot import Lot
 from gyroqual.persistence.models.plan_measurement import PlanMeasurement
 from gyroqual.persistence.models.result import RESULT_STATUSES, ResultRow
@@ -15,7 +17,9 @@ from gyroqual.persistence.models.run_channel import RunChannel
 from gyroqual.persistence.models.run_equipment import RunEquipment
 from gyroqual.persistence.models.run_import_profile import ImportProfileRow
 from gyroqual.persistence.models.station import Station
+from gyroqual.persistence.models.station_token import TOKEN_SCOPES, StationToken
 from gyroqual.persistence.models.test_plan import TestPlan
+from gyroqual.persistence.models.user import ROLES, User
 from gyroqual.persistence.models.verdict import DECISION_RULES, VERDICT_VALUES, VerdictRow
 
 __all__ = [
@@ -26,9 +30,12 @@ __all__ = [
     "INPUT_AXES",
     "OUTPUT_KINDS",
     "RESULT_STATUSES",
+    "ROLES",
     "RUN_FORMATS",
     "RUN_STATUSES",
+    "TOKEN_SCOPES",
     "VERDICT_VALUES",
+    "AuthSession",
     "Base",
     "Campaign",
     "DatasheetLimit",
@@ -36,6 +43,7 @@ __all__ = [
     "Equipment",
     "GyroModel",
     "ImportProfileRow",
+    "LoginThrottle",
     "Lot",
     "PlanMeasurement",
     "ResultRow",
@@ -44,6 +52,8 @@ __all__ = [
     "RunChannel",
     "RunEquipment",
     "Station",
+    "StationToken",
     "TestPlan",
+    "User",
     "VerdictRow",
 ]
