@@ -417,7 +417,8 @@ test("run page: the raw time-series viewer plots the channels with units and re-
   await page.mouse.up();
   await windowRequest;
   await page.getByText(/\(t = [\d.]+ … [\d.]+ s\)/).waitFor();
-  const hint = await page.getByText(/^Samples \d+ to \d+ of 2000/).innerText();
+  // the t range shows at once, the samples once the window's answer is in (slow when busy)
+  const hint = await page.getByText(/^Samples [1-9]\d* to \d+ of 2000/).innerText();
   const [, i0, i1] = /^Samples (\d+) to (\d+)/.exec(hint).map(Number);
   assert(i0 > 0 && i1 < 1999 && i1 > i0, `a window of the run was read: ${hint}`);
   await shot(page, "09-run-zoomed");
