@@ -58,6 +58,9 @@ class Settings(BaseSettings):
     upload_rate_per_min: int = Field(
         default=120, ge=1, description="run uploads per minute from one client or token"
     )
+    disposition_signatures: Literal[1, 2] = Field(
+        default=1, description="signatures a lot or DUT disposition needs to be signed (1 or 2)"
+    )
 
     @property
     def tasks_in_process(self) -> bool:

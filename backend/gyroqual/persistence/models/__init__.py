@@ -4,6 +4,12 @@ from gyroqual.persistence.db import Base
 from gyroqual.persistence.models.auth_session import AuthSession
 from gyroqual.persistence.models.campaign import CAMPAIGN_STATUSES, Campaign
 from gyroqual.persistence.models.datasheet_limit import DatasheetLimit
+from gyroqual.persistence.models.disposition import (
+    DISPOSITION_DECISIONS,
+    SIGNATURE_MEANINGS,
+    Disposition,
+    DispositionSignature,
+)
 from gyroqual.persistence.models.dut import INPUT_AXES, Dut
 from gyroqual.persistence.models.equipment import EQUIPMENT_KINDS, Equipment
 from gyroqual.persistence.models.gyro_model import IEC_CATEGORIES, OUTPUT_KINDS, GyroModel
@@ -25,6 +31,7 @@ from gyroqual.persistence.models.verdict import DECISION_RULES, VERDICT_VALUES, 
 __all__ = [
     "CAMPAIGN_STATUSES",
     "DECISION_RULES",
+    "DISPOSITION_DECISIONS",
     "EQUIPMENT_KINDS",
     "IEC_CATEGORIES",
     "INPUT_AXES",
@@ -33,12 +40,15 @@ __all__ = [
     "ROLES",
     "RUN_FORMATS",
     "RUN_STATUSES",
+    "SIGNATURE_MEANINGS",
     "TOKEN_SCOPES",
     "VERDICT_VALUES",
     "AuthSession",
     "Base",
     "Campaign",
     "DatasheetLimit",
+    "Disposition",
+    "DispositionSignature",
     "Dut",
     "Equipment",
     "GyroModel",

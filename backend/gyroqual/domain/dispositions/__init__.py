@@ -1,0 +1,1 @@
+"""Lot and DUT dispositions with electronic signature (issue 6)."""
