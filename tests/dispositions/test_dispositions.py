@@ -167,3 +167,27 @@ def test_an_author_of_the_results_may_not_sign(session: Session, lot: dict[str, 
             required_signatures=1,
             authors={user.id},
         )
+
+
+def test_the_report_shows_the_signatures(
+    client_as: Any, lot: dict[str, Any], session: Session
+) -> None:
+    import io
+
+    from pypdf import PdfReader
+
+    from gyroqual.domain.reports.pdf import render_pdf
+    from gyroqual.domain.reports.service import lot_report, report_document
+
+    d = _sign(client_as("reviewer"), lot["lot_id"], reason="lot conforms").json()
+    rep = lot_report(session=session, lot_id=lot["lot_id"], generated_by="auditor")
+    (shown,) = rep.dispositions
+    assert (shown.disposition_id, shown.state, shown.dut) == (d["id"], "signed", None)
+    assert shown.signatures[0].signer_name == "test-reviewer"
+    assert shown.results_sha256 == d["results_sha256"]
+    pdf = render_pdf(rep, document=report_document(rep))
+    text = " ".join(
+        " ".join(p.extract_text() or "" for p in PdfReader(io.BytesIO(pdf)).pages).split()
+    )
+    assert "Signed dispositions" in text and "test-reviewer (approved)" in text
+    assert "lot conforms" in text and d["results_sha256"] in text.replace(" ", "")

@@ -249,6 +249,38 @@ def _few(ids: Sequence[int], n: int = 24) -> str:
     return f"{_fmt(ids[:n])} ... ({len(ids)} in all; every one in report.json)"
 
 
+def _signatures(rep: LotReport) -> list[Any]:
+    out: list[Any] = [Paragraph("Signed dispositions", H2)]
+    if not rep.dispositions:
+        out.append(Paragraph("No disposition has been signed for this lot.", BODY))
+        return out
+    rows, shade = [], []
+    for d in rep.dispositions:
+        sigs = "; ".join(f"{s.signer_name} ({s.meaning}) {_fmt(s.signed_at)}" for s in d.signatures)
+        rows.append(
+            [
+                d.disposition_id,
+                d.dut or "the lot",
+                d.decision,
+                d.reason,
+                f"{d.state} ({len(d.signatures)} of {d.required_signatures})",
+                sigs or "-",
+                d.results_sha256,
+            ]
+        )
+        shade.append(WARN if d.state != "signed" else None)
+    out.append(
+        _table(
+            ["#", "of", "decision", "reason", "state", "signatures", "results SHA-256"],
+            rows,
+            [0.03, 0.08, 0.06, 0.19, 0.11, 0.23, 0.30],
+            shade=shade,
+            mono=(6,),
+        )
+    )
+    return out
+
+
 def _pct(v: float | None) -> str:
     return "-" if v is None else f"{100 * v:.1f} %"
 
@@ -609,6 +641,7 @@ def render_pdf(report: LotReport, *, document: Mapping[str, Any]) -> bytes:
     story: list[Any] = []
     story += _scope(report, sha256)
     story += _dispositions(report)
+    story += _signatures(report)
     story += _limits(report)
     story += _plans(report)
     story += _equipment(report)

@@ -13,6 +13,8 @@
   clause, value, unit, uncertainty, algorithm version, result version, runs) and its item
   and DUT verdicts with their reasons;
 - the lot statistics (counts, yields, per item n, mean, std, Cpk, worst DUT);
+- the signed dispositions of the lot and its DUTs (signer, meaning, time, the hash of the
+  results signed, and whether they are stale);
 - figures drawn from the engine's figure data (:mod:`gyroqual.domain.figures`): the lot's
   Allan overlay, per-item distributions and the figures of the runs behind each fail;
 - every raw file with its SHA-256, the software and algorithm versions, generated at / by.
@@ -42,6 +44,7 @@ from gyroqual.domain.analysis.judging import (
     lot_summary_service,
 )
 from gyroqual.domain.catalogue.items import definitions, get_item
+from gyroqual.domain.dispositions.service import list_dispositions
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.figures.builders import Figure, item_distribution_figure
 from gyroqual.domain.figures.service import figures_for_run, lot_allan_overlay
@@ -264,6 +267,29 @@ class ReportStatistics:
 
 
 @dataclass(frozen=True)
+class ReportSignature:
+    signer_name: str
+    meaning: str
+    signed_at: datetime
+    results_sha256: str
+
+
+@dataclass(frozen=True)
+class ReportDisposition:
+    """A reviewer's signed decision on the lot (``dut`` None) or one DUT (issue 6)."""
+
+    disposition_id: int
+    dut: str | None
+    decision: str
+    reason: str
+    state: str
+    """``signed``, ``awaiting_signature`` or ``stale`` (the results changed since)."""
+    required_signatures: int
+    results_sha256: str
+    signatures: tuple[ReportSignature, ...]
+
+
+@dataclass(frozen=True)
 class ReportDeviation:
     """A deviation or flag the reader must know of (issue 6: out-of-calibration equipment,
     superseded results, retests, the Earth-rate formula used, changed limits)."""
@@ -307,6 +333,7 @@ class LotReport:
     runs: tuple[ReportRun, ...]
     duts: tuple[ReportDut, ...]
     statistics: ReportStatistics
+    dispositions: tuple[ReportDisposition, ...]
     deviations: tuple[ReportDeviation, ...]
     figures: tuple[ReportFigure, ...]
     software: ReportSoftware
@@ -594,6 +621,25 @@ def _figures(session: Session, lot_id: int, duts: Sequence[ReportDut]) -> tuple[
     return tuple(out)
 
 
+def _dispositions(session: Session, lot_id: int) -> tuple[ReportDisposition, ...]:
+    return tuple(
+        ReportDisposition(
+            disposition_id=v.disposition.id,
+            dut=v.dut_serial,
+            decision=v.disposition.decision,
+            reason=v.disposition.reason,
+            state=v.state,
+            required_signatures=v.disposition.required_signatures,
+            results_sha256=v.disposition.results_sha256,
+            signatures=tuple(
+                ReportSignature(s.signer_name, s.meaning, s.signed_at, s.results_sha256)
+                for s in v.signatures
+            ),
+        )
+        for v in list_dispositions(session=session, lot_id=lot_id)
+    )
+
+
 def _earth_rate_deviates(r: ReportResult) -> bool:
     """A formula worth stating: one subtracted (the physical component, not the printed
     (24)), or none because the conditions did not say where the input axis points. ("none"
@@ -772,6 +818,7 @@ def lot_report(
         runs=report_runs,
         duts=dut_reports,
         statistics=_statistics(session, lot.id, rule, {d.id: d.serial_number for d in duts}),
+        dispositions=_dispositions(session, lot.id),
         deviations=deviations(
             duts=dut_reports, runs=report_runs, equipment=equipment, limits=limits
         ),
