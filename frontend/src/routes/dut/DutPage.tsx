@@ -58,8 +58,9 @@ export function DutPage() {
       results: results.data,
       limits: limits.data.limits,
       verdictRuns: figures.data ? figures.data.map((f) => f.run_id) : null,
+      outputKind: model.data?.output_kind ?? null,
     });
-  }, [verdicts.data, results.data, catalogue.data, limits.data, figures.data]);
+  }, [verdicts.data, results.data, catalogue.data, limits.data, figures.data, model.data]);
   const families = useMemo(() => {
     if (!figures.data) return null;
     const byId = new Map((runs.data?.items ?? []).map((r) => [r.id, r.conditions as Record<string, unknown>]));

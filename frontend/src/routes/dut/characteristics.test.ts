@@ -99,6 +99,7 @@ const items = [
   item("4.4.2", "5.1.3.1", { result_keys: ["scale_factor"] }),
   item("4.4.25", "5.6", { result_keys: ["resolution"] }),
   item("4.4.1", ""),
+  item("4.4.13", "5.3.3.3", { applies_to: "analogue", result_keys: ["bias_ratiometric_error"] }),
   item("4.3.4", "", { table: 3 }),
 ];
 
@@ -148,13 +149,14 @@ describe("characteristicGroups: Table 4 items by measuring method, with limit, r
       },
     ],
     verdictRuns: [82, 91, 95, 96],
+    outputKind: "dps",
   });
   const rows = new Map(groups.flatMap((g) => g.rows).map((r) => [r.code, r]));
 
   it("groups by the clause of the measuring method, in the order of clause 5, items numerically", () => {
     expect(groups.map((g) => g.clause)).toEqual(["5.1", "5.3", "5.6", ""]);
     expect(groups[0]?.rows.map((r) => r.code)).toEqual(["4.4.2", "4.4.6"]);
-    expect(groups[1]?.rows.map((r) => r.code)).toEqual(["4.4.10", "4.4.16"]);
+    expect(groups[1]?.rows.map((r) => r.code)).toEqual(["4.4.10", "4.4.13", "4.4.16"]);
     expect(rows.has("4.3.4")).toBe(false); // Table 3: not a characteristic
   });
   it("joins the failing item with its limit, definition and the result it was judged on", () => {
@@ -184,6 +186,11 @@ describe("characteristicGroups: Table 4 items by measuring method, with limit, r
     expect(r.reason).toMatch(/mandatory.*no limit/);
     expect(rows.get("4.4.10")!.result).toBeNull(); // only an inconclusive result: none shown
     expect(rows.get("4.4.1")!.reason).toMatch(/no measuring method/);
+  });
+  it("says an analogue-only item does not apply to a deg/s output", () => {
+    const r = rows.get("4.4.13")!;
+    expect(r.verdict).toBe("not_applicable");
+    expect(r.reason).toBe("applies to analogue (V) output only; this model's output is dps");
   });
   it("counts the marks", () => {
     expect(verdictCounts(groups)).toMatchObject({ fail: 1, pass: 1, not_measured: 1, no_limit: 3 });

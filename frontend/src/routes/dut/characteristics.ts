@@ -14,7 +14,8 @@ type Limit = Schemas["LimitOut"];
 type Definition = Schemas["LimitDefinitionOut"];
 
 /** An item verdict as the API names it, plus "no_limit" for an item nobody judged. */
-export type VerdictMark = "pass" | "marginal" | "fail" | "inconclusive" | "not_measured" | "no_limit";
+export type VerdictMark =
+  "pass" | "marginal" | "fail" | "inconclusive" | "not_measured" | "no_limit" | "not_applicable";
 
 /** Text and icon of each mark: never colour alone. */
 export const VERDICT_TEXT: Record<VerdictMark, { icon: string; text: string }> = {
@@ -24,6 +25,7 @@ export const VERDICT_TEXT: Record<VerdictMark, { icon: string; text: string }> =
   inconclusive: { icon: "?", text: "inconclusive" },
   not_measured: { icon: "○", text: "not measured" },
   no_limit: { icon: "–", text: "no limit" },
+  not_applicable: { icon: "–", text: "not applicable" },
 };
 
 export function verdictMark(v: string | null | undefined): VerdictMark {
@@ -135,6 +137,8 @@ function unjudgedResult(item: CatalogueItem, results: Result[], runIds: Set<numb
  * @param limits  the model's current limits (`GET /models/{id}/limits`)
  * @param definitions the limit definitions of the catalogue (`GET /catalogue/definitions`)
  * @param verdictRuns runs whose results the verdict uses (null: any)
+ * @param outputKind the model's output ("V", "LSB", "dps"): analogue-only items (4.4.13) do
+ *   not apply to a digital or deg/s output
  */
 export function characteristicGroups(args: {
   items: CatalogueItem[];
@@ -144,6 +148,7 @@ export function characteristicGroups(args: {
   limits: Limit[];
   definitions: Definition[];
   verdictRuns?: number[] | null;
+  outputKind?: string | null;
 }): CharacteristicGroup[] {
   const byId = new Map(args.results.map((r) => [r.id, r]));
   const verdicts = new Map(args.verdicts.map((v) => [v.item, v]));
@@ -170,14 +175,17 @@ export function characteristicGroups(args: {
         v && result && typeof v.value === "number" && v.unit && v.unit !== result.unit
           ? { value: v.value, unit: v.unit }
           : null;
-      const verdict: VerdictMark = v ? verdictMark(v.verdict) : "no_limit";
+      const notApplicable = !v && item.applies_to === "analogue" && !!args.outputKind && args.outputKind !== "V";
+      const verdict: VerdictMark = v ? verdictMark(v.verdict) : notApplicable ? "not_applicable" : "no_limit";
       const reason =
         v?.reason ??
-        (!groupOf(item.clause)
-          ? "datasheet statement: no measuring method in clause 5"
-          : mandatory.has(item.code)
-            ? "mandatory for the category, but the datasheet states no limit to judge against"
-            : "the datasheet states no limit: not judged");
+        (notApplicable
+          ? `applies to analogue (V) output only; this model's output is ${args.outputKind}`
+          : !groupOf(item.clause)
+            ? "datasheet statement: no measuring method in clause 5"
+            : mandatory.has(item.code)
+              ? "mandatory for the category, but the datasheet states no limit to judge against"
+              : "the datasheet states no limit: not judged");
       return {
         code: item.code,
         name: item.name,
@@ -207,6 +215,7 @@ export function verdictCounts(groups: CharacteristicGroup[]): Record<VerdictMark
     inconclusive: 0,
     not_measured: 0,
     no_limit: 0,
+    not_applicable: 0,
   };
   for (const g of groups) for (const r of g.rows) out[r.verdict] += 1;
   return out;
