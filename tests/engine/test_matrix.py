@@ -34,6 +34,7 @@ from gyroqual.persistence.models import (
     PlanMeasurement,
     TestPlan,
 )
+from gyroqual.persistence.repositories import results as results_repo
 from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.persistence.repositories import verdicts as verdicts_repo
 from gyroqual.settings import Settings
@@ -108,6 +109,47 @@ def test_matrix_states(session: Session, settings: Settings, tmp_path: Path) -> 
     assert [c.state for c in out.cells if c.dut_id == a1.id] == ["fail", "pending"]
     with pytest.raises(NotFound):
         campaign_matrix(session=session, campaign_id=10**9)
+
+
+def test_matrix_cell_of_a_multi_level_measurement(
+    session: Session, settings: Settings, tmp_path: Path
+) -> None:
+    """A sweep at TBASE fails 4.4.3 (+1.72 %, limit +/-1 %); the same plan measurement's
+    sweep at 85 degC (another level, Table 5: attempt 1 of its own) must not hide it."""
+    _, _, duts, sweep, _, campaign, _ = _setup(session)
+    a1 = duts[0]
+    r1 = _upload(session, settings, tmp_path, "A-1", 1)
+    process_run(session=session, run_id=r1)
+    sim = simulate("rate_sweep", seed=2, dut="A-1", temp_degc=85.0)
+    path = tmp_path / "a1_85.csv"
+    write_run_csv(sim, path)
+    hot, _ = ingest_run(
+        session=session,
+        settings=settings,
+        upload_path=path,
+        filename=path.name,
+        meta=dict(sim.meta, campaign="C-M"),
+    )
+    assert (hot.plan_measurement_id, hot.attempt) == (sweep.id, 1)  # a level, not a retest
+
+    def cell():  # type: ignore[no-untyped-def]
+        return campaign_matrix(session=session, campaign_id=campaign.id).cell(a1.id, sweep.id)
+
+    c = cell()
+    assert (c.state, c.run_id, c.attempts) == ("uploaded", hot.id, (r1, hot.id))
+    process_run(session=session, run_id=hot.id)
+    c = cell()
+    # both levels analysed: the TBASE level's failing 4.4.3 stays in the cell
+    assert (c.state, c.items) == ("fail", ("4.4.3",))
+    r1_results = {r.id for r in results_repo.current_for_run(session, run_id=r1)}
+    assert r1_results <= set(c.result_ids)
+    # the TBASE level analysed again and failing in analysis: the cell says error, with it
+    bad = runs_repo.get(session, r1)
+    assert bad is not None
+    bad.status, bad.error_message = "failed", "settle_time_s: too long for the step"
+    session.flush()
+    c = cell()
+    assert (c.state, c.run_id, c.error) == ("error", r1, "settle_time_s: too long for the step")
 
 
 def _widen_limit(session: Session, model: GyroModel, limit: DatasheetLimit) -> None:

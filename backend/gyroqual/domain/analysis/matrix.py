@@ -4,8 +4,11 @@
 ``pending`` (no run), ``uploaded`` (received or queued), ``analyzing``, ``pass``, ``fail``,
 ``error`` (the analysis failed) and, extending the issue's list, ``inconclusive`` (analysed,
 nothing failed, but an item the measurement produces could not be decided), with the run
-(latest attempt), its attempts and the ids of the current results and verdicts behind the
-cell. The items of a cell are the catalogue items its run kind measures
+(the latest upload; of the failed one for ``error``), every attempt and the ids of the
+current results and verdicts behind the cell. A measurement of several levels (Table 5
+temperatures or supplies, the tilt set-ups) is judged on each level's latest attempt
+(``measurement_key``): one level analysing makes the cell ``analyzing``, one waiting makes
+it ``uploaded``, one failed analysis ``error``. The items of a cell are the catalogue items its run kind measures
 (IEC 62047-20 Table 4, ``items_for_kind``) that have a verdict.
 """
 
@@ -19,9 +22,10 @@ from typing import Literal
 
 from sqlalchemy.orm import Session
 
-from gyroqual.domain.analysis.judging import judge_dut_service
+from gyroqual.domain.analysis.judging import judge_dut_service, measurement_key
 from gyroqual.domain.catalogue.items import items_for_kind
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.runs.measurement import MeasurementKey
 from gyroqual.domain.verdicts import DecisionRule, DutVerdict
 from gyroqual.persistence.models import Campaign, ResultRow, Run, VerdictRow
 from gyroqual.persistence.repositories import campaigns as campaigns_repo
@@ -82,22 +86,30 @@ def _cell(
     verdicts: Sequence[VerdictRow],
 ) -> MatrixCell:
     """One cell from the DUT's runs, current results and current verdicts (no query)."""
-    mine = sorted(
-        (r for r in runs if r.plan_measurement_id == pm_id), key=lambda r: (r.attempt, r.id)
-    )
+    mine = sorted((r for r in runs if r.plan_measurement_id == pm_id), key=lambda r: r.id)
     if not mine:
         return MatrixCell(dut_id, pm_id, "pending")
-    latest = mine[-1]
+    # A multi-level measurement (Table 5 T1..T(m+1), V1..V(p+1); tilt set-ups) has one run
+    # per level: the cell is every level's latest attempt, not only the last upload's.
+    levels: dict[MeasurementKey, Run] = {}
+    for r in mine:
+        key = measurement_key(r)
+        if key not in levels or (r.attempt, r.id) > (levels[key].attempt, levels[key].id):
+            levels[key] = r
+    current = sorted(levels.values(), key=lambda r: r.id)
+    statuses = {r.status for r in current}
     base = MatrixCell(
-        dut_id, pm_id, "pending", run_id=latest.id, attempts=tuple(r.id for r in mine)
+        dut_id, pm_id, "pending", run_id=current[-1].id, attempts=tuple(r.id for r in mine)
     )
-    if latest.status in ("received", "queued"):
-        return replace(base, state="uploaded")
-    if latest.status == "analyzing":
+    if "analyzing" in statuses:
         return replace(base, state="analyzing")
-    if latest.status == "failed":
-        return replace(base, state="error", error=latest.error_message)
-    result_ids = {r.id for r in results if r.run_id == latest.id}
+    if statuses & {"received", "queued"}:
+        return replace(base, state="uploaded")
+    failed = [r for r in current if r.status == "failed"]
+    if failed:
+        return replace(base, state="error", run_id=failed[-1].id, error=failed[-1].error_message)
+    current_ids = {r.id for r in current}
+    result_ids = {r.id for r in results if r.run_id in current_ids}
     codes = {i.code for i in items_for_kind(kind)}
     judged = [
         v
