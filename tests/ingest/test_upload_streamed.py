@@ -118,10 +118,12 @@ def test_follower_and_wait_raise_when_the_upload_is_broken_off(tmp_path: Path) -
     inc.write(b"t,out\n0.0,1.0\n")
     fh = inc.follow()
     assert fh.read(6) == b"t,out\n"
-    threading.Timer(0.05, inc.discard).start()
+    breaker = threading.Timer(0.05, inc.discard)
+    breaker.start()
     with pytest.raises(UploadAborted):
         fh.read()  # waits for more, then the upload is broken off
     with pytest.raises(UploadAborted):
         inc.wait()
     fh.close()
+    breaker.join()  # discard() wakes the reader before it deletes the file
     assert not inc.path.exists()

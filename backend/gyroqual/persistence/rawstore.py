@@ -71,6 +71,11 @@ class Incoming:
                 self._state = state
             self._ended.notify_all()
 
+    def is_complete(self) -> bool:
+        """Every byte is written (:meth:`wait` would not block)."""
+        with self._ended:
+            return self._state == "done"
+
     def wait(self) -> tuple[str, int]:
         """Block until the upload is complete; its (SHA-256, size)."""
         with self._ended:

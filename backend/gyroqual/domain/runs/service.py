@@ -8,9 +8,9 @@ On any error nothing is stored: the database work runs in a savepoint that is ro
 the uploaded file is deleted. Services never commit; the caller owns the transaction.
 
 An upload can be ingested while it still streams in (``upload=``, an ``Incoming`` being
-written): parsing, encoding and storing keep pace with the transfer, and the SHA-256 is known
-only at its end. The same-bytes check then comes last: a re-upload is parsed once more and
-rolled back, and answers with the existing run as before.
+written): parsing and encoding keep pace with the transfer, and the database is written from
+the upload's last byte on (its SHA-256 is known then; a same-bytes upload stops there and
+answers with the existing run, as before).
 """
 
 from __future__ import annotations
@@ -22,7 +22,6 @@ import hashlib
 import json
 import logging
 import math
-import secrets
 import threading
 from collections import deque
 from collections.abc import Callable, Iterator, Mapping
@@ -73,6 +72,8 @@ _ENCODE_THREADS = 2
 #: Values per stored block (tests make it small to get many blocks).
 _BLOCK_VALUES = BLOCK_VALUES
 _MAX_PENDING = 4
+#: Encoded blocks a streamed upload holds at most before its last byte arrived.
+_HELD_BYTES = 32 << 20
 
 
 _POOL: ThreadPoolExecutor | None = None
@@ -383,6 +384,8 @@ class StreamedUpload(GrowingFile, Protocol):
 
     def wait(self) -> tuple[str, int]: ...
 
+    def is_complete(self) -> bool: ...
+
 
 class _SameBytes(Exception):
     """Leaves the savepoint of a streamed upload whose bytes were stored already."""
@@ -427,8 +430,8 @@ def _ingest(
         )
         if existing is not None:
             return existing, False
-    else:  # known at the end; a unique stand-in until then (never committed)
-        size, digest = 0, secrets.token_hex(32)
+    else:  # known once the upload is complete (``_BlockSink``)
+        size, digest = 0, ""
 
     if "conditions" not in raw_meta and pm is not None and pm.conditions:
         conditions = dict(pm.conditions)
@@ -444,49 +447,60 @@ def _ingest(
         1 for r in earlier if measurement_key_of(r.kind, r.plan_measurement_id, r.conditions) == key
     )
     store = raw_store(settings)
+    run: Run | None = None
+
+    def add_run(sha: str, n_bytes: int) -> Run:
+        """The run row, once the file's SHA-256 is known; a stored same-bytes run instead
+        leaves through ``_SameBytes``."""
+        nonlocal run, digest, size
+        if upload is not None:
+            existing = runs_repo.find_same_bytes(
+                session, dut_id=dut.id, kind=meta.kind.value, sha256=sha
+            )
+            if existing is not None:
+                raise _SameBytes(existing)
+        digest, size = sha, n_bytes
+        run = runs_repo.add(
+            session,
+            Run(
+                dut_id=dut.id,
+                kind=meta.kind.value,
+                campaign_id=campaign.id if campaign else None,
+                plan_measurement_id=pm.id if pm else None,
+                station_id=station.id if station else None,
+                attempt=attempt,
+                attempt_reason=meta.attempt_reason,
+                status="received",
+                sha256=sha,
+                filename=filename[:255],
+                format=reader.format,
+                size_bytes=n_bytes,
+                n_samples=0,
+                output_unit=meta.output_unit,
+                scale_factor=meta.scale_factor,
+                conditions=conditions,
+                meta=meta.model_dump(mode="json"),
+                notes=meta.notes,
+                equipment_flags=flags,
+            ),
+        )
+        return run
+
     try:
         with session.begin_nested():
             reader = open_run_file(
                 upload_path, kind=meta.kind, profile=profile, filename=filename, growing=upload
             )
-            run = runs_repo.add(
-                session,
-                Run(
-                    dut_id=dut.id,
-                    kind=meta.kind.value,
-                    campaign_id=campaign.id if campaign else None,
-                    plan_measurement_id=pm.id if pm else None,
-                    station_id=station.id if station else None,
-                    attempt=attempt,
-                    attempt_reason=meta.attempt_reason,
-                    status="received",
-                    sha256=digest,
-                    filename=filename[:255],
-                    format=reader.format,
-                    size_bytes=size,
-                    n_samples=0,
-                    output_unit=meta.output_unit,
-                    scale_factor=meta.scale_factor,
-                    conditions=conditions,
-                    meta=meta.model_dump(mode="json"),
-                    notes=meta.notes,
-                    equipment_flags=flags,
-                ),
-            )
             units = {
                 c: (meta.output_unit if COLUMNS[c].unit == "output_unit" else COLUMNS[c].unit)
                 for c in reader.columns
             }
-            _store_channels(session, run.id, reader.columns, reader.batches(), units)
+            sink = _BlockSink(session, units, add_run, upload)
+            if upload is None:
+                sink.start(digest, size)
+            _store_channels(reader.columns, reader.batches(), sink)
+            run = sink.finish()
             run.n_samples = reader.n_rows
-            if upload is not None:
-                digest, size = upload.wait()
-                existing = runs_repo.find_same_bytes(
-                    session, dut_id=dut.id, kind=meta.kind.value, sha256=digest
-                )
-                if existing is not None:
-                    raise _SameBytes(existing)
-                run.sha256, run.size_bytes = digest, size
             runs_repo.add_equipment(
                 session, run.id, [(e.id, e.is_calibration_due(today)) for e in equipment]
             )
@@ -513,12 +527,61 @@ def _ingest(
     return run, True
 
 
+class _BlockSink:
+    """Inserts encoded blocks under their run; for a streamed upload, holds them until the
+    upload is complete.
+
+    The run row needs the file's SHA-256 (and a stored same-bytes run makes it moot), and the
+    first insert starts the database's write transaction, which on SQLite locks out every
+    other writer: so nothing is written while the bytes still arrive, as for an upload parsed
+    after its body. Parsing and encoding run ahead meanwhile, up to ``_HELD_BYTES`` of held
+    blocks; then they wait for the upload's end.
+    """
+
+    def __init__(
+        self,
+        session: Session,
+        units: dict[str, str],
+        add_run: Callable[[str, int], Run],
+        upload: StreamedUpload | None,
+    ) -> None:
+        self._session = session
+        self._units = units
+        self._add_run = add_run
+        self._upload = upload
+        self._run: Run | None = None
+        self._held: list[tuple[EncodedBlock, int]] = []
+        self._held_bytes = 0
+
+    def start(self, sha256: str, size: int) -> None:
+        """Add the run row and insert the blocks held so far."""
+        self._run = self._add_run(sha256, size)
+        held, self._held = self._held, []
+        runs_repo.add_blocks(self._session, self._run.id, held, self._units)
+
+    def __call__(self, ready: list[tuple[EncodedBlock, int]]) -> None:
+        if self._run is not None:
+            runs_repo.add_blocks(self._session, self._run.id, ready, self._units)
+            return
+        assert self._upload is not None
+        self._held.extend(ready)
+        self._held_bytes += sum(len(b.data) for b, _ in ready)
+        if self._held_bytes > _HELD_BYTES or self._upload.is_complete():
+            self.start(*self._upload.wait())
+
+    def finish(self) -> Run:
+        """The run, once every block is inserted."""
+        if self._run is None:
+            assert self._upload is not None
+            self.start(*self._upload.wait())
+        assert self._run is not None
+        return self._run
+
+
 def _store_channels(
-    session: Session,
-    run_id: int,
     columns: tuple[str, ...],
     batches: Iterator[dict[str, np.ndarray]],
-    units: dict[str, str],
+    insert: Callable[[list[tuple[EncodedBlock, int]]], None],
 ) -> None:
     """Encode the parsed blocks on worker threads while parsing goes on; insert in order.
 
@@ -534,7 +597,7 @@ def _store_channels(
             block = pending.popleft().result()
             ready.append((block, start[block.channel]))
             start[block.channel] += block.n_values
-        runs_repo.add_blocks(session, run_id, ready, units)
+        insert(ready)
 
     writer = ParallelBlockWriter(columns, _encode_pool(), block_values=_BLOCK_VALUES)
     try:
