@@ -2,9 +2,12 @@
 
 import { useEffect, useRef } from "react";
 import { Link, Navigate, NavLink, Route, Routes, useLocation } from "react-router";
+import { SessionProvider, useMe } from "./auth/session";
+import { Loading } from "./components/ErrorBox";
 import { CampaignPage } from "./routes/campaign/CampaignPage";
 import { CampaignsPage } from "./routes/campaign/CampaignsPage";
 import { DutPage } from "./routes/dut/DutPage";
+import { LoginPage } from "./routes/login/LoginPage";
 import { LotPage } from "./routes/lot/LotPage";
 import { LotsPage } from "./routes/lots/LotsPage";
 import { ModelPage } from "./routes/models/ModelPage";
@@ -50,7 +53,34 @@ function NotFound() {
   );
 }
 
+/** The signed-in user's name and role, and the sign-out button (header, right). */
+function UserMenu() {
+  const { me, signOut } = useMe();
+  if (!me) return null;
+  return (
+    <div className="user-menu">
+      <span className="user-name" title={`signed in until ${new Date(me.expires_at).toLocaleString()}`}>
+        {me.user.full_name || me.user.username} <span className="user-role">({me.user.role})</span>
+      </span>
+      <button type="button" onClick={() => void signOut()}>
+        Sign out
+      </button>
+    </div>
+  );
+}
+
 export function App() {
+  return (
+    <SessionProvider>
+      <Layout />
+    </SessionProvider>
+  );
+}
+
+function Layout() {
+  const { me, loading } = useMe();
+  const { pathname } = useLocation();
+  const onLogin = pathname.startsWith("/login");
   return (
     <>
       <a className="skip" href="#main">
@@ -61,35 +91,50 @@ export function App() {
           gyroqual
         </Link>
         <span className="tagline">IEC 62047-20 gyroscope qualification</span>
-        <nav aria-label="Main">
-          <ul>
-            {NAV.map((n) => (
-              <li key={n.to}>
-                <NavLink to={n.to}>{n.label}</NavLink>
-              </li>
-            ))}
-          </ul>
-        </nav>
+        {me && (
+          <nav aria-label="Main">
+            <ul>
+              {NAV.map((n) => (
+                <li key={n.to}>
+                  <NavLink to={n.to}>{n.label}</NavLink>
+                </li>
+              ))}
+            </ul>
+          </nav>
+        )}
+        <UserMenu />
       </header>
       <FocusOnNavigate />
       <main id="main" tabIndex={-1}>
-        <Routes>
-          <Route path="/" element={<Navigate to="/lots" replace />} />
-          <Route path="/lots" element={<LotsPage />} />
-          <Route path="/lots/:lotId" element={<LotPage />} />
-          <Route path="/campaigns" element={<CampaignsPage />} />
-          <Route path="/campaigns/:campaignId" element={<CampaignPage />} />
-          <Route path="/duts/:dutId" element={<DutPage />} />
-          <Route path="/models" element={<ModelsPage />} />
-          <Route path="/models/:modelId" element={<ModelPage />} />
-          <Route path="/plans" element={<PlansPage />} />
-          <Route path="/plans/new" element={<NewPlanPage />} />
-          <Route path="/plans/:planId" element={<PlanPage />} />
-          <Route path="/runs/upload" element={<UploadPage />} />
-          <Route path="/runs/:runId" element={<RunPage />} />
-          <Route path="*" element={<NotFound />} />
-        </Routes>
+        {onLogin ? (
+          <LoginPage />
+        ) : !me ? (
+          <Loading what={loading ? "your session" : "the sign-in page"} />
+        ) : (
+          <AppRoutes />
+        )}
       </main>
     </>
+  );
+}
+
+function AppRoutes() {
+  return (
+    <Routes>
+      <Route path="/" element={<Navigate to="/lots" replace />} />
+      <Route path="/lots" element={<LotsPage />} />
+      <Route path="/lots/:lotId" element={<LotPage />} />
+      <Route path="/campaigns" element={<CampaignsPage />} />
+      <Route path="/campaigns/:campaignId" element={<CampaignPage />} />
+      <Route path="/duts/:dutId" element={<DutPage />} />
+      <Route path="/models" element={<ModelsPage />} />
+      <Route path="/models/:modelId" element={<ModelPage />} />
+      <Route path="/plans" element={<PlansPage />} />
+      <Route path="/plans/new" element={<NewPlanPage />} />
+      <Route path="/plans/:planId" element={<PlanPage />} />
+      <Route path="/runs/upload" element={<UploadPage />} />
+      <Route path="/runs/:runId" element={<RunPage />} />
+      <Route path="*" element={<NotFound />} />
+    </Routes>
   );
 }

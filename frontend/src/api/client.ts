@@ -7,7 +7,7 @@
 import { ApiError } from "./problem";
 import { buildQuery, fillPath, type QueryParams, remainingOffsets } from "./query";
 import type { components, paths } from "./schema";
-import { CSRF_HEADER, changesState, csrfToken } from "./session";
+import { CSRF_HEADER, changesState, csrfToken, notifyUnauthorized } from "./session";
 
 export type Schemas = components["schemas"];
 
@@ -58,6 +58,7 @@ export async function request(url: string, init: RequestInit = {}): Promise<unkn
   if (changesState(init.method)) headers.set(CSRF_HEADER, csrfToken());
   const res = await fetch(url, { ...init, headers });
   const body = await readBody(res);
+  notifyUnauthorized(res.status, url);
   if (!res.ok) throw new ApiError(res.status, body, res.statusText);
   return body;
 }

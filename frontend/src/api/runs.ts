@@ -10,7 +10,7 @@
 
 import type { Schemas } from "./client";
 import { ApiError } from "./problem";
-import { CSRF_HEADER, csrfToken } from "./session";
+import { CSRF_HEADER, csrfToken, notifyUnauthorized } from "./session";
 
 export const RUN_KINDS = [
   { kind: "rate_sweep", clause: "5.1.4.1", title: "Scale factor: stepped rates" },
@@ -146,6 +146,7 @@ export function uploadRun(
           /* keep the text */
         }
       }
+      notifyUnauthorized(xhr.status, "/api/v1/runs");
       if (xhr.status >= 200 && xhr.status < 300)
         resolve({ run: body as Schemas["RunOut"], created: xhr.status === 201 });
       else reject(new ApiError(xhr.status, body, xhr.statusText));

@@ -25,3 +25,13 @@ export function csrfToken(): string {
 export function changesState(method: string | undefined): boolean {
   return !["GET", "HEAD", "OPTIONS"].includes((method ?? "GET").toUpperCase());
 }
+
+/** The event a 401 answer fires: the session provider then sends the browser to /login. */
+export const UNAUTHORIZED_EVENT = "gyroqual:unauthorized";
+
+/** Tell the app that the session is gone (a 401 outside the /auth routes). */
+export function notifyUnauthorized(status: number, url: string): void {
+  if (status === 401 && !url.includes("/api/v1/auth/") && typeof window !== "undefined") {
+    window.dispatchEvent(new Event(UNAUTHORIZED_EVENT));
+  }
+}

@@ -10,6 +10,8 @@ import { type ReactNode, useId, useState } from "react";
 import { apiPost, type Schemas } from "../../api/client";
 import { errorText } from "../../api/problem";
 import { RUN_KINDS, type RunKind } from "../../api/runs";
+import { whyNot } from "../../auth/roles";
+import { useMe } from "../../auth/session";
 import { ErrorBox } from "../../components/ErrorBox";
 import { RunKindOptions } from "../../components/RunKindOptions";
 import { CONDITION_INFO, conditionLabel, conditionUnit } from "../../lib/conditions";
@@ -44,6 +46,7 @@ export function PlanEditor({
   const [errors, setErrors] = useState<Record<string, string>>({});
   const [failure, setFailure] = useState<string | null>(null);
   const [busy, setBusy] = useState(false);
+  const notAllowed = whyNot(useMe().role, "edit plans and campaigns");
   const id = useId();
 
   const setMeasurement = (key: string, change: (m: MeasurementDraft) => MeasurementDraft) =>
@@ -178,7 +181,7 @@ export function PlanEditor({
         </ul>
       )}
       <p className="form-actions">
-        <button type="submit" className="primary" disabled={busy}>
+        <button type="submit" className="primary" disabled={busy || notAllowed !== ""} title={notAllowed || undefined}>
           {busy ? "Saving…" : nextVersion ? `Save as version ${nextVersion}` : "Save plan"}
         </button>{" "}
         <button type="button" onClick={onCancel} disabled={busy}>

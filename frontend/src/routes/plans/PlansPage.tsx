@@ -4,10 +4,13 @@ import { useMemo } from "react";
 import { Link } from "react-router";
 import { fetchAllPages } from "../../api/client";
 import { useLoad } from "../../api/useApi";
+import { may } from "../../auth/roles";
+import { useMe } from "../../auth/session";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { formatDate } from "../../lib/format";
 
 export function PlansPage() {
+  const { role } = useMe();
   const plans = useLoad("plans", (signal) => fetchAllPages("/api/v1/plans", { signal }));
   const models = useLoad("models", (signal) => fetchAllPages("/api/v1/models", { signal }));
   const modelName = useMemo(
@@ -17,11 +20,13 @@ export function PlansPage() {
   return (
     <section aria-labelledby="plans-title">
       <h1 id="plans-title">Test plans</h1>
-      <p className="no-print">
-        <Link className="action" to="/plans/new">
-          New plan
-        </Link>
-      </p>
+      {may(role, "edit plans and campaigns") && (
+        <p className="no-print">
+          <Link className="action" to="/plans/new">
+            New plan
+          </Link>
+        </p>
+      )}
       {plans.error && <ErrorBox message={plans.error} onRetry={plans.reload} />}
       {models.error && <ErrorBox message={models.error} onRetry={models.reload} />}
       {plans.loading && !plans.data && <Loading what="plans" />}

@@ -8,6 +8,8 @@ import { useId, useState } from "react";
 import { apiGet, request } from "../../api/client";
 import { errorText } from "../../api/problem";
 import { useLoad } from "../../api/useApi";
+import { whyNot } from "../../auth/roles";
+import { useMe } from "../../auth/session";
 import { ColumnHeads } from "../../components/ColumnHeads";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { formatDate, formatMeasured, MISSING, withUnit } from "../../lib/format";
@@ -26,6 +28,7 @@ export function RunResults({ runId, onChanged }: { runId: number; onChanged: () 
   const [reason, setReason] = useState("");
   const [phase, setPhase] = useState<Phase>({ kind: "idle" });
   const reasonId = useId();
+  const notAllowed = whyNot(useMe().role, "re-analyse runs");
   const rows = results.data?.results ?? [];
   const current = latestVersion(rows);
   const versions = [...new Set(rows.map((r) => r.version))].sort((a, b) => b - a);
@@ -85,7 +88,7 @@ export function RunResults({ runId, onChanged }: { runId: number; onChanged: () 
           placeholder="e.g. rate table encoder recalibrated"
           onChange={(e) => setReason(e.target.value)}
         />
-        <button type="submit" disabled={phase.kind === "working"}>
+        <button type="submit" disabled={phase.kind === "working" || notAllowed !== ""} title={notAllowed || undefined}>
           Re-analyse
         </button>
         <span aria-live="polite" className="reanalyze-status">

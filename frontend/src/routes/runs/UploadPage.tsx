@@ -12,6 +12,8 @@ import { apiGet, fetchAllPages } from "../../api/client";
 import { errorText } from "../../api/problem";
 import { buildRunMeta, type RunAccepted, type RunMeta, uploadRate, uploadRun } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
+import { whyNot } from "../../auth/roles";
+import { useMe } from "../../auth/session";
 import { ErrorBox } from "../../components/ErrorBox";
 import { RunKindOptions } from "../../components/RunKindOptions";
 import { conditionRows } from "../../lib/conditions";
@@ -50,6 +52,7 @@ export function UploadPage() {
   const [busy, setBusy] = useState(false);
   const input = useRef<HTMLInputElement>(null);
   const ids = useId();
+  const notAllowed = whyNot(useMe().role, "upload runs");
 
   const campaigns = useLoad("campaigns", (signal) => fetchAllPages("/api/v1/campaigns", { signal }));
   const chosen = campaigns.data?.items.find((c) => String(c.id) === campaign || c.code === campaign);
@@ -285,9 +288,15 @@ export function UploadPage() {
             <textarea name="notes" rows={2} value={notes} onChange={(e) => setNotes(e.target.value)} />
           </label>
           {formError && <ErrorBox message={formError} />}
-          <button type="submit" className="primary" disabled={busy}>
+          <button
+            type="submit"
+            className="primary"
+            disabled={busy || notAllowed !== ""}
+            title={notAllowed || undefined}
+          >
             {busy ? "Uploading…" : "Upload"}
           </button>
+          {notAllowed && <p className="hint">{notAllowed}</p>}
         </form>
 
         <div>
