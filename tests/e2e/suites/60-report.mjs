@@ -3,7 +3,7 @@
 // PDF of the whole demo lot takes tens of seconds on a busy machine: it is fetched once.
 
 export default function (h) {
-  const { test, openPage, shot, assert, context, stimLot } = h;
+  const { test, openPage, shot, assert, context, stimLot, accounts, signIn, base } = h;
 
   test("lot page report link downloads the qualification PDF", async () => {
     const { page, errors } = await openPage(`/lots/${stimLot.id}`);
@@ -37,5 +37,37 @@ export default function (h) {
     assert(bad && bad.verdict === "fail" && bad.verdicts.some((v) => v.item === "4.4.6" && v.verdict === "fail"),
       "N2612-04 fails 4.4.6");
     assert(doc.runs.every((r) => /^[0-9a-f]{64}$/.test(r.sha256)), "every run's SHA-256");
+  });
+
+  test("reviewer signs the lot disposition with the password and the report shows it", async () => {
+    const { context: ctx } = await signIn("reviewer");
+    try {
+      const page = await ctx.newPage();
+      await page.goto(`${base}/lots/${stimLot.id}`);
+      const form = page.getByRole("form", { name: "Sign a disposition of the lot" });
+      await form.waitFor();
+      await form.getByLabel("Decision").selectOption("reject");
+      await form.getByLabel("Reason").fill("N2612-04 fails 4.4.6 linearity");
+      await form.getByLabel("Password").fill("not the password");
+      await form.getByRole("button", { name: "Sign" }).click();
+      const refused = page.getByRole("alert").filter({ hasText: "Not signed" });
+      await refused.waitFor();
+      assert(/password/.test(await refused.innerText()), `refusal names the password: ${await refused.innerText()}`);
+      await form.getByLabel("Password").fill(accounts.reviewer.password);
+      await form.getByRole("button", { name: "Sign" }).click();
+      const table = page.getByRole("table", { name: "Dispositions" });
+      await table.waitFor();
+      const row = await table.locator("tbody tr").first().innerText();
+      assert(/reject/.test(row) && /signed/.test(row) && /approved/.test(row), `signed row: ${row}`);
+      await table.scrollIntoViewIfNeeded();
+      await shot(page, "60-lot-signed", { fullPage: false });
+      await page.close();
+    } finally {
+      await ctx.close();
+    }
+    const res = await context.request.get(`/api/v1/lots/${stimLot.id}/report.json`, { timeout: 120_000 });
+    const doc = await res.json();
+    const d = doc.dispositions.find((x) => x.reason === "N2612-04 fails 4.4.6 linearity");
+    assert(d && d.state === "signed" && d.signatures.length === 1, `report disposition ${JSON.stringify(d)}`);
   });
 }

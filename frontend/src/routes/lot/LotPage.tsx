@@ -8,6 +8,7 @@ import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { formatDate, MISSING } from "../../lib/format";
 import { DutRunsTable } from "./DutRunsTable";
 import { LotReview } from "./LotReview";
+import { LotSignoff } from "./LotSignoff";
 import { ReportLinks } from "./ReportLinks";
 
 export function LotPage() {
@@ -108,6 +109,7 @@ export function LotPage() {
       )}
 
       {valid && <DutRunsTable lotId={lotId} campaignIds={campaignIds} />}
+      <LotSignoff lotId={lotId} />
     </section>
   );
 }
