@@ -54,6 +54,7 @@ export default function (h) {
     const link = table.locator('tr[data-dut="N2612-04"] th a');
     assert(/^\/duts\/\d+$/.test(await link.getAttribute("href")), "row links to the DUT page");
     // statistics rows: n, mean, std, min, max, Cpk, worst DUT, with the summary's n
+    await table.locator("tfoot th").first().waitFor(); // once the lot summary is in
     const labels = await table.locator("tfoot th").allInnerTexts();
     assert(labels.join(",") === "n,mean,std,min,max,Cpk,worst DUT", `stat rows: ${labels}`);
     const n = await table.locator('tfoot tr:first-child td[data-item="4.4.6"]').innerText();

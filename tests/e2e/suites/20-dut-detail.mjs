@@ -23,7 +23,12 @@ export default function (h) {
     const item = verdicts.dut.items.find((i) => i.item === "4.4.6");
     assert(item && item.verdict === "fail", "the API judges 4.4.6 fail (demo truth)");
     const { page, errors } = await openPage(`/lots/${stimLot.id}`);
-    await page.getByRole("row", { name: /N2612-04/ }).getByRole("link", { name: "N2612-04", exact: true }).click();
+    // (the lot page lists the DUTs twice: in its verdict table and in the DUTs table)
+    await page
+      .getByRole("table", { name: "DUTs", exact: true })
+      .getByRole("row", { name: /N2612-04/ })
+      .getByRole("link", { name: "N2612-04", exact: true })
+      .click();
     await page.waitForURL(new RegExp(`/duts/${dut.id}$`));
     await page.getByRole("heading", { name: "DUT N2612-04" }).waitFor();
     // the DUT verdict at the top, with why it fails

@@ -127,6 +127,9 @@ describe("buildReviewTable", () => {
     ]);
     expect(table.stats[0]?.cells[0]).toBe("0"); // no statistics of 4.4.6: n = 0
   });
+  it("leaves the statistics rows out until the lot summary is in", () => {
+    expect(buildReviewTable(DUTS, null).stats).toEqual([]);
+  });
 });
 
 describe("distributionFigure", () => {

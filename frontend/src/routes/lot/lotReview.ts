@@ -149,15 +149,16 @@ export function buildReviewTable(
     };
   });
   const serials = new Map(duts.map((d) => [d.dut_id, d.serial_number]));
-  return { columns, rows, stats: statRows(columns, summary, serials) };
+  // no statistics rows until the summary is in (an unknown n is not 0)
+  return { columns, rows, stats: summary ? statRows(columns, summary, serials) : [] };
 }
 
 function statRows(
   columns: readonly ItemColumn[],
-  summary: Pick<LotSummary, "items"> | null,
+  summary: Pick<LotSummary, "items">,
   serials: ReadonlyMap<number, string>,
 ): StatRow[] {
-  const st = (c: ItemColumn) => summary?.items[c.code];
+  const st = (c: ItemColumn) => summary.items[c.code];
   const q = (c: ItemColumn, v: number | null | undefined) => withUnit(formatNumber(v), st(c)?.unit || c.unit);
   return [
     {
