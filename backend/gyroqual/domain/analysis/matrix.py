@@ -27,7 +27,7 @@ from gyroqual.domain.catalogue.items import items_for_kind
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.runs.measurement import MeasurementKey
 from gyroqual.domain.verdicts import DecisionRule, DutVerdict
-from gyroqual.persistence.models import Campaign, ResultRow, Run, VerdictRow
+from gyroqual.persistence.models import Campaign, Run, VerdictRow
 from gyroqual.persistence.repositories import campaigns as campaigns_repo
 from gyroqual.persistence.repositories import duts as duts_repo
 from gyroqual.persistence.repositories import plans as plans_repo
@@ -82,10 +82,11 @@ def _cell(
     pm_id: int,
     kind: str,
     runs: Sequence[Run],
-    results: Sequence[ResultRow],
+    results: Sequence[tuple[int, int | None]],
     verdicts: Sequence[VerdictRow],
 ) -> MatrixCell:
-    """One cell from the DUT's runs, current results and current verdicts (no query)."""
+    """One cell from the DUT's runs, current results ((id, run id)) and current verdicts
+    (no query)."""
     mine = sorted((r for r in runs if r.plan_measurement_id == pm_id), key=lambda r: r.id)
     if not mine:
         return MatrixCell(dut_id, pm_id, "pending")
@@ -109,7 +110,7 @@ def _cell(
     if failed:
         return replace(base, state="error", run_id=failed[-1].id, error=failed[-1].error_message)
     current_ids = {r.id for r in current}
-    result_ids = {r.id for r in results if r.run_id in current_ids}
+    result_ids = {rid for rid, run_id in results if run_id in current_ids}
     codes = {i.code for i in items_for_kind(kind)}
     judged = [
         v
@@ -173,12 +174,14 @@ def campaign_matrix(*, session: Session, campaign_id: int) -> CampaignMatrix:
     verdicts: dict[int, list[VerdictRow]] = {d.id: [] for d in duts}
     for v in verdicts_repo.current_for_duts(session, dut_ids=verdicts):
         verdicts[v.dut_id].append(v)
+    results: dict[int, list[tuple[int, int | None]]] = {d.id: [] for d in duts}
+    for result_id, dut_id, run_id in results_repo.current_ids_for_duts(session, dut_ids=results):
+        results[dut_id].append((result_id, run_id))
     cells = []
     for dut in duts:
         runs, _ = runs_repo.list_runs(session, dut_id=dut.id, limit=100_000)
-        results = results_repo.current_for_dut(session, dut_id=dut.id) if runs else ()
         for pm in plan.measurements:
-            cells.append(_cell(dut.id, pm.id, pm.kind, runs, results, verdicts[dut.id]))
+            cells.append(_cell(dut.id, pm.id, pm.kind, runs, results[dut.id], verdicts[dut.id]))
     return CampaignMatrix(
         campaign_id=campaign.id,
         dut_ids=tuple(d.id for d in duts),

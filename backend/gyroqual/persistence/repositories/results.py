@@ -43,6 +43,22 @@ def current_for_duts(session: Session, *, dut_ids: Iterable[int]) -> Sequence[Re
     ).all()
 
 
+def current_ids_for_duts(
+    session: Session, *, dut_ids: Iterable[int]
+) -> Sequence[tuple[int, int, int | None]]:
+    """(result id, DUT id, run id) of every current result of the DUTs: the ids alone, for
+    a view (the campaign matrix) that needs which results exist, not their contents."""
+    ids = list(dut_ids)
+    if not ids:
+        return []
+    stmt = (
+        select(ResultRow.id, ResultRow.dut_id, ResultRow.run_id)
+        .where(ResultRow.dut_id.in_(ids), ResultRow.superseded_at.is_(None))
+        .order_by(ResultRow.id)
+    )
+    return [(r[0], r[1], r[2]) for r in session.execute(stmt).all()]
+
+
 def history_for_run(session: Session, *, run_id: int) -> Sequence[ResultRow]:
     """Every version of every result of a run, oldest version first."""
     stmt = (
