@@ -60,7 +60,7 @@ demo: $(STAMP) frontend
 serve: $(STAMP)
 	GYROQUAL_MODE=deployment $(BIN)/gyroqual migrate
 	mkdir -p var
-	GYROQUAL_MODE=deployment $(BIN)/celery -A gyroqual.worker.main:celery_app worker --loglevel=info --concurrency=2 -Q analysis & \
+	GYROQUAL_MODE=deployment GYROQUAL_WORKER_THREADS=1 $(BIN)/celery -A gyroqual.worker.main:celery_app worker --loglevel=info --concurrency=2 -Q analysis & \
 	GYROQUAL_MODE=deployment $(BIN)/celery -A gyroqual.worker.main:celery_app beat -s var/celerybeat-schedule --loglevel=info & \
 	GYROQUAL_MODE=deployment $(BIN)/uvicorn --factory gyroqual.api.app:create_app --host $(HOST) --port $(PORT); \
 	kill %1 %2 2>/dev/null || true

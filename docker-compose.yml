@@ -59,7 +59,10 @@ services:
 
   worker:
     <<: *gyroqual-image
-    environment: *gyroqual-env
+    environment:
+      <<: *gyroqual-env
+      # one BLAS/OpenMP thread per worker process: --concurrency processes, one per core
+      GYROQUAL_WORKER_THREADS: "1"
     command: ["celery", "-A", "gyroqual.worker.main:celery_app", "worker", "-Q", "analysis", "--concurrency", "2", "--loglevel", "info"]
     depends_on:
       migrate: {condition: service_completed_successfully}

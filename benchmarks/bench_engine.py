@@ -29,6 +29,25 @@ Workers run with one BLAS / OpenMP thread each (``GYROQUAL_WORKER_THREADS``, the
 entry point's default); ``--worker-threads 0`` leaves the libraries' defaults (one thread per
 core in each worker) for comparison.
 
+Measured 2026-12-16 on this 2-core machine shared with other work (load average 12 to 17
+throughout, so wall times move by tens of percent between passes), one uploading station:
+
+=========  =======  ==========  =========  =========  =====  =======================
+DUTs       threads  1 worker    2 workers  uploads    ratio  task CPU 1 -> 2 workers
+=========  =======  ==========  =========  =========  =====  =======================
+10         library  118.9 s     110.6 s    91.5 s     1.86x  114 -> 207 s
+10         1        183.1 s     132.2 s    110.7 s    1.44x  175 -> 250 s
+50         1        596.0 s     501.4 s    446.4 s    1.68x  579 -> 954 s
+=========  =======  ==========  =========  =========  =====  =======================
+
+(ratio: 2-worker time over half the 1-worker time, goal 1.3x; uploads: the 2-worker pass's
+upload phase; task CPU: the sum of the task run times.) One thread per worker took the
+10-DUT ratio from 1.86x to 1.44x (the sum of task times grew 1.8x with a second worker with
+the libraries' thread pools, 1.4x without), but the 2-worker time stays a little above the
+upload phase, which runs on the same two cores (API server parsing and storing): with two
+cores and one station the goal is not reachable here; it needs cores for the workers that
+the API server and the rest of the machine do not use.
+
 Run: ``python -m benchmarks bench_engine`` (env ``BENCH_ENGINE_DUTS``, ``BENCH_ENGINE_WORKERS``
 e.g. ``1,2``, ``BENCH_ENGINE_UPLOADERS``, ``BENCH_ENGINE_WORKER_THREADS``,
 ``BENCH_ENGINE_VERBOSE=1`` for the phases), or
