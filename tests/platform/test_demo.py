@@ -177,11 +177,18 @@ def test_seed_demo_command_seeds_the_lot_once(
     try:
         outputs = []
         for _ in range(2):
-            assert main(["seed-demo", "--database-url", url]) == 0
+            accounts = tmp_path / "demo-accounts.txt"
+            args = ["seed-demo", "--database-url", url, "--accounts-file", str(accounts)]
+            assert main(args) == 0
             outputs.append(capsys.readouterr().out)
     finally:
         get_settings.cache_clear()
     first, second = outputs
+    # one demo account per role, its random password printed once (issue 6), kept after that
+    for role in ("admin", "engineer", "operator", "reviewer", "auditor"):
+        assert f"created  account {role} ({role}): password " in first
+        assert f"exists   account {role} ({role}): password in {accounts}" in second
+    assert len(accounts.read_text().splitlines()) == 1 + 5
     for serial, items in FAILING_ITEMS.items():
         line = next(x for x in first.splitlines() if f"runs of DUT {serial} " in x)
         assert line.startswith("created") and line.endswith(
