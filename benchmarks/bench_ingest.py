@@ -79,10 +79,18 @@ def _cpu(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def _seed_dut(url: str) -> None:
+def _seed_dut(url: str, data_dir: Path) -> dict[str, str]:
+    """The bench model and its DUTs, and an admin's signed-in session: its cookies and the
+    CSRF header that a POST carries (issue 6 access)."""
+    import secrets
+
+    from gyroqual.api.access import CSRF_COOKIE, CSRF_HEADER, SESSION_COOKIE
+    from gyroqual.domain.auth import service as auth_service
+    from gyroqual.domain.auth.passwords import hash_password
     from gyroqual.persistence.db import make_engine, make_session_factory
     from gyroqual.persistence.migrate import upgrade_head
-    from gyroqual.persistence.models import Dut, GyroModel
+    from gyroqual.persistence.models import Dut, GyroModel, User
+    from gyroqual.settings import Settings
 
     upgrade_head(url)
     engine = make_engine(url)
@@ -93,8 +101,23 @@ def _seed_dut(url: str) -> None:
         s.add(model)
         s.flush()
         s.add_all([Dut(model_id=model.id, serial_number=f"BENCH-{i + 1}") for i in range(ROUNDS)])
+        user = User(
+            username="bench", role="admin", password_hash=hash_password(secrets.token_urlsafe())
+        )
+        s.add(user)
+        s.flush()
+        settings = Settings(mode="embedded", database_url=url, data_dir=data_dir)
+        signed = auth_service.start_session(session=s, settings=settings, user=user)
         s.commit()
     engine.dispose()
+    csrf = signed.auth_session.csrf_token
+    return {
+        "cookie": SESSION_COOKIE,
+        "secret": signed.secret,
+        "csrf_cookie": CSRF_COOKIE,
+        "csrf": csrf,
+        "header": CSRF_HEADER,
+    }
 
 
 def upload_path_timing(csv: Path, work: Path) -> dict[str, float]:
@@ -102,7 +125,7 @@ def upload_path_timing(csv: Path, work: Path) -> dict[str, float]:
     import httpx
 
     url = f"sqlite:///{work / 'bench.db'}"
-    _seed_dut(url)
+    auth = _seed_dut(url, work / "data")
     port = _free_port()
     env = dict(
         os.environ,
@@ -131,7 +154,10 @@ def upload_path_timing(csv: Path, work: Path) -> dict[str, float]:
         # One upload per round (a DUT each, so none is a re-upload); best of the rounds.
         t_stored = t_readable = cpu_stored = cpu_readable = float("inf")
         rss_post = 0
-        with httpx.Client(timeout=600) as client:
+        cookies = {auth["cookie"]: auth["secret"], auth["csrf_cookie"]: auth["csrf"]}
+        with httpx.Client(
+            timeout=600, cookies=cookies, headers={auth["header"]: auth["csrf"]}
+        ) as client:
             for i in range(ROUNDS):
                 meta = f'{{"dut": "BENCH-{i + 1}", "kind": "static"}}'
                 with open(csv, "rb") as fh:
