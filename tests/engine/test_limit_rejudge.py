@@ -4,7 +4,8 @@ API on both backends.
 Hand example: the default virtual gyro's rate sweep has an initial scale factor variation
 (4.4.3) of +1.72 % (simulator truth, tests/engine/test_matrix.py). Against max 2.5 % it
 passes; the vendor tightens the limit to +/-1.5 % (version 2) and it fails, since
-1.72 > 1.5. A DUT of a lot whose campaign is closed keeps its version-1 pass.
+1.72 > 1.5. A DUT of a lot whose campaign is closed, and one of a lot whose disposition a
+reviewer signed, keep their version-1 pass.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from gyroqual.settings import Settings
 from gyroqual.simulate.procedures import simulate
 
 API = "/api/v1"
+TEST_PASSWORD = "correct horse battery staple"  # tests/conftest.py
 
 
 def _analysed_sweep(
@@ -55,27 +57,31 @@ def _item(verdicts: dict[str, Any], item: str) -> list[dict[str, Any]]:
 
 
 def test_limit_change_rejudges_open_lots_only(
-    session: Session, settings: Settings, client: Any, tmp_path: Path
+    session: Session, settings: Settings, client: Any, client_as: Any, tmp_path: Path
 ) -> None:
     model = GyroModel(part_number="SIM-RJ", manufacturer="Virtual", iec_category=2, output_kind="V")
     session.add(model)
     session.flush()
     open_lot = Lot(model_id=model.id, lot_code="L-OPEN", size=1)
     closed_lot = Lot(model_id=model.id, lot_code="L-CLOSED", size=1)
+    signed_lot = Lot(model_id=model.id, lot_code="L-SIGNED", size=1)
     plan = TestPlan(name="qual", model_id=model.id, version=1)
-    session.add_all([open_lot, closed_lot, plan])
+    session.add_all([open_lot, closed_lot, signed_lot, plan])
     session.flush()
     session.add(
         PlanMeasurement(plan_id=plan.id, ordinal=1, kind="rate_sweep", label="sf", conditions={})
     )
     a = Dut(model_id=model.id, lot_id=open_lot.id, serial_number="RJ-OPEN")
     b = Dut(model_id=model.id, lot_id=closed_lot.id, serial_number="RJ-CLOSED")
+    c = Dut(model_id=model.id, lot_id=signed_lot.id, serial_number="RJ-SIGNED")
     closing = Campaign(code="C-CLOSED", plan_id=plan.id, lot_id=closed_lot.id, status="complete")
     session.add_all(
         [
             a,
             b,
+            c,
             Campaign(code="C-OPEN", plan_id=plan.id, lot_id=open_lot.id, status="active"),
+            Campaign(code="C-SIGNED", plan_id=plan.id, lot_id=signed_lot.id, status="active"),
             closing,
             DatasheetLimit(
                 model_id=model.id,
@@ -90,11 +96,24 @@ def test_limit_change_rejudges_open_lots_only(
     session.flush()
     _analysed_sweep(session, settings, tmp_path, "RJ-OPEN", "C-OPEN")
     _analysed_sweep(session, settings, tmp_path, "RJ-CLOSED", "C-CLOSED")
+    _analysed_sweep(session, settings, tmp_path, "RJ-SIGNED", "C-SIGNED")
     closing.status = "closed"
     session.commit()
     assert frozen_lot_ids(session, model_id=model.id) == {closed_lot.id}
+    # a reviewer signs the third lot's disposition (issue 6): its verdicts are frozen too
+    signed = client_as("reviewer").post(
+        f"{API}/lots/{signed_lot.id}/dispositions",
+        json={
+            "decision": "accept",
+            "reason": "all items within limits",
+            "meaning": "approved",
+            "password": TEST_PASSWORD,
+        },
+    )
+    assert signed.status_code == 201, signed.text
+    assert frozen_lot_ids(session, model_id=model.id) == {closed_lot.id, signed_lot.id}
 
-    for dut in (a, b):
+    for dut in (a, b, c):
         (v,) = _item(client.get(f"{API}/duts/{dut.id}/verdicts").json(), "4.4.3")
         assert (v["verdict"], v["limit_version"]) == ("pass", 1), v
         assert abs(v["value"] - 1.72) < 0.3  # the simulator's truth, inside 2.5 %
@@ -116,8 +135,14 @@ def test_limit_change_rejudges_open_lots_only(
     assert [(h["verdict"], h["limit_version"]) for h in hist] == [("pass", 1), ("fail", 2)]
     assert hist[0]["superseded_at"] is not None and hist[1]["superseded_at"] is None
 
-    # the closed lot's DUT keeps its stored version-1 pass
-    hist_b = _item(client.get(f"{API}/duts/{b.id}/verdicts?all_versions=true").json(), "4.4.3")
-    assert [(h["verdict"], h["limit_version"], h["superseded_at"]) for h in hist_b] == [
-        ("pass", 1, None)
-    ]
+    # the closed and the signed lot's DUTs keep their stored version-1 pass
+    for dut in (b, c):
+        hist_b = _item(
+            client.get(f"{API}/duts/{dut.id}/verdicts?all_versions=true").json(), "4.4.3"
+        )
+        assert [(h["verdict"], h["limit_version"], h["superseded_at"]) for h in hist_b] == [
+            ("pass", 1, None)
+        ]
+    # and the signature still covers what it signed
+    (d,) = client.get(f"{API}/lots/{signed_lot.id}/dispositions").json()
+    assert d["state"] == "signed"

@@ -2,9 +2,9 @@
 limit version it was judged against, and a limit change re-judges open lots, never signed
 ones).
 
-:func:`frozen_lot_ids` is the one rule that says which lots keep their verdicts; today a lot
-is frozen when one of its campaigns is ``closed`` (there is no signing yet: a signed
-disposition, when it exists, adds its lots here). :func:`rejudge_open_lots` re-judges every
+:func:`frozen_lot_ids` is the one rule that says which lots keep their verdicts: a lot is
+frozen when one of its campaigns is ``closed`` or when a lot disposition of it is signed
+(issue 6: signed and still covering the current results; re-judging would make it stale). :func:`rejudge_open_lots` re-judges every
 other DUT of the model against the current limits: the changed verdicts are stored with the
 new limit version and the old rows are stamped superseded (still listed by
 ``GET /duts/{id}/verdicts?all_versions=true``). Nothing here commits.
@@ -17,14 +17,22 @@ from datetime import datetime
 from sqlalchemy.orm import Session
 
 from gyroqual.domain.analysis.matrix import rejudge_model
+from gyroqual.domain.dispositions.service import list_dispositions
 from gyroqual.domain.verdicts import DecisionRule, DutVerdict
 from gyroqual.persistence.repositories import campaigns as campaigns_repo
+from gyroqual.persistence.repositories import duts as duts_repo
 
 
 def frozen_lot_ids(session: Session, *, model_id: int) -> set[int]:
     """The lots of model ``model_id`` whose verdicts a limit change must not touch: those
-    with a closed campaign."""
-    return campaigns_repo.lot_ids_with_status(session, model_id=model_id, status="closed")
+    with a closed campaign or a signed lot disposition."""
+    frozen = campaigns_repo.lot_ids_with_status(session, model_id=model_id, status="closed")
+    duts, _ = duts_repo.list_all(session, model_id=model_id, limit=100_000)
+    for lot_id in sorted({d.lot_id for d in duts if d.lot_id is not None} - frozen):
+        views = list_dispositions(session=session, lot_id=lot_id)
+        if any(v.disposition.dut_id is None and v.state == "signed" for v in views):
+            frozen.add(lot_id)
+    return frozen
 
 
 def rejudge_open_lots(
