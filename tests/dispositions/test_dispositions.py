@@ -6,6 +6,7 @@ as rows (what the engine stores), so a "new result" is one more result version.
 
 from __future__ import annotations
 
+import json
 from datetime import UTC, date, datetime
 from typing import Any
 
@@ -191,3 +192,29 @@ def test_the_report_shows_the_signatures(
     )
     assert "Signed dispositions" in text and "test-reviewer (approved)" in text
     assert "lot conforms" in text and d["results_sha256"] in text.replace(" ", "")
+
+
+def test_the_uploader_of_a_run_may_not_sign(client: Any, lot: dict[str, Any]) -> None:
+    """Four eyes through the audit trail: the admin who uploaded a run of S-1 may not sign
+    the lot's disposition (runs only when the audit trail is in the schema)."""
+    from gyroqual.persistence import models
+
+    if not hasattr(models, "AuditEntry"):
+        pytest.skip("no audit trail in this schema: the uploader is not recorded")
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parents[2] / "docs" / "examples" / "static.csv"
+    meta = {
+        "dut": "S-1",
+        "kind": "static",
+        "output_unit": "dps",
+        "conditions": {"data_length_s": 100.0, "latitude_deg": 48.1, "input_axis": "up"},
+    }
+    up = client.post(
+        f"{API}/runs",
+        data={"meta": json.dumps(meta)},
+        files={"file": ("static.csv", example.read_bytes(), "text/csv")},
+    )
+    assert up.status_code == 201, up.text
+    r = _sign(client, lot["lot_id"])
+    assert r.status_code == 403 and "four eyes" in r.json()["detail"]

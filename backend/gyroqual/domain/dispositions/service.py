@@ -35,6 +35,7 @@ from gyroqual.persistence.repositories import dispositions as dispositions_repo
 from gyroqual.persistence.repositories import duts as duts_repo
 from gyroqual.persistence.repositories import lots as lots_repo
 from gyroqual.persistence.repositories import results as results_repo
+from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.persistence.repositories import verdicts as verdicts_repo
 
 Decision = Literal["accept", "reject"]
@@ -251,12 +252,12 @@ def list_dispositions(*, session: Session, lot_id: int) -> list[DispositionView]
 
 
 def covered_run_ids(*, session: Session, lot_id: int, dut_id: int | None = None) -> set[int]:
-    """The runs whose current results a disposition of the lot (or DUT) covers."""
+    """Every run of the DUTs a disposition of the lot (or DUT) covers: whoever uploaded or
+    re-analysed any of them is an author of the results judged."""
     return {
-        r.run_id
+        r.id
         for dut in _covered_duts(session, lot_id, dut_id)
-        for r in results_repo.current_for_dut(session, dut_id=dut.id)
-        if r.run_id is not None
+        for r in runs_repo.list_runs(session, dut_id=dut.id, limit=100_000)[0]
     }
 
 
