@@ -18,6 +18,7 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain import jobs
+from gyroqual.domain.actor import Actor, act_as
 from gyroqual.persistence.models import (
     Campaign,
     DatasheetLimit,
@@ -87,7 +88,11 @@ def analyse_now(app: Any, settings: Settings, session_factory: sessionmaker[Sess
 
 
 @pytest.mark.usefixtures("analyse_now")
-def test_results_reanalysis_verdicts_matrix(session: Session, client: Any, tmp_path: Path) -> None:
+def test_results_reanalysis_verdicts_matrix(
+    session: Session, client: Any, tmp_path: Path, monkeypatch: Any
+) -> None:
+    acting: list[Actor] = []  # who the re-analysis's unit of work acts as (audit trail)
+    monkeypatch.setattr(jobs, "act_as", lambda ses, who: (acting.append(who), act_as(ses, who)))
     s = _setup(session, max_pct=1.0)
     dut1, dut2 = s["duts"]
     run = _upload(client, tmp_path, "rate_sweep", "API-1", 1)
@@ -105,6 +110,7 @@ def test_results_reanalysis_verdicts_matrix(session: Session, client: Any, tmp_p
     )
     assert first_body["supersedes_version"] is None and first_body["run_url"].endswith(str(run))
     assert client.get(f"{API}/runs/{run}").json()["status"] == "analyzed"
+    assert [(a.kind, a.name) for a in acting] == [("user", "test-admin")]  # the client's user
     second = client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "new fixture"}).json()
     assert second["supersedes_version"] == 1
     results = client.get(f"{API}/runs/{run}/results").json()

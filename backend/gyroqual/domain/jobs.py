@@ -13,8 +13,9 @@ set per run and algorithm version; the storing transaction commits whole or not 
 at-least-once delivery is safe.
 
 A re-analysis (:func:`request_reanalysis`, ``POST /runs/{id}/reanalyze``) is recorded on the
-run (``runs.reanalysis``: reason, the result version it supersedes) and queued after the
-commit; the task forces a new version only while the current one is still that version, so
+run (``runs.reanalysis``: reason, the result version it supersedes, who asked: the analysis's
+unit of work acts as them, ``gyroqual.domain.actor``, for the audit trail) and queued after
+the commit; the task forces a new version only while the current one is still that version, so
 a redelivered message adds nothing, and a lost one is re-queued by :func:`requeue_runs` with
 the request still on the row.
 
@@ -54,6 +55,7 @@ from sqlalchemy.exc import DBAPIError
 from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.analysis.results import Progress
+from gyroqual.domain.actor import SYSTEM, Actor, act_as, actor_of
 from gyroqual.domain.errors import Conflict, NotFound
 from gyroqual.domain.runs import on_run_accepted
 from gyroqual.persistence.db import make_engine, make_session_factory, unit_of_work
@@ -141,6 +143,15 @@ class _Start:
     force: bool
     reason: str | None
     reuse: bool
+    actor: Actor = SYSTEM
+    """Who asked for the re-analysis: the analysis's unit of work acts as them (audit)."""
+
+
+def _actor_of_request(request: dict[str, object]) -> Actor:
+    who = request.get("requested_by")
+    if not isinstance(who, dict) or who.get("kind") not in ("user", "token", "system"):
+        return SYSTEM
+    return Actor(who["kind"], who.get("id"), str(who.get("name", "")), who.get("role"))
 
 
 def _start(factory: sessionmaker[Session], run_id: int) -> _Start | None:
@@ -161,7 +172,8 @@ def _start(factory: sessionmaker[Session], run_id: int) -> _Start | None:
         run.progress = 0.0
         run.error_id = None
         reuse = not force and results_are_current(session, run_id=run.id)
-        return _Start(force, request.get("reason") if force else None, reuse)
+        actor = _actor_of_request(request) if force else SYSTEM
+        return _Start(force, request.get("reason") if force else None, reuse, actor)
 
 
 def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Session]) -> str:
@@ -194,6 +206,7 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
                 reader.rollback()
                 reader.close()
         with unit_of_work(factory) as session:
+            act_as(session, start.actor)
             outcome = process_run(
                 session=session,
                 run_id=run_id,
@@ -245,10 +258,12 @@ def request_reanalysis(
             field="run_id",
         )
     current = results_repo.max_version(session, dut_id=run.dut_id, run_id=run.id)
+    who = actor_of(session)
     run.reanalysis = {
         "reason": reason,
         "after_version": current,
         "requested_at": (now or datetime.now(UTC)).isoformat(),
+        "requested_by": {"kind": who.kind, "id": who.id, "name": who.name, "role": who.role},
     }
     run.status = "queued"
     run.progress = None
