@@ -102,6 +102,7 @@ def test_limits_add_version_and_missing_mandatory(
             "unit": "deg/sqrt(h)",
             "definition": "allan_tau1",
             "warning_band_pct": 10,
+            "reason": "datasheet rev. C tightens ARW",
         },
     )
     assert r.status_code == 201, r.text
@@ -200,7 +201,13 @@ def test_limit_version_effective_dates(client: Any) -> None:
         "effective_from 2024-12-31 is before version 1's effective_from 2025-01-01"
     )
     r = client.put(
-        f"{url}/4.4.2", json={"typ": 10.1, "unit": "LSB/(deg/s)", "effective_from": "2026-03-01"}
+        f"{url}/4.4.2",
+        json={
+            "typ": 10.1,
+            "unit": "LSB/(deg/s)",
+            "effective_from": "2026-03-01",
+            "reason": "new datasheet revision",
+        },
     )
     assert r.status_code == 201 and r.json()["effective_from"] == "2026-03-01"
     hist = client.get(f"{url}/4.4.2").json()

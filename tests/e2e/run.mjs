@@ -311,6 +311,7 @@ test("models page: limits per IEC item, mandatory items highlighted, missing one
     max: 450,
     unit: before.unit,
     note: "e2e: range extended",
+    reason: "e2e: datasheet revision extends the range",
   });
   assert(put.status === 201, `PUT limit version: HTTP ${put.status}`);
   await page.reload();

@@ -117,6 +117,16 @@ def test_results_reanalysis_verdicts_matrix(
     assert (results["status"], results["progress"]) == ("analyzed", 1.0)
     assert {r["version"] for r in results["results"]} == {2}
     assert {r["inputs"]["reanalysis_reason"] for r in results["results"]} == {"new fixture"}
+    # the audit trail: the new rows were created and the old ones superseded with the reason
+    trail = client.get(f"{API}/audit", params={"record_type": "results", "limit": 500}).json()
+    why = {(e["record_id"], e["action"], *(e["after"] or {})): e["reason"] for e in trail["items"]}
+    created = {e["record_id"]: e["reason"] for e in trail["items"] if e["action"] == "create"}
+    assert {created[str(r["id"])] for r in results["results"]} == {"new fixture"}
+    every = client.get(f"{API}/runs/{run}/results", params={"all_versions": True}).json()
+    for r in every["results"]:
+        if r["version"] == 1:
+            assert created[str(r["id"])] == "first look"
+            assert why[(str(r["id"]), "update", "superseded_at")] == "new fixture"
 
     current = client.get(f"{API}/runs/{run}/results").json()["results"]
     assert {r["version"] for r in current} == {2}

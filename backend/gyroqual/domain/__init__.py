@@ -3,3 +3,8 @@
 Services take keyword-only arguments, never commit (the caller owns the transaction) and
 raise :class:`gyroqual.domain.errors.DomainError` subclasses.
 """
+
+from gyroqual.domain.audit import install as _install_audit
+
+# Every session of the process records changes of qualification records (issue 6).
+_install_audit()

@@ -56,6 +56,7 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.analysis.results import Progress
 from gyroqual.domain.actor import SYSTEM, Actor, act_as, actor_of
+from gyroqual.domain.audit import because
 from gyroqual.domain.errors import Conflict, NotFound
 from gyroqual.domain.runs import on_run_accepted
 from gyroqual.persistence.db import make_engine, make_session_factory, unit_of_work
@@ -207,17 +208,18 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
                 reader.close()
         with unit_of_work(factory) as session:
             act_as(session, start.actor)
-            outcome = process_run(
-                session=session,
-                run_id=run_id,
-                rule=settings.decision_rule,
-                force=start.force,
-                reason=start.reason,
-                prepared=prepared,
-            )
-            run = runs_repo.get(session, run_id)
-            if run is not None and start.force:
-                run.reanalysis = None
+            with because(session, start.reason):
+                outcome = process_run(
+                    session=session,
+                    run_id=run_id,
+                    rule=settings.decision_rule,
+                    force=start.force,
+                    reason=start.reason,
+                    prepared=prepared,
+                )
+                run = runs_repo.get(session, run_id)
+                if run is not None and start.force:
+                    run.reanalysis = None
         if outcome.run.status == "failed":  # the analysis rejected the data: message on the row
             log.info("analyze_run %s failed: %s", run_id, outcome.run.error)
         return outcome.run.status

@@ -16,7 +16,7 @@ from gyroqual.domain.models.schemas import (
     GyroModelOut,
     LimitCreate,
     LimitOut,
-    LimitValues,
+    LimitVersion,
     ModelLimitsOut,
 )
 from gyroqual.domain.pagination import Page
@@ -96,11 +96,11 @@ def add_model_limit(
     status_code=status.HTTP_201_CREATED,
 )
 def version_model_limit(
-    session: SessionDep, settings: SettingsDep, model_id: IdPath, item_code: str, body: LimitValues
+    session: SessionDep, settings: SettingsDep, model_id: IdPath, item_code: str, body: LimitVersion
 ) -> LimitOut:
     """Supersede the current limit of an item with a new version (the old one is kept); the
     model's DUTs outside closed campaigns are re-judged against it (their old verdicts stay,
-    superseded)."""
+    superseded). ``reason`` is required and kept in the audit trail."""
     return _limit(
         service.version_limit(
             session=session,

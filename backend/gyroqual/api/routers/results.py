@@ -16,6 +16,7 @@ from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import IdPath
 from gyroqual.domain.analysis.judging import dut_verdict_with_results
 from gyroqual.domain.analysis.schemas import DutVerdictOut, ResultOut, VerdictOut
+from gyroqual.domain.audit import because
 from gyroqual.domain.auth.roles import OPERATOR
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.jobs import Enqueue, request_reanalysis
@@ -123,11 +124,12 @@ def reanalyze_run(
     """Queue the run for analysis again (202): it moves queued, analyzing, analyzed (poll
     ``GET /runs/{id}``, ``progress`` 0..1); the new result version supersedes
     ``supersedes_version`` and the DUT is re-judged. The reason is kept in the new results'
-    inputs (``reanalysis_reason``)."""
+    inputs (``reanalysis_reason``) and on the audit entries of the rows it writes."""
     reason = body.reason.strip() if body is not None and body.reason else None
-    run, current = request_reanalysis(
-        session=session, run_id=run_id, reason=reason, enqueue=enqueue
-    )
+    with because(session, reason):  # the request's audit entry (run queued) carries it too
+        run, current = request_reanalysis(
+            session=session, run_id=run_id, reason=reason, enqueue=enqueue
+        )
     return ReanalyzeOut.model_validate(run).model_copy(
         update={
             "reason": reason,

@@ -53,6 +53,16 @@ class LimitValues(InputModel):
     effective_from: date | None = Field(default=None, description="defaults to today (UTC)")
 
 
+class LimitVersion(LimitValues):
+    """A new version of a limit (``PUT``): the values and why the limit changes."""
+
+    reason: str | None = Field(
+        default=None,
+        max_length=2000,
+        description="why the limit changes (required: kept on the audit entry)",
+    )
+
+
 class LimitCreate(LimitValues):
     item_code: str = Field(min_length=1, max_length=16, description="IEC item, e.g. 4.4.20")
 

@@ -15,10 +15,11 @@ from sqlalchemy.orm import Session
 
 from gyroqual.analysis.results import UNITS
 from gyroqual.domain.analysis.rejudging import rejudge_open_lots
+from gyroqual.domain.audit import because
 from gyroqual.domain.catalogue import definitions, get_item, mandatory_items
 from gyroqual.domain.catalogue.items import IecItem
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
-from gyroqual.domain.models.schemas import GyroModelCreate, LimitCreate, LimitValues
+from gyroqual.domain.models.schemas import GyroModelCreate, LimitCreate, LimitValues, LimitVersion
 from gyroqual.domain.verdicts import DecisionRule
 from gyroqual.persistence.models import DatasheetLimit, GyroModel
 from gyroqual.persistence.repositories import datasheet_limits as limits_repo
@@ -145,10 +146,11 @@ def add_limit(
 
 
 def version_limit(
-    *, session: Session, model_id: int, item_code: str, data: LimitValues, rule: DecisionRule
+    *, session: Session, model_id: int, item_code: str, data: LimitVersion, rule: DecisionRule
 ) -> DatasheetLimit:
     """Supersede the current limit of ``item_code`` with a new version and re-judge the
-    model's DUTs outside frozen lots under ``rule``."""
+    model's DUTs outside frozen lots under ``rule``; ``data.reason`` (why) is required and
+    recorded on the audit entries of every row this writes."""
     get_model(session=session, model_id=model_id)
     item = _item(item_code)
     _check_values(item, data)
@@ -165,17 +167,24 @@ def version_limit(
             f"effective_from {current.effective_from}",
             field="effective_from",
         )
-    current.superseded_at = datetime.now(UTC)
-    session.flush()
-    limit = DatasheetLimit(
-        model_id=model_id,
-        item_code=item.code,
-        version=current.version + 1,
-        effective_from=effective,
-        **data.model_dump(exclude={"effective_from"}),
-    )
-    added = limits_repo.add(session, limit)
-    rejudge_open_lots(session=session, model_id=model_id, rule=rule)
+    if not (data.reason and data.reason.strip()):
+        raise InvalidInput(
+            f"a reason is required to change the limit of {item.code} (version "
+            f"{current.version} exists); it is kept in the audit trail",
+            field="reason",
+        )
+    with because(session, data.reason):
+        current.superseded_at = datetime.now(UTC)
+        session.flush()
+        limit = DatasheetLimit(
+            model_id=model_id,
+            item_code=item.code,
+            version=current.version + 1,
+            effective_from=effective,
+            **data.model_dump(exclude={"effective_from", "reason"}),
+        )
+        added = limits_repo.add(session, limit)
+        rejudge_open_lots(session=session, model_id=model_id, rule=rule)
     return added
 
 

@@ -1,6 +1,8 @@
 """One module per table; importing this package registers every table on ``Base.metadata``."""
 
 from gyroqual.persistence.db import Base
+from gyroqual.persistence.models._soft_delete import SoftDeletable
+from gyroqual.persistence.models.audit_entry import AUDIT_ACTIONS, GENESIS_HASH, AuditEntry
 from gyroqual.persistence.models.auth_session import AuthSession
 from gyroqual.persistence.models.campaign import CAMPAIGN_STATUSES, Campaign
 from gyroqual.persistence.models.datasheet_limit import DatasheetLimit
@@ -29,10 +31,12 @@ from gyroqual.persistence.models.user import ROLES, User
 from gyroqual.persistence.models.verdict import DECISION_RULES, VERDICT_VALUES, VerdictRow
 
 __all__ = [
+    "AUDIT_ACTIONS",
     "CAMPAIGN_STATUSES",
     "DECISION_RULES",
     "DISPOSITION_DECISIONS",
     "EQUIPMENT_KINDS",
+    "GENESIS_HASH",
     "IEC_CATEGORIES",
     "INPUT_AXES",
     "OUTPUT_KINDS",
@@ -43,6 +47,7 @@ __all__ = [
     "SIGNATURE_MEANINGS",
     "TOKEN_SCOPES",
     "VERDICT_VALUES",
+    "AuditEntry",
     "AuthSession",
     "Base",
     "Campaign",
@@ -61,6 +66,7 @@ __all__ = [
     "Run",
     "RunChannel",
     "RunEquipment",
+    "SoftDeletable",
     "Station",
     "StationToken",
     "TestPlan",

@@ -17,11 +17,12 @@ from sqlalchemy import (
 from sqlalchemy.orm import Mapped, mapped_column
 
 from gyroqual.persistence.db import Base
+from gyroqual.persistence.models._soft_delete import SoftDeletable
 
 INPUT_AXES = ("x", "y", "z")
 
 
-class Dut(Base):
+class Dut(SoftDeletable, Base):
     """A DUT. ``input_axis`` is the package axis that is the input axis (x|y|z);
     ``input_axis_definition`` says how it is mounted (e.g. "z, pin 1 up")."""
 

@@ -8,6 +8,7 @@ from sqlalchemy import CheckConstraint, Date, ForeignKey, Integer, String
 from sqlalchemy.orm import Mapped, mapped_column
 
 from gyroqual.persistence.db import Base
+from gyroqual.persistence.models._soft_delete import SoftDeletable
 
 EQUIPMENT_KINDS = (
     "rate_table",
@@ -19,7 +20,7 @@ EQUIPMENT_KINDS = (
 )
 
 
-class Equipment(Base):
+class Equipment(SoftDeletable, Base):
     """One instrument; a run recorded with it after ``calibration_due_on`` is flagged."""
 
     __tablename__ = "equipment"

@@ -8,9 +8,10 @@ from sqlalchemy import Date, DateTime, ForeignKey, Integer, String, UniqueConstr
 from sqlalchemy.orm import Mapped, mapped_column
 
 from gyroqual.persistence.db import Base
+from gyroqual.persistence.models._soft_delete import SoftDeletable
 
 
-class Lot(Base):
+class Lot(SoftDeletable, Base):
     __tablename__ = "lots"
     __table_args__ = (UniqueConstraint("model_id", "lot_code"),)
 

@@ -1,7 +1,8 @@
 """``import_profiles``: a station's saved mapping of its own export onto the run-file columns.
 
 ``profile`` holds the fields of ``runfiles.profile.ImportProfile`` (delimiter, decimal,
-renames, scale, offset, ignore) as JSON; names are unique per station.
+renames, scale, offset, ignore) as JSON; names are unique among a station's live
+(not soft-deleted) profiles.
 """
 
 from __future__ import annotations
@@ -9,16 +10,27 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any
 
-from sqlalchemy import DateTime, ForeignKey, Integer, String, UniqueConstraint, func
+from sqlalchemy import DateTime, ForeignKey, Index, Integer, String, func, text
 from sqlalchemy.orm import Mapped, mapped_column
 
 from gyroqual.persistence.db import Base
+from gyroqual.persistence.models._soft_delete import SoftDeletable
 from gyroqual.persistence.models._types import JSONType
 
 
-class ImportProfileRow(Base):
+class ImportProfileRow(SoftDeletable, Base):
     __tablename__ = "import_profiles"
-    __table_args__ = (UniqueConstraint("station_id", "name"),)
+    # names are unique among a station's live profiles (a deleted one keeps its name)
+    __table_args__ = (
+        Index(
+            "uq_import_profiles_station_id_name",
+            "station_id",
+            "name",
+            unique=True,
+            postgresql_where=text("deleted_at IS NULL"),
+            sqlite_where=text("deleted_at IS NULL"),
+        ),
+    )
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True)
     station_id: Mapped[int] = mapped_column(

@@ -9,12 +9,13 @@ from sqlalchemy import DateTime, ForeignKey, Integer, String, Text, UniqueConstr
 from sqlalchemy.orm import Mapped, mapped_column, relationship
 
 from gyroqual.persistence.db import Base
+from gyroqual.persistence.models._soft_delete import SoftDeletable
 
 if TYPE_CHECKING:
     from gyroqual.persistence.models.plan_measurement import PlanMeasurement
 
 
-class TestPlan(Base):
+class TestPlan(SoftDeletable, Base):
     __tablename__ = "test_plans"
     __table_args__ = (UniqueConstraint("model_id", "name", "version"),)
     __test__ = False  # not a pytest test class
