@@ -120,7 +120,13 @@ def test_limit_change_rejudges_open_lots_only(
 
     r = client.put(
         f"{API}/models/{model.id}/limits/4.4.3",
-        json={"min": -1.5, "max": 1.5, "unit": "%", "effective_from": "2026-12-01"},
+        json={
+            "min": -1.5,
+            "max": 1.5,
+            "unit": "%",
+            "effective_from": "2026-12-01",
+            "reason": "datasheet rev. B tightens the scale-factor non-linearity",
+        },
     )
     assert r.status_code == 201, r.text
     assert r.json()["version"] == 2
