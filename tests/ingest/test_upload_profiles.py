@@ -27,8 +27,15 @@ def test_profile_crud(bench: Any, client: Any) -> None:
     assert [p["name"] for p in client.get(base).json()] == ["lablogger-v2"]
     replaced = client.put(f"{base}/lablogger-v2", json={"delimiter": ",", "decimal": "."})
     assert replaced.status_code == 200 and replaced.json()["renames"] == {}
-    assert client.delete(f"{base}/lablogger-v2").status_code == 204
+    # deleting is a soft delete that needs a reason; the name is free again afterwards
+    no_reason = client.delete(f"{base}/lablogger-v2")
+    assert no_reason.status_code == 422 and no_reason.json()["field"] == "reason"
+    gone = client.request("DELETE", f"{base}/lablogger-v2", json={"reason": "logger replaced"})
+    assert gone.status_code == 204
     assert client.get(f"{base}/lablogger-v2").status_code == 404
+    assert client.get(base).json() == []
+    again = client.post(base, json={"name": "lablogger-v2", "delimiter": ","})
+    assert again.status_code == 201, again.text
     assert client.get("/api/v1/stations/999999/profiles").status_code == 404
 
 

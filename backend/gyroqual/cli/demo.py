@@ -783,7 +783,7 @@ def _lot(session: Session, spec: DemoModel, model: GyroModel, report: SeedReport
     serials = [f"{spec.serial_prefix}{i:02d}" for i in range(1, spec.lot_size + 1)]
     added = 0
     for serial in serials:
-        if not duts_repo.by_serial(session, serial, model_id=model.id):
+        if not duts_repo.by_serial(session, serial, model_id=model.id, include_deleted=True):
             create_dut(
                 session=session,
                 data=DutCreate(

@@ -6,8 +6,9 @@ from fastapi import APIRouter, Query, status
 
 from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import TEXT_FILTER, IdPath, IdQuery, PageDep
+from gyroqual.api.paging import TEXT_FILTER, IdPath, IdQuery, IncludeDeleted, PageDep
 from gyroqual.domain.auth.roles import ENGINEER
+from gyroqual.domain.deletion import DeleteIn
 from gyroqual.domain.duts import service
 from gyroqual.domain.duts.schemas import DutCreate, DutOut, DutUpdate
 from gyroqual.domain.pagination import Page
@@ -24,6 +25,7 @@ def list_duts(
     ),
     model_id: IdQuery = None,
     lot_id: IdQuery = None,
+    include_deleted: IncludeDeleted = False,
 ) -> Page[DutOut]:
     """DUTs matching the filters; a serial number is unique per model, not across models."""
     rows, total = service.list_duts(
@@ -31,6 +33,7 @@ def list_duts(
         serial_number=serial,
         model_id=model_id,
         lot_id=lot_id,
+        include_deleted=include_deleted,
         limit=paging.limit,
         offset=paging.offset,
     )
@@ -56,3 +59,10 @@ def get_dut(session: SessionDep, dut_id: IdPath) -> DutOut:
 def update_dut(session: SessionDep, dut_id: IdPath, body: DutUpdate) -> DutOut:
     """Flag a golden (reference) unit or correct its input-axis definition."""
     return DutOut.model_validate(service.update_dut(session=session, dut_id=dut_id, data=body))
+
+
+@router.delete("/{dut_id}", operation_id="delete_dut", status_code=status.HTTP_204_NO_CONTENT)
+def delete_dut(session: SessionDep, dut_id: IdPath, body: DeleteIn | None = None) -> None:
+    """Soft-delete a DUT (its runs and results stay) with a ``reason`` (required): hidden from listings, kept with
+    everything it refers to, recorded in the audit trail."""
+    service.delete_dut(session=session, dut_id=dut_id, data=body)

@@ -8,8 +8,9 @@ from fastapi import APIRouter, Query, status
 
 from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import IdPath, IdQuery, PageDep
+from gyroqual.api.paging import IdPath, IdQuery, IncludeDeleted, PageDep
 from gyroqual.domain.auth.roles import ENGINEER
+from gyroqual.domain.deletion import DeleteIn
 from gyroqual.domain.pagination import Page
 from gyroqual.domain.stations import service
 from gyroqual.domain.stations.schemas import (
@@ -36,6 +37,7 @@ def list_equipment(
     kind: EquipmentKind | None = None,
     past_due: bool = Query(default=False, description="only items past due on on_date"),
     on_date: date | None = Query(default=None, description="status date (default today, UTC)"),
+    include_deleted: IncludeDeleted = False,
 ) -> Page[EquipmentOut]:
     day = on_date or _today()
     rows, total = service.list_equipment(
@@ -43,6 +45,7 @@ def list_equipment(
         station_id=station_id,
         kind=kind,
         past_due_on=day if past_due else None,
+        include_deleted=include_deleted,
         limit=paging.limit,
         offset=paging.offset,
     )
@@ -74,3 +77,10 @@ def record_calibration(
     """Record a new calibration (certificate, calibrated on, due on)."""
     e = service.record_calibration(session=session, equipment_id=equipment_id, data=body)
     return EquipmentOut.of(e, _today())
+
+
+@router.delete("/{equipment_id}", operation_id="delete_equipment", status_code=status.HTTP_204_NO_CONTENT)
+def delete_equipment(session: SessionDep, equipment_id: IdPath, body: DeleteIn | None = None) -> None:
+    """Soft-delete an instrument with a ``reason`` (required): hidden from listings, kept with
+    everything it refers to, recorded in the audit trail."""
+    service.delete_equipment(session=session, equipment_id=equipment_id, data=body)

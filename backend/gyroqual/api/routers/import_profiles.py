@@ -7,6 +7,7 @@ from fastapi import APIRouter, status
 from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep
 from gyroqual.domain.auth.roles import ENGINEER
+from gyroqual.domain.deletion import DeleteIn
 from gyroqual.domain.runs import profiles as service
 from gyroqual.domain.runs.schemas import ProfileFields, ProfileIn, ProfileOut
 from gyroqual.persistence.models import ImportProfileRow
@@ -56,5 +57,8 @@ def replace_import_profile(
 @router.delete(
     "/{name}", operation_id="delete_import_profile", status_code=status.HTTP_204_NO_CONTENT
 )
-def delete_import_profile(session: SessionDep, station_id: int, name: str) -> None:
-    service.delete_profile(session=session, station_id=station_id, name=name)
+def delete_import_profile(
+    session: SessionDep, station_id: int, name: str, body: DeleteIn | None = None
+) -> None:
+    """Soft-delete the profile with a ``reason`` (required); its name is free again."""
+    service.delete_profile(session=session, station_id=station_id, name=name, data=body)

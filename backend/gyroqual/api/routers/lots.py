@@ -8,8 +8,9 @@ from fastapi import APIRouter, Query, status
 
 from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep, SettingsDep
-from gyroqual.api.paging import TEXT_FILTER, IdPath, IdQuery, PageDep
+from gyroqual.api.paging import TEXT_FILTER, IdPath, IdQuery, IncludeDeleted, PageDep
 from gyroqual.domain.auth.roles import ENGINEER
+from gyroqual.domain.deletion import DeleteIn
 from gyroqual.domain.duts import service as duts_service
 from gyroqual.domain.duts.schemas import DutFields, DutOut
 from gyroqual.domain.lots import service
@@ -39,6 +40,7 @@ def list_lots(
     ),
     limit: int = Query(default=DEFAULT_LIMIT, ge=1, le=MAX_LIMIT, description="page size"),
     offset: int = Query(default=0, ge=0, le=MAX_ID, description="rows to skip"),
+    include_deleted: IncludeDeleted = False,
 ) -> LotPage:
     rows, total = service.list_lots(
         session=session,
@@ -49,6 +51,7 @@ def list_lots(
         lot_code=lot_code,
         dut_serial=dut_serial,
         sort=sort,
+        include_deleted=include_deleted,
         limit=limit,
         offset=offset,
     )
@@ -91,3 +94,10 @@ def add_lot_duts(session: SessionDep, lot_id: IdPath, body: list[DutFields]) -> 
     """Add several DUTs to the lot at once: all or none."""
     created = duts_service.create_lot_duts(session=session, lot_id=lot_id, duts=body)
     return [DutOut.model_validate(d) for d in created]
+
+
+@router.delete("/{lot_id}", operation_id="delete_lot", status_code=status.HTTP_204_NO_CONTENT)
+def delete_lot(session: SessionDep, lot_id: IdPath, body: DeleteIn | None = None) -> None:
+    """Soft-delete a lot (its DUTs stay) with a ``reason`` (required): hidden from listings, kept with
+    everything it refers to, recorded in the audit trail."""
+    service.delete_lot(session=session, lot_id=lot_id, data=body)

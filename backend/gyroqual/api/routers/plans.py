@@ -6,9 +6,10 @@ from fastapi import APIRouter, status
 
 from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import IdPath, IdQuery, PageDep
+from gyroqual.api.paging import IdPath, IdQuery, IncludeDeleted, PageDep
 from gyroqual.domain.auth.roles import ENGINEER
 from gyroqual.domain.catalogue.schemas import MissingItemOut
+from gyroqual.domain.deletion import DeletedOut, DeleteIn
 from gyroqual.domain.pagination import Page
 from gyroqual.domain.plans import service
 from gyroqual.domain.plans.schemas import MeasurementIn, MeasurementOut, PlanCreate, PlanOut
@@ -27,13 +28,23 @@ def _out(view: service.PlanView) -> PlanOut:
         created_at=p.created_at,
         measurements=[MeasurementOut.model_validate(m) for m in p.measurements],
         missing_items=[MissingItemOut.of(i) for i in view.missing],
+        **DeletedOut.fields_of(p),
     )
 
 
 @router.get("", operation_id="list_plans")
-def list_plans(session: SessionDep, paging: PageDep, model_id: IdQuery = None) -> Page[PlanOut]:
+def list_plans(
+    session: SessionDep,
+    paging: PageDep,
+    model_id: IdQuery = None,
+    include_deleted: IncludeDeleted = False,
+) -> Page[PlanOut]:
     views, total = service.list_plans(
-        session=session, model_id=model_id, limit=paging.limit, offset=paging.offset
+        session=session,
+        model_id=model_id,
+        include_deleted=include_deleted,
+        limit=paging.limit,
+        offset=paging.offset,
     )
     return Page[PlanOut](
         items=[_out(v) for v in views], total=total, limit=paging.limit, offset=paging.offset
@@ -61,3 +72,10 @@ def get_plan(session: SessionDep, plan_id: IdPath) -> PlanOut:
 )
 def add_plan_measurement(session: SessionDep, plan_id: IdPath, body: MeasurementIn) -> PlanOut:
     return _out(service.add_measurement(session=session, plan_id=plan_id, data=body))
+
+
+@router.delete("/{plan_id}", operation_id="delete_plan", status_code=status.HTTP_204_NO_CONTENT)
+def delete_plan(session: SessionDep, plan_id: IdPath, body: DeleteIn | None = None) -> None:
+    """Soft-delete a test plan with a ``reason`` (required): hidden from listings, kept with
+    everything it refers to, recorded in the audit trail."""
+    service.delete_plan(session=session, plan_id=plan_id, data=body)

@@ -24,9 +24,13 @@ def create_campaign(*, session: Session, data: CampaignCreate) -> Campaign:
     plan = plans_repo.get(session, data.plan_id, with_measurements=False)
     if plan is None:
         raise NotFound(f"test plan {data.plan_id} not found", field="plan_id")
+    if plan.deleted_at is not None:
+        raise Conflict(f"test plan {plan.id} is deleted", field="plan_id")
     lot = lots_repo.get(session, data.lot_id)
     if lot is None:
         raise NotFound(f"lot {data.lot_id} not found", field="lot_id")
+    if lot.deleted_at is not None:
+        raise Conflict(f"lot {lot.lot_code!r} is deleted", field="lot_id")
     if plan.model_id != lot.model_id:
         raise InvalidInput(
             f"test plan {plan.id} is for model {plan.model_id} but lot {lot.lot_code!r} is of "

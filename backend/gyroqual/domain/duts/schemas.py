@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
+from gyroqual.domain.deletion import DeletedOut
 from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId
 from gyroqual.domain.timestamps import UtcDatetime
@@ -37,7 +38,7 @@ class DutUpdate(InputModel):
     golden: bool | None = Field(default=None, description="a reference unit (excluded from yield)")
 
 
-class DutOut(BaseModel):
+class DutOut(DeletedOut):
     model_config = ConfigDict(from_attributes=True)
     id: int
     model_id: int

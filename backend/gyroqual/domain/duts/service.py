@@ -6,6 +6,7 @@ from collections.abc import Sequence
 
 from sqlalchemy.orm import Session
 
+from gyroqual.domain.deletion import DeleteIn, soft_delete
 from gyroqual.domain.duts.schemas import DutCreate, DutFields, DutUpdate
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
 from gyroqual.domain.models.service import get_model
@@ -21,6 +22,8 @@ def create_dut(*, session: Session, data: DutCreate) -> Dut:
         lot = lots_repo.get(session, data.lot_id)
         if lot is None:
             raise NotFound(f"lot {data.lot_id} not found", field="lot_id")
+        if lot.deleted_at is not None:
+            raise Conflict(f"lot {lot.lot_code!r} is deleted", field="lot_id")
         if model_id is not None and model_id != lot.model_id:
             raise InvalidInput(
                 f"lot {lot.lot_code!r} is of model {lot.model_id}, not of model {model_id}",
@@ -71,15 +74,18 @@ def list_duts(
     serial_number: str | None = None,
     model_id: int | None = None,
     lot_id: int | None = None,
+    include_deleted: bool = False,
     limit: int = 50,
     offset: int = 0,
 ) -> tuple[Sequence[Dut], int]:
-    """A page of DUTs matching the filters (a serial number is unique per model)."""
+    """A page of DUTs matching the filters (a serial number is unique per model; soft-deleted
+    DUTs only with ``include_deleted``)."""
     return duts_repo.list_all(
         session,
         serial_number=serial_number,
         model_id=model_id,
         lot_id=lot_id,
+        include_deleted=include_deleted,
         limit=limit,
         offset=offset,
     )
@@ -117,3 +123,10 @@ def list_lot_duts(
     if lots_repo.get(session, lot_id) is None:
         raise NotFound(f"lot {lot_id} not found", field="lot_id")
     return duts_repo.list_all(session, lot_id=lot_id, limit=limit, offset=offset)
+
+
+def delete_dut(*, session: Session, dut_id: int, data: DeleteIn | None) -> None:
+    """Soft-delete a DUT with a reason: it leaves the lot's listings and statistics; its runs,
+    results and verdicts stay as they are."""
+    dut = get_dut(session=session, dut_id=dut_id)
+    soft_delete(session=session, row=dut, what=f"DUT {dut.serial_number!r}", data=data)

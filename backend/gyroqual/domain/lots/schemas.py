@@ -8,6 +8,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from gyroqual.domain.analysis.disposition import LotCounts
+from gyroqual.domain.deletion import DeletedOut
 from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId, Page
 from gyroqual.domain.timestamps import UtcDatetime
@@ -48,7 +49,7 @@ def _pct(fraction: float | None) -> float | None:
     return None if fraction is None else 100.0 * fraction
 
 
-class LotOut(BaseModel):
+class LotOut(DeletedOut):
     id: int
     model_id: int
     part_number: str
@@ -90,6 +91,7 @@ class LotOut(BaseModel):
                 }
             ),
             yield_pct=LotYieldOut(first_pass=_pct(c.first_pass_yield), final=_pct(c.final_yield)),
+            **DeletedOut.fields_of(lot),
         )
 
 

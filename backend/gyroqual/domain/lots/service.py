@@ -8,6 +8,7 @@ from datetime import date
 from sqlalchemy.orm import Session
 
 from gyroqual.domain.analysis.disposition import LotCounts, lot_counts_service
+from gyroqual.domain.deletion import DeleteIn, soft_delete
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
 from gyroqual.domain.lots.schemas import LotCreate
 from gyroqual.domain.models.service import get_model
@@ -56,10 +57,12 @@ def list_lots(
     lot_code: str | None = None,
     dut_serial: str | None = None,
     sort: str = "-id",
+    include_deleted: bool = False,
     limit: int = 50,
     offset: int = 0,
 ) -> tuple[Sequence[LotRow], int]:
-    """A page of lots matching the filters (default newest first), and the total count."""
+    """A page of lots matching the filters (default newest first; soft-deleted lots only
+    with ``include_deleted``), and the total count."""
     if sort.removeprefix("-") not in lots_repo.SORTS:
         raise InvalidInput(
             f"sort must be one of {', '.join(lots_repo.SORTS)} (prefix - for descending), "
@@ -81,6 +84,7 @@ def list_lots(
         lot_code=lot_code,
         dut_serial=dut_serial,
         sort=sort,
+        include_deleted=include_deleted,
         limit=limit,
         offset=offset,
     )
@@ -94,3 +98,11 @@ def lot_counts(
     return lot_counts_service(
         session=session, models={r.lot.id: r.model for r in rows}, rule=rule
     )
+
+
+def delete_lot(*, session: Session, lot_id: int, data: DeleteIn | None) -> None:
+    """Soft-delete a lot with a reason; its DUTs, runs and results stay as they are."""
+    lot = lots_repo.get(session, lot_id)
+    if lot is None:
+        raise NotFound(f"lot {lot_id} not found", field="lot_id")
+    soft_delete(session=session, row=lot, what=f"lot {lot.lot_code!r}", data=data)

@@ -7,6 +7,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from gyroqual.domain.catalogue.schemas import MissingItemOut
+from gyroqual.domain.deletion import DeletedOut
 from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId
 from gyroqual.domain.timestamps import UtcDatetime
@@ -42,7 +43,7 @@ class MeasurementOut(BaseModel):
     repeats: int
 
 
-class PlanOut(BaseModel):
+class PlanOut(DeletedOut):
     id: int
     name: str
     model_id: int

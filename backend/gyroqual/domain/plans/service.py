@@ -18,6 +18,7 @@ from sqlalchemy.orm import Session
 from gyroqual.analysis.conditions import Conditions
 from gyroqual.domain.catalogue import missing_items
 from gyroqual.domain.catalogue.items import IecItem
+from gyroqual.domain.deletion import DeleteIn, soft_delete
 from gyroqual.domain.errors import InvalidInput, NotFound
 from gyroqual.domain.models.service import get_model
 from gyroqual.domain.plans.schemas import MeasurementIn, PlanCreate
@@ -114,10 +115,18 @@ def get_plan(*, session: Session, plan_id: int) -> PlanView:
 
 
 def list_plans(
-    *, session: Session, model_id: int | None = None, limit: int = 50, offset: int = 0
+    *,
+    session: Session,
+    model_id: int | None = None,
+    include_deleted: bool = False,
+    limit: int = 50,
+    offset: int = 0,
 ) -> tuple[list[PlanView], int]:
-    """A page of plans (each with its missing mandatory items) and the total."""
-    rows, total = plans_repo.list_all(session, model_id=model_id, limit=limit, offset=offset)
+    """A page of plans (each with its missing mandatory items; soft-deleted plans only with
+    ``include_deleted``) and the total."""
+    rows, total = plans_repo.list_all(
+        session, model_id=model_id, include_deleted=include_deleted, limit=limit, offset=offset
+    )
     return [_view(session, p) for p in rows], total
 
 
@@ -143,3 +152,12 @@ def add_measurement(*, session: Session, plan_id: int, data: MeasurementIn) -> P
     )
     session.flush()
     return _view(session, plan)
+
+
+def delete_plan(*, session: Session, plan_id: int, data: DeleteIn | None) -> None:
+    """Soft-delete a test plan with a reason; campaigns using it keep it."""
+    plan = plans_repo.get(session, plan_id, with_measurements=False)
+    if plan is None:
+        raise NotFound(f"test plan {plan_id} not found", field="plan_id")
+    what = f"test plan {plan.name!r} v{plan.version}"
+    soft_delete(session=session, row=plan, what=what, data=data)

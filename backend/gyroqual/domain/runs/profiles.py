@@ -6,6 +6,7 @@ from collections.abc import Sequence
 
 from sqlalchemy.orm import Session
 
+from gyroqual.domain.deletion import DeleteIn, soft_delete
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
 from gyroqual.domain.runs.schemas import ProfileFields, ProfileIn
 from gyroqual.persistence.models import ImportProfileRow, Station
@@ -62,6 +63,9 @@ def replace_profile(
     return row
 
 
-def delete_profile(*, session: Session, station_id: int, name: str) -> None:
+def delete_profile(
+    *, session: Session, station_id: int, name: str, data: DeleteIn | None
+) -> None:
+    """Soft-delete a profile with a reason; its name is free again for a new profile."""
     row = get_profile(session=session, station_id=station_id, name=name)
-    runs_repo.delete_profile(session, row)
+    soft_delete(session=session, row=row, what=f"import profile {name!r}", data=data)

@@ -7,6 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from gyroqual.domain.deletion import DeletedOut
 from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId
 from gyroqual.persistence.models import Equipment
@@ -44,7 +45,7 @@ class EquipmentCreate(Calibration):
     serial_number: str = Field(min_length=1, max_length=100)
 
 
-class EquipmentOut(BaseModel):
+class EquipmentOut(DeletedOut):
     id: int
     station_id: int | None
     kind: str
@@ -78,6 +79,7 @@ class EquipmentOut(BaseModel):
             calibration_status=status,
             past_due=past,
             days_to_due=None if due is None else (due - on_date).days,
+            **DeletedOut.fields_of(e),
         )
 
 

@@ -7,6 +7,7 @@ from datetime import date
 
 from sqlalchemy.orm import Session
 
+from gyroqual.domain.deletion import DeleteIn, soft_delete
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
 from gyroqual.domain.stations.schemas import Calibration, EquipmentCreate, StationCreate
 from gyroqual.persistence.models import Equipment, Station
@@ -78,15 +79,18 @@ def list_equipment(
     station_id: int | None = None,
     kind: str | None = None,
     past_due_on: date | None = None,
+    include_deleted: bool = False,
     limit: int = 50,
     offset: int = 0,
 ) -> tuple[Sequence[Equipment], int]:
-    """A page of equipment (of a station, of a kind, or past due on ``past_due_on``)."""
+    """A page of equipment (of a station, of a kind, or past due on ``past_due_on``;
+    soft-deleted items only with ``include_deleted``)."""
     return equipment_repo.list_all(
         session,
         station_id=station_id,
         kind=kind,
         past_due_on=past_due_on,
+        include_deleted=include_deleted,
         limit=limit,
         offset=offset,
     )
@@ -134,3 +138,11 @@ def resolve_equipment(*, session: Session, refs: Sequence[int | str]) -> list[Eq
 def past_due(equipment: Sequence[Equipment], on_date: date) -> list[Equipment]:
     """The items of ``equipment`` past their calibration due date on ``on_date`` (Annex A)."""
     return [e for e in equipment if e.is_calibration_due(on_date)]
+
+
+def delete_equipment(*, session: Session, equipment_id: int, data: DeleteIn | None) -> None:
+    """Soft-delete an instrument with a reason (retired): new runs cannot name it; the runs
+    recorded with it keep it."""
+    e = get_equipment(session=session, equipment_id=equipment_id)
+    what = f"{e.kind} {e.serial_number!r}"
+    soft_delete(session=session, row=e, what=what, data=data)

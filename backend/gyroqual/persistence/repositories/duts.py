@@ -23,10 +23,17 @@ def get_many(session: Session, ids: Iterable[int]) -> Sequence[Dut]:
 
 
 def by_serial(
-    session: Session, serial_number: str, *, model_id: int | None = None
+    session: Session,
+    serial_number: str,
+    *,
+    model_id: int | None = None,
+    include_deleted: bool = False,
 ) -> Sequence[Dut]:
-    """DUTs with ``serial_number`` (unique per model, so several across models)."""
+    """DUTs with ``serial_number`` (unique per model, so several across models); soft-deleted
+    ones only with ``include_deleted``."""
     stmt = select(Dut).where(Dut.serial_number == serial_number)
+    if not include_deleted:
+        stmt = stmt.where(Dut.deleted_at.is_(None))
     if model_id is not None:
         stmt = stmt.where(Dut.model_id == model_id)
     return session.scalars(stmt.order_by(Dut.id)).all()
@@ -38,11 +45,15 @@ def list_all(
     lot_id: int | None = None,
     model_id: int | None = None,
     serial_number: str | None = None,
+    include_deleted: bool = False,
     limit: int = 50,
     offset: int = 0,
 ) -> tuple[Sequence[Dut], int]:
-    """A page of DUTs (by serial number) matching the filters, and the total."""
+    """A page of DUTs (by serial number) matching the filters, and the total; soft-deleted
+    DUTs only with ``include_deleted``."""
     stmt = select(Dut).order_by(Dut.serial_number, Dut.id)
+    if not include_deleted:
+        stmt = stmt.where(Dut.deleted_at.is_(None))
     if lot_id is not None:
         stmt = stmt.where(Dut.lot_id == lot_id)
     if model_id is not None:
@@ -53,7 +64,8 @@ def list_all(
 
 
 def count_for_lot(session: Session, lot_id: int) -> int:
-    return int(session.scalar(select(func.count(Dut.id)).where(Dut.lot_id == lot_id)) or 0)
+    stmt = select(func.count(Dut.id)).where(Dut.lot_id == lot_id, Dut.deleted_at.is_(None))
+    return int(session.scalar(stmt) or 0)
 
 
 def add(session: Session, dut: Dut) -> Dut:

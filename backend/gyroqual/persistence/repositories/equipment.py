@@ -17,7 +17,10 @@ def get(session: Session, equipment_id: int) -> Equipment | None:
 
 
 def by_serial(session: Session, serial_number: str) -> Sequence[Equipment]:
-    stmt = select(Equipment).where(Equipment.serial_number == serial_number)
+    """The live (not soft-deleted) instruments with ``serial_number``."""
+    stmt = select(Equipment).where(
+        Equipment.serial_number == serial_number, Equipment.deleted_at.is_(None)
+    )
     return session.scalars(stmt.order_by(Equipment.id)).all()
 
 
@@ -32,11 +35,15 @@ def list_all(
     station_id: int | None = None,
     kind: str | None = None,
     past_due_on: date | None = None,
+    include_deleted: bool = False,
     limit: int = 50,
     offset: int = 0,
 ) -> tuple[Sequence[Equipment], int]:
-    """A page of equipment, optionally of one station or kind, or only items past due on a date."""
+    """A page of equipment, optionally of one station or kind, or only items past due on a date;
+    soft-deleted items only with ``include_deleted``."""
     stmt = select(Equipment).order_by(Equipment.id)
+    if not include_deleted:
+        stmt = stmt.where(Equipment.deleted_at.is_(None))
     if station_id is not None:
         stmt = stmt.where(Equipment.station_id == station_id)
     if kind is not None:
@@ -47,8 +54,12 @@ def list_all(
 
 
 def list_for_station(session: Session, station_id: int) -> Sequence[Equipment]:
-    """Every instrument of a station (a station holds a handful)."""
-    stmt = select(Equipment).where(Equipment.station_id == station_id).order_by(Equipment.id)
+    """Every live instrument of a station (a station holds a handful)."""
+    stmt = (
+        select(Equipment)
+        .where(Equipment.station_id == station_id, Equipment.deleted_at.is_(None))
+        .order_by(Equipment.id)
+    )
     return session.scalars(stmt).all()
 
 

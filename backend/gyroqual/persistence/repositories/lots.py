@@ -34,7 +34,12 @@ def _state_subquery():  # type: ignore[no-untyped-def]
 
 
 def _dut_count_subquery():  # type: ignore[no-untyped-def]
-    return select(Dut.lot_id, func.count(Dut.id).label("n")).group_by(Dut.lot_id).subquery()
+    return (
+        select(Dut.lot_id, func.count(Dut.id).label("n"))
+        .where(Dut.deleted_at.is_(None))
+        .group_by(Dut.lot_id)
+        .subquery()
+    )
 
 
 def _base() -> Select:  # type: ignore[type-arg]
@@ -95,15 +100,19 @@ def search(
     lot_code: str | None = None,
     dut_serial: str | None = None,
     sort: str = "-id",
+    include_deleted: bool = False,
     limit: int = 50,
     offset: int = 0,
 ) -> tuple[Sequence[LotRow], int]:
-    """One page of lots and the total count matching the filters.
+    """One page of lots and the total count matching the filters (soft-deleted lots only with
+    ``include_deleted``).
 
     ``sort`` is a key of :data:`SORTS`, "-" first for descending (default newest first).
     """
     stmt = _base()
     state_col = stmt.selected_columns.state
+    if not include_deleted:
+        stmt = stmt.where(Lot.deleted_at.is_(None))
     if model_id is not None:
         stmt = stmt.where(Lot.model_id == model_id)
     if state is not None:

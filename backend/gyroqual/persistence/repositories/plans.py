@@ -27,9 +27,17 @@ def get_many(session: Session, ids: Iterable[int]) -> Sequence[TestPlan]:
 
 
 def list_all(
-    session: Session, *, model_id: int | None = None, limit: int = 50, offset: int = 0
+    session: Session,
+    *,
+    model_id: int | None = None,
+    include_deleted: bool = False,
+    limit: int = 50,
+    offset: int = 0,
 ) -> tuple[Sequence[TestPlan], int]:
+    """A page of plans (soft-deleted ones only with ``include_deleted``)."""
     stmt = select(TestPlan).options(selectinload(TestPlan.measurements))
+    if not include_deleted:
+        stmt = stmt.where(TestPlan.deleted_at.is_(None))
     if model_id is not None:
         stmt = stmt.where(TestPlan.model_id == model_id)
     stmt = stmt.order_by(TestPlan.model_id, TestPlan.name, TestPlan.version, TestPlan.id)

@@ -6,7 +6,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from datetime import datetime
 
-from sqlalchemy import delete, func, insert, select, update
+from sqlalchemy import func, insert, select, update
 from sqlalchemy.orm import Session
 
 from gyroqual.persistence.channels import EncodedBlock
@@ -177,10 +177,15 @@ def channel_blocks(
 # -- import profiles -------------------------------------------------------------------
 
 
+# Only live profiles are found: a soft-deleted profile keeps its row (and its audit entries)
+# but its name is free for a new one.
+_LIVE_PROFILE = ImportProfileRow.deleted_at.is_(None)
+
+
 def get_profile(session: Session, *, station_id: int, name: str) -> ImportProfileRow | None:
     return session.scalar(
         select(ImportProfileRow).where(
-            ImportProfileRow.station_id == station_id, ImportProfileRow.name == name
+            ImportProfileRow.station_id == station_id, ImportProfileRow.name == name, _LIVE_PROFILE
         )
     )
 
@@ -189,7 +194,7 @@ def profiles_named(session: Session, name: str) -> Sequence[ImportProfileRow]:
     """Profiles of that name at any station."""
     return session.scalars(
         select(ImportProfileRow)
-        .where(ImportProfileRow.name == name)
+        .where(ImportProfileRow.name == name, _LIVE_PROFILE)
         .order_by(ImportProfileRow.station_id)
     ).all()
 
@@ -197,7 +202,7 @@ def profiles_named(session: Session, name: str) -> Sequence[ImportProfileRow]:
 def list_profiles(session: Session, station_id: int) -> Sequence[ImportProfileRow]:
     return session.scalars(
         select(ImportProfileRow)
-        .where(ImportProfileRow.station_id == station_id)
+        .where(ImportProfileRow.station_id == station_id, _LIVE_PROFILE)
         .order_by(ImportProfileRow.name)
     ).all()
 
@@ -206,11 +211,6 @@ def add_profile(session: Session, row: ImportProfileRow) -> ImportProfileRow:
     session.add(row)
     session.flush()
     return row
-
-
-def delete_profile(session: Session, row: ImportProfileRow) -> None:
-    session.execute(delete(ImportProfileRow).where(ImportProfileRow.id == row.id))
-    session.expunge(row)
 
 
 def channel_block_index(
