@@ -4,6 +4,7 @@ import { useEffect, useRef } from "react";
 import { Link, Navigate, NavLink, Route, Routes, useLocation } from "react-router";
 import { SessionProvider, useMe } from "./auth/session";
 import { Loading } from "./components/ErrorBox";
+import { AuditPage } from "./routes/audit/AuditPage";
 import { CampaignPage } from "./routes/campaign/CampaignPage";
 import { CampaignsPage } from "./routes/campaign/CampaignsPage";
 import { DutPage } from "./routes/dut/DutPage";
@@ -23,6 +24,7 @@ const NAV = [
   { to: "/models", label: "Models & limits" },
   { to: "/plans", label: "Plans" },
   { to: "/runs/upload", label: "Upload runs" },
+  { to: "/audit", label: "Audit trail" },
 ];
 
 /** Moves focus to the main content after a route change, for keyboard and screen readers. */
@@ -134,6 +136,7 @@ function AppRoutes() {
       <Route path="/plans/:planId" element={<PlanPage />} />
       <Route path="/runs/upload" element={<UploadPage />} />
       <Route path="/runs/:runId" element={<RunPage />} />
+      <Route path="/audit" element={<AuditPage />} />
       <Route path="*" element={<NotFound />} />
     </Routes>
   );

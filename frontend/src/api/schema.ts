@@ -108,6 +108,66 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/audit": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Audit Entries
+         * @description Audit entries matching the filters, newest first.
+         */
+        get: operations["list_audit_entries"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/audit/facets": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Audit Facets
+         * @description The values the filters take: record types and actor names.
+         */
+        get: operations["get_audit_facets"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/audit.csv": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Export Audit Csv
+         * @description Every entry matching the filters as CSV, oldest first (before/after as JSON).
+         */
+        get: operations["export_audit_csv"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/auth/login": {
         parameters: {
             query?: never;
@@ -319,7 +379,12 @@ export interface paths {
         get: operations["get_dut"];
         put?: never;
         post?: never;
-        delete?: never;
+        /**
+         * Delete Dut
+         * @description Soft-delete a DUT (its runs and results stay) with a ``reason`` (required): hidden from listings, kept with
+         *     everything it refers to, recorded in the audit trail.
+         */
+        delete: operations["delete_dut"];
         options?: never;
         head?: never;
         /**
@@ -358,7 +423,12 @@ export interface paths {
         get: operations["get_equipment"];
         put?: never;
         post?: never;
-        delete?: never;
+        /**
+         * Delete Equipment
+         * @description Soft-delete an instrument with a ``reason`` (required): hidden from listings, kept with
+         *     everything it refers to, recorded in the audit trail.
+         */
+        delete: operations["delete_equipment"];
         options?: never;
         head?: never;
         patch?: never;
@@ -475,7 +545,10 @@ export interface paths {
         /** Replace Import Profile */
         put: operations["replace_import_profile"];
         post?: never;
-        /** Delete Import Profile */
+        /**
+         * Delete Import Profile
+         * @description Soft-delete the profile with a ``reason`` (required); its name is free again.
+         */
         delete: operations["delete_import_profile"];
         options?: never;
         head?: never;
@@ -511,7 +584,12 @@ export interface paths {
         get: operations["get_lot"];
         put?: never;
         post?: never;
-        delete?: never;
+        /**
+         * Delete Lot
+         * @description Soft-delete a lot (its DUTs stay) with a ``reason`` (required): hidden from listings, kept with
+         *     everything it refers to, recorded in the audit trail.
+         */
+        delete: operations["delete_lot"];
         options?: never;
         head?: never;
         patch?: never;
@@ -615,7 +693,7 @@ export interface paths {
          * Version Model Limit
          * @description Supersede the current limit of an item with a new version (the old one is kept); the
          *     model's DUTs outside closed campaigns are re-judged against it (their old verdicts stay,
-         *     superseded).
+         *     superseded). ``reason`` is required and kept in the audit trail.
          */
         put: operations["version_model_limit"];
         post?: never;
@@ -659,7 +737,12 @@ export interface paths {
         get: operations["get_plan"];
         put?: never;
         post?: never;
-        delete?: never;
+        /**
+         * Delete Plan
+         * @description Soft-delete a test plan with a ``reason`` (required): hidden from listings, kept with
+         *     everything it refers to, recorded in the audit trail.
+         */
+        delete: operations["delete_plan"];
         options?: never;
         head?: never;
         patch?: never;
@@ -758,7 +841,7 @@ export interface paths {
          * @description Queue the run for analysis again (202): it moves queued, analyzing, analyzed (poll
          *     ``GET /runs/{id}``, ``progress`` 0..1); the new result version supersedes
          *     ``supersedes_version`` and the DUT is re-judged. The reason is kept in the new results'
-         *     inputs (``reanalysis_reason``).
+         *     inputs (``reanalysis_reason``) and on the audit entries of the rows it writes.
          */
         post: operations["reanalyze_run"];
         delete?: never;
@@ -1014,6 +1097,82 @@ export interface paths {
 export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
+        /**
+         * AuditEntryOut
+         * @description One audit entry: who, when (UTC), which record, what changed (before/after), why.
+         */
+        AuditEntryOut: {
+            /**
+             * Id
+             * @description place in the hash chain, from 1
+             */
+            id: number;
+            /**
+             * At
+             * Format: date-time
+             */
+            at: string;
+            /**
+             * Actor Kind
+             * @enum {string}
+             */
+            actor_kind: "user" | "token" | "system";
+            /** Actor Id */
+            actor_id: number | null;
+            /** Actor Name */
+            actor_name: string;
+            /**
+             * Record Type
+             * @description the table, e.g. datasheet_limits
+             */
+            record_type: string;
+            /**
+             * Record Id
+             * @description the row's primary key (comma-separated if composite)
+             */
+            record_id: string;
+            /**
+             * Action
+             * @enum {string}
+             */
+            action: "create" | "update" | "delete" | "soft-delete";
+            /**
+             * Before
+             * @description changed fields before (None: created)
+             */
+            before: {
+                [key: string]: unknown;
+            } | null;
+            /**
+             * After
+             * @description changed fields after (None: deleted)
+             */
+            after: {
+                [key: string]: unknown;
+            } | null;
+            /** Reason */
+            reason: string | null;
+            /** Prev Hash */
+            prev_hash: string;
+            /**
+             * Hash
+             * @description SHA-256 of prev_hash + the entry's canonical JSON
+             */
+            hash: string;
+        };
+        /** AuditFacetsOut */
+        AuditFacetsOut: {
+            /**
+             * Record Types
+             * @description record types the trail records
+             */
+            record_types: string[];
+            /**
+             * Actors
+             * @description names of the actors that appear in the trail
+             */
+            actors: string[];
+        };
         /** Calibration */
         Calibration: {
             /** Calibration Certificate */
@@ -1139,6 +1298,17 @@ export interface components {
             /** Max */
             max: number;
         };
+        /**
+         * DeleteIn
+         * @description The body of a DELETE: why the record is deleted (required).
+         */
+        DeleteIn: {
+            /**
+             * Reason
+             * @description why (required: kept on the record and audit)
+             */
+            reason?: string | null;
+        };
         /** DispositionCreate */
         DispositionCreate: {
             /**
@@ -1263,6 +1433,12 @@ export interface components {
         };
         /** DutOut */
         DutOut: {
+            /** Deleted At */
+            deleted_at?: string | null;
+            /** Deleted By */
+            deleted_by?: string | null;
+            /** Deleted Reason */
+            deleted_reason?: string | null;
             /** Id */
             id: number;
             /** Model Id */
@@ -1360,6 +1536,12 @@ export interface components {
         };
         /** EquipmentOut */
         EquipmentOut: {
+            /** Deleted At */
+            deleted_at?: string | null;
+            /** Deleted By */
+            deleted_by?: string | null;
+            /** Deleted Reason */
+            deleted_reason?: string | null;
             /** Id */
             id: number;
             /** Station Id */
@@ -1624,10 +1806,10 @@ export interface components {
             unused_columns?: string[];
         };
         /**
-         * LimitValues
-         * @description The values of one limit version; at least one of min, typ, max.
+         * LimitVersion
+         * @description A new version of a limit (``PUT``): the values and why the limit changes.
          */
-        LimitValues: {
+        LimitVersion: {
             /** Min */
             min?: number | null;
             /** Typ */
@@ -1656,6 +1838,11 @@ export interface components {
              * @description defaults to today (UTC)
              */
             effective_from?: string | null;
+            /**
+             * Reason
+             * @description why the limit changes (required: kept on the audit entry)
+             */
+            reason?: string | null;
         };
         /** LoginIn */
         LoginIn: {
@@ -1776,6 +1963,12 @@ export interface components {
         };
         /** LotOut */
         LotOut: {
+            /** Deleted At */
+            deleted_at?: string | null;
+            /** Deleted By */
+            deleted_by?: string | null;
+            /** Deleted Reason */
+            deleted_reason?: string | null;
             /** Id */
             id: number;
             /** Model Id */
@@ -2010,6 +2203,20 @@ export interface components {
              */
             golden: components["schemas"]["GoldenPointOut"][];
         };
+        /** Page[AuditEntryOut] */
+        Page_AuditEntryOut_: {
+            /** Items */
+            items: components["schemas"]["AuditEntryOut"][];
+            /**
+             * Total
+             * @description rows matching the filters, over all pages
+             */
+            total: number;
+            /** Limit */
+            limit: number;
+            /** Offset */
+            offset: number;
+        };
         /** Page[CampaignOut] */
         Page_CampaignOut_: {
             /** Items */
@@ -2166,6 +2373,12 @@ export interface components {
         };
         /** PlanOut */
         PlanOut: {
+            /** Deleted At */
+            deleted_at?: string | null;
+            /** Deleted By */
+            deleted_by?: string | null;
+            /** Deleted Reason */
+            deleted_reason?: string | null;
             /** Id */
             id: number;
             /** Name */
@@ -3051,6 +3264,112 @@ export interface operations {
             };
         };
     };
+    list_audit_entries: {
+        parameters: {
+            query?: {
+                /** @description e.g. datasheet_limits */
+                record_type?: string | null;
+                /** @description the record's id */
+                record_id?: string | null;
+                /** @description actor name */
+                actor?: string | null;
+                /** @description at or after (ISO 8601) */
+                since?: string | null;
+                /** @description before (ISO 8601) */
+                until?: string | null;
+                action?: ("create" | "update" | "delete" | "soft-delete") | null;
+                /** @description page size */
+                limit?: number;
+                /** @description rows to skip */
+                offset?: number;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Page_AuditEntryOut_"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_audit_facets: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["AuditFacetsOut"];
+                };
+            };
+        };
+    };
+    export_audit_csv: {
+        parameters: {
+            query?: {
+                /** @description e.g. datasheet_limits */
+                record_type?: string | null;
+                /** @description the record's id */
+                record_id?: string | null;
+                /** @description actor name */
+                actor?: string | null;
+                /** @description at or after (ISO 8601) */
+                since?: string | null;
+                /** @description before (ISO 8601) */
+                until?: string | null;
+                action?: ("create" | "update" | "delete" | "soft-delete") | null;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description the entries as CSV */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "text/csv": unknown;
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     login: {
         parameters: {
             query?: never;
@@ -3447,6 +3766,8 @@ export interface operations {
                 serial?: string | null;
                 model_id?: number | null;
                 lot_id?: number | null;
+                /** @description soft-deleted rows too (hidden by default) */
+                include_deleted?: boolean;
                 /** @description page size */
                 limit?: number;
                 /** @description rows to skip */
@@ -3542,6 +3863,39 @@ export interface operations {
             };
         };
     };
+    delete_dut: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                dut_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: {
+            content: {
+                "application/json": components["schemas"]["DeleteIn"] | null;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     update_dut: {
         parameters: {
             query?: never;
@@ -3586,6 +3940,8 @@ export interface operations {
                 past_due?: boolean;
                 /** @description status date (default today, UTC) */
                 on_date?: string | null;
+                /** @description soft-deleted rows too (hidden by default) */
+                include_deleted?: boolean;
                 /** @description page size */
                 limit?: number;
                 /** @description rows to skip */
@@ -3671,6 +4027,39 @@ export interface operations {
                 content: {
                     "application/json": components["schemas"]["EquipmentOut"];
                 };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    delete_equipment: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                equipment_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: {
+            content: {
+                "application/json": components["schemas"]["DeleteIn"] | null;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
             };
             /** @description Validation Error */
             422: {
@@ -3957,7 +4346,11 @@ export interface operations {
             };
             cookie?: never;
         };
-        requestBody?: never;
+        requestBody?: {
+            content: {
+                "application/json": components["schemas"]["DeleteIn"] | null;
+            };
+        };
         responses: {
             /** @description Successful Response */
             204: {
@@ -3995,6 +4388,8 @@ export interface operations {
                 limit?: number;
                 /** @description rows to skip */
                 offset?: number;
+                /** @description soft-deleted rows too (hidden by default) */
+                include_deleted?: boolean;
             };
             header?: never;
             path?: never;
@@ -4074,6 +4469,39 @@ export interface operations {
                 content: {
                     "application/json": components["schemas"]["LotOut"];
                 };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    delete_lot: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                lot_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: {
+            content: {
+                "application/json": components["schemas"]["DeleteIn"] | null;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
             };
             /** @description Validation Error */
             422: {
@@ -4369,7 +4797,7 @@ export interface operations {
         };
         requestBody: {
             content: {
-                "application/json": components["schemas"]["LimitValues"];
+                "application/json": components["schemas"]["LimitVersion"];
             };
         };
         responses: {
@@ -4397,6 +4825,8 @@ export interface operations {
         parameters: {
             query?: {
                 model_id?: number | null;
+                /** @description soft-deleted rows too (hidden by default) */
+                include_deleted?: boolean;
                 /** @description page size */
                 limit?: number;
                 /** @description rows to skip */
@@ -4480,6 +4910,39 @@ export interface operations {
                 content: {
                     "application/json": components["schemas"]["PlanOut"];
                 };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    delete_plan: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: {
+            content: {
+                "application/json": components["schemas"]["DeleteIn"] | null;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
             };
             /** @description Validation Error */
             422: {

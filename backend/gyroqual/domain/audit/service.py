@@ -11,7 +11,7 @@ from typing import Any
 
 from sqlalchemy.orm import Session
 
-from gyroqual.domain.audit.chain import canonical_json, entry_hash, utc_text
+from gyroqual.domain.audit.chain import HASHED_FIELDS, canonical_json, entry_hash, utc_text
 from gyroqual.domain.audit.registry import record_types
 from gyroqual.persistence.models import GENESIS_HASH, AuditEntry
 from gyroqual.persistence.repositories import audit as audit_repo
@@ -52,21 +52,8 @@ def facets(*, session: Session) -> tuple[list[str], list[str]]:
     return record_types(), audit_repo.actor_names(session)
 
 
-CSV_COLUMNS = (
-    "id",
-    "at",
-    "actor_kind",
-    "actor_id",
-    "actor_name",
-    "record_type",
-    "record_id",
-    "action",
-    "reason",
-    "before",
-    "after",
-    "prev_hash",
-    "hash",
-)
+#: the columns of the CSV export: the hashed fields, then the chain links
+CSV_COLUMNS = (*HASHED_FIELDS, "prev_hash", "hash")
 
 
 def csv_lines(*, session: Session, filters: AuditFilter) -> Iterator[str]:
