@@ -67,7 +67,14 @@ def test_limit_change_needs_a_reason_and_keeps_it(client: Any) -> None:
     assert new[0]["reason"] == "datasheet rev. C: BI 2.5"
     assert new[0]["before"] is None
     assert (new[0]["after"]["max"], new[0]["after"]["version"]) == (2.5, 2)
-    assert new[0]["actor_kind"] == "system" or new[0]["actor_name"]
+    # who: the signed-in user of the request (the client fixture's admin)
+    assert (new[0]["actor_kind"], new[0]["actor_name"]) == ("user", "test-admin")
+    assert new[0]["actor_id"] is not None
+    # the user's own creation is on the trail, its password hash redacted
+    users = _page(client, record_type="users", record_id=str(new[0]["actor_id"]))["items"]
+    assert users[-1]["action"] == "create"
+    assert users[-1]["after"]["password_hash"] == "[redacted]"
+    assert users[-1]["after"]["username"] == "test-admin"
 
 
 def test_audit_filters_paging_and_csv(client: Any) -> None:
@@ -92,7 +99,7 @@ def test_audit_filters_paging_and_csv(client: Any) -> None:
 
     facets = client.get(f"{API}/audit/facets").json()
     assert "datasheet_limits" in facets["record_types"] and "lots" in facets["record_types"]
-    assert "system" in facets["actors"]
+    assert "test-admin" in facets["actors"]
 
     r = client.get(f"{API}/audit.csv", params={"record_type": "lots"})
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/csv")

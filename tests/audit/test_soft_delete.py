@@ -41,7 +41,7 @@ def test_lot_and_dut_soft_delete(client: Any) -> None:
     every = client.get(f"{API}/duts", params={"lot_id": lot["id"], "include_deleted": True})
     gone = next(d for d in every.json()["items"] if d["id"] == duts[0]["id"])
     assert gone["deleted_reason"] == "serial misread" and gone["deleted_at"]
-    assert gone["deleted_by"] == "system"
+    assert gone["deleted_by"] == "test-admin"  # the signed-in user
     # the DUT itself still answers, marked deleted; deleting twice is a conflict
     assert client.get(f"{API}/duts/{duts[0]['id']}").json()["deleted_at"] is not None
     assert _delete(client, f"{API}/duts/{duts[0]['id']}").status_code == 409

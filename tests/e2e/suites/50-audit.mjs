@@ -27,7 +27,8 @@ export default function (h) {
     const text = await row.first().innerText();
     assert(text.includes(reason), `the new version's entry has the reason: ${text}`);
     assert(text.includes("create") && text.includes("fields set"), `create entry: ${text}`);
-    assert(text.includes("system"), `actor shown: ${text}`);
+    const me = await api("/auth/me");
+    assert(text.includes(me.user.username), `the signed-in actor shown: ${text}`);
     // a create folds its fields: opened, it lists the new version's values
     await row.first().locator("summary").click();
     const fields = await row.first().locator("ul.changes").innerText();
