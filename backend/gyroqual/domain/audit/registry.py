@@ -20,6 +20,8 @@ from sqlalchemy.orm import Mapper
 from gyroqual.persistence.models import (
     Campaign,
     DatasheetLimit,
+    Disposition,
+    DispositionSignature,
     Dut,
     Equipment,
     GyroModel,
@@ -95,6 +97,8 @@ audited(ResultSeriesRow, digest=("data",))
 audited(VerdictRow)
 audited(User, redact=("password_hash",), ignore=("last_login_at",))
 audited(StationToken, redact=("secret_sha256",), ignore=("last_used_at",))
+audited(Disposition)
+audited(DispositionSignature)
 # Not audited: run_channels (the parsed samples of a run; the raw file's SHA-256 is on the
 # run's entry), login sessions and throttles (not qualification records) and audit_entries.
 

@@ -5,7 +5,7 @@ transaction as the change by :mod:`gyroqual.domain.audit`. ``id`` is the entry's
 the chain (assigned by the writer under the chain lock, so two writers cannot fork it);
 ``hash`` is SHA-256 of ``prev_hash`` followed by the entry's canonical JSON, so a changed
 or removed entry breaks the chain (``gyroqual verify-audit``). Triggers refuse UPDATE and
-DELETE on the table (migration 0010_audit).
+DELETE on the table (migration 0012_audit).
 
 ``before`` / ``after`` are JSON text (not JSONB), so they read back exactly as hashed.
 """

@@ -5,8 +5,8 @@ every role the application connects with. Lots, DUTs, equipment, test plans and 
 profiles get ``deleted_at`` / ``deleted_by`` / ``deleted_reason``; an import profile's name is
 unique among the station's live profiles only.
 
-Revision ID: 0010_audit
-Revises: 0004
+Revision ID: 0012_audit
+Revises: 0011_dispositions
 Create Date: 2026-12-16 19:10:00
 """
 
@@ -15,8 +15,8 @@ from collections.abc import Sequence
 import sqlalchemy as sa
 from alembic import op
 
-revision: str = "0010_audit"
-down_revision: str | None = "0004"
+revision: str = "0012_audit"
+down_revision: str | None = "0011_dispositions"
 branch_labels: str | Sequence[str] | None = None
 depends_on: str | Sequence[str] | None = None
 
