@@ -51,3 +51,39 @@ def get_lot_report_pdf(session: SessionDep, settings: SettingsDep, lot_id: IdPat
         media_type="application/pdf",
         headers={"Content-Disposition": f'attachment; filename="{name}-report.pdf"'},
     )
+
+
+@router.get(
+    "/lots/{lot_id}/report.zip",
+    operation_id="get_lot_report_bundle",
+    response_class=Response,
+    responses={
+        200: {
+            "content": {"application/zip": {}},
+            "description": "the evidence bundle: PDF, JSON, CSV, raw files, MANIFEST.sha256",
+        }
+    },
+)
+def get_lot_report_bundle(session: SessionDep, settings: SettingsDep, lot_id: IdPath) -> Response:
+    """The lot's evidence bundle (zip): ``report.pdf``, ``report.json``, ``report.csv``,
+    every raw run file as uploaded and ``MANIFEST.sha256``; ``gyroqual verify-report``
+    checks it offline."""
+    import io
+
+    from gyroqual.domain.reports.bundle import build_bundle
+    from gyroqual.domain.reports.pdf import render_pdf
+    from gyroqual.domain.reports.service import lot_report, report_document
+    from gyroqual.domain.runs.service import raw_store
+
+    report = lot_report(session=session, lot_id=lot_id, rule=settings.decision_rule)
+    document = report_document(report)
+    buf = io.BytesIO()
+    build_bundle(
+        buf, document=document, pdf=render_pdf(report, document=document), store=raw_store(settings)
+    )
+    name = _UNSAFE.sub("_", report.lot.lot_code) or f"lot-{lot_id}"
+    return Response(
+        content=buf.getvalue(),
+        media_type="application/zip",
+        headers={"Content-Disposition": f'attachment; filename="{name}-evidence.zip"'},
+    )

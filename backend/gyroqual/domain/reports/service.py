@@ -43,11 +43,13 @@ from gyroqual.domain.analysis.judging import (
     judged_dut,
     lot_summary_service,
 )
+from gyroqual.domain.analysis.service import device_for_run
 from gyroqual.domain.catalogue.items import definitions, get_item
 from gyroqual.domain.dispositions.service import list_dispositions
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.figures.builders import Figure, item_distribution_figure
 from gyroqual.domain.figures.service import figures_for_run, lot_allan_overlay
+from gyroqual.domain.runs.service import profile_from_row
 from gyroqual.domain.statistics import ItemStatistics
 from gyroqual.domain.verdicts import DecisionRule
 from gyroqual.persistence.models import Dut, Run
@@ -200,6 +202,9 @@ class ReportRun:
     equipment_ids: tuple[int, ...]
     flags: tuple[str, ...]
     used_for_verdict: bool
+    analysis_input: Mapping[str, Any] | None = None
+    """What the analysis of the raw file takes (``kind``, ``conditions``, ``device``,
+    ``profile``): ``gyroqual verify-report`` recomputes the run's results from it offline."""
 
 
 @dataclass(frozen=True)
@@ -221,6 +226,8 @@ class ReportResult:
     """The Earth-rate component subtracted (IEC 62047-20 5.3.3.1 (24)), when the result
     used one; ``earth_rate_standard_formula`` is what the printed (24) gives."""
     earth_rate_standard_formula: str | None = None
+    run_id: int | None = None
+    """The run whose analysis gave this result (None for a DUT-level result)."""
 
 
 @dataclass(frozen=True)
@@ -430,6 +437,7 @@ def _dut_report(session: Session, rec: _DutRecords, rule: DecisionRule) -> Repor
             run_ids=_run_ids_of(r.run_id, r.inputs),
             earth_rate_formula=(r.inputs or {}).get("earth_rate_formula"),
             earth_rate_standard_formula=(r.inputs or {}).get("earth_rate_standard_formula"),
+            run_id=r.run_id,
         )
         for r in sorted(rows, key=lambda r: (_item_key(r.item), r.key, r.qualifier, r.id))
     )
@@ -466,6 +474,38 @@ def _dut_report(session: Session, rec: _DutRecords, rule: DecisionRule) -> Repor
 
 def _item_key(code: str) -> tuple[int, ...]:
     return tuple(int(p) for p in code.split(".") if p.isdigit())
+
+
+def analysis_input(session: Session, *, run: Run, dut: Dut) -> dict[str, Any] | None:
+    """The inputs of :func:`gyroqual.analysis.procedures.analyze_run` for ``run`` beside its
+    raw file: kind, conditions (Tables 5 to 8), the device facts (the conversion scale
+    factor its current results record, else today's) and the import profile named in its
+    meta. None when the DUT's model is gone."""
+    model = models_repo.get(session, dut.model_id)
+    if model is None:
+        return None
+    device = asdict(device_for_run(session, run=run, dut=dut, model=model))
+    for r in results_repo.current_for_run(session, run_id=run.id):
+        used = (r.inputs or {}).get("conversion_scale_factor")
+        if used is not None:
+            device["scale_factor"] = used
+            device["scale_factor_source"] = (r.inputs or {}).get("conversion_scale_factor_source")
+            break
+    profile = None
+    name = (run.meta or {}).get("profile")
+    if name:
+        row = (
+            runs_repo.get_profile(session, station_id=run.station_id, name=name)
+            if run.station_id is not None
+            else next(iter(runs_repo.profiles_named(session, name)), None)
+        )
+        profile = asdict(profile_from_row(row)) if row is not None else None
+    return {
+        "kind": run.kind,
+        "conditions": dict(run.conditions or {}),
+        "device": device,
+        "profile": profile,
+    }
 
 
 def _runs_and_equipment(
@@ -513,6 +553,7 @@ def _runs_and_equipment(
                     equipment_ids=tuple(link.equipment_id for link in links),
                     flags=flags,
                     used_for_verdict=run.id in rec.chosen,
+                    analysis_input=analysis_input(session, run=run, dut=rec.dut),
                 )
             )
     equipment = []
