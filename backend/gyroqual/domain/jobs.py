@@ -71,6 +71,7 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 TASK_NAME = "gyroqual.analyze_run"
+REPORT_TASK_NAME = "gyroqual.generate_report"
 REQUEUE_TASK_NAME = "gyroqual.requeue_runs"
 ANALYSIS_QUEUE = "analysis"
 #: statuses from which an accepted run may be (re-)queued
@@ -378,6 +379,35 @@ def make_dispatcher(settings: Settings) -> Enqueue:
     def deployment(run_id: int) -> None:
         if mark_queued(factory, run_id):
             client.send_task(TASK_NAME, args=[run_id], queue=ANALYSIS_QUEUE)
+
+    return deployment
+
+
+def make_report_dispatcher(settings: Settings) -> Enqueue:
+    """The callable that queues the generation of stored report ``report_id`` (issue 6):
+    the Celery task ``gyroqual.generate_report`` in deployment, else the embedded background
+    thread the analyses run on (one writer at a time)."""
+    from gyroqual.domain.reports.stored import generate_report
+
+    factory = session_factory_for(settings.database_url)
+    if settings.tasks_in_process:
+
+        def embedded(report_id: int) -> None:
+            fut = _embedded_executor().submit(
+                generate_report, report_id, settings=settings, factory=factory
+            )
+            pending.append(fut)
+            fut.add_done_callback(lambda f: pending.remove(f) if f in pending else None)
+
+        return embedded
+
+    from celery import Celery
+
+    client = Celery("gyroqual-client", broker=settings.broker_url)
+    client.conf.update(task_serializer="json", accept_content=["json"])
+
+    def deployment(report_id: int) -> None:
+        client.send_task(REPORT_TASK_NAME, args=[report_id], queue=ANALYSIS_QUEUE)
 
     return deployment
 

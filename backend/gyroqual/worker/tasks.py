@@ -84,3 +84,23 @@ def requeue_runs(self: Task[Any, Any]) -> list[int]:
         enqueue=jobs.make_dispatcher(settings),
         ages_s=jobs.stale_ages(settings),
     )
+
+
+@shared_task(
+    bind=True,
+    name=jobs.REPORT_TASK_NAME,
+    autoretry_for=(OperationalError, DBAPIError),
+    retry_backoff=2,
+    retry_backoff_max=120,
+    max_retries=MAX_RETRIES,
+    acks_late=True,
+)
+def generate_report(self: Task[Any, Any], report_id: int) -> str:
+    """Generate and store report ``report_id``; its final status (see
+    :func:`gyroqual.domain.reports.stored.generate_report`)."""
+    from gyroqual.domain.reports.stored import generate_report as generate
+
+    settings = settings_of(self.app)
+    return generate(
+        report_id, settings=settings, factory=jobs.session_factory_for(settings.database_url)
+    )

@@ -829,6 +829,108 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/lots/{lot_id}/reports": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Create Lot Report
+         * @description Queue the generation of the lot's report (202): poll ``GET /reports/{id}`` until it
+         *     is ``ready``, then download the stored PDF, JSON and evidence bundle (the same bytes
+         *     every time).
+         */
+        post: operations["create_lot_report"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/reports/{report_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Stored Report
+         * @description A stored report's status, hashes and download URLs.
+         */
+        get: operations["get_stored_report"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/reports/{report_id}/report.pdf": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Stored Report Pdf
+         * @description The stored report's PDF (409 until it is ready).
+         */
+        get: operations["get_stored_report_pdf"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/reports/{report_id}/report.json": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Stored Report Json
+         * @description The stored report's JSON document (409 until it is ready).
+         */
+        get: operations["get_stored_report_json"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/reports/{report_id}/bundle.zip": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Stored Report Bundle
+         * @description The stored report's evidence bundle (409 until it is ready).
+         */
+        get: operations["get_stored_report_bundle"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/runs/{run_id}/results": {
         parameters: {
             query?: never;
@@ -2942,6 +3044,57 @@ export interface components {
             location: string;
             /** Notes */
             notes: string;
+        };
+        /**
+         * StoredReportOut
+         * @description A stored report (issue 6): ``queued``, ``generating``, ``ready`` or ``failed``; when
+         *     ready, the SHA-256 of the report and of each stored file, and their download URLs.
+         */
+        StoredReportOut: {
+            /** Id */
+            id: number;
+            /** Lot Id */
+            lot_id: number;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "queued" | "generating" | "ready" | "failed";
+            /**
+             * Decision Rule
+             * @enum {string}
+             */
+            decision_rule: "simple" | "guarded";
+            /** Requested By */
+            requested_by: string;
+            /**
+             * Requested At
+             * Format: date-time
+             */
+            requested_at: string;
+            /** Generated At */
+            generated_at: string | null;
+            /** Report Sha256 */
+            report_sha256: string | null;
+            /** Pdf Sha256 */
+            pdf_sha256: string | null;
+            /** Json Sha256 */
+            json_sha256: string | null;
+            /** Bundle Sha256 */
+            bundle_sha256: string | null;
+            /** Error Message */
+            error_message: string | null;
+            /**
+             * Url
+             * @default
+             */
+            url: string;
+            /** Pdf Url */
+            pdf_url?: string | null;
+            /** Json Url */
+            json_url?: string | null;
+            /** Bundle Url */
+            bundle_url?: string | null;
         };
         /** TokenCreate */
         TokenCreate: {
@@ -5086,6 +5239,161 @@ export interface operations {
         requestBody?: never;
         responses: {
             /** @description the evidence bundle: PDF, JSON, CSV, raw files, MANIFEST.sha256 */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/zip": unknown;
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    create_lot_report: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                lot_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            202: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StoredReportOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_stored_report: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                report_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StoredReportOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_stored_report_pdf: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                report_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description the stored PDF */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/pdf": unknown;
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_stored_report_json: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                report_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description the stored JSON */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": unknown;
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_stored_report_bundle: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                report_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description the stored bundle */
             200: {
                 headers: {
                     [name: string]: unknown;

@@ -34,6 +34,7 @@ from gyroqual.persistence.models import (
     RunEquipment,
     Station,
     StationToken,
+    StoredReport,
     TestPlan,
     User,
     VerdictRow,
@@ -99,6 +100,7 @@ audited(User, redact=("password_hash",), ignore=("last_login_at",))
 audited(StationToken, redact=("secret_sha256",), ignore=("last_used_at",))
 audited(Disposition)
 audited(DispositionSignature)
+audited(StoredReport)
 # Not audited: run_channels (the parsed samples of a run; the raw file's SHA-256 is on the
 # run's entry), login sessions and throttles (not qualification records) and audit_entries.
 

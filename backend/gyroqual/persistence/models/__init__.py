@@ -26,6 +26,7 @@ from gyroqual.persistence.models.run_equipment import RunEquipment
 from gyroqual.persistence.models.run_import_profile import ImportProfileRow
 from gyroqual.persistence.models.station import Station
 from gyroqual.persistence.models.station_token import TOKEN_SCOPES, StationToken
+from gyroqual.persistence.models.stored_report import REPORT_STATUSES, StoredReport
 from gyroqual.persistence.models.test_plan import TestPlan
 from gyroqual.persistence.models.user import ROLES, User
 from gyroqual.persistence.models.verdict import DECISION_RULES, VERDICT_VALUES, VerdictRow
@@ -40,6 +41,7 @@ __all__ = [
     "IEC_CATEGORIES",
     "INPUT_AXES",
     "OUTPUT_KINDS",
+    "REPORT_STATUSES",
     "RESULT_STATUSES",
     "ROLES",
     "RUN_FORMATS",
@@ -69,6 +71,7 @@ __all__ = [
     "SoftDeletable",
     "Station",
     "StationToken",
+    "StoredReport",
     "TestPlan",
     "User",
     "VerdictRow",

@@ -1,0 +1,176 @@
+"""Stored qualification reports made by a worker task (issue 6 "Qualification report").
+
+:func:`request_report` adds a ``queued`` :class:`StoredReport` of a lot and queues its
+generation once the request's transaction commits. :func:`generate_report` (the body of the
+Celery task ``gyroqual.generate_report``, or of the embedded background thread) renders the
+report once (:func:`~gyroqual.domain.reports.service.lot_report`, the PDF, the JSON and the
+evidence bundle of :mod:`~gyroqual.domain.reports.bundle`), writes the three files under
+``<data dir>/reports/<id>/`` and their SHA-256 on the row, then marks it ``ready``.
+:func:`stored_file` returns those bytes, checked against the stored SHA-256, so the same
+request later returns the same file. Generation is idempotent: a ``ready`` report is left
+as it is (at-least-once delivery is safe).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import logging
+from collections.abc import Callable
+from datetime import UTC, datetime
+from functools import partial
+from pathlib import Path
+from typing import Literal
+
+from sqlalchemy.orm import Session, sessionmaker
+
+from gyroqual.domain.actor import actor_of
+from gyroqual.domain.errors import Conflict, NotFound
+from gyroqual.domain.verdicts import DecisionRule
+from gyroqual.persistence.db import unit_of_work
+from gyroqual.persistence.models import StoredReport
+from gyroqual.persistence.repositories import lots as lots_repo
+from gyroqual.settings import Settings
+
+log = logging.getLogger(__name__)
+
+StoredFile = Literal["report.pdf", "report.json", "bundle.zip"]
+FILES: dict[StoredFile, tuple[str, str]] = {
+    "report.pdf": ("pdf_sha256", "application/pdf"),
+    "report.json": ("json_sha256", "application/json"),
+    "bundle.zip": ("bundle_sha256", "application/zip"),
+}
+
+
+def report_dir(settings: Settings, report_id: int) -> Path:
+    """Where report ``report_id``'s files are stored."""
+    return Path(settings.data_dir) / "reports" / str(report_id)
+
+
+def request_report(
+    *,
+    session: Session,
+    lot_id: int,
+    rule: DecisionRule,
+    enqueue: Callable[[int], None],
+    now: datetime | None = None,
+) -> StoredReport:
+    """A new ``queued`` report of lot ``lot_id``, generated after ``session`` commits.
+
+    Raises
+    ------
+    NotFound
+        No such lot.
+    """
+    if lots_repo.get(session, lot_id) is None:
+        raise NotFound(f"lot {lot_id} not found", field="lot_id")
+    row = StoredReport(
+        lot_id=lot_id,
+        status="queued",
+        decision_rule=rule,
+        requested_by=actor_of(session).name or "system",
+        requested_at=now or datetime.now(UTC),
+    )
+    session.add(row)
+    session.flush()
+    session.info.setdefault("after_commit", []).append(partial(enqueue, row.id))
+    return row
+
+
+def get_report(*, session: Session, report_id: int) -> StoredReport:
+    """Report ``report_id``.
+
+    Raises
+    ------
+    NotFound
+        No such report.
+    """
+    row = session.get(StoredReport, report_id)
+    if row is None:
+        raise NotFound(f"report {report_id} not found", field="report_id")
+    return row
+
+
+def _render(session: Session, settings: Settings, row: StoredReport) -> dict[str, bytes]:
+    from gyroqual.domain.reports.bundle import build_bundle
+    from gyroqual.domain.reports.pdf import render_pdf
+    from gyroqual.domain.reports.service import lot_report, report_document
+    from gyroqual.domain.runs.service import raw_store
+
+    report = lot_report(
+        session=session,
+        lot_id=row.lot_id,
+        rule=row.decision_rule,  # type: ignore[arg-type]
+        generated_by=row.requested_by,
+    )
+    document = report_document(report)
+    pdf = render_pdf(report, document=document)
+    buf = io.BytesIO()
+    build_bundle(buf, document=document, pdf=pdf, store=raw_store(settings))
+    return {
+        "report.pdf": pdf,
+        "report.json": json.dumps(document, indent=1).encode("utf-8"),
+        "bundle.zip": buf.getvalue(),
+        "sha256": document["sha256"].encode(),
+    }
+
+
+def generate_report(report_id: int, *, settings: Settings, factory: sessionmaker[Session]) -> str:
+    """Generate and store report ``report_id`` (see module doc); its final status
+    (``ready``, ``failed``, ``missing``)."""
+    with unit_of_work(factory) as session:
+        row = session.get(StoredReport, report_id)
+        if row is None:
+            return "missing"
+        if row.status == "ready":
+            return "ready"
+        row.status = "generating"
+    try:
+        with unit_of_work(factory) as session:
+            row = get_report(session=session, report_id=report_id)
+            files = _render(session, settings, row)
+            where = report_dir(settings, report_id)
+            where.mkdir(parents=True, exist_ok=True)
+            for name, (column, _) in FILES.items():
+                tmp = where / f".{name}.tmp"
+                tmp.write_bytes(files[name])
+                tmp.replace(where / name)
+                setattr(row, column, hashlib.sha256(files[name]).hexdigest())
+            row.report_sha256 = files["sha256"].decode()
+            row.generated_at = datetime.now(UTC)
+            row.status = "ready"
+            row.error_message = None
+        return "ready"
+    except Exception as exc:  # any failure ends the report failed, with its message
+        log.exception("generate_report %s failed", report_id)
+        with unit_of_work(factory) as session:
+            row = get_report(session=session, report_id=report_id)
+            row.status = "failed"
+            row.error_message = f"{type(exc).__name__}: {exc}"
+        return "failed"
+
+
+def stored_file(
+    *, session: Session, settings: Settings, report_id: int, name: StoredFile
+) -> tuple[bytes, str]:
+    """The stored bytes of one file of report ``report_id`` and its media type.
+
+    Raises
+    ------
+    NotFound
+        No such report.
+    Conflict
+        The report is not ready, or its stored file no longer has the stored SHA-256.
+    """
+    row = get_report(session=session, report_id=report_id)
+    if row.status != "ready":
+        raise Conflict(f"report {report_id} is {row.status}, not ready", field="report_id")
+    column, media_type = FILES[name]
+    data = (report_dir(settings, report_id) / name).read_bytes()
+    if hashlib.sha256(data).hexdigest() != getattr(row, column):
+        raise Conflict(
+            f"report {report_id}: the stored {name} no longer has its recorded SHA-256",
+            field="report_id",
+        )
+    return data, media_type
