@@ -20,9 +20,18 @@ export default function (h) {
     assert(cells[8].startsWith(`${Number(lot.yield_pct.first_pass.toPrecision(3))} %`), `first-pass: ${cells[8]}`);
     // sortable by the counts: descending fail puts the STIM300 lot (2 fails) first
     const lotCodes = () => table.locator("tbody th").allInnerTexts();
+    // The URL changes before the table re-renders: wait for the header's aria-sort, then read.
     await page.getByRole("button", { name: /^Fail/ }).click();
     await page.waitForURL(/sort=fail&dir=asc/);
-    assert((await lotCodes()).at(-1) === stimLot.lot_code, "fewest failures first: the STIM300 lot last");
+    await page.locator('th[aria-sort="ascending"]', { hasText: "Fail" }).waitFor();
+    await page
+      .waitForFunction(
+        (code) => [...document.querySelectorAll('table[aria-label="Lots"] tbody th')].at(-1)?.textContent === code,
+        stimLot.lot_code,
+        { timeout: 5_000 },
+      )
+      .catch(() => {}); // the assertion below says what was seen
+    assert((await lotCodes()).at(-1) === stimLot.lot_code, `fewest failures first, the STIM300 lot last: ${await lotCodes()}`);
     await page.getByRole("button", { name: /^Fail/ }).click();
     await page.waitForURL((u) => u.search.includes("sort=fail") && !u.search.includes("dir=asc"));
     await page.locator('th[aria-sort="descending"]', { hasText: "Fail" }).waitFor();
