@@ -97,6 +97,7 @@ def test_verify_names_a_changed_value(bundle: Path, tmp_path: Path) -> None:
     dut = next(d for d in doc["duts"] if d["serial_number"] == "N2612-04")
     res = next(r for r in dut["results"] if r["key"] == "linearity_error_max")
     res["value"] = res["value"] * 0.5
+    doc["software"]["result_algorithm_versions"] = ["0.9"]
     bad = tmp_path / "bad-json.zip"
     _rewrite(bundle, bad, {"report.json": json.dumps(doc).encode()})
     check = verify_bundle(bad)
@@ -104,6 +105,7 @@ def test_verify_names_a_changed_value(bundle: Path, tmp_path: Path) -> None:
     assert "report.json: SHA-256" in text  # the manifest
     assert "report.json: its content hashes to" in text  # the report's own hash
     assert f"N2612-04 run {res['run_id']} linearity_error_max value" in text
+    assert any("version(s) 0.9" in n and "installed one is" in n for n in check.notes)
 
 
 def test_bundle_route(client: Any, stim_lot: int, tmp_path: Path) -> None:  # noqa: F811

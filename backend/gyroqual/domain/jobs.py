@@ -49,7 +49,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from datetime import UTC, datetime, timedelta
 from functools import lru_cache, partial
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from sqlalchemy.exc import DBAPIError
 from sqlalchemy.orm import Session, sessionmaker
@@ -355,26 +355,33 @@ def _embedded_executor() -> ThreadPoolExecutor:
     return _executor[0]
 
 
+def _submit_embedded(fn: Callable[..., str], *args: object, **kwargs: object) -> None:
+    """Run ``fn`` on the embedded background thread, tracked in :data:`pending`."""
+    fut = _embedded_executor().submit(fn, *args, **kwargs)
+    pending.append(fut)
+    fut.add_done_callback(lambda f: pending.remove(f) if f in pending else None)
+
+
+def _celery_client(settings: Settings) -> Any:
+    from celery import Celery
+
+    client = Celery("gyroqual-client", broker=settings.broker_url)
+    client.conf.update(task_serializer="json", accept_content=["json"])
+    return client
+
+
 def make_dispatcher(settings: Settings) -> Enqueue:
     """The callable that queues run ``run_id`` for analysis under ``settings``."""
     factory = session_factory_for(settings.database_url)
     if settings.tasks_in_process:
 
         def embedded(run_id: int) -> None:
-            if not mark_queued(factory, run_id):
-                return
-            fut = _embedded_executor().submit(
-                run_analysis_retrying, run_id, settings=settings, factory=factory
-            )
-            pending.append(fut)
-            fut.add_done_callback(lambda f: pending.remove(f) if f in pending else None)
+            if mark_queued(factory, run_id):
+                _submit_embedded(run_analysis_retrying, run_id, settings=settings, factory=factory)
 
         return embedded
 
-    from celery import Celery
-
-    client = Celery("gyroqual-client", broker=settings.broker_url)
-    client.conf.update(task_serializer="json", accept_content=["json"])
+    client = _celery_client(settings)
 
     def deployment(run_id: int) -> None:
         if mark_queued(factory, run_id):
@@ -393,18 +400,11 @@ def make_report_dispatcher(settings: Settings) -> Enqueue:
     if settings.tasks_in_process:
 
         def embedded(report_id: int) -> None:
-            fut = _embedded_executor().submit(
-                generate_report, report_id, settings=settings, factory=factory
-            )
-            pending.append(fut)
-            fut.add_done_callback(lambda f: pending.remove(f) if f in pending else None)
+            _submit_embedded(generate_report, report_id, settings=settings, factory=factory)
 
         return embedded
 
-    from celery import Celery
-
-    client = Celery("gyroqual-client", broker=settings.broker_url)
-    client.conf.update(task_serializer="json", accept_content=["json"])
+    client = _celery_client(settings)
 
     def deployment(report_id: int) -> None:
         client.send_task(REPORT_TASK_NAME, args=[report_id], queue=ANALYSIS_QUEUE)

@@ -91,11 +91,15 @@ def report_csv(document: Mapping[str, Any]) -> bytes:
     return buf.getvalue().encode("utf-8")
 
 
-def _member(zf: zipfile.ZipFile, name: str, data: bytes) -> None:
+def _info(name: str) -> zipfile.ZipInfo:
     info = zipfile.ZipInfo(name, date_time=_ZIP_DATE)
     info.compress_type = zipfile.ZIP_DEFLATED
     info.external_attr = 0o644 << 16
-    zf.writestr(info, data)
+    return info
+
+
+def _member(zf: zipfile.ZipFile, name: str, data: bytes) -> None:
+    zf.writestr(_info(name), data)
 
 
 def build_bundle(
@@ -124,11 +128,8 @@ def build_bundle(
             sums.append((hashlib.sha256(data).hexdigest(), name))
         for run in document["runs"]:
             name = raw_member(run)
-            info = zipfile.ZipInfo(name, date_time=_ZIP_DATE)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = 0o644 << 16
             h = hashlib.sha256()
-            with open(store.get(run["sha256"]), "rb") as src, zf.open(info, "w") as dst:
+            with open(store.get(run["sha256"]), "rb") as src, zf.open(_info(name), "w") as dst:
                 while chunk := src.read(1 << 20):
                     h.update(chunk)
                     dst.write(chunk)
@@ -166,6 +167,14 @@ def _finite(x: float | None) -> float | None:
     return None if x is None or not math.isfinite(x) else float(x)
 
 
+def _member_sha256(zf: zipfile.ZipFile, name: str) -> str:
+    h = hashlib.sha256()
+    with zf.open(name) as fh:
+        while chunk := fh.read(1 << 20):
+            h.update(chunk)
+    return h.hexdigest()
+
+
 def _manifest(zf: zipfile.ZipFile, v: Verification) -> None:
     names = set(zf.namelist())
     if MANIFEST not in names:
@@ -178,13 +187,10 @@ def _manifest(zf: zipfile.ZipFile, v: Verification) -> None:
         if name not in names:
             v.problems.append(f"{name}: listed in {MANIFEST}, not in the bundle")
             continue
-        h = hashlib.sha256()
-        with zf.open(name) as fh:
-            while chunk := fh.read(1 << 20):
-                h.update(chunk)
+        got = _member_sha256(zf, name)
         v.n_files += 1
-        if h.hexdigest() != digest:
-            v.problems.append(f"{name}: SHA-256 {h.hexdigest()} differs from {MANIFEST} {digest}")
+        if got != digest:
+            v.problems.append(f"{name}: SHA-256 {got} differs from {MANIFEST} {digest}")
     for name in sorted(names - listed - {MANIFEST}):
         v.problems.append(f"{name}: in the bundle, not in {MANIFEST}")
 
@@ -245,13 +251,10 @@ def verify_bundle(path: Path) -> Verification:
             if member not in names:
                 v.problems.append(f"run {run['run_id']}: raw file {member} is not in the bundle")
                 continue
-            h = hashlib.sha256()
-            with zf.open(member) as fh:
-                while chunk := fh.read(1 << 20):
-                    h.update(chunk)
-            if h.hexdigest() != run["sha256"]:
+            digest = _member_sha256(zf, member)
+            if digest != run["sha256"]:
                 v.problems.append(
-                    f"run {run['run_id']}: raw file {member} has SHA-256 {h.hexdigest()}, "
+                    f"run {run['run_id']}: raw file {member} has SHA-256 {digest}, "
                     f"the report states {run['sha256']}"
                 )
         versions = set(doc.get("software", {}).get("result_algorithm_versions") or [])
