@@ -65,6 +65,18 @@ def test_bundle_members_and_verify(bundle: Path, settings: Settings, capsys: Any
     lin = next(r for r in rows if r["dut"] == "N2612-04" and r["item"] == "4.4.6")
     assert lin["verdict"] == "fail" and lin["clause"].startswith("5.1.3.6")
     assert lin["algorithm_version"] and lin["unit"] and lin["upper_limit"]
+    # each row's uncertainty is its judged result's (in the result's unit), where it has one
+    results = {str(r["result_id"]): r for d in doc["duts"] for r in d["results"]}
+    with_u = [
+        row
+        for row in rows
+        if row["result_id"] and results[row["result_id"]]["uncertainty"] is not None
+    ]
+    assert with_u and all(
+        float(row["uncertainty"]) == results[row["result_id"]]["uncertainty"]
+        and row["uncertainty_unit"] == results[row["result_id"]]["unit"]
+        for row in with_u
+    )
     assert len({r["dut"] for r in rows}) == 12
     check = verify_bundle(bundle)
     assert check.holds, check.problems

@@ -45,6 +45,8 @@ CSV_COLUMNS = (
     "clause",
     "value",
     "unit",
+    "uncertainty",
+    "uncertainty_unit",
     "expanded_uncertainty",
     "lower_limit",
     "upper_limit",
@@ -62,7 +64,9 @@ def raw_member(run: Mapping[str, Any]) -> str:
 
 
 def report_csv(document: Mapping[str, Any]) -> bytes:
-    """One row per DUT x judged item of the report JSON (see :data:`CSV_COLUMNS`)."""
+    """One row per DUT x judged item of the report JSON (see :data:`CSV_COLUMNS`): the judged
+    value in the limit's unit, the result's standard uncertainty in the result's unit, the
+    expanded uncertainty the decision rule used (guarded acceptance), the limits, the verdict."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
@@ -79,6 +83,8 @@ def report_csv(document: Mapping[str, Any]) -> bytes:
                     r.get("clause", ""),
                     "" if v["value"] is None else repr(v["value"]),
                     v["unit"] or "",
+                    "" if r.get("uncertainty") is None else repr(r["uncertainty"]),
+                    r.get("unit", "") if r.get("uncertainty") is not None else "",
                     "" if v["expanded_uncertainty"] is None else repr(v["expanded_uncertainty"]),
                     "" if v["lower"] is None else repr(v["lower"]),
                     "" if v["upper"] is None else repr(v["upper"]),
