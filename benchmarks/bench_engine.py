@@ -74,7 +74,6 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from datetime import date
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -207,7 +206,7 @@ def free_redis_db() -> Iterator[str]:
 def seed_lot(url: str, c3: ModuleType, dut_count: int) -> list[str]:
     """A category 3 V-output model with the engine test's limits, a lot, its DUTs."""
     from gyroqual.persistence.db import make_engine, make_session_factory
-    from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Lot
+    from gyroqual.persistence.models import Dut, GyroModel, Lot
 
     engine = make_engine(url)
     serials = [f"BENCH-{i:03d}" for i in range(1, dut_count + 1)]
@@ -222,19 +221,7 @@ def seed_lot(url: str, c3: ModuleType, dut_count: int) -> list[str]:
         s.flush()
         for serial in serials:
             s.add(Dut(model_id=model.id, lot_id=lot.id, serial_number=serial))
-        for code, (lo, typ, hi, unit, definition) in c3.LIMITS.items():
-            s.add(
-                DatasheetLimit(
-                    model_id=model.id,
-                    item_code=code,
-                    min=lo,
-                    typ=typ,
-                    max=hi,
-                    unit=unit,
-                    definition=definition,
-                    effective_from=date(2025, 1, 1),
-                )
-            )
+        s.add_all(c3.limit_rows(model.id))
         s.commit()
     engine.dispose()
     return serials

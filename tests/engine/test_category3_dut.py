@@ -63,6 +63,24 @@ LIMITS: dict[str, tuple[float | None, float | None, float | None, str, str | Non
 }
 
 
+def limit_rows(model_id: int) -> list[DatasheetLimit]:
+    """The datasheet rows of :data:`LIMITS` for ``model_id`` (the worker test and the engine
+    bench seed the same part)."""
+    return [
+        DatasheetLimit(
+            model_id=model_id,
+            item_code=code,
+            min=lo,
+            typ=typ,
+            max=hi,
+            unit=unit,
+            definition=definition,
+            effective_from=date(2025, 1, 1),
+        )
+        for code, (lo, typ, hi, unit, definition) in LIMITS.items()
+    ]
+
+
 def _sweep(temp: float | None = None, volts: float | None = None, seed: int = 1) -> Any:
     p = GyroParams()
     if temp is not None:
@@ -111,19 +129,7 @@ def test_category3_dut_every_mandatory_item(
     session.flush()
     dut = Dut(model_id=model.id, serial_number=SERIAL)
     session.add(dut)
-    for code, (lo, typ, hi, unit, definition) in LIMITS.items():
-        session.add(
-            DatasheetLimit(
-                model_id=model.id,
-                item_code=code,
-                min=lo,
-                typ=typ,
-                max=hi,
-                unit=unit,
-                definition=definition,
-                effective_from=date(2025, 1, 1),
-            )
-        )
+    session.add_all(limit_rows(model.id))
     session.flush()
     run_ids = []
     for i, sim in enumerate(_runs()):

@@ -12,7 +12,6 @@ import importlib.util
 import json
 import uuid
 from collections.abc import Callable
-from datetime import date
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -22,7 +21,7 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain.catalogue.items import mandatory_items
-from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Run
+from gyroqual.persistence.models import Dut, GyroModel, Run
 
 API = "/api/v1"
 C3 = Path(__file__).resolve().parents[1] / "engine" / "test_category3_dut.py"
@@ -55,19 +54,7 @@ def test_category3_dut_through_the_api_and_a_worker(
         s.flush()
         dut = Dut(model_id=model.id, serial_number=serial)
         s.add(dut)
-        for code, (lo, typ, hi, unit, definition) in c3.LIMITS.items():
-            s.add(
-                DatasheetLimit(
-                    model_id=model.id,
-                    item_code=code,
-                    min=lo,
-                    typ=typ,
-                    max=hi,
-                    unit=unit,
-                    definition=definition,
-                    effective_from=date(2025, 1, 1),
-                )
-            )
+        s.add_all(c3.limit_rows(model.id))
         s.commit()
         dut_id = dut.id
     workers.start()
