@@ -23,8 +23,9 @@ from gyroqual.domain.analysis.schemas import (
     MatrixCellOut,
 )
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.domain.pagination import Page
-from gyroqual.persistence.models import Dut, GyroModel, Lot, ResultRow
+from gyroqual.persistence.models import Dut, GyroModel, ResultRow
 
 router = APIRouter(tags=["analysis"], dependencies=[router_access(write=())])
 
@@ -110,8 +111,7 @@ def get_lot_summary(
 ) -> LotSummaryResponse:
     """Counts of pass, fail and incomplete, first-pass and final yield (golden units
     excluded), and per item n, mean, standard deviation, min, max, Cpk and the worst DUT."""
-    if session.get(Lot, lot_id) is None:
-        raise NotFound(f"lot {lot_id} not found", field="lot_id")
+    existing_lot(session, lot_id)
     summary = lot_summary_service(session=session, lot_id=lot_id, rule=settings.decision_rule)
     out = LotSummaryOut.model_validate(summary)
     return LotSummaryResponse(

@@ -17,7 +17,8 @@ from gyroqual.api.deps import SessionDep
 from gyroqual.api.paging import IdPath
 from gyroqual.domain.analysis.judging import chosen_runs
 from gyroqual.domain.errors import NotFound
-from gyroqual.persistence.models import Dut, Lot
+from gyroqual.domain.lots.lookup import existing_lot
+from gyroqual.persistence.models import Dut
 from gyroqual.persistence.repositories import runs as runs_repo
 
 router = APIRouter(tags=["figures"], dependencies=[router_access(write=())])
@@ -73,8 +74,7 @@ def get_dut_figures(session: SessionDep, dut_id: IdPath) -> list[RunFiguresOut]:
 @router.get("/lots/{lot_id}/figures/allan", operation_id="get_lot_allan_figure")
 def get_lot_allan_figure(session: SessionDep, lot_id: IdPath) -> Figure:
     """The lot overlay of Allan deviation curves with the model's limit lines."""
-    if session.get(Lot, lot_id) is None:
-        raise NotFound(f"lot {lot_id} not found", field="lot_id")
+    existing_lot(session, lot_id)
     fig = _figures().lot_allan_overlay(session=session, lot_id=lot_id)
     if fig is None:
         raise NotFound(f"lot {lot_id}: no DUT has an analysed static run", field="lot_id")

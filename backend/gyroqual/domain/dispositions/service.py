@@ -30,10 +30,10 @@ from sqlalchemy.orm import Session
 
 from gyroqual.domain.auth.passwords import verify_password
 from gyroqual.domain.errors import Conflict, Forbidden, InvalidInput, NotFound
+from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.persistence.models import Disposition, DispositionSignature, Dut, User
 from gyroqual.persistence.repositories import dispositions as dispositions_repo
 from gyroqual.persistence.repositories import duts as duts_repo
-from gyroqual.persistence.repositories import lots as lots_repo
 from gyroqual.persistence.repositories import results as results_repo
 from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.persistence.repositories import verdicts as verdicts_repo
@@ -172,8 +172,7 @@ def create_disposition(
     Forbidden
         A wrong password, or the signer is an author of the covered results (four eyes).
     """
-    if lots_repo.get(session, lot_id) is None:
-        raise NotFound(f"lot {lot_id} not found", field="lot_id")
+    existing_lot(session, lot_id)
     if not reason.strip():
         raise InvalidInput("a disposition states its reason", field="reason")
     _check_signer(signer, password, authors)
@@ -246,8 +245,7 @@ def list_dispositions(*, session: Session, lot_id: int) -> list[DispositionView]
     NotFound
         No such lot.
     """
-    if lots_repo.get(session, lot_id) is None:
-        raise NotFound(f"lot {lot_id} not found", field="lot_id")
+    existing_lot(session, lot_id)
     return [_view(session, d) for d in dispositions_repo.for_lot(session, lot_id)]
 
 

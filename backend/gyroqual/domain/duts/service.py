@@ -9,6 +9,7 @@ from sqlalchemy.orm import Session
 from gyroqual.domain.deletion import DeleteIn, soft_delete
 from gyroqual.domain.duts.schemas import DutCreate, DutFields, DutUpdate
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
+from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.domain.models.service import get_model
 from gyroqual.persistence.models import Dut
 from gyroqual.persistence.repositories import duts as duts_repo
@@ -120,8 +121,7 @@ def list_lot_duts(
     *, session: Session, lot_id: int, limit: int = 50, offset: int = 0
 ) -> tuple[Sequence[Dut], int]:
     """A page of the lot's DUTs by serial number; NotFound for an unknown lot."""
-    if lots_repo.get(session, lot_id) is None:
-        raise NotFound(f"lot {lot_id} not found", field="lot_id")
+    existing_lot(session, lot_id)
     return duts_repo.list_all(session, lot_id=lot_id, limit=limit, offset=offset)
 
 

@@ -10,6 +10,7 @@ from sqlalchemy.orm import Session
 from gyroqual.domain.analysis.disposition import LotCounts, lot_counts_service
 from gyroqual.domain.deletion import DeleteIn, soft_delete
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
+from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.domain.lots.schemas import LotCreate
 from gyroqual.domain.models.service import get_model
 from gyroqual.domain.verdicts import DecisionRule
@@ -102,7 +103,5 @@ def lot_counts(
 
 def delete_lot(*, session: Session, lot_id: int, data: DeleteIn | None) -> None:
     """Soft-delete a lot with a reason; its DUTs, runs and results stay as they are."""
-    lot = lots_repo.get(session, lot_id)
-    if lot is None:
-        raise NotFound(f"lot {lot_id} not found", field="lot_id")
+    lot = existing_lot(session, lot_id)
     soft_delete(session=session, row=lot, what=f"lot {lot.lot_code!r}", data=data)

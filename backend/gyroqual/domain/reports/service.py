@@ -49,6 +49,7 @@ from gyroqual.domain.dispositions.service import list_dispositions
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.figures.builders import Figure, item_distribution_figure
 from gyroqual.domain.figures.service import figures_for_run, lot_allan_overlay
+from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.domain.runs.service import profile_from_row
 from gyroqual.domain.statistics import ItemStatistics
 from gyroqual.domain.verdicts import DecisionRule
@@ -797,9 +798,7 @@ def lot_report(
     NotFound
         No such lot (or its model).
     """
-    lot = lots_repo.get(session, lot_id)
-    if lot is None:
-        raise NotFound(f"lot {lot_id} not found", field="lot_id")
+    lot = existing_lot(session, lot_id)
     model = models_repo.get(session, lot.model_id)
     if model is None:
         raise NotFound(f"lot {lot_id}: model {lot.model_id} not found", field="lot_id")

@@ -27,10 +27,10 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.domain.actor import actor_of
 from gyroqual.domain.errors import Conflict, NotFound
+from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.domain.verdicts import DecisionRule
 from gyroqual.persistence.db import unit_of_work
 from gyroqual.persistence.models import StoredReport
-from gyroqual.persistence.repositories import lots as lots_repo
 from gyroqual.settings import Settings
 
 log = logging.getLogger(__name__)
@@ -63,8 +63,7 @@ def request_report(
     NotFound
         No such lot.
     """
-    if lots_repo.get(session, lot_id) is None:
-        raise NotFound(f"lot {lot_id} not found", field="lot_id")
+    existing_lot(session, lot_id)
     row = StoredReport(
         lot_id=lot_id,
         status="queued",
