@@ -29,24 +29,20 @@ Workers run with one BLAS / OpenMP thread each (``GYROQUAL_WORKER_THREADS``, the
 entry point's default); ``--worker-threads 0`` leaves the libraries' defaults (one thread per
 core in each worker) for comparison.
 
-Measured 2026-12-16 on this 2-core machine shared with other work (load average 12 to 17
-throughout, so wall times move by tens of percent between passes), one uploading station:
+Measured 2026-12-18 on this 2-core machine, quiet (load average below 1 before the run),
+10 DUTs (160 runs, 551 MB), one station, one BLAS thread per worker:
 
-=========  =======  ==========  =========  =========  =====  =======================
-DUTs       threads  1 worker    2 workers  uploads    ratio  task CPU 1 -> 2 workers
-=========  =======  ==========  =========  =========  =====  =======================
-10         library  118.9 s     110.6 s    91.5 s     1.86x  114 -> 207 s
-10         1        183.1 s     132.2 s    110.7 s    1.44x  175 -> 250 s
-50         1        596.0 s     501.4 s    446.4 s    1.68x  579 -> 954 s
-=========  =======  ==========  =========  =========  =====  =======================
+=========  ==========  =========  ==========  =====  =======================
+DUTs       1 worker    2 workers  uploads     ratio  task time 1 -> 2 workers
+=========  ==========  =========  ==========  =====  =======================
+10         31.2 s      25.7 s     17.0/24.3s  1.65x  30.5 -> 49.1 s
+=========  ==========  =========  ==========  =====  =======================
 
-(ratio: 2-worker time over half the 1-worker time, goal 1.3x; uploads: the 2-worker pass's
-upload phase; task CPU: the sum of the task run times.) One thread per worker took the
-10-DUT ratio from 1.86x to 1.44x (the sum of task times grew 1.8x with a second worker with
-the libraries' thread pools, 1.4x without), but the 2-worker time stays a little above the
-upload phase, which runs on the same two cores (API server parsing and storing): with two
-cores and one station the goal is not reachable here; it needs cores for the workers that
-the API server and the rest of the machine do not use.
+(ratio: 2-worker time over half the 1-worker time, goal 1.3x; uploads: the upload phase of
+the 1- and of the 2-worker pass; task time: the sum of the tasks' wall run times.) On two
+cores the 2-worker pass is bound by the CPU of everything together: the analysis, the API
+server parsing and storing the uploads, PostgreSQL; the ratio is about 1 + (the CPU that is
+not analysis) / (the analysis CPU).
 
 Run: ``python -m benchmarks bench_engine`` (env ``BENCH_ENGINE_DUTS``, ``BENCH_ENGINE_WORKERS``
 e.g. ``1,2``, ``BENCH_ENGINE_UPLOADERS``, ``BENCH_ENGINE_WORKER_THREADS``,
@@ -203,8 +199,11 @@ def free_redis_db() -> Iterator[str]:
     raise RuntimeError("no empty Redis database in 8..15")
 
 
-def seed_lot(url: str, c3: ModuleType, dut_count: int) -> list[str]:
-    """A category 3 V-output model with the engine test's limits, a lot, its DUTs."""
+def seed_lot(url: str, c3: ModuleType, dut_count: int) -> tuple[list[str], str]:
+    """A category 3 V-output model with the engine test's limits, a lot, its DUTs, and a
+    station token to upload with (issue 6: stations send ``Authorization: Bearer``)."""
+    from gyroqual.domain.auth.schemas import TokenCreate
+    from gyroqual.domain.auth.service import create_token
     from gyroqual.persistence.db import make_engine, make_session_factory
     from gyroqual.persistence.models import Dut, GyroModel, Lot
 
@@ -222,9 +221,10 @@ def seed_lot(url: str, c3: ModuleType, dut_count: int) -> list[str]:
         for serial in serials:
             s.add(Dut(model_id=model.id, lot_id=lot.id, serial_number=serial))
         s.add_all(c3.limit_rows(model.id))
+        _, token = create_token(session=s, data=TokenCreate(name="bench"), created_by=None)
         s.commit()
     engine.dispose()
-    return serials
+    return serials, token
 
 
 def _free_port() -> int:
@@ -246,6 +246,8 @@ def _env(db_url: str, broker: str, data_dir: Path, worker_threads: str = "1") ->
         GYROQUAL_SECRET_KEY="bench-engine-secret",
         GYROQUAL_ANALYZE_ON_ACCEPT="true",
         GYROQUAL_TASK_TIME_LIMIT_S="1800",
+        # one token uploads the whole lot as fast as it can: above the default 120 a minute
+        GYROQUAL_UPLOAD_RATE_PER_MIN="1000000",
     )
 
 
@@ -439,7 +441,7 @@ def one_pass(
     ):
         step("database and Redis ready")
         work = Path(tmp)
-        serials = seed_lot(db_url, c3, len(files))
+        serials, token = seed_lot(db_url, c3, len(files))
         env = _env(db_url, broker, work / "data", worker_threads)
         events = EventLog(broker)
         engine = make_engine(db_url)
@@ -459,7 +461,9 @@ def one_pass(
 
             def station(k: int) -> None:
                 """Upload DUTs k, k + uploaders, ... one run after the other."""
-                with httpx.Client(timeout=600) as client:
+                with httpx.Client(
+                    timeout=600, headers={"Authorization": f"Bearer {token}"}
+                ) as client:
                     for serial, dut_files in list(zip(serials, files, strict=True))[k::uploaders]:
                         for f in dut_files:
                             meta = dict(f.meta, dut=serial)
