@@ -250,3 +250,63 @@ def test_lot_verdicts_page_by_dut(session: Session, client: Any) -> None:
         "4.4.23 frequency band (mandatory): no datasheet limit to judge against"
     ]
     assert client.get(f"{API}/lots/999999/verdicts").status_code == 404
+
+
+def test_lot_summary_costs_the_same_queries_for_more_duts(
+    session: Session, client: Any, engine: Any
+) -> None:
+    """The summary of a lot of hundreds of DUTs reads runs, results and limits once for the
+    lot, not once per DUT (issue 4: lots of hundreds of DUTs)."""
+    s = _setup(session)
+    lot_a = s["lots"]["A"]
+    statements: list[str] = []
+
+    def count(*args: Any) -> None:
+        statements.append(str(args[2]))
+
+    def summary() -> tuple[int, dict[str, Any]]:
+        statements.clear()
+        event.listen(engine, "before_cursor_execute", count)
+        try:
+            r = client.get(f"{API}/lots/{lot_a.id}/summary")
+        finally:
+            event.remove(engine, "before_cursor_execute", count)
+        assert r.status_code == 200, r.text
+        return len(statements), r.json()
+
+    before, body = summary()
+    assert body["n_duts"] == 7  # A1..A8 less the golden A6
+    # 20 more DUTs, each retested (attempts 1 and 2) with a 4.4.21 result on attempt 2
+    extra = [
+        Dut(model_id=s["model"].id, lot_id=lot_a.id, serial_number=f"AX{i}") for i in range(20)
+    ]
+    session.add_all(extra)
+    session.flush()
+    runs = [_run(d, attempt) for d in extra for attempt in (1, 2)]
+    session.add_all(runs)
+    session.flush()
+    session.add_all(
+        ResultRow(
+            dut_id=r.dut_id,
+            run_id=r.id,
+            key="bias_instability",
+            item="4.4.21",
+            clause="5.4.5.3",
+            value=36.0,
+            unit="deg/h",
+            uncertainty=3.6,
+            algorithm_version="t",
+            version=1,
+            inputs={},
+        )
+        for r in runs
+        if r.attempt == 2
+    )
+    session.commit()
+    after, body = summary()
+    assert after == before
+    assert body["n_duts"] == 27
+    # 36 deg/h = 0.01 deg/s against [0, 1] deg/s: the item statistics hold the 20 new DUTs
+    # (and A3's own 36 deg/h result)
+    assert body["items"]["4.4.21"]["n"] == 21
+    assert body["items"]["4.4.21"]["mean"] == pytest.approx(0.01)

@@ -275,29 +275,55 @@ def dut_verdict_with_results(
     return verdict, result_ids
 
 
+def _contexts(session: Session, duts: Sequence[Dut]) -> list[tuple[_Context, Sequence[ResultRow]]]:
+    """Each DUT's judging context and current result rows, read in a few queries for all of
+    them (runs, results, and each model's limits once), not per DUT: a lot of hundreds of
+    DUTs costs the same handful of queries as a lot of two."""
+    dut_ids = [d.id for d in duts]
+    runs: dict[int, list[Run]] = {}
+    for run in runs_repo.for_duts(session, dut_ids=dut_ids):
+        runs.setdefault(run.dut_id, []).append(run)
+    results: dict[int, list[ResultRow]] = {}
+    for row in results_repo.current_for_duts(session, dut_ids=dut_ids):
+        results.setdefault(row.dut_id, []).append(row)
+    models: dict[int, tuple[GyroModel, Sequence[DatasheetLimit]] | None] = {}
+    out: list[tuple[_Context, Sequence[ResultRow]]] = []
+    for dut in duts:
+        if dut.model_id not in models:
+            model = models_repo.get(session, dut.model_id)
+            models[dut.model_id] = (
+                None
+                if model is None
+                else (model, limits_repo.list_for_model(session, model_id=model.id))
+            )
+        entry = models[dut.model_id]
+        if entry is None:
+            continue
+        model, limits = entry
+        out.append((_Context(dut, model, limits, runs.get(dut.id, [])), results.get(dut.id, [])))
+    return out
+
+
 def lot_summary_service(
     *, session: Session, lot_id: int, rule: DecisionRule = "simple"
 ) -> LotSummary:
     """Counts, first-pass and final yield and item statistics of a lot (golden excluded),
-    computed from the stored results of its DUTs."""
+    computed from the stored results of its DUTs (read for the whole lot at once)."""
     duts, _ = duts_repo.list_all(session, lot_id=lot_id, limit=100_000)
     outcomes: list[DutOutcome] = []
     values: dict[str, list[tuple[int, float]]] = {}
     limits: dict[str, ItemLimits] = {}
-    for dut in duts:
-        ctx = _context(session, dut.id)
-        ivs, _ = item_verdicts(session, ctx, rule=rule)
+    for ctx, current in _contexts(session, duts):
+        dut, model = ctx.dut, ctx.model
+        ivs, _ = judge_results(ctx, current, rule=rule)
         final = judge_dut(
-            category=ctx.model.iec_category, output_kind=ctx.model.output_kind, item_verdicts=ivs
+            category=model.iec_category, output_kind=model.output_kind, item_verdicts=ivs
         )
-        retested = any(r.attempt > 1 for r in ctx.runs)
         first = None
-        if retested:
-            first_ivs, _ = item_verdicts(session, ctx, rule=rule, attempts="first")
+        if any(r.attempt > 1 for r in ctx.runs):
+            first_ivs, _ = judge_results(ctx, current, rule=rule, attempts="first")
             first = judge_dut(
-                category=ctx.model.iec_category,
-                output_kind=ctx.model.output_kind,
-                item_verdicts=first_ivs,
+                category=model.iec_category, output_kind=model.output_kind, item_verdicts=first_ivs
             ).verdict
         outcomes.append(DutOutcome(dut.id, final.verdict, first, golden=bool(dut.golden)))
         for v in ivs:
@@ -312,28 +338,11 @@ def first_pass_verdicts(
 ) -> dict[int, DutVerdictValue]:
     """The first-pass verdict (first analysed attempts) of several DUTs, reading their runs,
     results and limits in a few queries for all of them (not per DUT)."""
-    duts = duts_repo.get_many(session, dut_ids)
-    if not duts:
-        return {}
-    runs: dict[int, list[Run]] = {}
-    for run in runs_repo.for_duts(session, dut_ids=[d.id for d in duts]):
-        runs.setdefault(run.dut_id, []).append(run)
-    results: dict[int, list[ResultRow]] = {}
-    for row in results_repo.current_for_duts(session, dut_ids=[d.id for d in duts]):
-        results.setdefault(row.dut_id, []).append(row)
-    models: dict[int, tuple[GyroModel, Sequence[DatasheetLimit]]] = {}
     out: dict[int, DutVerdictValue] = {}
-    for dut in duts:
-        if dut.model_id not in models:
-            model = models_repo.get(session, dut.model_id)
-            if model is None:
-                continue
-            models[dut.model_id] = (model, limits_repo.list_for_model(session, model_id=model.id))
-        model, limits = models[dut.model_id]
-        ctx = _Context(dut, model, limits, runs.get(dut.id, []))
-        ivs, _ = judge_results(ctx, results.get(dut.id, []), rule=rule, attempts="first")
-        out[dut.id] = judge_dut(
-            category=model.iec_category, output_kind=model.output_kind, item_verdicts=ivs
+    for ctx, current in _contexts(session, duts_repo.get_many(session, dut_ids)):
+        ivs, _ = judge_results(ctx, current, rule=rule, attempts="first")
+        out[ctx.dut.id] = judge_dut(
+            category=ctx.model.iec_category, output_kind=ctx.model.output_kind, item_verdicts=ivs
         ).verdict
     return out
 
