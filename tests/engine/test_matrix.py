@@ -267,6 +267,30 @@ def _statements(session: Session) -> Iterator[list[str]]:
         event.remove(conn, "before_cursor_execute", count)
 
 
+def test_matrix_costs_the_same_statements_for_more_duts(
+    session: Session, settings: Settings, tmp_path: Path
+) -> None:
+    """The matrix reads the lot's runs, results and verdicts once, not once per DUT (issue 4:
+    lots of hundreds of DUTs; the campaign page polls it)."""
+    model, lot, duts, sweep, _, campaign, _ = _setup(session)
+    process_run(session=session, run_id=_upload(session, settings, tmp_path, "A-1", 1))
+    with _statements(session) as sql:
+        before = campaign_matrix(session=session, campaign_id=campaign.id)
+    n_before = len(sql)
+    session.add_all(
+        Dut(model_id=model.id, lot_id=lot.id, serial_number=f"B-{i}") for i in range(10)
+    )
+    session.flush()
+    _upload(session, settings, tmp_path, "B-0", 2)  # stored, not analysed
+    with _statements(session) as sql:
+        after = campaign_matrix(session=session, campaign_id=campaign.id)
+    assert len(sql) == n_before
+    assert len(after.dut_ids) == len(before.dut_ids) + 10 == 13
+    assert after.cell(duts[0].id, sweep.id).state == "fail"  # +1.72 % outside +/-1 %
+    b0 = next(d for d in after.dut_ids if d not in before.dut_ids)
+    assert after.cell(b0, sweep.id).state == "uploaded"
+
+
 def test_matrix_version_follows_every_change(
     session: Session, settings: Settings, tmp_path: Path
 ) -> None:

@@ -177,11 +177,14 @@ def campaign_matrix(*, session: Session, campaign_id: int) -> CampaignMatrix:
     results: dict[int, list[tuple[int, int | None]]] = {d.id: [] for d in duts}
     for result_id, dut_id, run_id in results_repo.current_ids_for_duts(session, dut_ids=results):
         results[dut_id].append((result_id, run_id))
-    cells = []
-    for dut in duts:
-        runs, _ = runs_repo.list_runs(session, dut_id=dut.id, limit=100_000)
-        for pm in plan.measurements:
-            cells.append(_cell(dut.id, pm.id, pm.kind, runs, results[dut.id], verdicts[dut.id]))
+    runs: dict[int, list[Run]] = {d.id: [] for d in duts}
+    for run in runs_repo.for_duts(session, dut_ids=runs):
+        runs[run.dut_id].append(run)
+    cells = [
+        _cell(dut.id, pm.id, pm.kind, runs[dut.id], results[dut.id], verdicts[dut.id])
+        for dut in duts
+        for pm in plan.measurements
+    ]
     return CampaignMatrix(
         campaign_id=campaign.id,
         dut_ids=tuple(d.id for d in duts),
@@ -229,11 +232,12 @@ def golden_trend(*, session: Session, model_id: int, key: str) -> list[GoldenPoi
     """The ``key`` results (ok, every version not superseded, every attempt) of the model's
     golden units in time order: the trend that checks the station (issue 4 "Retests")."""
     duts, _ = duts_repo.list_all(session, model_id=model_id, limit=100_000)
+    golden = [d.id for d in duts if d.golden]
+    runs = {r.id: r for r in runs_repo.for_duts(session, dut_ids=golden)}
     out = []
     for d in duts:
         if not d.golden:
             continue
-        runs = {r.id: r for r in runs_repo.list_runs(session, dut_id=d.id, limit=100_000)[0]}
         for r in results_repo.current_for_dut(session, dut_id=d.id):
             if r.key != key or r.status != "ok" or r.value is None:
                 continue
