@@ -4,8 +4,9 @@ API on both backends.
 Hand example: the default virtual gyro's rate sweep has an initial scale factor variation
 (4.4.3) of +1.72 % (simulator truth, tests/engine/test_matrix.py). Against max 2.5 % it
 passes; the vendor tightens the limit to +/-1.5 % (version 2) and it fails, since
-1.72 > 1.5. A DUT of a lot whose campaign is closed, and one of a lot whose disposition a
-reviewer signed, keep their version-1 pass.
+1.72 > 1.5. A DUT of a lot whose campaign is closed, one of a lot whose disposition a
+reviewer signed, and a DUT of the open lot whose own DUT disposition is signed keep their
+version-1 pass.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from sqlalchemy.orm import Session
 
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain.analysis.dut import process_run
-from gyroqual.domain.analysis.rejudging import frozen_lot_ids
+from gyroqual.domain.analysis.rejudging import frozen_lot_ids, frozen_scope
 from gyroqual.domain.runs.service import ingest_run
 from gyroqual.persistence.models import (
     Campaign,
@@ -74,12 +75,14 @@ def test_limit_change_rejudges_open_lots_only(
     a = Dut(model_id=model.id, lot_id=open_lot.id, serial_number="RJ-OPEN")
     b = Dut(model_id=model.id, lot_id=closed_lot.id, serial_number="RJ-CLOSED")
     c = Dut(model_id=model.id, lot_id=signed_lot.id, serial_number="RJ-SIGNED")
+    e = Dut(model_id=model.id, lot_id=open_lot.id, serial_number="RJ-DUT-SIGNED")
     closing = Campaign(code="C-CLOSED", plan_id=plan.id, lot_id=closed_lot.id, status="complete")
     session.add_all(
         [
             a,
             b,
             c,
+            e,
             Campaign(code="C-OPEN", plan_id=plan.id, lot_id=open_lot.id, status="active"),
             Campaign(code="C-SIGNED", plan_id=plan.id, lot_id=signed_lot.id, status="active"),
             closing,
@@ -97,6 +100,7 @@ def test_limit_change_rejudges_open_lots_only(
     _analysed_sweep(session, settings, tmp_path, "RJ-OPEN", "C-OPEN")
     _analysed_sweep(session, settings, tmp_path, "RJ-CLOSED", "C-CLOSED")
     _analysed_sweep(session, settings, tmp_path, "RJ-SIGNED", "C-SIGNED")
+    _analysed_sweep(session, settings, tmp_path, "RJ-DUT-SIGNED", "C-OPEN")
     closing.status = "closed"
     session.commit()
     assert frozen_lot_ids(session, model_id=model.id) == {closed_lot.id}
@@ -112,8 +116,21 @@ def test_limit_change_rejudges_open_lots_only(
     )
     assert signed.status_code == 201, signed.text
     assert frozen_lot_ids(session, model_id=model.id) == {closed_lot.id, signed_lot.id}
+    # and one DUT of the open lot: only that DUT is frozen, not its lot
+    one = client_as("reviewer").post(
+        f"{API}/lots/{open_lot.id}/dispositions",
+        json={
+            "decision": "accept",
+            "dut_id": e.id,
+            "reason": "reviewed on its own for a customer",
+            "meaning": "approved",
+            "password": TEST_PASSWORD,
+        },
+    )
+    assert one.status_code == 201, one.text
+    assert frozen_scope(session, model_id=model.id) == ({closed_lot.id, signed_lot.id}, {e.id})
 
-    for dut in (a, b, c):
+    for dut in (a, b, c, e):
         (v,) = _item(client.get(f"{API}/duts/{dut.id}/verdicts").json(), "4.4.3")
         assert (v["verdict"], v["limit_version"]) == ("pass", 1), v
         assert abs(v["value"] - 1.72) < 0.3  # the simulator's truth, inside 2.5 %
@@ -141,8 +158,8 @@ def test_limit_change_rejudges_open_lots_only(
     assert [(h["verdict"], h["limit_version"]) for h in hist] == [("pass", 1), ("fail", 2)]
     assert hist[0]["superseded_at"] is not None and hist[1]["superseded_at"] is None
 
-    # the closed and the signed lot's DUTs keep their stored version-1 pass
-    for dut in (b, c):
+    # the closed and the signed lot's DUTs and the signed DUT keep their stored version-1 pass
+    for dut in (b, c, e):
         hist_b = _item(
             client.get(f"{API}/duts/{dut.id}/verdicts?all_versions=true").json(), "4.4.3"
         )

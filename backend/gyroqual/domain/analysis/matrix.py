@@ -199,20 +199,22 @@ def rejudge_model(
     model_id: int,
     rule: DecisionRule = "simple",
     closed_lot_ids: Iterable[int] = (),
+    frozen_dut_ids: Iterable[int] = (),
     now: datetime | None = None,
 ) -> dict[int, DutVerdict]:
     """Re-judge the DUTs of a model after a datasheet limit change (a new limit version).
 
-    DUTs of the lots in ``closed_lot_ids`` (signed or closed lots; the caller decides) keep
-    their verdicts; every other DUT of the model is judged against the current limits and
-    its changed verdicts stored. Returns the DUT verdicts by DUT id.
+    DUTs of the lots in ``closed_lot_ids`` (signed or closed lots) and the DUTs in
+    ``frozen_dut_ids`` (signed DUT dispositions; the caller decides) keep their verdicts;
+    every other DUT of the model is judged against the current limits and its changed
+    verdicts stored. Returns the DUT verdicts by DUT id.
     """
-    closed = set(closed_lot_ids)
+    closed, frozen = set(closed_lot_ids), set(frozen_dut_ids)
     duts, _ = duts_repo.list_all(session, model_id=model_id, limit=100_000)
     return {
         d.id: judge_dut_service(session=session, dut_id=d.id, rule=rule, now=now)
         for d in duts
-        if d.lot_id not in closed
+        if d.lot_id not in closed and d.id not in frozen
     }
 
 

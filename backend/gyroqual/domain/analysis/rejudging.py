@@ -2,10 +2,11 @@
 limit version it was judged against, and a limit change re-judges open lots, never signed
 ones).
 
-:func:`frozen_lot_ids` is the one rule that says which lots keep their verdicts: a lot is
-frozen when one of its campaigns is ``closed`` or when a lot disposition of it is signed
-(issue 6: signed and still covering the current results; re-judging would make it stale). :func:`rejudge_open_lots` re-judges every
-other DUT of the model against the current limits: the changed verdicts are stored with the
+:func:`frozen_scope` is the one rule that says which verdicts stay: a lot is frozen when one
+of its campaigns is ``closed`` or when a lot disposition of it is signed, and a single DUT
+when a disposition of that DUT is signed (issue 6: signed and still covering the current
+results; re-judging would make it stale). :func:`rejudge_open_lots` re-judges every other
+DUT of the model against the current limits: the changed verdicts are stored with the
 new limit version and the old rows are stamped superseded (still listed by
 ``GET /duts/{id}/verdicts?all_versions=true``). Nothing here commits.
 """
@@ -23,16 +24,26 @@ from gyroqual.persistence.repositories import campaigns as campaigns_repo
 from gyroqual.persistence.repositories import duts as duts_repo
 
 
-def frozen_lot_ids(session: Session, *, model_id: int) -> set[int]:
-    """The lots of model ``model_id`` whose verdicts a limit change must not touch: those
-    with a closed campaign or a signed lot disposition."""
-    frozen = campaigns_repo.lot_ids_with_status(session, model_id=model_id, status="closed")
+def frozen_scope(session: Session, *, model_id: int) -> tuple[set[int], set[int]]:
+    """The lots, and the single DUTs outside them, of model ``model_id`` whose verdicts a
+    limit change must not touch: lots with a closed campaign or a signed lot disposition,
+    DUTs with a signed DUT disposition."""
+    lots = campaigns_repo.lot_ids_with_status(session, model_id=model_id, status="closed")
+    dut_ids: set[int] = set()
     duts, _ = duts_repo.list_all(session, model_id=model_id, limit=100_000)
-    for lot_id in sorted({d.lot_id for d in duts if d.lot_id is not None} - frozen):
+    for lot_id in sorted({d.lot_id for d in duts if d.lot_id is not None} - lots):
         views = list_dispositions(session=session, lot_id=lot_id)
-        if any(v.disposition.dut_id is None and v.state == "signed" for v in views):
-            frozen.add(lot_id)
-    return frozen
+        signed = [v.disposition for v in views if v.state == "signed"]
+        if any(d.dut_id is None for d in signed):
+            lots.add(lot_id)
+        else:
+            dut_ids.update(d.dut_id for d in signed if d.dut_id is not None)
+    return lots, dut_ids
+
+
+def frozen_lot_ids(session: Session, *, model_id: int) -> set[int]:
+    """The frozen lots of :func:`frozen_scope`."""
+    return frozen_scope(session, model_id=model_id)[0]
 
 
 def rejudge_open_lots(
@@ -40,10 +51,12 @@ def rejudge_open_lots(
 ) -> dict[int, DutVerdict]:
     """Re-judge the DUTs of model ``model_id`` outside the frozen lots (see module doc);
     the DUT verdicts by DUT id."""
+    lots, dut_ids = frozen_scope(session, model_id=model_id)
     return rejudge_model(
         session=session,
         model_id=model_id,
         rule=rule,
-        closed_lot_ids=frozen_lot_ids(session, model_id=model_id),
+        closed_lot_ids=lots,
+        frozen_dut_ids=dut_ids,
         now=now,
     )
