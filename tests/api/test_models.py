@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from datetime import UTC, datetime, timedelta
 from typing import Any
 
 from sqlalchemy import func, select
@@ -210,6 +211,14 @@ def test_limit_version_effective_dates(client: Any) -> None:
         },
     )
     assert r.status_code == 201 and r.json()["effective_from"] == "2026-03-01"
+    # a version dated after today is refused: it would apply at once, not from that date
+    tomorrow = (datetime.now(UTC).date() + timedelta(days=1)).isoformat()
+    r = client.put(
+        f"{url}/4.4.2",
+        json={"typ": 10.2, "unit": "LSB/(deg/s)", "effective_from": tomorrow, "reason": "rev. C"},
+    )
+    assert r.status_code == 422 and r.json()["field"] == "effective_from"
+    assert r.json()["detail"].startswith(f"effective_from {tomorrow} is in the future")
     hist = client.get(f"{url}/4.4.2").json()
     assert [(x["version"], x["typ"], x["effective_from"]) for x in hist] == [
         (1, 10.0, "2025-01-01"),

@@ -50,7 +50,10 @@ class LimitValues(InputModel):
     warning_band_pct: float | None = Field(
         default=None, ge=0, le=100, description="band inside the limits that gives 'marginal'"
     )
-    effective_from: date | None = Field(default=None, description="defaults to today (UTC)")
+    effective_from: date | None = Field(
+        default=None,
+        description="defaults to today (UTC); not after today: a version applies once saved",
+    )
 
 
 class LimitVersion(LimitValues):

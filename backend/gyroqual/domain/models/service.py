@@ -111,6 +111,18 @@ def unused_columns(limit: DatasheetLimit) -> list[str]:
     return [c for c in ("min", "typ", "max") if getattr(limit, c) is not None and c not in spec]
 
 
+def _not_future(effective: date) -> date:
+    """A limit version applies as soon as it is saved (open lots are re-judged at once), so
+    a date after today would claim what the verdicts do not do: refused."""
+    if effective > _today():
+        raise InvalidInput(
+            f"effective_from {effective} is in the future: a limit version applies from the "
+            f"moment it is saved (open lots are re-judged now); save it on {effective}",
+            field="effective_from",
+        )
+    return effective
+
+
 def _today() -> date:
     return datetime.now(UTC).date()
 
@@ -136,7 +148,7 @@ def add_limit(
         model_id=model_id,
         item_code=item.code,
         version=1,
-        effective_from=data.effective_from or _today(),
+        effective_from=_not_future(data.effective_from or _today()),
         **values,
     )
     added = limits_repo.add(session, limit)
@@ -160,7 +172,7 @@ def version_limit(
             f"model {model_id} has no limit for {item.code} to version; add one first",
             field="item_code",
         )
-    effective = data.effective_from or _today()
+    effective = _not_future(data.effective_from or _today())
     if effective < current.effective_from:
         raise InvalidInput(
             f"effective_from {effective} is before version {current.version}'s "
