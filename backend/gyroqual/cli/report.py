@@ -1,8 +1,9 @@
-"""``gyroqual report --lot CODE -o FILE.pdf``: a lot's qualification report (issue 6).
+"""``gyroqual report --lot CODE -o FILE.pdf``: a lot's qualification report (issue 6);
+``gyroqual report --campaign ID`` (an id or a campaign code) a campaign's.
 
 Writes the PDF (its JSON attached, its SHA-256 on every page) and, with ``--json``, the same
 JSON document beside it, with ``--bundle FILE.zip`` the evidence bundle
-(:mod:`gyroqual.domain.reports.bundle`); prints the SHA-256. An unknown lot code exits 2.
+(:mod:`gyroqual.domain.reports.bundle`); prints the SHA-256. An unknown lot or campaign exits 2.
 
 ``gyroqual verify-report BUNDLE.zip`` checks a bundle offline: exit 0 when the report holds,
 1 listing what differs.
@@ -25,7 +26,15 @@ from gyroqual.domain.reports.bundle import (
     verify_bundle,
 )
 from gyroqual.domain.reports.pdf import render_pdf
-from gyroqual.domain.reports.service import find_lot_id, lot_report, report_document
+from gyroqual.domain.reports.service import (
+    CampaignScope,
+    LotScope,
+    Scope,
+    build_report,
+    find_campaign_id,
+    find_lot_id,
+    report_document,
+)
 from gyroqual.domain.runs.service import raw_store
 from gyroqual.persistence.db import make_engine, make_session_factory, unit_of_work
 from gyroqual.settings import get_settings
@@ -36,13 +45,17 @@ def _report(args: argparse.Namespace) -> int:
     engine = make_engine(args.database_url or settings.database_url)
     try:
         with unit_of_work(make_session_factory(engine)) as session:
+            scope: Scope
             try:
-                lot_id = find_lot_id(session=session, lot_code=args.lot)
+                if args.campaign is not None:
+                    scope = CampaignScope(find_campaign_id(session=session, campaign=args.campaign))
+                else:
+                    scope = LotScope(find_lot_id(session=session, lot_code=args.lot))
             except NotFound as exc:
                 raise CliError(exc.detail) from None
-            report = lot_report(
+            report = build_report(
                 session=session,
-                lot_id=lot_id,
+                scope=scope,
                 rule=args.decision_rule or settings.decision_rule,
                 generated_by=args.generated_by or f"{getpass.getuser()} (gyroqual report)",
             )
@@ -56,7 +69,7 @@ def _report(args: argparse.Namespace) -> int:
         if args.output:
             Path(args.output).write_bytes(pdf)
             print(
-                f"{args.output}: lot {report.lot.lot_code}, {len(pdf)} bytes, SHA-256 "
+                f"{args.output}: {report.scope.text}, {len(pdf)} bytes, SHA-256 "
                 f"{document['sha256']}"
             )
         if args.json:
@@ -65,7 +78,7 @@ def _report(args: argparse.Namespace) -> int:
             with open(args.bundle, "wb") as fh:
                 build_bundle(fh, document=document, pdf=pdf, store=raw_store(settings))
             print(
-                f"{args.bundle}: evidence bundle of lot {report.lot.lot_code}, report SHA-256 "
+                f"{args.bundle}: evidence bundle of {report.scope.text}, report SHA-256 "
                 f"{document['sha256']}"
             )
     except FileNotFoundError as exc:
@@ -96,8 +109,12 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    p = sub.add_parser("report", help="write a lot's qualification report (PDF, optional JSON)")
-    p.add_argument("--lot", required=True, help="lot code, e.g. STIM300-L2612")
+    p = sub.add_parser(
+        "report", help="write a lot's or a campaign's qualification report (PDF, optional JSON)"
+    )
+    which = p.add_mutually_exclusive_group(required=True)
+    which.add_argument("--lot", help="lot code, e.g. STIM300-L2612")
+    which.add_argument("--campaign", help="campaign id or code: the report of that campaign only")
     p.add_argument("-o", "--output", default=None, help="the PDF file to write")
     p.add_argument("--bundle", default=None, help="also write the evidence bundle (zip) here")
     p.add_argument("--json", default=None, help="also write the JSON document here")

@@ -15,8 +15,8 @@ being stamped superseded, so re-judging unchanged data adds nothing. Never commi
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from typing import Literal
 
@@ -142,16 +142,41 @@ def _context(session: Session, dut_id: int) -> _Context:
     return _Context(dut, model, limits, runs)
 
 
+def result_run_ids(row: ResultRow) -> tuple[int, ...]:
+    """The runs a result comes from: its run, or the sources of a DUT-level result."""
+    if row.run_id is not None:
+        return (row.run_id,)
+    sources = (row.inputs or {}).get("sources") or []
+    return tuple(sorted({int(s["run_id"]) for s in sources if s.get("run_id")}))
+
+
 def item_verdicts(
     session: Session,
     ctx: _Context,
     *,
     rule: DecisionRule,
     attempts: Attempts = "latest",
+    campaign_id: int | None = None,
 ) -> tuple[list[ItemVerdict], list[ResultRow]]:
-    """The item verdicts of a DUT and the result rows they index (``result_index``)."""
+    """The item verdicts of a DUT and the result rows they index (``result_index``); with
+    ``campaign_id`` judged on that campaign's runs only (its latest valid attempts) and the
+    DUT-level results that use one of them."""
     current = results_repo.current_for_dut(session, dut_id=ctx.dut.id)
+    ctx, current = _in_campaign(ctx, current, campaign_id)
     return judge_results(ctx, current, rule=rule, attempts=attempts)
+
+
+def _in_campaign(
+    ctx: _Context, current: Sequence[ResultRow], campaign_id: int | None
+) -> tuple[_Context, Sequence[ResultRow]]:
+    """``ctx`` and ``current`` (a DUT's current results) narrowed to campaign
+    ``campaign_id``: its runs, their results and the DUT-level results that use one of them
+    (unchanged for None)."""
+    if campaign_id is None:
+        return ctx, current
+    ctx = replace(ctx, runs=[r for r in ctx.runs if r.campaign_id == campaign_id])
+    mine = {r.id for r in ctx.runs}
+    return ctx, [r for r in current if set(result_run_ids(r)) & mine]
 
 
 def judge_results(
@@ -304,31 +329,56 @@ def _contexts(session: Session, duts: Sequence[Dut]) -> list[tuple[_Context, Seq
     return out
 
 
+def verdict_over_items(verdicts: Sequence[ItemVerdict]) -> DutVerdictValue:
+    """The verdict of a DUT over some of its items (a campaign's): ``fail`` when one fails,
+    ``incomplete`` when one is not decided (not measured, inconclusive) or there is none,
+    else ``pass`` (a marginal verdict passes, as in :func:`judge_dut`)."""
+    states = {v.verdict for v in verdicts}
+    if "fail" in states:
+        return "fail"
+    if not states or states - {"pass", "marginal"}:
+        return "incomplete"
+    return "pass"
+
+
 def lot_summary_service(
-    *, session: Session, lot_id: int, rule: DecisionRule = "simple"
+    *,
+    session: Session,
+    lot_id: int,
+    rule: DecisionRule = "simple",
+    items: Collection[str] | None = None,
+    campaign_id: int | None = None,
 ) -> LotSummary:
     """Counts, first-pass and final yield and item statistics of a lot (golden excluded),
-    computed from the stored results of its DUTs (read for the whole lot at once)."""
+    computed from the stored results of its DUTs (read for the whole lot at once); with
+    ``items`` and ``campaign_id`` (a campaign's) only those items judged on that campaign's
+    runs, each DUT counted by :func:`verdict_over_items` of them."""
     duts, _ = duts_repo.list_all(session, lot_id=lot_id, limit=100_000)
     outcomes: list[DutOutcome] = []
     values: dict[str, list[tuple[int, float]]] = {}
     limits: dict[str, ItemLimits] = {}
-    for ctx, current in _contexts(session, duts):
-        dut, model = ctx.dut, ctx.model
-        ivs, _ = judge_results(ctx, current, rule=rule)
-        final = judge_dut(
-            category=model.iec_category, output_kind=model.output_kind, item_verdicts=ivs
+
+    def outcome(
+        ctx: _Context, current: Sequence[ResultRow], attempts: Attempts
+    ) -> tuple[list[ItemVerdict], DutVerdictValue]:
+        ivs, _ = judge_results(ctx, current, rule=rule, attempts=attempts)
+        if items is not None:
+            ivs = [v for v in ivs if v.item in items]
+            return ivs, verdict_over_items(ivs)
+        verdict = judge_dut(
+            category=ctx.model.iec_category, output_kind=ctx.model.output_kind, item_verdicts=ivs
         )
-        first = None
-        if any(r.attempt > 1 for r in ctx.runs):
-            first_ivs, _ = judge_results(ctx, current, rule=rule, attempts="first")
-            first = judge_dut(
-                category=model.iec_category, output_kind=model.output_kind, item_verdicts=first_ivs
-            ).verdict
-        outcomes.append(DutOutcome(dut.id, final.verdict, first, golden=bool(dut.golden)))
+        return ivs, verdict.verdict
+
+    for ctx, current in _contexts(session, duts):
+        ctx, current = _in_campaign(ctx, current, campaign_id)
+        ivs, final = outcome(ctx, current, "latest")
+        retested = any(r.attempt > 1 for r in ctx.runs)
+        first = outcome(ctx, current, "first")[1] if retested else None
+        outcomes.append(DutOutcome(ctx.dut.id, final, first, golden=bool(ctx.dut.golden)))
         for v in ivs:
             if v.value is not None and v.verdict in ("pass", "marginal", "fail"):
-                values.setdefault(v.item, []).append((dut.id, v.value))
+                values.setdefault(v.item, []).append((ctx.dut.id, v.value))
                 limits.setdefault(v.item, ItemLimits(v.lower, v.upper, v.unit or ""))
     return lot_summary(outcomes, values, limits)
 
@@ -362,12 +412,13 @@ def item_trend_service(
 
 
 def judged_dut(
-    *, session: Session, dut_id: int, rule: DecisionRule = "simple"
+    *, session: Session, dut_id: int, rule: DecisionRule = "simple", campaign_id: int | None = None
 ) -> tuple[DutVerdict, list[ResultRow]]:
     """The DUT verdict from stored results (storing nothing) and the result rows it judged
-    (each item verdict's ``result_index`` indexes them): what a report prints per DUT."""
+    (each item verdict's ``result_index`` indexes them): what a report prints per DUT; with
+    ``campaign_id`` judged on that campaign's runs only (:func:`item_verdicts`)."""
     ctx = _context(session, dut_id)
-    ivs, rows = item_verdicts(session, ctx, rule=rule)
+    ivs, rows = item_verdicts(session, ctx, rule=rule, campaign_id=campaign_id)
     verdict = judge_dut(
         category=ctx.model.iec_category, output_kind=ctx.model.output_kind, item_verdicts=ivs
     )

@@ -88,14 +88,19 @@ def figures_for_run(*, session: Session, run_id: int) -> dict[str, Figure]:
     return out
 
 
-def lot_allan_overlay(*, session: Session, lot_id: int) -> Figure | None:
-    """The Allan curves of a lot's DUTs (latest analysed static attempt of each), with the
-    model's bias instability and ARW limit lines; None when no DUT has one."""
+def lot_allan_overlay(
+    *, session: Session, lot_id: int, campaign_id: int | None = None
+) -> Figure | None:
+    """The Allan curves of a lot's DUTs (latest analysed static attempt of each; with
+    ``campaign_id`` of that campaign's runs only), with the model's bias instability and ARW
+    limit lines; None when no DUT has one."""
     duts, _ = duts_repo.list_all(session, lot_id=lot_id, limit=100_000)
     curves: list[tuple[str, Series]] = []
     limits: list[Limit] = []
     for dut in duts:
         runs, _ = runs_repo.list_runs(session, dut_id=dut.id, kind="static", limit=100_000)
+        if campaign_id is not None:
+            runs = [r for r in runs if r.campaign_id == campaign_id]
         for run in chosen_runs(runs):
             for row in results_repo.current_series(session, run_id=run.id):
                 if row.name == "allan":

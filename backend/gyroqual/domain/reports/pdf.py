@@ -1,8 +1,9 @@
-"""The PDF of a lot's qualification report (issue 6), rendered with reportlab.
+"""The PDF of a lot's or a campaign's qualification report (issue 6), rendered with reportlab.
 
-:func:`render_pdf` prints the content built by :func:`gyroqual.domain.reports.service.lot_report`
-(nothing is looked up here) on A4 pages: scope and decision rule, dispositions, datasheet
-limits, the plan's specified conditions, equipment and calibration, lot statistics, per DUT
+:func:`render_pdf` prints the content built by
+:func:`gyroqual.domain.reports.service.build_report` (nothing is looked up here) on A4 pages:
+scope and decision rule, dispositions, datasheet limits, the plan's specified conditions, the
+campaign matrix (a campaign's report), equipment and calibration, lot statistics, per DUT
 the verdicts and results, the figures (PNG images drawn by
 :func:`gyroqual.domain.figures.static.render_png` from the engine's figure JSON), the raw
 files with their SHA-256 and the software versions. Every page footer carries the report's
@@ -37,7 +38,12 @@ from reportlab.platypus import (
 )
 
 from gyroqual.domain.figures.static import render_png
-from gyroqual.domain.reports.service import LotReport, ReportDut
+from gyroqual.domain.reports.service import (
+    QualificationReport,
+    ReportDut,
+    ReportResult,
+    ReportScope,
+)
 
 _SS = getSampleStyleSheet()
 H1 = _SS["Heading1"]
@@ -153,10 +159,23 @@ def _verdict_shade(verdict: str) -> Any:
     )
 
 
-def _scope(rep: LotReport, sha256: str) -> list[Any]:
-    m, lot, sw = rep.model, rep.lot, rep.software
+def _scope(rep: QualificationReport, sha256: str) -> list[Any]:
+    m, lot, sw, sc = rep.model, rep.lot, rep.software, rep.scope
+    campaign: list[tuple[str, Any]] = []
+    route = "lots"
+    if sc.kind == "campaign":
+        route = "campaigns"
+        campaign = [
+            (
+                "Campaign",
+                f"{sc.campaign_code} (id {sc.campaign_id}), status {sc.campaign_status}; plan "
+                f"{sc.plan_name} v{sc.plan_version} (id {sc.plan_id}); only this campaign's "
+                "runs and the results derived from them",
+            ),
+            ("Items", f"the items the plan's measurements produce: {_fmt(sc.items) or '-'}"),
+        ]
     return [
-        Paragraph(f"Qualification report: lot {escape(lot.lot_code)}", H1),
+        Paragraph(f"Qualification report: {escape(sc.text)}", H1),
         Paragraph(
             escape(
                 f"IEC 62047-20 qualification of {lot.n_duts} DUTs of the {m.manufacturer} "
@@ -167,6 +186,8 @@ def _scope(rep: LotReport, sha256: str) -> list[Any]:
         Spacer(1, 4),
         _kv(
             [
+                ("Scope", sc.text),
+                *campaign,
                 (
                     "Lot",
                     f"{lot.lot_code} (id {lot.lot_id}), size {_fmt(lot.size)}, "
@@ -191,16 +212,27 @@ def _scope(rep: LotReport, sha256: str) -> list[Any]:
                     "Of what",
                     "SHA-256 of the report's JSON content: every key of the attached "
                     "report.json but sha256, as UTF-8 JSON with sorted keys and no spaces "
-                    "(the same document as GET /api/v1/lots/{id}/report.json)",
+                    f"(the same document as GET /api/v1/{route}/{{id}}/report.json)",
                 ),
             ]
         ),
     ]
 
 
-def _dispositions(rep: LotReport) -> list[Any]:
+def _dispositions(rep: QualificationReport) -> list[Any]:
     st = rep.statistics
     out: list[Any] = [Paragraph("Dispositions", H2)]
+    if rep.scope.kind == "campaign":
+        out.append(
+            Paragraph(
+                escape(
+                    f"Campaign {rep.scope.campaign_code} is {rep.scope.campaign_status}. A "
+                    "DUT's verdict here is over the campaign's items (fail when one fails, "
+                    "incomplete when one is undecided); the reasons are the DUT's own."
+                ),
+                BODY,
+            )
+        )
     out.append(
         Paragraph(
             escape(
@@ -218,12 +250,12 @@ def _dispositions(rep: LotReport) -> list[Any]:
             [
                 d.serial_number,
                 "golden" if d.golden else "",
-                d.verdict,
+                d.scope_verdict,
                 ", ".join(failing),
                 _short(d.reasons),
             ]
         )
-        shade.append(_verdict_shade(d.verdict))
+        shade.append(_verdict_shade(d.scope_verdict))
     out.append(
         _table(
             ["DUT", "", "verdict", "failing items", "reasons"],
@@ -249,7 +281,7 @@ def _few(ids: Sequence[int], n: int = 24) -> str:
     return f"{_fmt(ids[:n])} ... ({len(ids)} in all; every one in report.json)"
 
 
-def _signatures(rep: LotReport) -> list[Any]:
+def _signatures(rep: QualificationReport) -> list[Any]:
     out: list[Any] = [Paragraph("Signed dispositions", H2)]
     if not rep.dispositions:
         out.append(Paragraph("No disposition has been signed for this lot.", BODY))
@@ -265,27 +297,62 @@ def _signatures(rep: LotReport) -> list[Any]:
                 d.reason,
                 f"{d.state} ({len(d.signatures)} of {d.required_signatures})",
                 sigs or "-",
+                f"{d.covers}: {d.covers_text}",
                 d.results_sha256,
             ]
         )
-        shade.append(WARN if d.state != "signed" else None)
+        shade.append(WARN if d.state != "signed" or d.covers != "all" else None)
     out.append(
         _table(
-            ["#", "of", "decision", "reason", "state", "signatures", "results SHA-256"],
+            ["#", "of", "decision", "reason", "state", "signatures", "covers", "results SHA-256"],
             rows,
-            [0.03, 0.08, 0.06, 0.19, 0.11, 0.23, 0.30],
+            [0.03, 0.07, 0.06, 0.14, 0.10, 0.17, 0.18, 0.25],
             shade=shade,
-            mono=(6,),
+            mono=(7,),
         )
     )
     return out
+
+
+def _matrix(rep: QualificationReport) -> list[Any]:
+    mx = rep.matrix
+    if mx is None:
+        return []
+    counts = ", ".join(f"{n} {state}" for state, n in mx.counts.items()) or "no cells"
+    cols = [f"{c.ordinal} {c.label}" for c in mx.columns]
+    n = max(len(cols), 1)
+    width = 0.84 / n
+    rows, shade = [], []
+    for r in mx.rows:
+        rows.append(
+            [
+                r.dut + (" (golden)" if r.golden else ""),
+                *(
+                    f"{s}" + (f" (run {i})" if i is not None else "")
+                    for s, i in zip(r.states, r.run_ids, strict=True)
+                ),
+            ]
+        )
+        shade.append(FAIL if "fail" in r.states or "error" in r.states else None)
+    return [
+        Paragraph(f"Campaign matrix ({escape(rep.scope.campaign_status or '')})", H2),
+        Paragraph(
+            escape(
+                f"DUT x plan measurement, now: {counts}. A cell is pending (no run), "
+                "uploaded, analyzing, pass, fail, error (the analysis failed) or "
+                "inconclusive, with its latest run."
+            ),
+            BODY,
+        ),
+        _table(["DUT", *cols], rows, [0.16, *([width] * len(cols))], shade=shade),
+    ]
 
 
 def _pct(v: float | None) -> str:
     return "-" if v is None else f"{100 * v:.1f} %"
 
 
-def _limits(rep: LotReport) -> list[Any]:
+def _limits(rep: QualificationReport) -> list[Any]:
     rows = [
         [
             lim.item,
@@ -311,7 +378,7 @@ def _limits(rep: LotReport) -> list[Any]:
     ]
 
 
-def _plans(rep: LotReport) -> list[Any]:
+def _plans(rep: QualificationReport) -> list[Any]:
     out: list[Any] = [Paragraph("Test plan and specified conditions (Tables 5 to 8)", H2)]
     for p in rep.plans:
         out.append(
@@ -347,7 +414,7 @@ def _plans(rep: LotReport) -> list[Any]:
     return out
 
 
-def _equipment(rep: LotReport) -> list[Any]:
+def _equipment(rep: QualificationReport) -> list[Any]:
     rows, shade = [], []
     for e in rep.equipment:
         flag = f"PAST DUE for runs {_few(e.past_due_run_ids)}" if e.past_due_run_ids else "-"
@@ -393,17 +460,17 @@ def _equipment(rep: LotReport) -> list[Any]:
     ]
 
 
-def _deviations(rep: LotReport) -> list[Any]:
+def _deviations(rep: QualificationReport) -> list[Any]:
     out: list[Any] = [Paragraph("Deviations and flags", H2)]
     if not rep.deviations:
         out.append(Paragraph("None.", BODY))
         return out
     rows = [[d.code, d.text, _fmt(d.duts) or "-", _fmt(d.run_ids) or "-"] for d in rep.deviations]
-    out.append(_table(["flag", "what", "DUTs", "runs"], rows, [0.13, 0.52, 0.15, 0.20]))
+    out.append(_table(["flag", "what", "DUTs", "runs"], rows, [0.16, 0.49, 0.15, 0.20]))
     return out
 
 
-def _statistics(rep: LotReport) -> list[Any]:
+def _statistics(rep: QualificationReport) -> list[Any]:
     names = {lim.item: lim.name for lim in rep.limits}
     rows = [
         [
@@ -452,10 +519,23 @@ def _statistics(rep: LotReport) -> list[Any]:
     ]
 
 
-def _dut(d: ReportDut) -> list[Any]:
+def _runs_of(r: ReportResult, scope: ReportScope) -> str:
+    """A result's runs, and their campaigns when a campaign's report holds runs of others."""
+    runs = _fmt(r.run_ids) or "DUT-level"
+    if scope.campaign_id is not None and set(r.campaign_ids) - {scope.campaign_id}:
+        runs += f" (campaigns {_fmt(r.campaign_ids)})"
+    return runs
+
+
+def _dut(d: ReportDut, scope: ReportScope) -> list[Any]:
     out: list[Any] = [
         Paragraph(
-            escape(f"DUT {d.serial_number}: {d.verdict}{' (golden unit)' if d.golden else ''}"), H3
+            escape(
+                f"DUT {d.serial_number}: {d.scope_verdict}"
+                + (f" (DUT verdict {d.verdict})" if d.scope_verdict != d.verdict else "")
+                + (" (golden unit)" if d.golden else "")
+            ),
+            H3,
         ),
     ]
     if d.reasons:
@@ -513,7 +593,7 @@ def _dut(d: ReportDut) -> list[Any]:
                 r.algorithm_version,
                 r.version,
                 r.result_id,
-                _fmt(r.run_ids) or "DUT-level",
+                _runs_of(r, scope),
             ]
             for r in d.results
         ]
@@ -549,7 +629,7 @@ def _figure_cell(png: bytes, caption: str, width: float) -> list[Any]:
     ]
 
 
-def _figures(rep: LotReport) -> list[Any]:
+def _figures(rep: QualificationReport) -> list[Any]:
     """The lot and run figures a page wide; the per-item distributions two to a row."""
     out: list[Any] = [Paragraph("Figures", H2)]
     grid: list[list[Any]] = []
@@ -571,7 +651,7 @@ def _figures(rep: LotReport) -> list[Any]:
     return out
 
 
-def _raw_files(rep: LotReport) -> list[Any]:
+def _raw_files(rep: QualificationReport) -> list[Any]:
     rows, shade = [], []
     for r in rep.runs:
         rows.append(
@@ -590,7 +670,12 @@ def _raw_files(rep: LotReport) -> list[Any]:
     return [
         Paragraph("Raw files", H2),
         Paragraph(
-            "Every run of the lot's DUTs, stored verbatim under its SHA-256; "
+            (
+                "Every run of the lot's DUTs"
+                if rep.scope.kind == "lot"
+                else "Every run of the campaign"
+            )
+            + ", stored verbatim under its SHA-256; "
             "'verdict' says whether the run is the attempt the verdicts use.",
             BODY,
         ),
@@ -608,14 +693,14 @@ def _raw_files(rep: LotReport) -> list[Any]:
 ATTACHMENT = "report.json"
 
 
-def render_pdf(report: LotReport, *, document: Mapping[str, Any]) -> bytes:
+def render_pdf(report: QualificationReport, *, document: Mapping[str, Any]) -> bytes:
     """The report as PDF bytes, with ``document`` (its JSON,
     :func:`~gyroqual.domain.reports.service.report_document`) attached as
     :data:`ATTACHMENT` and the document's ``sha256`` in every page footer, so that the PDF
     alone carries the content its hash is of."""
     sha256 = str(document["sha256"])
     buf = io.BytesIO()
-    title = f"Qualification report {report.lot.lot_code}"
+    title = f"Qualification report {report.scope.text}"
 
     def footer(canvas: Any, doc: Any) -> None:
         canvas.saveState()
@@ -635,7 +720,7 @@ def render_pdf(report: LotReport, *, document: Mapping[str, Any]) -> bytes:
         bottomMargin=16 * mm,
         title=title,
         author=report.generated_by,
-        subject=f"IEC 62047-20 lot qualification, SHA-256 {sha256}",
+        subject=f"IEC 62047-20 {report.scope.kind} qualification, SHA-256 {sha256}",
         creator=f"gyroqual {report.software.gyroqual_version}",
     )
     story: list[Any] = []
@@ -644,6 +729,7 @@ def render_pdf(report: LotReport, *, document: Mapping[str, Any]) -> bytes:
     story += _signatures(report)
     story += _limits(report)
     story += _plans(report)
+    story += _matrix(report)
     story += _equipment(report)
     story += _deviations(report)
     story += _statistics(report)
@@ -658,7 +744,7 @@ def render_pdf(report: LotReport, *, document: Mapping[str, Any]) -> bytes:
         )
     )
     for d in report.duts:
-        story += _dut(d)
+        story += _dut(d, report.scope)
     story.append(PageBreak())
     story += _figures(report)
     story.append(PageBreak())

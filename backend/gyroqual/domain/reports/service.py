@@ -1,6 +1,8 @@
-"""The content of a lot's qualification report (issue 6 "Qualification report").
+"""The content of a lot's or a campaign's qualification report (issue 6 "Qualification report").
 
-:func:`lot_report` gathers, from the stored records and without changing any of them:
+:func:`build_report` gathers for a :class:`Scope` (a lot, or a campaign: a test plan applied
+to a lot), from the stored records and without changing any of them (:func:`lot_report` and
+:func:`campaign_report` name the scope):
 
 - the lot, its model and IEC category (Table 1) and the ISO 14253-1 decision rule;
 - the current datasheet limits with their version and definition;
@@ -19,6 +21,13 @@
   Allan overlay, per-item distributions and the figures of the runs behind each fail;
 - every raw file with its SHA-256, the software and algorithm versions, generated at / by.
 
+A campaign's report holds only that campaign's plan, runs (``run.campaign_id``) and the
+equipment they used; per DUT the results derived from those runs (a DUT-level result that
+combines runs of several campaigns is included and names its runs and their campaigns) and
+the item verdicts of the items the plan's measurements produce (IEC 62047-20 Table 4), with
+the verdict over those items; the campaign matrix and status; the lot statistics restricted
+to those items; the lot's dispositions, each saying whether it covers the campaign's results.
+
 :func:`report_document` is the JSON of that content plus ``sha256``, the SHA-256 of the
 canonical JSON (:func:`canonical_json`) of everything else; the PDF prints that hash.
 """
@@ -31,7 +40,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, is_dataclass, replace
 from datetime import UTC, date, datetime
-from typing import Any
+from typing import Any, Literal
 
 from sqlalchemy.orm import Session
 
@@ -42,10 +51,13 @@ from gyroqual.domain.analysis.judging import (
     chosen_runs,
     judged_dut,
     lot_summary_service,
+    result_run_ids,
+    verdict_over_items,
 )
+from gyroqual.domain.analysis.matrix import campaign_matrix
 from gyroqual.domain.analysis.service import device_for_run
-from gyroqual.domain.catalogue.items import definitions, get_item
-from gyroqual.domain.dispositions.service import list_dispositions
+from gyroqual.domain.catalogue.items import definitions, get_item, items_for_kind
+from gyroqual.domain.dispositions.service import DispositionView, list_dispositions
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.figures.builders import Figure, item_distribution_figure
 from gyroqual.domain.figures.service import figures_for_run, lot_allan_overlay
@@ -53,7 +65,7 @@ from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.domain.runs.service import profile_from_row
 from gyroqual.domain.statistics import ItemStatistics
 from gyroqual.domain.verdicts import DecisionRule
-from gyroqual.persistence.models import Dut, Run
+from gyroqual.persistence.models import Campaign, Dut, ResultRow, Run, TestPlan
 from gyroqual.persistence.repositories import campaigns as campaigns_repo
 from gyroqual.persistence.repositories import datasheet_limits as limits_repo
 from gyroqual.persistence.repositories import duts as duts_repo
@@ -66,6 +78,7 @@ from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.persistence.repositories import stations as stations_repo
 
 REPORT_SCHEMA = "gyroqual.lot-report/1"
+CAMPAIGN_REPORT_SCHEMA = "gyroqual.campaign-report/1"
 
 #: What each decision rule means (ISO 14253-1), printed with the verdicts.
 DECISION_RULE_TEXT: dict[str, str] = {
@@ -100,7 +113,45 @@ def condition_unit(name: str) -> str:
     return ""
 
 
+# --- what a report is of ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class LotScope:
+    """A report of a lot: every run, result and verdict of its DUTs."""
+
+    lot_id: int
+
+
+@dataclass(frozen=True)
+class CampaignScope:
+    """A report of a campaign: its plan and runs only (see module doc)."""
+
+    campaign_id: int
+
+
+Scope = LotScope | CampaignScope
+
+
 # --- the content ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ReportScope:
+    """What the report covers: ``lot <code>``, or ``campaign <code> (plan <name>
+    v<version>) on lot <code>``."""
+
+    kind: Literal["lot", "campaign"]
+    text: str
+    campaign_id: int | None = None
+    campaign_code: str | None = None
+    campaign_status: str | None = None
+    plan_id: int | None = None
+    plan_name: str | None = None
+    plan_version: int | None = None
+    items: tuple[str, ...] = ()
+    """The items the plan's measurements produce (IEC 62047-20 Table 4), whose verdicts and
+    statistics a campaign's report holds; empty for a lot (every item)."""
 
 
 @dataclass(frozen=True)
@@ -229,6 +280,8 @@ class ReportResult:
     earth_rate_standard_formula: str | None = None
     run_id: int | None = None
     """The run whose analysis gave this result (None for a DUT-level result)."""
+    campaign_ids: tuple[int, ...] = ()
+    """The campaigns of ``run_ids`` (a DUT-level result may combine several)."""
 
 
 @dataclass(frozen=True)
@@ -259,6 +312,9 @@ class ReportDut:
     warnings: tuple[str, ...]
     verdicts: tuple[ReportVerdict, ...]
     results: tuple[ReportResult, ...]
+    scope_verdict: str = ""
+    """The verdict over the items of ``verdicts``: a campaign's (fail when one fails,
+    incomplete when one is not decided, else pass); for a lot the DUT verdict itself."""
 
 
 @dataclass(frozen=True)
@@ -295,6 +351,37 @@ class ReportDisposition:
     required_signatures: int
     results_sha256: str
     signatures: tuple[ReportSignature, ...]
+    covers: Literal["all", "part", "none"] = "all"
+    """Whether it covers the report's current results: all, part (one DUT's), or none
+    (stale: the results changed since)."""
+    covers_text: str = ""
+
+
+@dataclass(frozen=True)
+class ReportMatrixColumn:
+    plan_measurement_id: int
+    ordinal: int
+    kind: str
+    label: str
+
+
+@dataclass(frozen=True)
+class ReportMatrixRow:
+    dut: str
+    golden: bool
+    states: tuple[str, ...]
+    """Per column: pending, uploaded, analyzing, pass, fail, error or inconclusive."""
+    run_ids: tuple[int | None, ...]
+
+
+@dataclass(frozen=True)
+class ReportMatrix:
+    """The campaign matrix (DUT x plan measurement, :func:`campaign_matrix`)."""
+
+    columns: tuple[ReportMatrixColumn, ...]
+    rows: tuple[ReportMatrixRow, ...]
+    counts: Mapping[str, int]
+    """Cells per state."""
 
 
 @dataclass(frozen=True)
@@ -327,10 +414,11 @@ class ReportSoftware:
 
 
 @dataclass(frozen=True)
-class LotReport:
-    """Everything a lot's qualification report states (see module doc)."""
+class QualificationReport:
+    """Everything a lot's or a campaign's qualification report states (see module doc)."""
 
     schema: str
+    scope: ReportScope
     lot: ReportLot
     model: ReportModel
     decision_rule: str
@@ -341,6 +429,8 @@ class LotReport:
     runs: tuple[ReportRun, ...]
     duts: tuple[ReportDut, ...]
     statistics: ReportStatistics
+    matrix: ReportMatrix | None
+    """The campaign matrix (None in a lot's report)."""
     dispositions: tuple[ReportDisposition, ...]
     deviations: tuple[ReportDeviation, ...]
     figures: tuple[ReportFigure, ...]
@@ -366,8 +456,7 @@ def _definition_text(item: str, definition: str | None) -> str:
     return "unknown definition"
 
 
-def _plans(session: Session, lot_id: int) -> tuple[ReportPlan, ...]:
-    campaigns, _ = campaigns_repo.list_all(session, lot_id=lot_id, limit=100_000)
+def _plans(session: Session, campaigns: Sequence[Campaign]) -> tuple[ReportPlan, ...]:
     out = []
     for c in sorted(campaigns, key=lambda c: c.id):
         plan = plans_repo.get(session, c.plan_id)
@@ -400,27 +489,48 @@ def _plans(session: Session, lot_id: int) -> tuple[ReportPlan, ...]:
     return tuple(out)
 
 
-def _run_ids_of(row_run_id: int | None, inputs: Mapping[str, Any] | None) -> tuple[int, ...]:
-    if row_run_id is not None:
-        return (row_run_id,)
-    sources = (inputs or {}).get("sources") or []
-    return tuple(sorted({int(s["run_id"]) for s in sources if s.get("run_id")}))
-
-
 @dataclass
 class _DutRecords:
     dut: Dut
     runs: Sequence[Run]
+    """Every run of the DUT (a DUT-level result may name runs of other campaigns)."""
+    in_scope: set[int]
+    """The runs the report is of (all of them for a lot, the campaign's for a campaign)."""
     chosen: set[int]
+    """Of those, the latest valid attempt of each measurement."""
+
+    @property
+    def scope_runs(self) -> list[Run]:
+        return [r for r in self.runs if r.id in self.in_scope]
 
 
-def _dut_report(session: Session, rec: _DutRecords, rule: DecisionRule) -> ReportDut:
-    verdict, judged = judged_dut(session=session, dut_id=rec.dut.id, rule=rule)
-    rows = [
-        r
-        for r in results_repo.current_for_dut(session, dut_id=rec.dut.id)
-        if r.run_id is None or r.run_id in rec.chosen
-    ]
+def _dut_report(
+    session: Session,
+    rec: _DutRecords,
+    rule: DecisionRule,
+    items: frozenset[str] | None,
+    campaign_id: int | None,
+) -> ReportDut:
+    """One DUT's part of the report. For a campaign (``campaign_id``, its ``items``): the
+    results of the campaign's latest valid attempts and the DUT-level results that use one
+    of its runs, the verdicts of its items judged on those results, and beside them the
+    DUT's own verdict (every run)."""
+    verdict, judged = judged_dut(
+        session=session, dut_id=rec.dut.id, rule=rule, campaign_id=campaign_id
+    )
+    item_verdicts = [v for v in verdict.items if items is None or v.item in items]
+    scope_verdict = verdict.verdict if items is None else verdict_over_items(item_verdicts)
+    if campaign_id is not None:
+        verdict, _ = judged_dut(session=session, dut_id=rec.dut.id, rule=rule)
+    campaign_of = {r.id: r.campaign_id for r in rec.runs}
+
+    def reported(r: ResultRow) -> bool:
+        if r.run_id is not None:
+            return r.run_id in rec.chosen
+        # a DUT-level result: always in a lot's report, in a campaign's when it uses its runs
+        return campaign_id is None or bool(set(result_run_ids(r)) & rec.in_scope)
+
+    rows = [r for r in results_repo.current_for_dut(session, dut_id=rec.dut.id) if reported(r)]
     results = tuple(
         ReportResult(
             result_id=r.id,
@@ -435,10 +545,13 @@ def _dut_report(session: Session, rec: _DutRecords, rule: DecisionRule) -> Repor
             reason=r.reason,
             algorithm_version=r.algorithm_version,
             version=r.version,
-            run_ids=_run_ids_of(r.run_id, r.inputs),
+            run_ids=result_run_ids(r),
             earth_rate_formula=(r.inputs or {}).get("earth_rate_formula"),
             earth_rate_standard_formula=(r.inputs or {}).get("earth_rate_standard_formula"),
             run_id=r.run_id,
+            campaign_ids=tuple(
+                sorted({c for i in result_run_ids(r) if (c := campaign_of.get(i)) is not None})
+            ),
         )
         for r in sorted(rows, key=lambda r: (_item_key(r.item), r.key, r.qualifier, r.id))
     )
@@ -458,7 +571,7 @@ def _dut_report(session: Session, rec: _DutRecords, rule: DecisionRule) -> Repor
             definition=v.definition,
             result_id=judged[v.result_index].id if v.result_index is not None else None,
         )
-        for v in sorted(verdict.items, key=lambda v: _item_key(v.item))
+        for v in sorted(item_verdicts, key=lambda v: _item_key(v.item))
     )
     return ReportDut(
         dut_id=rec.dut.id,
@@ -470,6 +583,7 @@ def _dut_report(session: Session, rec: _DutRecords, rule: DecisionRule) -> Repor
         warnings=verdict.warnings,
         verdicts=verdicts,
         results=results,
+        scope_verdict=scope_verdict,
     )
 
 
@@ -526,7 +640,7 @@ def _runs_and_equipment(
     used: dict[int, list[int]] = {}
     past_due: dict[int, list[int]] = {}
     for rec in records:
-        for run in sorted(rec.runs, key=lambda r: r.id):
+        for run in sorted(rec.scope_runs, key=lambda r: r.id):
             links = runs_repo.equipment_of(session, run.id)
             for link in links:
                 used.setdefault(link.equipment_id, []).append(run.id)
@@ -582,9 +696,16 @@ def _runs_and_equipment(
 
 
 def _statistics(
-    session: Session, lot_id: int, rule: DecisionRule, serial: Mapping[int, str]
+    session: Session,
+    lot_id: int,
+    rule: DecisionRule,
+    serial: Mapping[int, str],
+    items: frozenset[str] | None,
+    campaign_id: int | None,
 ) -> ReportStatistics:
-    s = lot_summary_service(session=session, lot_id=lot_id, rule=rule)
+    s = lot_summary_service(
+        session=session, lot_id=lot_id, rule=rule, items=items, campaign_id=campaign_id
+    )
     items = tuple(
         replace(st, worst_dut=serial.get(st.worst_dut) if isinstance(st.worst_dut, int) else None)
         for st in sorted(s.items.values(), key=lambda st: _item_key(st.item))
@@ -601,15 +722,23 @@ def _statistics(
     )
 
 
-def _figures(session: Session, lot_id: int, duts: Sequence[ReportDut]) -> tuple[ReportFigure, ...]:
+def _figures(
+    session: Session,
+    lot_id: int,
+    duts: Sequence[ReportDut],
+    runs: Sequence[ReportRun],
+    scope: ReportScope,
+) -> tuple[ReportFigure, ...]:
     out: list[ReportFigure] = []
-    overlay = lot_allan_overlay(session=session, lot_id=lot_id)
+    overlay = lot_allan_overlay(session=session, lot_id=lot_id, campaign_id=scope.campaign_id)
     if overlay is not None:
+        of = "the lot" if scope.campaign_id is None else f"campaign {scope.campaign_code}"
         out.append(
             ReportFigure(
                 "lot_allan",
-                "Allan deviation of the lot (IEC 62047-20 5.4.5)",
-                f"lot {lot_id}: latest analysed static run of each DUT",
+                f"Allan deviation of {of} (IEC 62047-20 5.4.5)",
+                f"lot {lot_id}: latest analysed static run of each DUT"
+                + ("" if scope.campaign_id is None else f" in campaign {scope.campaign_code}"),
                 overlay,
             )
         )
@@ -628,7 +757,8 @@ def _figures(session: Session, lot_id: int, duts: Sequence[ReportDut]) -> tuple[
         out.append(
             ReportFigure(
                 f"distribution_{item}",
-                f"{item} {_item_name(item)} over the lot",
+                f"{item} {_item_name(item)} over the "
+                + ("lot" if scope.campaign_id is None else f"campaign {scope.campaign_code}"),
                 "judged values of the DUTs' current verdicts",
                 item_distribution_figure(
                     item,
@@ -639,14 +769,15 @@ def _figures(session: Session, lot_id: int, duts: Sequence[ReportDut]) -> tuple[
                 ),
             )
         )
+    in_scope = {r.run_id for r in runs}
     for d in duts:
-        if d.verdict != "fail":
+        if d.scope_verdict != "fail":
             continue
         failing = {v.result_id for v in d.verdicts if v.verdict == "fail"}
         run_ids: list[int] = []
         for r in d.results:
             if r.result_id in failing:
-                run_ids += [i for i in r.run_ids if i not in run_ids]
+                run_ids += [i for i in r.run_ids if i not in run_ids and i in in_scope]
         for run_id in run_ids[:MAX_FAIL_RUNS_PER_DUT]:
             items = ", ".join(
                 sorted({v.item for v in d.verdicts if v.verdict == "fail"}, key=_item_key)
@@ -663,23 +794,80 @@ def _figures(session: Session, lot_id: int, duts: Sequence[ReportDut]) -> tuple[
     return tuple(out)
 
 
-def _dispositions(session: Session, lot_id: int) -> tuple[ReportDisposition, ...]:
-    return tuple(
-        ReportDisposition(
-            disposition_id=v.disposition.id,
-            dut=v.dut_serial,
-            decision=v.disposition.decision,
-            reason=v.disposition.reason,
-            state=v.state,
-            required_signatures=v.disposition.required_signatures,
-            results_sha256=v.disposition.results_sha256,
-            signatures=tuple(
-                ReportSignature(s.signer_name, s.meaning, s.signed_at, s.results_sha256)
-                for s in v.signatures
-            ),
+def _covers(
+    v: DispositionView, scope: ReportScope, duts: Sequence[ReportDut]
+) -> tuple[Literal["all", "part", "none"], str]:
+    """Whether disposition ``v`` covers the report's current results, and the sentence
+    that says so (its hash is of every current result and verdict of its DUTs)."""
+    of = "the lot's" if scope.kind == "lot" else f"campaign {scope.campaign_code}'s"
+    pending = "" if v.state == "signed" else f" (it is {v.state.replace('_', ' ')})"
+    if v.stale:
+        return "none", (
+            f"none of {of} current results: they changed after it was made (its hash is "
+            "of the results then)"
         )
-        for v in list_dispositions(session=session, lot_id=lot_id)
+    if v.dut_serial is None:
+        return "all", f"all of {of} current results (every result of the lot){pending}"
+    with_results = {d.serial_number for d in duts if d.results}
+    if with_results <= {v.dut_serial}:
+        return "all", f"all of {of} current results (DUT {v.dut_serial}){pending}"
+    return "part", f"{of} results of DUT {v.dut_serial} only{pending}"
+
+
+def _dispositions(
+    session: Session, lot_id: int, scope: ReportScope, duts: Sequence[ReportDut]
+) -> tuple[ReportDisposition, ...]:
+    out = []
+    for v in list_dispositions(session=session, lot_id=lot_id):
+        covers, text = _covers(v, scope, duts)
+        out.append(
+            ReportDisposition(
+                disposition_id=v.disposition.id,
+                dut=v.dut_serial,
+                decision=v.disposition.decision,
+                reason=v.disposition.reason,
+                state=v.state,
+                required_signatures=v.disposition.required_signatures,
+                results_sha256=v.disposition.results_sha256,
+                signatures=tuple(
+                    ReportSignature(s.signer_name, s.meaning, s.signed_at, s.results_sha256)
+                    for s in v.signatures
+                ),
+                covers=covers,
+                covers_text=text,
+            )
+        )
+    return tuple(out)
+
+
+def _other_campaigns(
+    duts: Sequence[ReportDut], campaign_id: int, codes: Mapping[int, str]
+) -> list[ReportDeviation]:
+    """A campaign's DUT-level results that combine its runs with runs of other campaigns."""
+    rows = [
+        (d.serial_number, r) for d in duts for r in d.results if set(r.campaign_ids) - {campaign_id}
+    ]
+    if not rows:
+        return []
+    text = "; ".join(
+        f"{serial} {r.key} (result {r.result_id}): runs {_fmt_ids(r.run_ids)} of campaigns "
+        + ", ".join(codes.get(c, str(c)) for c in r.campaign_ids)
+        for serial, r in rows
     )
+    return [
+        ReportDeviation(
+            "combined_campaigns",
+            f"{len(rows)} DUT-level results combine this campaign's runs with runs of other "
+            f"campaigns (the other campaigns' raw files are in their own reports): {text}",
+            tuple(sorted({s for s, _ in rows})),
+            tuple(sorted({i for _, r in rows for i in r.run_ids})),
+            tuple(r.result_id for _, r in rows),
+        )
+    ]
+
+
+def _fmt_ids(ids: Sequence[int]) -> str:
+    return ", ".join(str(i) for i in ids) or "-"
 
 
 def _earth_rate_deviates(r: ReportResult) -> bool:
@@ -698,11 +886,15 @@ def deviations(
     runs: Sequence[ReportRun],
     equipment: Sequence[ReportEquipment],
     limits: Sequence[ReportLimit],
+    scope: ReportScope | None = None,
+    campaign_codes: Mapping[int, str] | None = None,
 ) -> tuple[ReportDeviation, ...]:
     """The deviations and flags of a report, from its own content (see
     :class:`ReportDeviation`)."""
     serial_of_run = {r.run_id: r.dut for r in runs}
     out: list[ReportDeviation] = []
+    if scope is not None and scope.campaign_id is not None:
+        out += _other_campaigns(duts, scope.campaign_id, campaign_codes or {})
     for e in equipment:
         if e.past_due_run_ids:
             out.append(
@@ -781,34 +973,100 @@ def deviations(
     return tuple(out)
 
 
-def lot_report(
+def _scope_of(session: Session, scope: Scope) -> tuple[int, Campaign | None, TestPlan | None]:
+    """The lot id of ``scope`` and, for a campaign, the campaign and its plan."""
+    if isinstance(scope, LotScope):
+        return scope.lot_id, None, None
+    campaign = campaigns_repo.get(session, scope.campaign_id)
+    if campaign is None:
+        raise NotFound(f"campaign {scope.campaign_id} not found", field="campaign_id")
+    plan = plans_repo.get(session, campaign.plan_id)
+    if plan is None:
+        raise NotFound(
+            f"campaign {campaign.id}: plan {campaign.plan_id} not found", field="campaign_id"
+        )
+    return campaign.lot_id, campaign, plan
+
+
+def _matrix(
+    session: Session, campaign: Campaign, plan: TestPlan, duts: Sequence[Dut]
+) -> ReportMatrix:
+    m = campaign_matrix(session=session, campaign_id=campaign.id)
+    pms = sorted(plan.measurements, key=lambda pm: pm.ordinal)
+    rows = []
+    counts: dict[str, int] = {}
+    for d in duts:
+        cells = [m.cell(d.id, pm.id) for pm in pms]
+        for c in cells:
+            counts[c.state] = counts.get(c.state, 0) + 1
+        rows.append(
+            ReportMatrixRow(
+                dut=d.serial_number,
+                golden=bool(d.golden),
+                states=tuple(c.state for c in cells),
+                run_ids=tuple(c.run_id for c in cells),
+            )
+        )
+    return ReportMatrix(
+        columns=tuple(ReportMatrixColumn(pm.id, pm.ordinal, pm.kind, pm.label) for pm in pms),
+        rows=tuple(rows),
+        counts=dict(sorted(counts.items())),
+    )
+
+
+def build_report(
     *,
     session: Session,
-    lot_id: int,
+    scope: Scope,
     rule: DecisionRule = "simple",
     generated_by: str | None = None,
     now: datetime | None = None,
-) -> LotReport:
-    """The qualification report content of lot ``lot_id`` (see module doc); stores nothing.
+) -> QualificationReport:
+    """The qualification report content of a lot or a campaign (see module doc); stores
+    nothing.
 
     ``generated_by`` defaults to the actor of the unit of work (:func:`actor_of`).
 
     Raises
     ------
     NotFound
-        No such lot (or its model).
+        No such lot or campaign (or its model or plan).
     """
+    lot_id, campaign, plan = _scope_of(session, scope)
     lot = existing_lot(session, lot_id)
     model = models_repo.get(session, lot.model_id)
     if model is None:
         raise NotFound(f"lot {lot_id}: model {lot.model_id} not found", field="lot_id")
     at = now or datetime.now(UTC)
+    lot_campaigns, _ = campaigns_repo.list_all(session, lot_id=lot_id, limit=100_000)
+    campaign_codes = {c.id: c.code for c in lot_campaigns}
+    if campaign is None or plan is None:
+        report_scope = ReportScope(kind="lot", text=f"lot {lot.lot_code}")
+        items: frozenset[str] | None = None
+    else:
+        items = frozenset(i.code for pm in plan.measurements for i in items_for_kind(pm.kind))
+        report_scope = ReportScope(
+            kind="campaign",
+            text=f"campaign {campaign.code} (plan {plan.name} v{plan.version}) "
+            f"on lot {lot.lot_code}",
+            campaign_id=campaign.id,
+            campaign_code=campaign.code,
+            campaign_status=campaign.status,
+            plan_id=plan.id,
+            plan_name=plan.name,
+            plan_version=plan.version,
+            items=tuple(sorted(items, key=_item_key)),
+        )
     duts, _ = duts_repo.list_all(session, lot_id=lot_id, limit=100_000)
     records = []
     for d in duts:
         dut_runs, _ = runs_repo.list_runs(session, dut_id=d.id, limit=100_000)
-        records.append(_DutRecords(d, dut_runs, {r.id for r in chosen_runs(dut_runs)}))
-    dut_reports = tuple(_dut_report(session, rec, rule) for rec in records)
+        mine = [r for r in dut_runs if campaign is None or r.campaign_id == campaign.id]
+        records.append(
+            _DutRecords(d, dut_runs, {r.id for r in mine}, {r.id for r in chosen_runs(mine)})
+        )
+    campaign_id = None if campaign is None else campaign.id
+    dut_reports = tuple(_dut_report(session, rec, rule, items, campaign_id) for rec in records)
     report_runs, equipment = _runs_and_equipment(session, records, at.date())
     limits = tuple(
         ReportLimit(
@@ -831,8 +1089,9 @@ def lot_report(
         )
     )
     versions = sorted({r.algorithm_version for d in dut_reports for r in d.results})
-    return LotReport(
-        schema=REPORT_SCHEMA,
+    return QualificationReport(
+        schema=REPORT_SCHEMA if campaign is None else CAMPAIGN_REPORT_SCHEMA,
+        scope=report_scope,
         lot=ReportLot(
             lot_id=lot.id,
             lot_code=lot.lot_code,
@@ -853,16 +1112,24 @@ def lot_report(
         decision_rule=rule,
         decision_rule_text=DECISION_RULE_TEXT[rule],
         limits=limits,
-        plans=_plans(session, lot.id),
+        plans=_plans(session, lot_campaigns if campaign is None else [campaign]),
         equipment=equipment,
         runs=report_runs,
         duts=dut_reports,
-        statistics=_statistics(session, lot.id, rule, {d.id: d.serial_number for d in duts}),
-        dispositions=_dispositions(session, lot.id),
-        deviations=deviations(
-            duts=dut_reports, runs=report_runs, equipment=equipment, limits=limits
+        statistics=_statistics(
+            session, lot.id, rule, {d.id: d.serial_number for d in duts}, items, campaign_id
         ),
-        figures=_figures(session, lot.id, dut_reports),
+        matrix=None if campaign is None or plan is None else _matrix(session, campaign, plan, duts),
+        dispositions=_dispositions(session, lot.id, report_scope, dut_reports),
+        deviations=deviations(
+            duts=dut_reports,
+            runs=report_runs,
+            equipment=equipment,
+            limits=limits,
+            scope=report_scope,
+            campaign_codes=campaign_codes,
+        ),
+        figures=_figures(session, lot.id, dut_reports, report_runs, report_scope),
         software=ReportSoftware(
             gyroqual_version=__version__,
             algorithm_version=ALGORITHM_VERSION,
@@ -870,6 +1137,52 @@ def lot_report(
         ),
         generated_at=at,
         generated_by=generated_by or actor_of(session).name,
+    )
+
+
+def lot_report(
+    *,
+    session: Session,
+    lot_id: int,
+    rule: DecisionRule = "simple",
+    generated_by: str | None = None,
+    now: datetime | None = None,
+) -> QualificationReport:
+    """The qualification report of lot ``lot_id`` (:func:`build_report` of a
+    :class:`LotScope`).
+
+    Raises
+    ------
+    NotFound
+        No such lot (or its model).
+    """
+    return build_report(
+        session=session, scope=LotScope(lot_id), rule=rule, generated_by=generated_by, now=now
+    )
+
+
+def campaign_report(
+    *,
+    session: Session,
+    campaign_id: int,
+    rule: DecisionRule = "simple",
+    generated_by: str | None = None,
+    now: datetime | None = None,
+) -> QualificationReport:
+    """The qualification report of campaign ``campaign_id`` (:func:`build_report` of a
+    :class:`CampaignScope`).
+
+    Raises
+    ------
+    NotFound
+        No such campaign (or its plan, lot or model).
+    """
+    return build_report(
+        session=session,
+        scope=CampaignScope(campaign_id),
+        rule=rule,
+        generated_by=generated_by,
+        now=now,
     )
 
 
@@ -887,6 +1200,22 @@ def find_lot_id(*, session: Session, lot_code: str) -> int:
     if len(rows) > 1:
         raise NotFound(f"lot code {lot_code!r} names {len(rows)} lots", field="lot_code")
     return rows[0].id
+
+
+def find_campaign_id(*, session: Session, campaign: str) -> int:
+    """The id of the campaign ``campaign`` names: its id (digits) or its code.
+
+    Raises
+    ------
+    NotFound
+        No campaign has that id or code.
+    """
+    row = campaigns_repo.by_code(session, campaign)
+    if row is None and campaign.isdigit():
+        row = campaigns_repo.get(session, int(campaign))
+    if row is None:
+        raise NotFound(f"no campaign {campaign!r}", field="campaign")
+    return row.id
 
 
 # --- JSON and its hash ----------------------------------------------------------------------
@@ -915,7 +1244,7 @@ def canonical_json(content: Mapping[str, Any]) -> bytes:
     ).encode("utf-8")
 
 
-def report_document(report: LotReport) -> dict[str, Any]:
+def report_document(report: QualificationReport) -> dict[str, Any]:
     """The report as JSON: its content and ``sha256``, the SHA-256 of
     :func:`canonical_json` of the content (every key but ``sha256``)."""
     content: dict[str, Any] = _jsonable(report)

@@ -1,9 +1,10 @@
 """Stored qualification reports made by a worker task (issue 6 "Qualification report").
 
-:func:`request_report` adds a ``queued`` :class:`StoredReport` of a lot and queues its
-generation once the request's transaction commits. :func:`generate_report` (the body of the
-Celery task ``gyroqual.generate_report``, or of the embedded background thread) renders the
-report once (:func:`~gyroqual.domain.reports.service.lot_report`, the PDF, the JSON and the
+:func:`request_report` adds a ``queued`` :class:`StoredReport` of a lot or a campaign and
+queues its generation once the request's transaction commits. :func:`generate_report` (the
+body of the Celery task ``gyroqual.generate_report``, or of the embedded background thread)
+renders the report once (:func:`~gyroqual.domain.reports.service.build_report`, the PDF, the
+JSON and the
 evidence bundle of :mod:`~gyroqual.domain.reports.bundle`), writes the three files under
 ``<data dir>/reports/<id>/`` and their SHA-256 on the row, then marks it ``ready``.
 :func:`stored_file` returns those bytes, checked against the stored SHA-256, so the same
@@ -31,6 +32,7 @@ from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.domain.verdicts import DecisionRule
 from gyroqual.persistence.db import unit_of_work
 from gyroqual.persistence.models import StoredReport
+from gyroqual.persistence.repositories import campaigns as campaigns_repo
 from gyroqual.settings import Settings
 
 log = logging.getLogger(__name__)
@@ -51,21 +53,32 @@ def report_dir(settings: Settings, report_id: int) -> Path:
 def request_report(
     *,
     session: Session,
-    lot_id: int,
+    lot_id: int | None = None,
+    campaign_id: int | None = None,
     rule: DecisionRule,
     enqueue: Callable[[int], None],
     now: datetime | None = None,
 ) -> StoredReport:
-    """A new ``queued`` report of lot ``lot_id``, generated after ``session`` commits.
+    """A new ``queued`` report of lot ``lot_id`` or of campaign ``campaign_id`` (give one),
+    generated after ``session`` commits.
 
     Raises
     ------
     NotFound
-        No such lot.
+        No such lot or campaign.
     """
+    if (lot_id is None) == (campaign_id is None):
+        raise ValueError("request_report: give lot_id or campaign_id, not both")
+    if campaign_id is not None:
+        campaign = campaigns_repo.get(session, campaign_id)
+        if campaign is None:
+            raise NotFound(f"campaign {campaign_id} not found", field="campaign_id")
+        lot_id = campaign.lot_id
+    assert lot_id is not None
     existing_lot(session, lot_id)
     row = StoredReport(
         lot_id=lot_id,
+        campaign_id=campaign_id,
         status="queued",
         decision_rule=rule,
         requested_by=actor_of(session).name or "system",
@@ -94,12 +107,17 @@ def get_report(*, session: Session, report_id: int) -> StoredReport:
 def _render(session: Session, settings: Settings, row: StoredReport) -> dict[str, bytes]:
     from gyroqual.domain.reports.bundle import build_bundle
     from gyroqual.domain.reports.pdf import render_pdf
-    from gyroqual.domain.reports.service import lot_report, report_document
+    from gyroqual.domain.reports.service import (
+        CampaignScope,
+        LotScope,
+        build_report,
+        report_document,
+    )
     from gyroqual.domain.runs.service import raw_store
 
-    report = lot_report(
+    report = build_report(
         session=session,
-        lot_id=row.lot_id,
+        scope=LotScope(row.lot_id) if row.campaign_id is None else CampaignScope(row.campaign_id),
         rule=row.decision_rule,  # type: ignore[arg-type]
         generated_by=row.requested_by,
     )
