@@ -107,14 +107,14 @@ def _campaign(campaign_id: int) -> Scope:
     return CampaignScope(campaign_id)
 
 
-_PDF = {200: {"content": {"application/pdf": {}}, "description": "the report as PDF"}}
-_CSV = {
+_PDF: dict[int | str, dict[str, Any]] = {200: {"content": {"application/pdf": {}}, "description": "the report as PDF"}}
+_CSV: dict[int | str, dict[str, Any]] = {
     200: {
         "content": {"text/csv": {}},
         "description": "per DUT x judged item: value, unit, uncertainty, limits, verdict",
     }
 }
-_ZIP = {
+_ZIP: dict[int | str, dict[str, Any]] = {
     200: {
         "content": {"application/zip": {}},
         "description": "the evidence bundle: PDF, JSON, CSV, raw files, MANIFEST.sha256",

@@ -706,7 +706,7 @@ def _statistics(
     s = lot_summary_service(
         session=session, lot_id=lot_id, rule=rule, items=items, campaign_id=campaign_id
     )
-    items = tuple(
+    stats = tuple(
         replace(st, worst_dut=serial.get(st.worst_dut) if isinstance(st.worst_dut, int) else None)
         for st in sorted(s.items.values(), key=lambda st: _item_key(st.item))
     )
@@ -718,7 +718,7 @@ def _statistics(
         n_incomplete=s.n_incomplete,
         first_pass_yield=s.first_pass_yield,
         final_yield=s.final_yield,
-        items=items,
+        items=stats,
     )
 
 
