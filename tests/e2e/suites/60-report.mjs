@@ -1,9 +1,10 @@
 // The lot's qualification report (issue 6): the lot page links the PDF, which downloads as a
 // PDF (content-type, %PDF header), and the JSON document that carries its own SHA-256. The
 // PDF of the whole demo lot takes tens of seconds on a busy machine: it is fetched once.
+// The campaign page links its campaign's report the same way (the shared ReportLinks).
 
 export default function (h) {
-  const { test, openPage, shot, assert, context, stimLot, accounts, signIn, base } = h;
+  const { test, openPage, shot, assert, api, context, stimLot, accounts, signIn, base } = h;
 
   test("lot page report link downloads the qualification PDF", async () => {
     const { page, errors } = await openPage(`/lots/${stimLot.id}`);
@@ -23,6 +24,33 @@ export default function (h) {
     // the link saves the file under the lot's name
     const saveAs = await link.getAttribute("download");
     assert(saveAs === `${stimLot.lot_code}-report.pdf`, `download name ${saveAs}`);
+    assert(!errors.length, `page errors: ${errors.join("; ")}`);
+    await page.close();
+  });
+
+  test("campaign page report link downloads the campaign's qualification PDF", async () => {
+    const campaign = (await api(`/campaigns?lot_id=${stimLot.id}`)).items.find((x) => x.code === "DEMO-STIM300-2612");
+    assert(campaign, "the demo campaign of the STIM300 lot");
+    const { page, errors } = await openPage(`/campaigns/${campaign.id}`);
+    await page.getByRole("heading", { name: `Campaign ${campaign.code}` }).waitFor();
+    const link = page.getByRole("link", { name: "Report (PDF)" });
+    await link.waitFor();
+    const href = await link.getAttribute("href");
+    assert(href === `/api/v1/campaigns/${campaign.id}/report.pdf`, `report link ${href}`);
+    assert((await link.getAttribute("download")) === `${campaign.code}-report.pdf`, "download name");
+    const csv = await page.getByRole("link", { name: "report CSV" }).getAttribute("href");
+    assert(csv === `/api/v1/campaigns/${campaign.id}/report.csv`, `CSV link ${csv}`);
+    assert(await page.getByRole("button", { name: "Generate report" }).isEnabled(), "generate control");
+    await shot(page, "60-campaign-report-link", { fullPage: false });
+
+    // clicking the link downloads the PDF of the campaign
+    const [download] = await Promise.all([page.waitForEvent("download", { timeout: 180_000 }), link.click()]);
+    assert(download.suggestedFilename() === `${campaign.code}-report.pdf`, `saved as ${download.suggestedFilename()}`);
+    const saved = await download.path();
+    const { readFileSync } = await import("node:fs");
+    const body = readFileSync(saved);
+    assert(body.subarray(0, 5).toString("latin1") === "%PDF-", `header ${body.subarray(0, 8).toString("latin1")}`);
+    assert(body.includes(Buffer.from("report.json")), "the PDF carries its JSON document");
     assert(!errors.length, `page errors: ${errors.join("; ")}`);
     await page.close();
   });

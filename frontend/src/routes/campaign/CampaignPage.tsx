@@ -11,6 +11,7 @@ import { apiGet, fetchAllPages } from "../../api/client";
 import { RUN_KINDS } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
+import { ReportLinks } from "../../components/ReportLinks";
 import { formatDate } from "../../lib/format";
 import {
   CELL_STATES,
@@ -113,6 +114,7 @@ export function CampaignPage() {
           )}
         </dl>
       )}
+      {c && <ReportLinks scope="campaign" id={c.id} code={c.code} />}
 
       <div className="live-bar no-print">
         <p role="status" aria-live="polite" className={`live live-${live.live}`}>

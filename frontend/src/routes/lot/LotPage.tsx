@@ -5,11 +5,11 @@ import { Link, useParams } from "react-router";
 import { apiGet, fetchAllPages } from "../../api/client";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
+import { ReportLinks } from "../../components/ReportLinks";
 import { formatDate, MISSING } from "../../lib/format";
 import { DutRunsTable } from "./DutRunsTable";
 import { LotReview } from "./LotReview";
 import { LotSignoff } from "./LotSignoff";
-import { ReportLinks } from "./ReportLinks";
 
 export function LotPage() {
   const rawId = useParams().lotId;
@@ -34,7 +34,7 @@ export function LotPage() {
         <Link to="/lots">Lots</Link> ›
       </p>
       <h1 id="lot-title">Lot {l ? l.lot_code : lotId}</h1>
-      <ReportLinks lotId={lotId} lotCode={l?.lot_code} />
+      <ReportLinks scope="lot" id={lotId} code={l?.lot_code} />
       {lot.error && <ErrorBox message={lot.error} onRetry={lot.reload} />}
       {lot.loading && !l && <Loading what="the lot" />}
       {l && (

@@ -1,21 +1,39 @@
-/** The lot's qualification report (issue 6): download links to the PDF, its JSON and the
- * evidence bundle built on request, and "Generate report": a stored report made by the worker,
- * polled until it is ready, then its stored PDF, JSON and bundle (the same bytes every time). */
+/** A lot's or a campaign's qualification report (issue 6): download links to the PDF, its JSON,
+ * its CSV and the evidence bundle built on request, and "Generate report": a stored report made
+ * by the worker, polled until it is ready, then its stored PDF, JSON and bundle (the same bytes
+ * every time). The lot review page and the campaign page both show it. */
 
 import { useEffect, useState } from "react";
-import { apiGet, type GetPath, request, type Schemas } from "../../api/client";
-import { fillPath } from "../../api/query";
+import { apiGet, type GetPath, request, type Schemas } from "../api/client";
+import { fillPath } from "../api/query";
 
-const PDF = "/api/v1/lots/{lot_id}/report.pdf" satisfies GetPath;
-const JSON_DOC = "/api/v1/lots/{lot_id}/report.json" satisfies GetPath;
-const BUNDLE = "/api/v1/lots/{lot_id}/report.zip" satisfies GetPath;
-const GENERATE = "/api/v1/lots/{lot_id}/reports";
+/** The report routes of each scope (the path parameter is `{lot_id}` or `{campaign_id}`). */
+const ROUTES = {
+  lot: {
+    param: "lot_id",
+    pdf: "/api/v1/lots/{lot_id}/report.pdf" satisfies GetPath,
+    json: "/api/v1/lots/{lot_id}/report.json" satisfies GetPath,
+    csv: "/api/v1/lots/{lot_id}/report.csv" satisfies GetPath,
+    bundle: "/api/v1/lots/{lot_id}/report.zip" satisfies GetPath,
+    generate: "/api/v1/lots/{lot_id}/reports",
+  },
+  campaign: {
+    param: "campaign_id",
+    pdf: "/api/v1/campaigns/{campaign_id}/report.pdf" satisfies GetPath,
+    json: "/api/v1/campaigns/{campaign_id}/report.json" satisfies GetPath,
+    csv: "/api/v1/campaigns/{campaign_id}/report.csv" satisfies GetPath,
+    bundle: "/api/v1/campaigns/{campaign_id}/report.zip" satisfies GetPath,
+    generate: "/api/v1/campaigns/{campaign_id}/reports",
+  },
+} as const;
 const POLL_MS = 1500;
 
 type Stored = Schemas["StoredReportOut"];
 
-export function ReportLinks({ lotId, lotCode }: { lotId: number; lotCode?: string }) {
-  const name = (lotCode ?? `lot-${lotId}`).replace(/[^A-Za-z0-9._-]+/g, "_");
+export function ReportLinks({ scope, id, code }: { scope: keyof typeof ROUTES; id: number; code?: string }) {
+  const routes = ROUTES[scope];
+  const url = (template: string) => fillPath(template, { [routes.param]: id });
+  const name = (code ?? `${scope}-${id}`).replace(/[^A-Za-z0-9._-]+/g, "_");
   const [stored, setStored] = useState<Stored | null>(null);
   const [error, setError] = useState<string | null>(null);
   const busy = stored !== null && (stored.status === "queued" || stored.status === "generating");
@@ -33,7 +51,7 @@ export function ReportLinks({ lotId, lotCode }: { lotId: number; lotCode?: strin
   async function generate() {
     setError(null);
     try {
-      setStored((await request(fillPath(GENERATE, { lot_id: lotId }), { method: "POST" })) as Stored);
+      setStored((await request(url(routes.generate), { method: "POST" })) as Stored);
     } catch (e) {
       setError(e instanceof Error ? e.message : String(e));
     }
@@ -42,13 +60,16 @@ export function ReportLinks({ lotId, lotCode }: { lotId: number; lotCode?: strin
   return (
     <div className="report-links no-print">
       <p>
-        <a className="action" href={fillPath(PDF, { lot_id: lotId })} download={`${name}-report.pdf`}>
+        <a className="action" href={url(routes.pdf)} download={`${name}-report.pdf`}>
           Report (PDF)
         </a>{" "}
-        <a href={fillPath(JSON_DOC, { lot_id: lotId })} download={`${name}-report.json`}>
+        <a href={url(routes.json)} download={`${name}-report.json`}>
           report JSON
         </a>{" "}
-        <a href={fillPath(BUNDLE, { lot_id: lotId })} download={`${name}-evidence.zip`}>
+        <a href={url(routes.csv)} download={`${name}-report.csv`}>
+          report CSV
+        </a>{" "}
+        <a href={url(routes.bundle)} download={`${name}-evidence.zip`}>
           evidence bundle
         </a>{" "}
         <button type="button" onClick={generate} disabled={busy}>
