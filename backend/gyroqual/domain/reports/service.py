@@ -24,9 +24,10 @@ to a lot), from the stored records and without changing any of them (:func:`lot_
 A campaign's report holds only that campaign's plan, runs (``run.campaign_id``) and the
 equipment they used; per DUT the results derived from those runs (a DUT-level result that
 combines runs of several campaigns is included and names its runs and their campaigns) and
-the item verdicts of the items the plan's measurements produce (IEC 62047-20 Table 4), with
-the verdict over those items; the campaign matrix and status; the lot statistics restricted
-to those items; the lot's dispositions, each saying whether it covers the campaign's results.
+the item verdicts of the items the plan's measurements produce (IEC 62047-20 Table 4) judged
+on those results, with the verdict over those items beside the DUT's own; the campaign
+matrix and status; the lot statistics of those items on those results; the lot's
+dispositions, each saying whether it covers the campaign's current results.
 
 :func:`report_document` is the JSON of that content plus ``sha256``, the SHA-256 of the
 canonical JSON (:func:`canonical_json`) of everything else; the PDF prints that hash.
