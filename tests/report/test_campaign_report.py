@@ -30,7 +30,7 @@ from typing import Any
 import pytest
 from sqlalchemy.orm import Session, sessionmaker
 
-from gyroqual.cli.demo import STIM300, seed_demo
+from gyroqual.cli.demo import STIM300, SeededModel, seed_demo
 from gyroqual.cli.demo_runs import DESIGNS, STIM300_LOT, PlannedRun, seed_dut_runs
 from gyroqual.domain.campaigns.schemas import CampaignCreate
 from gyroqual.domain.campaigns.service import create_campaign
@@ -39,16 +39,17 @@ from gyroqual.domain.plans.schemas import MeasurementIn, PlanCreate
 from gyroqual.domain.plans.service import create_plan
 from gyroqual.domain.reports.bundle import raw_member, verify_bundle
 from gyroqual.domain.reports.service import (
-    campaign_report,
+    CampaignScope,
+    build_report,
     canonical_json,
     lot_report,
     report_document,
 )
 from gyroqual.domain.reports.stored import generate_report
-from gyroqual.persistence.models import Run
+from gyroqual.persistence.models import Campaign, Run
 from gyroqual.settings import Settings, get_settings
 
-from .test_lot_report import _pdf_text, _runs
+from .test_lot_report import _pdf_text, _runs, own_database
 
 CODE_B = "STIM300-L2612-THERMAL"
 #: Plan B: the demo plan's measurements 1 (sweeps over temperature) and 5 (static).
@@ -70,10 +71,8 @@ class TwoCampaigns:
     code_a: str
 
 
-def seed_two_campaigns(session: Session, settings: Settings) -> TwoCampaigns:
-    """The lot and its two campaigns of the module doc."""
-    seeded = seed_demo(session=session, models=[STIM300])
-    (m,) = seeded.models
+def campaign_b(session: Session, m: SeededModel) -> tuple[int, Campaign]:
+    """Plan B (``PLAN_B``) and campaign B (``CODE_B``, active) on the seeded lot."""
     plan_b = create_plan(
         session=session,
         data=PlanCreate(
@@ -86,6 +85,14 @@ def seed_two_campaigns(session: Session, settings: Settings) -> TwoCampaigns:
         session=session,
         data=CampaignCreate(code=CODE_B, plan_id=plan_b.plan.id, lot_id=m.lot.id, status="active"),
     )
+    return plan_b.plan.id, b
+
+
+def seed_two_campaigns(session: Session, settings: Settings) -> TwoCampaigns:
+    """The lot and its two campaigns of the module doc."""
+    seeded = seed_demo(session=session, models=[STIM300])
+    (m,) = seeded.models
+    plan_b, b = campaign_b(session, m)
     design = replace(DESIGNS[STIM300_LOT], runs=_runs)
     duts = sorted(m.duts, key=lambda d: d.serial_number)
     for index, dut in enumerate(duts, 1):
@@ -115,7 +122,7 @@ def seed_two_campaigns(session: Session, settings: Settings) -> TwoCampaigns:
             seed_dut_runs(
                 **common,
                 design=replace(design, runs=_runs_b),
-                plan_id=plan_b.plan.id,
+                plan_id=plan_b,
                 plan_spec=PLAN_B,
                 campaign_code=CODE_B,
             )
@@ -133,8 +140,8 @@ def _campaign_of(session: Session, run_ids: list[int]) -> set[int | None]:
 
 
 def test_campaign_report_holds_only_its_runs(session: Session, two: TwoCampaigns) -> None:
-    rep_a = campaign_report(session=session, campaign_id=two.a, generated_by="tester")
-    rep_b = campaign_report(session=session, campaign_id=two.b, generated_by="tester")
+    rep_a = build_report(session=session, scope=CampaignScope(two.a), generated_by="tester")
+    rep_b = build_report(session=session, scope=CampaignScope(two.b), generated_by="tester")
     lot = lot_report(session=session, lot_id=two.lot_id, generated_by="tester")
     assert rep_b.scope.text == f"campaign {CODE_B} (plan STIM300 thermal v1) on lot {STIM300_LOT}"
     assert rep_b.scope.campaign_status == "active" and rep_b.schema.startswith("gyroqual.campaign")
@@ -312,43 +319,22 @@ def test_report_command_campaign(
     """``gyroqual report --campaign CODE --bundle FILE`` on a database of its own, then
     ``gyroqual verify-report`` on that bundle: it holds; with a raw file changed it does not."""
     from gyroqual.cli import main
-    from gyroqual.persistence.db import make_engine, make_session_factory, unit_of_work
-    from gyroqual.persistence.migrate import upgrade_head
 
-    url = f"sqlite:///{tmp_path / 'cli.db'}"
-    upgrade_head(url)
-    settings = Settings(database_url=url, data_dir=tmp_path / "data", analyze_on_accept=False)
-    engine = make_engine(url)
-    try:
-        with unit_of_work(make_session_factory(engine)) as session:
-            seeded = seed_demo(session=session, models=[STIM300])
-            (m,) = seeded.models
-            plan_b = create_plan(
-                session=session,
-                data=PlanCreate(
-                    name="STIM300 thermal",
-                    model_id=m.model.id,
-                    measurements=[MeasurementIn.model_validate(x) for x in PLAN_B],
-                ),
-            )
-            create_campaign(
-                session=session,
-                data=CampaignCreate(code=CODE_B, plan_id=plan_b.plan.id, lot_id=m.lot.id),
-            )
-            dut = next(d for d in m.duts if d.serial_number == "N2612-05")
-            seed_dut_runs(
-                session=session,
-                settings=settings,
-                design=replace(DESIGNS[STIM300_LOT], runs=lambda plan: _runs_b(plan)[1:]),
-                dut=dut,
-                index=5,
-                plan_id=plan_b.plan.id,
-                plan_spec=PLAN_B,
-                campaign_code=CODE_B,
-                equipment=seeded.equipment,
-            )
-    finally:
-        engine.dispose()
+    with own_database(tmp_path) as (session, settings, url):
+        seeded = seed_demo(session=session, models=[STIM300])
+        (m,) = seeded.models
+        plan_b, _ = campaign_b(session, m)
+        seed_dut_runs(
+            session=session,
+            settings=settings,
+            design=replace(DESIGNS[STIM300_LOT], runs=lambda plan: _runs_b(plan)[1:]),
+            dut=next(d for d in m.duts if d.serial_number == "N2612-05"),
+            index=5,
+            plan_id=plan_b,
+            plan_spec=PLAN_B,
+            campaign_code=CODE_B,
+            equipment=seeded.equipment,
+        )
     out, bundle = tmp_path / "c.pdf", tmp_path / "c.zip"
     argv = ["report", "--campaign", CODE_B, "-o", str(out), "--bundle", str(bundle)]
     # the command reads the raw files from GYROQUAL_DATA_DIR: the store seeded above

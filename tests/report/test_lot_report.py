@@ -13,6 +13,8 @@ from __future__ import annotations
 import hashlib
 import io
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -186,10 +188,11 @@ def test_report_routes(client: Any, stim_lot: int) -> None:
     assert missing.json()["field"] == "lot_id"
 
 
-def test_report_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """``gyroqual report --lot CODE -o FILE`` on a database of its own (the command opens
-    its own connection, so the data is committed there): the PDF and its JSON."""
-    from gyroqual.cli import main
+@contextmanager
+def own_database(tmp_path: Path) -> Iterator[tuple[Session, Settings, str]]:
+    """A SQLite database of its own under ``tmp_path`` (a command opens its own connection,
+    so what it reads must be committed there): a unit of work on it, its settings (raw
+    files under ``tmp_path / "data"``) and its URL; committed when the block ends."""
     from gyroqual.persistence.db import make_engine, make_session_factory, unit_of_work
     from gyroqual.persistence.migrate import upgrade_head
 
@@ -199,22 +202,31 @@ def test_report_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
     engine = make_engine(url)
     try:
         with unit_of_work(make_session_factory(engine)) as session:
-            seeded = seed_demo(session=session, models=[STIM300])
-            (m,) = seeded.models
-            dut = next(d for d in m.duts if d.serial_number == "N2612-04")
-            seed_dut_runs(
-                session=session,
-                settings=settings,
-                design=replace(DESIGNS[STIM300_LOT], runs=lambda plan: _runs(plan)[:1]),
-                dut=dut,
-                index=4,
-                plan_id=m.plan_id,
-                plan_spec=list(STIM300.measurements),
-                campaign_code=m.campaign.code,
-                equipment=seeded.equipment,
-            )
+            yield session, settings, url
     finally:
         engine.dispose()
+
+
+def test_report_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``gyroqual report --lot CODE -o FILE`` on a database of its own: the PDF and its
+    JSON."""
+    from gyroqual.cli import main
+
+    with own_database(tmp_path) as (session, settings, url):
+        seeded = seed_demo(session=session, models=[STIM300])
+        (m,) = seeded.models
+        dut = next(d for d in m.duts if d.serial_number == "N2612-04")
+        seed_dut_runs(
+            session=session,
+            settings=settings,
+            design=replace(DESIGNS[STIM300_LOT], runs=lambda plan: _runs(plan)[:1]),
+            dut=dut,
+            index=4,
+            plan_id=m.plan_id,
+            plan_spec=list(STIM300.measurements),
+            campaign_code=m.campaign.code,
+            equipment=seeded.equipment,
+        )
     out, js = tmp_path / "lot.pdf", tmp_path / "lot.json"
     argv = ["report", "--lot", STIM300_LOT, "-o", str(out), "--json", str(js)]
     assert main([*argv, "--database-url", url, "--generated-by", "auditor A"]) == 0

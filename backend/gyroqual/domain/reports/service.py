@@ -1,8 +1,8 @@
 """The content of a lot's or a campaign's qualification report (issue 6 "Qualification report").
 
-:func:`build_report` gathers for a :class:`Scope` (a lot, or a campaign: a test plan applied
-to a lot), from the stored records and without changing any of them (:func:`lot_report` and
-:func:`campaign_report` name the scope):
+:func:`build_report` gathers for a :class:`Scope` (a :class:`LotScope`, or a
+:class:`CampaignScope`: a test plan applied to a lot), from the stored records and without
+changing any of them (:func:`lot_report` is a lot's):
 
 - the lot, its model and IEC category (Table 1) and the ISO 14253-1 decision rule;
 - the current datasheet limits with their version and definition;
@@ -1159,31 +1159,6 @@ def lot_report(
     """
     return build_report(
         session=session, scope=LotScope(lot_id), rule=rule, generated_by=generated_by, now=now
-    )
-
-
-def campaign_report(
-    *,
-    session: Session,
-    campaign_id: int,
-    rule: DecisionRule = "simple",
-    generated_by: str | None = None,
-    now: datetime | None = None,
-) -> QualificationReport:
-    """The qualification report of campaign ``campaign_id`` (:func:`build_report` of a
-    :class:`CampaignScope`).
-
-    Raises
-    ------
-    NotFound
-        No such campaign (or its plan, lot or model).
-    """
-    return build_report(
-        session=session,
-        scope=CampaignScope(campaign_id),
-        rule=rule,
-        generated_by=generated_by,
-        now=now,
     )
 
 
