@@ -208,7 +208,7 @@ def test_campaign_report_holds_only_its_runs(session: Session, two: TwoCampaigns
 
 
 def test_campaign_report_routes_pdf_and_csv(
-    client: Any, session: Session, two: TwoCampaigns, tmp_path: Path
+    client: Any, client_as: Any, session: Session, two: TwoCampaigns, tmp_path: Path
 ) -> None:
     r = client.get(f"/api/v1/campaigns/{two.b}/report.json")
     assert r.status_code == 200, r.text
@@ -258,6 +258,30 @@ def test_campaign_report_routes_pdf_and_csv(
             timeout=120,
         )
         assert len(list(tmp_path.glob("p-*.png"))) == len(reader.pages)
+
+    # dispositions: whether each covers the campaign's current results (its hash is of
+    # every current result of its DUTs). Only N2612-05 has results in B.
+    from tests.conftest import TEST_PASSWORD
+
+    reviewer = client_as("reviewer")
+    five_id = next(d["dut_id"] for d in doc["duts"] if d["serial_number"] == "N2612-05")
+    sign = {"decision": "accept", "reason": "N2612-05 conforms", "meaning": "approved"}
+    for extra in ({"dut_id": five_id}, {}):
+        r = reviewer.post(
+            f"/api/v1/lots/{two.lot_id}/dispositions",
+            json={**sign, **extra, "password": TEST_PASSWORD},
+        )
+        assert r.status_code == 201, r.text
+    covers_b = {
+        d["dut"]: d["covers"]
+        for d in client.get(f"/api/v1/campaigns/{two.b}/report.json").json()["dispositions"]
+    }
+    assert covers_b == {"N2612-05": "all", None: "all"}
+    covers_a = {
+        d["dut"]: d["covers"]
+        for d in client.get(f"/api/v1/campaigns/{two.a}/report.json").json()["dispositions"]
+    }
+    assert covers_a == {"N2612-05": "part", None: "all"}  # A has results of 03 and 04 too
 
     missing = client.get("/api/v1/campaigns/999999/report.json")
     assert missing.status_code == 404 and missing.json()["field"] == "campaign_id"
