@@ -19,20 +19,29 @@ See ``docs/run-files.md`` for the contract. Decisions taken here:
 - Arrow arrays become numpy arrays through their data buffers, not ``to_numpy()``: pyarrow's
   conversions import pandas when it is installed (some 55 MB in a server that never uses it);
   ``pyarrow.parquet`` and ``pyarrow.compute`` are imported only for the files that need them.
+- Fast path: the pieces after the first of a plain numeric CSV (no ``axis`` column) are
+  parsed by polars (about 1.7x less CPU than pyarrow's reader). It only ever answers with
+  values that pyarrow would give too: a piece that polars rejects, that holds an empty cell,
+  a lone CR (a line break to pyarrow, a cell character to polars), a ``.`` in a decimal-comma
+  file (polars takes both marks), or that fails a check (NaN, time step, power) is parsed
+  again by pyarrow, so every error is found and located as without the fast path. polars is
+  imported on the first such piece, not with the server.
 """
 
 from __future__ import annotations
 
+import functools
 import gzip
 import io
 import os
 import threading
 import zlib
 from collections import deque
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
+from types import ModuleType
 from typing import TYPE_CHECKING, Any, BinaryIO, Literal, Protocol
 
 import numpy as np
@@ -51,6 +60,8 @@ RunFormat = Literal["csv", "csv.gz", "parquet"]
 PARQUET_BATCH_ROWS = 1 << 20
 CSV_CHUNK_BYTES = 2 << 20
 CSV_PIECES_AHEAD = 4
+#: Parse the pieces after the first with polars where it gives pyarrow's values (see above).
+CSV_FAST_PATH = True
 _POOL: ThreadPoolExecutor | None = None
 _POOL_LOCK = threading.Lock()
 
@@ -75,6 +86,16 @@ def _read_csv_piece(
     return pacsv.read_csv(
         pa.BufferReader(chunk), read_options=read, parse_options=parse, convert_options=convert
     )
+
+
+@functools.cache
+def _polars() -> ModuleType | None:
+    """polars, imported on first use (some 50 MB of RSS); None when it is not installed."""
+    try:
+        import polars
+    except ImportError:
+        return None
+    return polars
 
 
 _SNIFF_LINES = 20
@@ -463,7 +484,7 @@ class RunFileReader:
                 raise located from None
             raise RunFileError(f"cannot read the CSV data: {exc}", file=self.name) from None
 
-    def _raw_chunks(self) -> Iterator[pa.Buffer]:
+    def _raw_chunks(self) -> Iterator[bytes]:
         """The (decompressed) file in pieces of about CSV_CHUNK_BYTES cut after a newline.
 
         The first piece holds at least the header and the lines before it. A file whose
@@ -477,16 +498,18 @@ class RunFileReader:
                 data = fh.read(CSV_CHUNK_BYTES)
                 if not data:
                     break
-                buf = carry + data if carry else data
-                cut = buf.rfind(b"\n") + 1
-                if cut == 0 or (need_lines and buf.count(b"\n", 0, cut) < need_lines):
-                    carry = buf
+                cut = data.rfind(b"\n") + 1
+                if cut == 0 or (
+                    need_lines and carry.count(b"\n") + data.count(b"\n", 0, cut) < need_lines
+                ):
+                    carry += data
                     continue
                 need_lines = 0
-                carry = buf[cut:]
-                yield pa.py_buffer(buf).slice(0, cut)  # zero-copy view of the piece
+                piece = b"".join((carry, memoryview(data)[:cut]))  # one copy
+                carry = data[cut:]
+                yield piece
         if carry:
-            yield pa.py_buffer(carry)
+            yield carry
 
     def _csv_batches_parallel(self) -> Iterator[_Converted]:
         """Parse pieces of the file on a thread pool, in order, a few pieces ahead.
@@ -500,15 +523,19 @@ class RunFileReader:
         pool = _csv_pool()
         pending: deque[Future[list[_Converted]]] = deque()
         first = True
+        fast = CSV_FAST_PATH and all(c != "axis" for _, c in self._kept)
         try:
             for chunk in self._raw_chunks():
                 read, parse, convert = self._csv_options(
                     skip_rows=self.header_line if first else 0,
-                    block_size=chunk.size + 1,
+                    block_size=len(chunk) + 1,
                     use_threads=False,
                 )
+                # the first piece holds the header lines: pyarrow skips them as they were read
+                pending.append(
+                    pool.submit(self._piece, chunk, read, parse, convert, fast and not first)
+                )
                 first = False
-                pending.append(pool.submit(self._piece, chunk, read, parse, convert))
                 while len(pending) > CSV_PIECES_AHEAD or (pending and pending[0].done()):
                     yield from pending.popleft().result()
             while pending:
@@ -519,13 +546,18 @@ class RunFileReader:
 
     def _piece(
         self,
-        chunk: pa.Buffer,
+        chunk: bytes,
         read: pacsv.ReadOptions,
         parse: pacsv.ParseOptions,
         convert: pacsv.ConvertOptions,
+        fast: bool = False,
     ) -> list[_Converted]:
         """Parse and check one CSV piece (on the pool); stops at the first bad batch."""
-        table = _read_csv_piece(chunk, read, parse, convert)
+        if fast:
+            converted = self._fast_piece(chunk)
+            if converted is not None:
+                return [converted]
+        table = _read_csv_piece(pa.py_buffer(chunk), read, parse, convert)
         out: list[_Converted] = []
         for batch in table.to_batches():
             try:
@@ -534,6 +566,42 @@ class RunFileReader:
                 out.append(_Converted(batch.num_rows, exc))
                 break
         return out
+
+    def _fast_piece(self, chunk: bytes) -> _Converted | None:
+        """One piece (no header lines) parsed and checked by polars; None where pyarrow
+        must parse it: polars failed or could differ, or a check failed (pyarrow then finds
+        the same bad value, and its error, from the same values)."""
+        pl = _polars()
+        if pl is None or not chunk:
+            return None
+        if b"\r" in chunk and chunk.count(b"\r") != chunk.count(b"\r\n"):
+            return None  # a lone CR ends a line for pyarrow, not for polars
+        comma = self.decimal == ","
+        if comma and b"." in chunk:
+            return None  # polars reads '1.5' in a decimal-comma file; pyarrow rejects it
+        kept = dict(self._kept)
+        try:
+            frame = pl.read_csv(
+                chunk,
+                has_header=False,
+                separator=self.delimiter or ",",
+                schema={s: (pl.Float64 if s in kept else pl.String) for s in self.source_names},
+                columns=[self.source_names.index(s) for s in self.source_columns],
+                decimal_comma=comma,
+                infer_schema=False,
+            )
+        except Exception:  # any polars refusal: pyarrow reads the piece and names the error
+            return None
+        columns: dict[str, np.ndarray] = {}
+        for source in self.source_columns:
+            series = frame.get_column(source)
+            if series.null_count():
+                return None
+            columns[source] = series.to_numpy()
+        try:
+            return _Converted(frame.height, self._check(columns))
+        except _LocalError:
+            return None
 
     def _convert(self, batch: pa.RecordBatch | _Converted) -> dict[str, np.ndarray]:
         """A batch's checked channels; errors located at the batch's rows in the file."""
@@ -566,7 +634,7 @@ class RunFileReader:
         Raises ``_LocalError`` with the 0-based row within the batch; the time step from
         the previous batch is checked by :meth:`_convert`.
         """
-        out: dict[str, np.ndarray] = {}
+        columns: dict[str, np.ndarray] = {}
         for source, canonical in self._kept:
             arr = batch.column(source)
             if arr.null_count:
@@ -578,9 +646,20 @@ class RunFileReader:
                 if codes.null_count:
                     k = _first_null(codes)
                     raise _LocalError(f"axis value {arr[k].as_py()!r} is not x, y or z", k, source)
-                values = _numpy(codes)
+                columns[source] = _numpy(codes)
             else:
-                values = _numpy(arr)
+                columns[source] = _numpy(arr)
+        return self._check(columns)
+
+    def _check(self, columns: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Scale, offset and check a batch's float64 columns (by source name, null-free).
+
+        Raises ``_LocalError`` with the 0-based row within the batch.
+        """
+        out: dict[str, np.ndarray] = {}
+        for source, canonical in self._kept:
+            values = columns[source]
+            if canonical != "axis":
                 scale = self.profile.scale.get(canonical)
                 shift = self.profile.offset.get(canonical)
                 if scale is not None:
