@@ -1,6 +1,8 @@
 """Column-block codec: parsed channels stored as compressed blocks of float64 values.
 
-A channel of a run is cut into blocks of :data:`BLOCK_VALUES` values (2**20, 8 MiB raw).
+A channel of a run is cut into blocks of :data:`BLOCK_VALUES` values (2**18, 2 MiB raw: an
+upload holds a few blocks per channel while it streams, and a block that fits the CPU caches
+shuffles and compresses faster; blocks of 2**20 written before still read).
 Each block is byte-shuffled (byte 0 of every value, then byte 1, ...: the sign/exponent and
 high mantissa bytes of neighbouring samples are alike, so they compress far better side by
 side) and each of the 8 byte planes is stored raw (low mantissa bytes of noisy samples are
@@ -31,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 import pyarrow as pa
 
-BLOCK_VALUES = 1 << 20
+BLOCK_VALUES = 1 << 18
 CODEC = "shuffle8-lz4"
 CODEC_ZLIB = "shuffle8-zlib1"
 _LEVEL = 1
@@ -41,6 +43,9 @@ _PLANE = struct.Struct("<BI")  # GQB1: method, payload length
 _PLANE2 = struct.Struct("<BII")  # GQB2: method, payload length, plane length
 _RAW, _ZLIB, _RLE, _LZ4 = 0, 1, 2, 3
 _LZ4_CODEC = pa.Codec("lz4")
+#: glibc's heap rather than pyarrow's mimalloc pool, which keeps freed pages resident (issue 2:
+#: server peak memory < 3x the arrays; the planes' buffers are freed at once).
+_ARROW_POOL = pa.system_memory_pool()
 
 
 def _deflate(data: bytes, strategy: int) -> bytes:
@@ -66,9 +71,9 @@ def _lz4_plane(plane: bytes) -> tuple[int, bytes]:
     sample = plane[:_SAMPLE]
     if not sample:
         return _RAW, plane
-    if len(_LZ4_CODEC.compress(sample, asbytes=True)) > 0.95 * len(sample):
+    if len(_LZ4_CODEC.compress(sample, asbytes=True, memory_pool=_ARROW_POOL)) > 0.95 * len(sample):
         return _RAW, plane
-    packed = _LZ4_CODEC.compress(plane, asbytes=True)
+    packed = _LZ4_CODEC.compress(plane, asbytes=True, memory_pool=_ARROW_POOL)
     return (_LZ4, packed) if len(packed) < len(plane) else (_RAW, plane)
 
 
@@ -121,7 +126,9 @@ def decode_block(data: bytes, n_values: int, codec: str = CODEC) -> np.ndarray:
             raw = chunk
         elif method == _LZ4:
             try:
-                raw = _LZ4_CODEC.decompress(chunk, decompressed_size=n_values, asbytes=True)
+                raw = _LZ4_CODEC.decompress(
+                    chunk, decompressed_size=n_values, asbytes=True, memory_pool=_ARROW_POOL
+                )
             except (pa.ArrowException, OSError, ValueError):
                 raise ValueError(
                     f"byte plane {i} does not decompress to the {n_values} bytes expected"
@@ -150,7 +157,7 @@ class EncodedBlock:
 class BlockWriter:
     """Cuts streamed channel chunks into full blocks and encodes each as soon as it is full.
 
-    Memory held: at most one block (8 MiB) per channel besides the caller's chunk.
+    Memory held: at most one block (2 MiB) per channel besides the caller's chunk.
     """
 
     def __init__(self, channels: tuple[str, ...], block_values: int = BLOCK_VALUES) -> None:

@@ -64,6 +64,8 @@ CSV_PIECES_AHEAD = 4
 CSV_FAST_PATH = True
 _POOL: ThreadPoolExecutor | None = None
 _POOL_LOCK = threading.Lock()
+#: glibc's heap, not pyarrow's mimalloc pool (which keeps the pieces' freed pages resident).
+_ARROW_POOL = pa.system_memory_pool()
 
 
 def _csv_pool() -> ThreadPoolExecutor:
@@ -84,7 +86,11 @@ def _read_csv_piece(
     convert: pacsv.ConvertOptions,
 ) -> pa.Table:
     return pacsv.read_csv(
-        pa.BufferReader(chunk), read_options=read, parse_options=parse, convert_options=convert
+        pa.BufferReader(chunk),
+        read_options=read,
+        parse_options=parse,
+        convert_options=convert,
+        memory_pool=_ARROW_POOL,
     )
 
 

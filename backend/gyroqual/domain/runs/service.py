@@ -73,7 +73,7 @@ _ENCODE_THREADS = 2
 _BLOCK_VALUES = BLOCK_VALUES
 _MAX_PENDING = 4
 #: Encoded blocks a streamed upload holds at most before its last byte arrived.
-_HELD_BYTES = 32 << 20
+_HELD_BYTES = 16 << 20
 
 
 _POOL: ThreadPoolExecutor | None = None
@@ -91,13 +91,13 @@ def _encode_pool() -> ThreadPoolExecutor:
 
 
 #: Allocations from this size up are separate mappings, returned to the OS when freed.
-_MMAP_THRESHOLD_BYTES = 4 << 20
+_MMAP_THRESHOLD_BYTES = 1 << 20
 _M_MMAP_THRESHOLD = -3  # glibc mallopt parameter
 
 
 @functools.cache
 def _large_buffers_back_to_os() -> bool:
-    """Pin glibc's mmap threshold so the 8 MiB block buffers of an upload are returned to the
+    """Pin glibc's mmap threshold so the 2 MiB block buffers of an upload are returned to the
     OS when freed (issue 2: server peak memory < 3x the arrays).
 
     glibc raises its threshold dynamically after the first large free; later block buffers
@@ -585,7 +585,7 @@ def _store_channels(
 ) -> None:
     """Encode the parsed blocks on worker threads while parsing goes on; insert in order.
 
-    At most ``_MAX_PENDING`` encoded or encoding blocks are held (8 MiB of values each).
+    At most ``_MAX_PENDING`` encoded or encoding blocks are held (2 MiB of values each).
     """
     start = dict.fromkeys(columns, 0)
     pending: deque[Future[EncodedBlock]] = deque()
