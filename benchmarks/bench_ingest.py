@@ -15,6 +15,42 @@ Run it a few times and take the median of each goal's ratio.
 Goals: upload path faster than loadtxt; parse >= 3x loadtxt; peak memory < 3x arrays.
 Run: ``python -m benchmarks bench_ingest`` (``make bench`` runs every benchmark).
 Environment: ``BENCH_INGEST_SECONDS`` (default 3600) shortens the record for a quick look.
+
+Measured 2026-12-18 on this 2-core machine (131.6 MB, 3.6 M rows). Quiet (load below 1), before
+the polars fast path and the 2 MiB blocks:
+
+=========================  ======  ======  =======
+step                       wall    CPU     vs loadtxt (wall)
+=========================  ======  ======  =======
+parse_run_file             0.62 s  1.12 s  2.74x
+numpy.loadtxt              1.71 s  1.71 s  1
+upload until readable      1.78 s  2.54 s  0.96x
+server RSS peak            336 MB (idle 166 MB; arrays 115 MB: 2.92x)
+=========================  ======  ======  =======
+
+Then, with the polars fast path and 2 MiB blocks, on the same machine under other engineers'
+load (load average 4.5 to 7 on 2 cores, so wall times are 2 to 3 times the quiet ones and
+the ratios unreliable; CPU seconds hold better). Same load, back to back, the code before
+and after:
+
+=========================  ===============  ===============
+step (CPU seconds)         before           after
+=========================  ===============  ===============
+parse_run_file             1.13 CPU s       0.86, 0.86 CPU s
+numpy.loadtxt              2.50 CPU s       2.71, 2.65 CPU s
+upload: POST until 201     2.16 CPU s       2.00, 1.92 CPU s
+upload until readable      2.40 CPU s       2.30, 2.23 CPU s
+server RSS peak            283 MB           290, 300 MB (2.52x, 2.61x the arrays)
+goals (wall, loaded)       parse 2.46x,     parse 5.86x / 3.66x,
+                           upload 1.08x     upload 1.21x / 1.01x
+=========================  ===============  ===============
+
+Where an upload's server CPU goes now (per-thread CPU, loaded): polars parsing ~0.6 s, the
+parse pool's Python side and the first piece (pyarrow) ~0.3 s, block encoding ~0.25 s,
+SHA-256 and the disk write ~0.2 s, the SQLite inserts and commit ~0.3 s, the multipart split
+and the HTTP receive ~0.15 s. A 0.5 MB file (14 000 rows, one piece) costs the server about
+30 ms of CPU: ~11 ms meta checks and database round trips, ~5 ms parse, ~3 ms commit, ~2 ms
+encoding, the rest routing, session and rate limit.
 """
 
 from __future__ import annotations
@@ -207,6 +243,8 @@ def main() -> None:
     from gyroqual.runfiles.parser import parse_run_file
 
     seconds = int(os.environ.get("BENCH_INGEST_SECONDS", "3600"))
+    # other processes' CPU moves every wall time here: say how busy the machine is
+    print(f"machine load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     with tempfile.TemporaryDirectory(prefix="gq-bench-ingest-") as tmp:
         work = Path(tmp)
         csv = work / "static_1h_1khz.csv"
