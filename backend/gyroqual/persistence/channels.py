@@ -34,6 +34,8 @@ import numpy as np
 import pyarrow as pa
 
 BLOCK_VALUES = 1 << 18
+#: A last block of at most this many values is encoded in the caller's thread.
+_INLINE_VALUES = 1 << 15
 CODEC = "shuffle8-lz4"
 CODEC_ZLIB = "shuffle8-zlib1"
 _LEVEL = 1
@@ -260,10 +262,15 @@ class ParallelBlockWriter:
         return out
 
     def finish(self) -> list[Future[EncodedBlock]]:
-        """The futures of the last, partly filled blocks."""
-        return [self._emit(name) for name, fill in self._fill.items() if fill]
+        """The futures of the last, partly filled blocks; a small one is encoded here at once
+        (a short run's blocks would cost more in hand-offs to the executor than to encode)."""
+        return [
+            self._emit(name, inline=fill <= _INLINE_VALUES)
+            for name, fill in self._fill.items()
+            if fill
+        ]
 
-    def _emit(self, name: str) -> Future[EncodedBlock]:
+    def _emit(self, name: str, inline: bool = False) -> Future[EncodedBlock]:
         buf = self._buf[name]
         assert buf is not None
         values = buf[: self._fill[name]]
@@ -271,7 +278,11 @@ class ParallelBlockWriter:
         self._fill[name] = 0
         index = self._index[name]
         self._index[name] += 1
-        return self._executor.submit(_encode, name, index, values)
+        if not inline:
+            return self._executor.submit(_encode, name, index, values)
+        done: Future[EncodedBlock] = Future()
+        done.set_result(_encode(name, index, values))
+        return done
 
 
 def encode_channel(

@@ -33,6 +33,7 @@ from __future__ import annotations
 import functools
 import gzip
 import io
+import itertools
 import os
 import threading
 import zlib
@@ -523,15 +524,24 @@ class RunFileReader:
         pyarrow's streaming CSV reader parses one block at a time; its table reader is
         parallel but holds the whole file. Cutting the file at newlines (values hold no
         newlines: pyarrow's own default) and parsing each piece as a small table on a pool
-        gives the table reader's speed with bounded memory.
+        gives the table reader's speed with bounded memory. A file of one piece (most station
+        files) is parsed in the calling thread: no hand-off to the pool and back.
         """
         assert self.header_line is not None
+        chunks = self._raw_chunks()
+        head = list(itertools.islice(chunks, 2))
+        if len(head) == 1:
+            read, parse, convert = self._csv_options(
+                skip_rows=self.header_line, block_size=len(head[0]) + 1, use_threads=False
+            )
+            yield from self._piece(head[0], read, parse, convert)
+            return
         pool = _csv_pool()
         pending: deque[Future[list[_Converted]]] = deque()
         first = True
         fast = CSV_FAST_PATH and all(c != "axis" for _, c in self._kept)
         try:
-            for chunk in self._raw_chunks():
+            for chunk in itertools.chain(head, chunks):
                 read, parse, convert = self._csv_options(
                     skip_rows=self.header_line if first else 0,
                     block_size=len(chunk) + 1,
