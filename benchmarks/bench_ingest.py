@@ -45,6 +45,11 @@ goals (wall, loaded)       parse 2.46x,     parse 5.86x / 3.66x,
                            upload 1.08x     upload 1.21x / 1.01x
 =========================  ===============  ===============
 
+With everything landed (one-piece files parsed in the calling thread too), load 5.6: parse
+0.71 s / 0.72 CPU s, loadtxt 3.40 s / 2.34 CPU s, upload until 201 1.74 s / 1.58 CPU s, until
+readable 2.00 s / 1.81 CPU s, peak RSS 290 MB (idle 140 MB): parse 4.80x (CPU 3.26x), upload
+1.70x (CPU 1.30x), memory 2.51x. A quiet machine is still to be measured.
+
 Where an upload's server CPU goes now (per-thread CPU, loaded): polars parsing ~0.6 s, the
 parse pool's Python side and the first piece (pyarrow) ~0.3 s, block encoding ~0.25 s,
 SHA-256 and the disk write ~0.2 s, the SQLite inserts and commit ~0.3 s, the multipart split
