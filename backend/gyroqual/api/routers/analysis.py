@@ -25,7 +25,7 @@ from gyroqual.domain.analysis.schemas import (
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.domain.pagination import Page
-from gyroqual.persistence.models import Dut, GyroModel, ResultRow
+from gyroqual.persistence.models import Dut, GyroModel, ResultRow, VerdictOverride
 
 router = APIRouter(tags=["analysis"], dependencies=[router_access(write=())])
 
@@ -59,11 +59,46 @@ class ModelTrendOut(BaseModel):
     golden: list[GoldenPointOut] = Field(description="golden units' results of the key in time")
 
 
+class VerdictOverrideBrief(BaseModel):
+    """Who overrode an item verdict, to what, and why."""
+
+    id: int
+    original_verdict: str
+    verdict: str
+    reason: str
+    created_by_name: str
+    created_at: datetime
+
+
+def _brief(o: VerdictOverride | None) -> VerdictOverrideBrief | None:
+    if o is None:
+        return None
+    return VerdictOverrideBrief(
+        id=o.id,
+        original_verdict=o.original_verdict,
+        verdict=o.verdict,
+        reason=o.reason,
+        created_by_name=o.created_by_name,
+        created_at=o.created_at,
+    )
+
+
 class LotItemVerdictOut(BaseModel):
-    """One current verdict of a DUT item, as stored (the limit's unit)."""
+    """One current verdict of a DUT item, as stored (the limit's unit), and the reviewer's
+    active override of it if any (``verdict`` is then the override's, the effective one)."""
 
     item: str
-    verdict: str = Field(description="pass, marginal, fail, inconclusive or not_measured")
+    verdict: str = Field(
+        description="effective verdict: pass, marginal, fail, inconclusive or not_measured"
+    )
+    computed_verdict: str = Field(description="the verdict the engine computed (stored)")
+    override: VerdictOverrideBrief | None = Field(
+        default=None, description="the active override deciding `verdict`"
+    )
+    lapsed_override: VerdictOverrideBrief | None = Field(
+        default=None,
+        description="an earlier override that lapsed when the item was re-judged: look again",
+    )
     reason: str
     mandatory: bool = Field(description="mandatory for the model's category")
     value: float | None = Field(description="judged value in the limit's unit")
@@ -138,7 +173,10 @@ def list_lot_verdicts(session: SessionDep, lot_id: IdPath, paging: PageDep) -> L
                 items=[
                     LotItemVerdictOut(
                         item=i.row.item,
-                        verdict=i.row.verdict,
+                        verdict=i.verdict,
+                        computed_verdict=i.row.verdict,
+                        override=_brief(i.override),
+                        lapsed_override=_brief(i.lapsed),
                         reason=i.row.reason,
                         mandatory=i.mandatory,
                         value=i.row.value,

@@ -15,11 +15,17 @@ from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.paging import IdPath
 from gyroqual.domain.analysis.judging import dut_verdict_with_results
-from gyroqual.domain.analysis.schemas import DutVerdictOut, ResultOut, VerdictOut
+from gyroqual.domain.analysis.schemas import (
+    DutVerdictOut,
+    ResultOut,
+    VerdictOut,
+    VerdictOverrideOut,
+)
 from gyroqual.domain.audit import because
 from gyroqual.domain.auth.roles import OPERATOR
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.jobs import Enqueue, request_reanalysis
+from gyroqual.domain.overrides.service import lapsed_by_item, list_overrides
 from gyroqual.domain.runs.schemas import RunOut
 from gyroqual.persistence.models import Dut, ResultRow
 from gyroqual.persistence.repositories import results as results_repo
@@ -60,6 +66,10 @@ class DutVerdictsOut(BaseModel):
     decision_rule: str = Field(description="simple or guarded acceptance (ISO 14253-1)")
     dut: DutVerdictOut
     verdicts: list[VerdictOut] = Field(description="stored verdicts: result and limit versions")
+    overrides: list[VerdictOverrideOut] = Field(
+        default_factory=list,
+        description="every verdict override of the DUT (active, lapsed, withdrawn), oldest first",
+    )
 
 
 def _run_or_404(session: SessionDep, run_id: int) -> Any:
@@ -169,7 +179,10 @@ def get_dut_verdicts(
     ),
 ) -> DutVerdictsOut:
     """The DUT's disposition (pass, fail or incomplete, with reasons) and per-item verdicts
-    under the configured decision rule, with the stored verdict rows (limit versions)."""
+    under the configured decision rule, with the stored verdict rows (limit versions). An
+    item with an active override carries the override's verdict (the effective one) and the
+    computed verdict beside it (``computed_verdict``, ``override_id``); the disposition
+    follows the effective verdicts."""
     _dut_or_404(session, dut_id)
     rows = (
         verdicts_repo.history_for_dut(session, dut_id=dut_id)
@@ -180,11 +193,16 @@ def get_dut_verdicts(
         session=session, dut_id=dut_id, rule=settings.decision_rule
     )
     dut = DutVerdictOut.model_validate(verdict)
+    overrides = list_overrides(session=session, dut_id=dut_id)
+    lapsed = lapsed_by_item(overrides)
     for item in dut.items:
         item.result_id = result_ids.get(item.item)
+        gone = lapsed.get((dut_id, item.item))
+        item.lapsed_override_id = gone.id if gone is not None else None
     return DutVerdictsOut(
         dut_id=dut_id,
         decision_rule=settings.decision_rule,
         dut=dut,
         verdicts=[VerdictOut.model_validate(v) for v in rows],
+        overrides=[VerdictOverrideOut.of(o) for o in overrides],
     )

@@ -10,6 +10,10 @@ DUT again, so a page of lots costs a fixed number of queries however many DUTs t
 - :func:`lot_verdicts_service`: a page of a lot's DUTs with each current item verdict, its
   value and uncertainty in the limit's unit, and the DUT disposition with its reasons.
 
+Both take the effective item verdict: a reviewer's active override
+(:mod:`gyroqual.domain.overrides.service`), else the stored computed one. First-pass yield
+stays the computed first-attempt verdict (an overridden fail was not a first-pass pass).
+
 The DUT rule is :func:`gyroqual.domain.verdicts.judge_dut` (IEC 62047-20 4, Table 1): fail
 when an item fails; incomplete when a mandatory item is not judged pass or marginal (no
 limit, not measured, inconclusive) or a non-mandatory item is inconclusive; pass otherwise.
@@ -27,6 +31,12 @@ from sqlalchemy.orm import Session
 from gyroqual.domain.analysis.judging import first_pass_verdicts
 from gyroqual.domain.catalogue.items import mandatory_items
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.overrides.service import (
+    active_by_item,
+    apply_overrides,
+    lapsed_by_item,
+    overrides_of_duts,
+)
 from gyroqual.domain.verdicts import (
     DecisionRule,
     DutVerdict,
@@ -34,7 +44,7 @@ from gyroqual.domain.verdicts import (
     ItemVerdict,
     judge_dut,
 )
-from gyroqual.persistence.models import Dut, GyroModel, ResultRow, VerdictRow
+from gyroqual.persistence.models import Dut, GyroModel, ResultRow, VerdictOverride, VerdictRow
 from gyroqual.persistence.repositories import duts as duts_repo
 from gyroqual.persistence.repositories import gyro_models as models_repo
 from gyroqual.persistence.repositories import lots as lots_repo
@@ -78,8 +88,12 @@ def lot_counts_service(
     mandatory = {m.id: mandatory_codes(m) for m in models.values()}
     tallies = verdicts_repo.dut_tallies(session, lot_ids=models, mandatory=mandatory)
     counted = [t for t in tallies if not t.golden]
+    # First pass is the computed first-attempt verdict: judged again for DUTs with a retest,
+    # and for DUTs with an override (an overridden fail was not a first-pass pass).
     first = first_pass_verdicts(
-        session=session, dut_ids=[t.dut_id for t in counted if t.retested], rule=rule
+        session=session,
+        dut_ids=[t.dut_id for t in counted if t.retested or t.n_overridden],
+        rule=rule,
     )
     acc: dict[int, dict[str, int]] = {
         lot_id: {"pass": 0, "fail": 0, "incomplete": 0, "golden": 0, "first_pass": 0}
@@ -112,10 +126,19 @@ class StoredItemVerdict:
     """One current verdict of a DUT item, with the judged value's standard uncertainty."""
 
     row: VerdictRow
+    override: VerdictOverride | None
+    """The active override deciding the effective verdict (None: the computed one holds)."""
+    lapsed: VerdictOverride | None
+    """An earlier override of the item that lapsed when it was re-judged (look again)."""
     uncertainty: float | None
     """Standard uncertainty of the judged value in the verdict's unit (the result's, scaled
     as its value was converted); None when the result states none."""
     mandatory: bool
+
+    @property
+    def verdict(self) -> str:
+        """The effective verdict: the active override's, else the computed one."""
+        return self.override.verdict if self.override is not None else self.row.verdict
 
 
 @dataclass(frozen=True)
@@ -154,27 +177,39 @@ def lot_verdicts_service(
         raise NotFound(f"lot {lot_id} not found", field="lot_id")
     mandatory = mandatory_codes(model)
     duts, total = duts_repo.list_all(session, lot_id=lot_id, limit=limit, offset=offset)
+    dut_ids = [d.id for d in duts]
     by_dut: dict[int, list[tuple[VerdictRow, ResultRow | None]]] = {}
-    for v, r in verdicts_repo.current_with_results(session, dut_ids=[d.id for d in duts]):
+    for v, r in verdicts_repo.current_with_results(session, dut_ids=dut_ids):
         by_dut.setdefault(v.dut_id, []).append((v, r))
+    active = active_by_item(session=session, dut_ids=dut_ids)
+    lapsed = lapsed_by_item(overrides_of_duts(session=session, dut_ids=dut_ids))
     out = []
     for dut in duts:
         pairs = by_dut.get(dut.id, [])
+        computed = [
+            ItemVerdict(
+                item=v.item,
+                verdict=v.verdict,  # type: ignore[arg-type]
+                reason=v.reason,
+                decision_rule=v.decision_rule,  # type: ignore[arg-type]
+            )
+            for v, _ in pairs
+        ]
+        mine = {item: o for (d, item), o in active.items() if d == dut.id}
         disposition = judge_dut(
             category=model.iec_category,
             output_kind=model.output_kind,
-            item_verdicts=[
-                ItemVerdict(
-                    item=v.item,
-                    verdict=v.verdict,  # type: ignore[arg-type]
-                    reason=v.reason,
-                    decision_rule=v.decision_rule,  # type: ignore[arg-type]
-                )
-                for v, _ in pairs
-            ],
+            item_verdicts=apply_overrides(computed, mine),
         )
         items = tuple(
-            StoredItemVerdict(v, _uncertainty(v, r), v.item in mandatory) for v, r in pairs
+            StoredItemVerdict(
+                v,
+                mine.get(v.item),
+                lapsed.get((dut.id, v.item)),
+                _uncertainty(v, r),
+                v.item in mandatory,
+            )
+            for v, r in pairs
         )
         out.append(DutVerdicts(dut, disposition, items))
     return out, total, mandatory

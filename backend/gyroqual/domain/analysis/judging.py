@@ -25,6 +25,7 @@ from sqlalchemy.orm import Session
 from gyroqual.analysis.results import Result
 from gyroqual.domain.catalogue.items import get_item
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.overrides.service import active_by_item, apply_overrides
 from gyroqual.domain.runs.measurement import MeasurementKey, measurement_key_of
 from gyroqual.domain.statistics import (
     DutOutcome,
@@ -213,6 +214,13 @@ def judge_results(
     return out, rows
 
 
+def effective_verdicts(session: Session, dut_id: int, ivs: list[ItemVerdict]) -> list[ItemVerdict]:
+    """The item verdicts with the DUT's active verdict overrides applied (the computed
+    verdict kept beside: ``computed_verdict``)."""
+    active = active_by_item(session=session, dut_ids=[dut_id])
+    return apply_overrides(ivs, {item: o for (_, item), o in active.items()})
+
+
 def _same(row: VerdictRow, v: ItemVerdict, result_id: int | None) -> bool:
     return (
         row.result_id == result_id
@@ -290,9 +298,14 @@ def dut_verdict_with_results(
     *, session: Session, dut_id: int, rule: DecisionRule = "simple", attempts: Attempts = "latest"
 ) -> tuple[DutVerdict, dict[str, int]]:
     """:func:`dut_verdict` and, per judged item, the id of the result row it was decided on
-    (its run and result version), for a page that links each verdict to its source."""
+    (its run and result version), for a page that links each verdict to its source.
+
+    On the latest attempts active verdict overrides apply (the effective verdict); on the
+    ``first`` attempts they do not: an overridden fail was not a first-pass pass."""
     ctx = _context(session, dut_id)
     ivs, rows = item_verdicts(session, ctx, rule=rule, attempts=attempts)
+    if attempts == "latest":  # a first-pass verdict is the computed one (no override)
+        ivs = effective_verdicts(session, dut_id, ivs)
     result_ids = {v.item: rows[v.result_index].id for v in ivs if v.result_index is not None}
     verdict = judge_dut(
         category=ctx.model.iec_category, output_kind=ctx.model.output_kind, item_verdicts=ivs
@@ -352,29 +365,40 @@ def lot_summary_service(
     """Counts, first-pass and final yield and item statistics of a lot (golden excluded),
     computed from the stored results of its DUTs (read for the whole lot at once); with
     ``items`` and ``campaign_id`` (a campaign's) only those items judged on that campaign's
-    runs, each DUT counted by :func:`verdict_over_items` of them."""
+    runs, each DUT counted by :func:`verdict_over_items` of them. Counts and final yield take
+    the effective verdicts (active overrides applied); first-pass yield the computed
+    first-attempt ones; item statistics the measured values whatever the verdict."""
     duts, _ = duts_repo.list_all(session, lot_id=lot_id, limit=100_000)
     outcomes: list[DutOutcome] = []
     values: dict[str, list[tuple[int, float]]] = {}
     limits: dict[str, ItemLimits] = {}
+    active = active_by_item(session=session, dut_ids=[d.id for d in duts])
 
-    def outcome(
+    def judged(
         ctx: _Context, current: Sequence[ResultRow], attempts: Attempts
-    ) -> tuple[list[ItemVerdict], DutVerdictValue]:
+    ) -> list[ItemVerdict]:
         ivs, _ = judge_results(ctx, current, rule=rule, attempts=attempts)
+        return [v for v in ivs if items is None or v.item in items]
+
+    def verdict_of(ctx: _Context, ivs: list[ItemVerdict]) -> DutVerdictValue:
         if items is not None:
-            ivs = [v for v in ivs if v.item in items]
-            return ivs, verdict_over_items(ivs)
-        verdict = judge_dut(
+            return verdict_over_items(ivs)
+        return judge_dut(
             category=ctx.model.iec_category, output_kind=ctx.model.output_kind, item_verdicts=ivs
-        )
-        return ivs, verdict.verdict
+        ).verdict
 
     for ctx, current in _contexts(session, duts):
         ctx, current = _in_campaign(ctx, current, campaign_id)
-        ivs, final = outcome(ctx, current, "latest")
-        retested = any(r.attempt > 1 for r in ctx.runs)
-        first = outcome(ctx, current, "first")[1] if retested else None
+        ivs = judged(ctx, current, "latest")
+        mine = {item: o for (dut_id, item), o in active.items() if dut_id == ctx.dut.id}
+        effective = apply_overrides(ivs, mine)
+        final = verdict_of(ctx, effective)
+        first: DutVerdictValue | None = None
+        if any(r.attempt > 1 for r in ctx.runs):
+            first = verdict_of(ctx, judged(ctx, current, "first"))
+        elif effective != ivs:
+            # first pass is what the engine computed: an overridden fail was no first-pass pass
+            first = verdict_of(ctx, ivs)
         outcomes.append(DutOutcome(ctx.dut.id, final, first, golden=bool(ctx.dut.golden)))
         for v in ivs:
             if v.value is not None and v.verdict in ("pass", "marginal", "fail"):
@@ -414,12 +438,15 @@ def item_trend_service(
 def judged_dut(
     *, session: Session, dut_id: int, rule: DecisionRule = "simple", campaign_id: int | None = None
 ) -> tuple[DutVerdict, list[ResultRow]]:
-    """The DUT verdict from stored results (storing nothing) and the result rows it judged
-    (each item verdict's ``result_index`` indexes them): what a report prints per DUT; with
-    ``campaign_id`` judged on that campaign's runs only (:func:`item_verdicts`)."""
+    """The DUT verdict from stored results (storing nothing; active verdict overrides applied,
+    the computed verdict beside) and the result rows it judged (each item verdict's
+    ``result_index`` indexes them): what a report prints per DUT; with ``campaign_id`` judged
+    on that campaign's runs only (:func:`item_verdicts`)."""
     ctx = _context(session, dut_id)
     ivs, rows = item_verdicts(session, ctx, rule=rule, campaign_id=campaign_id)
     verdict = judge_dut(
-        category=ctx.model.iec_category, output_kind=ctx.model.output_kind, item_verdicts=ivs
+        category=ctx.model.iec_category,
+        output_kind=ctx.model.output_kind,
+        item_verdicts=effective_verdicts(session, dut_id, ivs),
     )
     return verdict, rows

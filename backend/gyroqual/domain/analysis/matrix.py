@@ -15,7 +15,7 @@ it ``uploaded``, one failed analysis ``error``. The items of a cell are the cata
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from datetime import datetime
 from typing import Literal
@@ -33,6 +33,7 @@ from gyroqual.persistence.repositories import duts as duts_repo
 from gyroqual.persistence.repositories import plans as plans_repo
 from gyroqual.persistence.repositories import results as results_repo
 from gyroqual.persistence.repositories import runs as runs_repo
+from gyroqual.persistence.repositories import verdict_overrides as overrides_repo
 from gyroqual.persistence.repositories import verdicts as verdicts_repo
 
 CellState = Literal["pending", "uploaded", "analyzing", "pass", "fail", "error", "inconclusive"]
@@ -61,6 +62,8 @@ class MatrixCell:
     verdict_ids: tuple[int, ...] = ()
     items: tuple[str, ...] = ()
     error: str | None = None
+    overridden: tuple[str, ...] = ()
+    """Items of the cell whose effective verdict is a reviewer's active override."""
 
 
 @dataclass(frozen=True)
@@ -84,9 +87,12 @@ def _cell(
     runs: Sequence[Run],
     results: Sequence[tuple[int, int | None]],
     verdicts: Sequence[VerdictRow],
+    overrides: Mapping[int, str] | None = None,
 ) -> MatrixCell:
     """One cell from the DUT's runs, current results ((id, run id)) and current verdicts
-    (no query)."""
+    (no query); ``overrides`` maps a verdict id to its active override's verdict, which
+    decides the cell in its place (the effective verdict)."""
+    overrides = overrides or {}
     mine = sorted((r for r in runs if r.plan_measurement_id == pm_id), key=lambda r: r.id)
     if not mine:
         return MatrixCell(dut_id, pm_id, "pending")
@@ -117,7 +123,7 @@ def _cell(
         for v in verdicts
         if v.item in codes and (v.result_id is None or v.result_id in result_ids)
     ]
-    states = {v.verdict for v in judged}
+    states = {overrides.get(v.id, v.verdict) for v in judged}
     state: CellState
     if "fail" in states:
         state = "fail"
@@ -131,6 +137,7 @@ def _cell(
         result_ids=tuple(sorted(result_ids)),
         verdict_ids=tuple(v.id for v in judged),
         items=tuple(sorted({v.item for v in judged})),
+        overridden=tuple(sorted({v.item for v in judged if v.id in overrides})),
     )
 
 
@@ -174,6 +181,10 @@ def campaign_matrix(*, session: Session, campaign_id: int) -> CampaignMatrix:
     verdicts: dict[int, list[VerdictRow]] = {d.id: [] for d in duts}
     for v in verdicts_repo.current_for_duts(session, dut_ids=verdicts):
         verdicts[v.dut_id].append(v)
+    overrides = {
+        o.verdict_id: o.verdict
+        for o in overrides_repo.active_for_duts(session, dut_ids=[d.id for d in duts])
+    }
     results: dict[int, list[tuple[int, int | None]]] = {d.id: [] for d in duts}
     for result_id, dut_id, run_id in results_repo.current_ids_for_duts(session, dut_ids=results):
         results[dut_id].append((result_id, run_id))
@@ -181,7 +192,7 @@ def campaign_matrix(*, session: Session, campaign_id: int) -> CampaignMatrix:
     for run in runs_repo.for_duts(session, dut_ids=runs):
         runs[run.dut_id].append(run)
     cells = [
-        _cell(dut.id, pm.id, pm.kind, runs[dut.id], results[dut.id], verdicts[dut.id])
+        _cell(dut.id, pm.id, pm.kind, runs[dut.id], results[dut.id], verdicts[dut.id], overrides)
         for dut in duts
         for pm in plan.measurements
     ]

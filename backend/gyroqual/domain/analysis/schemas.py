@@ -78,10 +78,24 @@ class ItemVerdictOut(BaseModel):
     result_id: int | None = Field(
         default=None, description="the result row judged (its run and result version)"
     )
+    computed_verdict: str | None = Field(
+        default=None,
+        description="the verdict the engine computed when a reviewer's active override "
+        "decided `verdict` instead (None: `verdict` is the computed one)",
+    )
+    override_id: int | None = Field(
+        default=None, description="the active verdict override deciding `verdict`"
+    )
+    lapsed_override_id: int | None = Field(
+        default=None,
+        description="an earlier override of the item that lapsed when the item was re-judged "
+        "(new result or limit version): look at it again",
+    )
 
 
 class DutVerdictOut(BaseModel):
-    """The DUT disposition (``domain.verdicts.DutVerdict``)."""
+    """The DUT disposition (``domain.verdicts.DutVerdict``), from the effective item verdicts
+    (an active override's, else the computed one)."""
 
     model_config = ConfigDict(from_attributes=True)
     verdict: str = Field(description="pass, fail or incomplete")
@@ -135,6 +149,10 @@ class MatrixCellOut(BaseModel):
     verdict_ids: list[int]
     items: list[str]
     error: str | None
+    overridden: list[str] = Field(
+        default_factory=list,
+        description="items of the cell whose effective verdict is a reviewer's override",
+    )
 
 
 class CampaignMatrixOut(BaseModel):
@@ -143,3 +161,48 @@ class CampaignMatrixOut(BaseModel):
     dut_ids: list[int]
     plan_measurement_ids: list[int]
     cells: list[MatrixCellOut]
+
+
+class VerdictOverrideOut(BaseModel):
+    """A reviewer's override of one stored verdict version (``verdict_overrides`` row)."""
+
+    id: int
+    verdict_id: int = Field(description="the verdict row (version) it overrides")
+    dut_id: int
+    item: str
+    original_verdict: str = Field(description="the verdict the engine computed")
+    verdict: str = Field(description="the verdict decided instead")
+    reason: str
+    state: str = Field(
+        description="active; lapsed (the item was re-judged since: the override no longer "
+        "applies); withdrawn"
+    )
+    created_by_id: int
+    created_by_name: str
+    created_at: datetime
+    withdrawn_at: datetime | None
+    withdrawn_by_id: int | None
+    withdrawn_by_name: str | None
+    withdraw_reason: str | None
+
+    @classmethod
+    def of(cls, view: Any) -> VerdictOverrideOut:
+        """From an ``OverrideView`` (its row and state)."""
+        o = view.override
+        return cls(
+            id=o.id,
+            verdict_id=o.verdict_id,
+            dut_id=o.dut_id,
+            item=o.item,
+            original_verdict=o.original_verdict,
+            verdict=o.verdict,
+            reason=o.reason,
+            state=view.state,
+            created_by_id=o.created_by_id,
+            created_by_name=o.created_by_name,
+            created_at=o.created_at,
+            withdrawn_at=o.withdrawn_at,
+            withdrawn_by_id=o.withdrawn_by_id,
+            withdrawn_by_name=o.withdrawn_by_name,
+            withdraw_reason=o.withdraw_reason,
+        )

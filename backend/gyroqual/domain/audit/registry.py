@@ -37,6 +37,7 @@ from gyroqual.persistence.models import (
     StoredReport,
     TestPlan,
     User,
+    VerdictOverride,
     VerdictRow,
 )
 
@@ -96,6 +97,7 @@ audited(RunEquipment)
 audited(ResultRow)
 audited(ResultSeriesRow, digest=("data",))
 audited(VerdictRow)
+audited(VerdictOverride)
 audited(User, redact=("password_hash",), ignore=("last_login_at",))
 audited(StationToken, redact=("secret_sha256",), ignore=("last_used_at",))
 audited(Disposition)

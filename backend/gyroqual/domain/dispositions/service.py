@@ -36,6 +36,7 @@ from gyroqual.persistence.repositories import dispositions as dispositions_repo
 from gyroqual.persistence.repositories import duts as duts_repo
 from gyroqual.persistence.repositories import results as results_repo
 from gyroqual.persistence.repositories import runs as runs_repo
+from gyroqual.persistence.repositories import verdict_overrides as overrides_repo
 from gyroqual.persistence.repositories import verdicts as verdicts_repo
 
 Decision = Literal["accept", "reject"]
@@ -78,9 +79,15 @@ def _covered_duts(session: Session, lot_id: int, dut_id: int | None) -> list[Dut
 def covered_results_sha256(*, session: Session, lot_id: int, dut_id: int | None = None) -> str:
     """SHA-256 of the current results and verdicts of the DUTs a disposition covers (the lot's
     or one DUT): id, version, value, uncertainty and status of each result, id, item, verdict
-    and limit version of each verdict, as UTF-8 JSON with sorted keys and no spaces."""
+    and limit version of each verdict, and (for a DUT that has any) id, verdict row and verdict
+    of each active verdict override, as UTF-8 JSON with sorted keys and no spaces. An override
+    made or withdrawn after signing therefore makes the disposition stale."""
     covered = []
-    for dut in sorted(_covered_duts(session, lot_id, dut_id), key=lambda d: d.id):
+    duts = sorted(_covered_duts(session, lot_id, dut_id), key=lambda d: d.id)
+    overrides: dict[int, list[list[object]]] = {}
+    for o in overrides_repo.active_for_duts(session, dut_ids=[d.id for d in duts]):
+        overrides.setdefault(o.dut_id, []).append([o.id, o.item, o.verdict_id, o.verdict])
+    for dut in duts:
         results = [
             [
                 r.id,
@@ -103,14 +110,29 @@ def covered_results_sha256(*, session: Session, lot_id: int, dut_id: int | None 
                 verdicts_repo.current_for_dut(session, dut_id=dut.id), key=lambda v: v.id
             )
         ]
-        covered.append({"dut_id": dut.id, "results": results, "verdicts": verdicts})
+        entry: dict[str, object] = {"dut_id": dut.id, "results": results, "verdicts": verdicts}
+        if dut.id in overrides:  # absent without overrides: earlier signatures keep their hash
+            entry["overrides"] = sorted(overrides[dut.id])
+        covered.append(entry)
     text = json.dumps(covered, sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def _check_signer(user: User, password: str, authors: Iterable[int]) -> None:
+def check_password(user: User, password: str) -> None:
+    """The password re-entered for a signature (a disposition, a verdict override) is the
+    user's own.
+
+    Raises
+    ------
+    Forbidden
+        It is not (``field`` ``password``).
+    """
     if not verify_password(user.password_hash, password):
         raise Forbidden("the password is not the signer's: a signature needs it", field="password")
+
+
+def _check_signer(user: User, password: str, authors: Iterable[int]) -> None:
+    check_password(user, password)
     if user.id in set(authors):
         raise Forbidden(
             f"{user.username} uploaded or re-analysed a run whose results this disposition "

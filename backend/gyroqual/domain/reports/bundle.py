@@ -51,6 +51,7 @@ CSV_COLUMNS = (
     "lower_limit",
     "upper_limit",
     "verdict",
+    "computed_verdict",
     "reason",
     "algorithm_version",
     "result_id",
@@ -66,7 +67,9 @@ def raw_member(run: Mapping[str, Any]) -> str:
 def report_csv(document: Mapping[str, Any]) -> bytes:
     """One row per DUT x judged item of the report JSON (see :data:`CSV_COLUMNS`): the judged
     value in the limit's unit, the result's standard uncertainty in the result's unit, the
-    expanded uncertainty the decision rule used (guarded acceptance), the limits, the verdict."""
+    expanded uncertainty the decision rule used (guarded acceptance), the limits, the verdict
+    (the effective one: a reviewer's active override, else the computed one) and the computed
+    verdict beside it."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
@@ -89,6 +92,7 @@ def report_csv(document: Mapping[str, Any]) -> bytes:
                     "" if v["lower"] is None else repr(v["lower"]),
                     "" if v["upper"] is None else repr(v["upper"]),
                     v["verdict"],
+                    v.get("computed_verdict") or v["verdict"],
                     v["reason"],
                     r.get("algorithm_version", ""),
                     v.get("result_id") or "",

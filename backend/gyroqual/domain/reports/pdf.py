@@ -547,7 +547,9 @@ def _dut(d: ReportDut, scope: ReportScope) -> list[Any]:
             [
                 v.item,
                 v.name,
-                v.verdict,
+                f"{v.computed_verdict} -> {v.verdict} (override)"
+                if v.computed_verdict
+                else v.verdict,
                 v.value,
                 v.expanded_uncertainty,
                 v.lower,

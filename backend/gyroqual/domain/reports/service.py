@@ -63,6 +63,7 @@ from gyroqual.domain.errors import NotFound
 from gyroqual.domain.figures.builders import Figure, item_distribution_figure
 from gyroqual.domain.figures.service import figures_for_run, lot_allan_overlay
 from gyroqual.domain.lots.lookup import existing_lot
+from gyroqual.domain.overrides.service import list_overrides
 from gyroqual.domain.runs.service import profile_from_row
 from gyroqual.domain.statistics import ItemStatistics
 from gyroqual.domain.verdicts import DecisionRule
@@ -300,6 +301,28 @@ class ReportVerdict:
     limit_version: int | None
     definition: str | None
     result_id: int | None
+    computed_verdict: str | None = None
+    """The engine's verdict when a reviewer's active override decided ``verdict`` (the
+    effective one); None when ``verdict`` is the computed one."""
+    override_id: int | None = None
+
+
+@dataclass(frozen=True)
+class ReportOverride:
+    """A reviewer's override of a DUT item verdict (who, when, why), in any state."""
+
+    override_id: int
+    item: str
+    original_verdict: str
+    verdict: str
+    state: str
+    """``active`` (decides the item's verdict), ``lapsed`` (re-judged since) or ``withdrawn``."""
+    reason: str
+    created_by: str
+    created_at: datetime
+    withdrawn_by: str | None = None
+    withdrawn_at: datetime | None = None
+    withdraw_reason: str | None = None
 
 
 @dataclass(frozen=True)
@@ -316,6 +339,7 @@ class ReportDut:
     scope_verdict: str = ""
     """The verdict over the items of ``verdicts``: a campaign's (fail when one fails,
     incomplete when one is not decided, else pass); for a lot the DUT verdict itself."""
+    overrides: tuple[ReportOverride, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -388,7 +412,8 @@ class ReportMatrix:
 @dataclass(frozen=True)
 class ReportDeviation:
     """A deviation or flag the reader must know of (issue 6: out-of-calibration equipment,
-    superseded results, retests, the Earth-rate formula used, changed limits)."""
+    superseded results, retests, the Earth-rate formula used, changed limits, verdict
+    overrides)."""
 
     code: str
     text: str
@@ -571,8 +596,26 @@ def _dut_report(
             limit_version=v.limit_version,
             definition=v.definition,
             result_id=judged[v.result_index].id if v.result_index is not None else None,
+            computed_verdict=v.computed_verdict,
+            override_id=v.override_id,
         )
         for v in sorted(item_verdicts, key=lambda v: _item_key(v.item))
+    )
+    overrides = tuple(
+        ReportOverride(
+            override_id=o.override.id,
+            item=o.override.item,
+            original_verdict=o.override.original_verdict,
+            verdict=o.override.verdict,
+            state=o.state,
+            reason=o.override.reason,
+            created_by=o.override.created_by_name,
+            created_at=o.override.created_at,
+            withdrawn_by=o.override.withdrawn_by_name,
+            withdrawn_at=o.override.withdrawn_at,
+            withdraw_reason=o.override.withdraw_reason,
+        )
+        for o in list_overrides(session=session, dut_id=rec.dut.id)
     )
     return ReportDut(
         dut_id=rec.dut.id,
@@ -585,6 +628,7 @@ def _dut_report(
         verdicts=verdicts,
         results=results,
         scope_verdict=scope_verdict,
+        overrides=overrides,
     )
 
 
@@ -962,6 +1006,23 @@ def deviations(
                 tuple(r.result_id for _, r in rows),
             )
         )
+    for d in duts:
+        for o in d.overrides:
+            text = (
+                f"{d.serial_number} item {o.item} {_item_name(o.item)}: {o.original_verdict} -> "
+                f"{o.verdict}, overridden by {o.created_by} on {o.created_at:%Y-%m-%d %H:%M} "
+                f"UTC: {o.reason}"
+            )
+            if o.state == "withdrawn":
+                text += (
+                    f"; withdrawn by {o.withdrawn_by} on {o.withdrawn_at:%Y-%m-%d %H:%M} UTC: "
+                    f"{o.withdraw_reason} (the computed verdict applies)"
+                )
+            elif o.state == "lapsed":
+                text += "; lapsed: the item was re-judged since (the computed verdict applies)"
+            else:
+                text += " (the overridden verdict applies; the computed one is reported beside)"
+            out.append(ReportDeviation("verdict_override", text, (d.serial_number,)))
     for lim in limits:
         if lim.version > 1:
             out.append(

@@ -129,6 +129,11 @@ class ItemVerdict:
     limit_id: int | None = None
     limit_version: int | None = None
     definition: str | None = None
+    computed_verdict: VerdictValue | None = None
+    """The verdict the engine computed, when a reviewer's override decided ``verdict``
+    instead (None: not overridden)."""
+    override_id: int | None = None
+    """The active verdict override that decided ``verdict`` (None: not overridden)."""
 
 
 def result_keys_for(limit: Limit) -> tuple[str, ...]:

@@ -30,6 +30,7 @@ from gyroqual.persistence.models.stored_report import REPORT_STATUSES, StoredRep
 from gyroqual.persistence.models.test_plan import TestPlan
 from gyroqual.persistence.models.user import ROLES, User
 from gyroqual.persistence.models.verdict import DECISION_RULES, VERDICT_VALUES, VerdictRow
+from gyroqual.persistence.models.verdict_override import OVERRIDE_VERDICTS, VerdictOverride
 
 __all__ = [
     "AUDIT_ACTIONS",
@@ -41,6 +42,7 @@ __all__ = [
     "IEC_CATEGORIES",
     "INPUT_AXES",
     "OUTPUT_KINDS",
+    "OVERRIDE_VERDICTS",
     "REPORT_STATUSES",
     "RESULT_STATUSES",
     "ROLES",
@@ -74,5 +76,6 @@ __all__ = [
     "StoredReport",
     "TestPlan",
     "User",
+    "VerdictOverride",
     "VerdictRow",
 ]

@@ -15,6 +15,7 @@ from gyroqual.persistence.models import (
     PlanMeasurement,
     ResultRow,
     Run,
+    VerdictOverride,
     VerdictRow,
 )
 from gyroqual.persistence.repositories._paging import page
@@ -88,6 +89,11 @@ def matrix_stamp(session: Session, *, lot_id: int, plan_id: int) -> tuple[Any, .
             for agg in (func.count(table.id), func.count(table.superseded_at), func.max(table.id))
         ]
 
+    # verdict overrides are added, then at most stamped withdrawn once
+    overridden = [
+        select(agg).where(VerdictOverride.dut_id.in_(lot_duts)).scalar_subquery()
+        for agg in (func.max(VerdictOverride.id), func.count(VerdictOverride.withdrawn_at))
+    ]
     heads = session.execute(
         select(
             select(func.count(Dut.id)).where(Dut.lot_id == lot_id).scalar_subquery(),
@@ -97,6 +103,7 @@ def matrix_stamp(session: Session, *, lot_id: int, plan_id: int) -> tuple[Any, .
             .scalar_subquery(),
             *versioned(ResultRow),
             *versioned(VerdictRow),
+            *overridden,
         )
     ).one()
     runs = session.execute(

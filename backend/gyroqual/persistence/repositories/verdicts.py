@@ -10,7 +10,7 @@ from datetime import datetime
 from sqlalchemy import and_, case, exists, false, func, not_, or_, select
 from sqlalchemy.orm import Session
 
-from gyroqual.persistence.models import Dut, ResultRow, Run, VerdictRow
+from gyroqual.persistence.models import Dut, ResultRow, Run, VerdictOverride, VerdictRow
 from gyroqual.persistence.repositories._versioned import supersede_rows
 
 
@@ -97,12 +97,16 @@ class DutTally:
     """Items that are not mandatory and whose current verdict is inconclusive."""
     retested: bool
     """The DUT has a run of attempt 2 or more."""
+    n_overridden: int = 0
+    """Items whose current verdict has an active override (the counts above count the
+    override's verdict, the effective one)."""
 
 
 def dut_tallies(
     session: Session, *, lot_ids: Iterable[int], mandatory: Mapping[int, Collection[str]]
 ) -> Sequence[DutTally]:
-    """Per DUT of the lots, its current verdicts counted in one grouped query.
+    """Per DUT of the lots, its current effective verdicts (an active override's verdict,
+    else the stored one) counted in one grouped query.
 
     ``mandatory`` maps a model id to its category's mandatory item codes.
     """
@@ -116,24 +120,41 @@ def dut_tallies(
     ]
     is_mandatory = or_(*terms) if terms else false()
     retested = exists().where(Run.dut_id == Dut.id, Run.attempt > 1)
+    verdict = func.coalesce(VerdictOverride.verdict, VerdictRow.verdict)
     stmt = (
         select(
             Dut.lot_id,
             Dut.id,
             Dut.golden,
-            func.count(case((VerdictRow.verdict == "fail", 1))),
-            func.count(case((and_(VerdictRow.verdict.in_(("pass", "marginal")), is_mandatory), 1))),
-            func.count(case((and_(VerdictRow.verdict == "inconclusive", not_(is_mandatory)), 1))),
+            func.count(case((verdict == "fail", 1))),
+            func.count(case((and_(verdict.in_(("pass", "marginal")), is_mandatory), 1))),
+            func.count(case((and_(verdict == "inconclusive", not_(is_mandatory)), 1))),
             retested,
+            func.count(VerdictOverride.id),
         )
         .outerjoin(
             VerdictRow, and_(VerdictRow.dut_id == Dut.id, VerdictRow.superseded_at.is_(None))
+        )
+        .outerjoin(
+            VerdictOverride,
+            and_(
+                VerdictOverride.verdict_id == VerdictRow.id, VerdictOverride.withdrawn_at.is_(None)
+            ),
         )
         .where(Dut.lot_id.in_(ids))
         .group_by(Dut.lot_id, Dut.id, Dut.golden)
         .order_by(Dut.lot_id, Dut.id)
     )
     return [
-        DutTally(int(r[0] or 0), int(r[1]), bool(r[2]), int(r[3]), int(r[4]), int(r[5]), bool(r[6]))
+        DutTally(
+            int(r[0] or 0),
+            int(r[1]),
+            bool(r[2]),
+            int(r[3]),
+            int(r[4]),
+            int(r[5]),
+            bool(r[6]),
+            int(r[7]),
+        )
         for r in session.execute(stmt).all()
     ]
