@@ -703,6 +703,72 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/duts/{dut_id}/verdicts/{item}/override": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Override Verdict
+         * @description Override the current verdict of one item of the DUT (its verdict row is kept as
+         *     computed). The override applies to that verdict version only: a re-judgement (new result
+         *     or limit version) lapses it. The DUT verdict, lot counts, final yield, lot review,
+         *     campaign matrix and report take the effective verdict; first-pass yield does not (an
+         *     overridden fail was not a first-pass pass). A signed disposition covering the DUT is
+         *     stale after it.
+         */
+        post: operations["override_verdict"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/verdict-overrides/{override_id}/withdraw": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Withdraw Verdict Override
+         * @description Withdraw an override with a reason: the computed verdict applies again.
+         */
+        post: operations["withdraw_verdict_override"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/duts/{dut_id}/verdict-overrides": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Dut Verdict Overrides
+         * @description Every override of the DUT's verdicts, oldest first, with its state now (active,
+         *     lapsed, withdrawn).
+         */
+        get: operations["list_dut_verdict_overrides"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/plans": {
         parameters: {
             query?: never;
@@ -1131,7 +1197,10 @@ export interface paths {
         /**
          * Get Dut Verdicts
          * @description The DUT's disposition (pass, fail or incomplete, with reasons) and per-item verdicts
-         *     under the configured decision rule, with the stored verdict rows (limit versions).
+         *     under the configured decision rule, with the stored verdict rows (limit versions). An
+         *     item with an active override carries the override's verdict (the effective one) and the
+         *     computed verdict beside it (``computed_verdict``, ``override_id``); the disposition
+         *     follows the effective verdicts.
          */
         get: operations["get_dut_verdicts"];
         put?: never;
@@ -1724,7 +1793,8 @@ export interface components {
         };
         /**
          * DutVerdictOut
-         * @description The DUT disposition (``domain.verdicts.DutVerdict``).
+         * @description The DUT disposition (``domain.verdicts.DutVerdict``), from the effective item verdicts
+         *     (an active override's, else the computed one).
          */
         DutVerdictOut: {
             /**
@@ -1756,6 +1826,11 @@ export interface components {
              * @description stored verdicts: result and limit versions
              */
             verdicts: components["schemas"]["VerdictOut"][];
+            /**
+             * Overrides
+             * @description every verdict override of the DUT (active, lapsed, withdrawn), oldest first
+             */
+            overrides?: components["schemas"]["VerdictOverrideOut"][];
         };
         /** EquipmentCreate */
         EquipmentCreate: {
@@ -1964,6 +2039,21 @@ export interface components {
              * @description the result row judged (its run and result version)
              */
             result_id?: number | null;
+            /**
+             * Computed Verdict
+             * @description the verdict the engine computed when a reviewer's active override decided `verdict` instead (None: `verdict` is the computed one)
+             */
+            computed_verdict?: string | null;
+            /**
+             * Override Id
+             * @description the active verdict override deciding `verdict`
+             */
+            override_id?: number | null;
+            /**
+             * Lapsed Override Id
+             * @description an earlier override of the item that lapsed when the item was re-judged (new result or limit version): look at it again
+             */
+            lapsed_override_id?: number | null;
         };
         /** LimitCreate */
         LimitCreate: {
@@ -2169,16 +2259,26 @@ export interface components {
         };
         /**
          * LotItemVerdictOut
-         * @description One current verdict of a DUT item, as stored (the limit's unit).
+         * @description One current verdict of a DUT item, as stored (the limit's unit), and the reviewer's
+         *     active override of it if any (``verdict`` is then the override's, the effective one).
          */
         LotItemVerdictOut: {
             /** Item */
             item: string;
             /**
              * Verdict
-             * @description pass, marginal, fail, inconclusive or not_measured
+             * @description effective verdict: pass, marginal, fail, inconclusive or not_measured
              */
             verdict: string;
+            /**
+             * Computed Verdict
+             * @description the verdict the engine computed (stored)
+             */
+            computed_verdict: string;
+            /** @description the active override deciding `verdict` */
+            override?: components["schemas"]["VerdictOverrideBrief"] | null;
+            /** @description an earlier override that lapsed when the item was re-judged: look again */
+            lapsed_override?: components["schemas"]["VerdictOverrideBrief"] | null;
             /** Reason */
             reason: string;
             /**
@@ -2341,6 +2441,11 @@ export interface components {
             items: string[];
             /** Error */
             error: string | null;
+            /**
+             * Overridden
+             * @description items of the cell whose effective verdict is a reviewer's override
+             */
+            overridden?: string[];
             /** Run Url */
             run_url: string | null;
             /** Results Url */
@@ -2453,6 +2558,35 @@ export interface components {
              * @description golden units' results of the key in time
              */
             golden: components["schemas"]["GoldenPointOut"][];
+        };
+        /** OverrideCreate */
+        OverrideCreate: {
+            /**
+             * Verdict
+             * @description the verdict decided instead of the computed one
+             * @enum {string}
+             */
+            verdict: "pass" | "marginal" | "fail" | "inconclusive";
+            /**
+             * Reason
+             * @description why (at least 10 characters: the NCR, the finding, the judgement)
+             * @default
+             */
+            reason: string;
+            /**
+             * Password
+             * @description the reviewer's password
+             */
+            password: string;
+        };
+        /** OverrideWithdraw */
+        OverrideWithdraw: {
+            /**
+             * Reason
+             * @description why (at least 10 characters)
+             * @default
+             */
+            reason: string;
         };
         /** Page[AuditEntryOut] */
         Page_AuditEntryOut_: {
@@ -3395,6 +3529,78 @@ export interface components {
             superseded_at: string | null;
             /** Created At */
             created_at: string | null;
+        };
+        /**
+         * VerdictOverrideBrief
+         * @description Who overrode an item verdict, to what, and why.
+         */
+        VerdictOverrideBrief: {
+            /** Id */
+            id: number;
+            /** Original Verdict */
+            original_verdict: string;
+            /** Verdict */
+            verdict: string;
+            /** Reason */
+            reason: string;
+            /** Created By Name */
+            created_by_name: string;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+        };
+        /**
+         * VerdictOverrideOut
+         * @description A reviewer's override of one stored verdict version (``verdict_overrides`` row).
+         */
+        VerdictOverrideOut: {
+            /** Id */
+            id: number;
+            /**
+             * Verdict Id
+             * @description the verdict row (version) it overrides
+             */
+            verdict_id: number;
+            /** Dut Id */
+            dut_id: number;
+            /** Item */
+            item: string;
+            /**
+             * Original Verdict
+             * @description the verdict the engine computed
+             */
+            original_verdict: string;
+            /**
+             * Verdict
+             * @description the verdict decided instead
+             */
+            verdict: string;
+            /** Reason */
+            reason: string;
+            /**
+             * State
+             * @description active; lapsed (the item was re-judged since: the override no longer applies); withdrawn
+             */
+            state: string;
+            /** Created By Id */
+            created_by_id: number;
+            /** Created By Name */
+            created_by_name: string;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Withdrawn At */
+            withdrawn_at: string | null;
+            /** Withdrawn By Id */
+            withdrawn_by_id: number | null;
+            /** Withdrawn By Name */
+            withdrawn_by_name: string | null;
+            /** Withdraw Reason */
+            withdraw_reason: string | null;
         };
     };
     responses: never;
@@ -5112,6 +5318,140 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["LimitOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    override_verdict: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                dut_id: number;
+                /** @description IEC item, e.g. 4.4.21 */
+                item: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["OverrideCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["VerdictOverrideOut"];
+                };
+            };
+            /** @description the password is not the reviewer's */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description no such DUT, or no current verdict of the item */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description an active override exists, or the item was not measured */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description reason missing or too short, or the verdict computed already */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+        };
+    };
+    withdraw_verdict_override: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                override_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["OverrideWithdraw"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["VerdictOverrideOut"];
+                };
+            };
+            /** @description no such override */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description withdrawn already */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description reason missing or too short */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+        };
+    };
+    list_dut_verdict_overrides: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                dut_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["VerdictOverrideOut"][];
                 };
             };
             /** @description Validation Error */

@@ -13,6 +13,8 @@ describe("may", () => {
     expect(may("operator", "edit models and limits")).toBe(false);
     expect(may("engineer", "edit models and limits")).toBe(true);
     expect(may("reviewer", "sign lot dispositions")).toBe(true);
+    expect(may("reviewer", "override verdicts")).toBe(true);
+    expect(may("engineer", "override verdicts")).toBe(false);
     expect(may(undefined, "upload runs")).toBe(false);
   });
 });

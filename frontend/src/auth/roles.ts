@@ -16,6 +16,7 @@ export const MAY: Record<string, Role[]> = {
   "edit plans and campaigns": ["engineer"],
   "edit stations and equipment": ["engineer"],
   "sign lot dispositions": ["reviewer"],
+  "override verdicts": ["reviewer"],
   "manage users and tokens": [],
 };
 export type Action = keyof typeof MAY;

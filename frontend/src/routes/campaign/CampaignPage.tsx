@@ -251,7 +251,13 @@ function MatrixCellView({
     cell.run_id === null
       ? "upload a run"
       : `latest run #${cell.run_id}${cell.attempts.length > 1 ? ` of ${cell.attempts.length}` : ""}`;
-  const detail = [info.meaning, cell.items.length ? `items ${cell.items.join(", ")}` : "", cell.error ?? ""]
+  const overridden = cell.overridden ?? [];
+  const detail = [
+    info.meaning,
+    cell.items.length ? `items ${cell.items.join(", ")}` : "",
+    overridden.length ? `verdict overridden by a reviewer: ${overridden.join(", ")} (see the DUT page)` : "",
+    cell.error ?? "",
+  ]
     .filter(Boolean)
     .join("; ");
   return (
@@ -261,9 +267,18 @@ function MatrixCellView({
       data-state={s}
       title={detail}
     >
-      <Link to={href} aria-label={`${serial}, ${measurement}: ${info.label} — ${what}`}>
+      <Link
+        to={href}
+        aria-label={`${serial}, ${measurement}: ${info.label}${overridden.length ? " (overridden)" : ""} — ${what}`}
+      >
         <span aria-hidden="true">{info.mark}</span> {info.label}
         {cell.attempts.length > 1 && <span className="sub"> ({cell.attempts.length} runs)</span>}
+        {overridden.length > 0 && (
+          <span className="override-icon">
+            {" "}
+            <span aria-hidden="true">✎</span> overridden
+          </span>
+        )}
       </Link>
     </td>
   );

@@ -16,6 +16,8 @@ import {
   type VerdictMark,
   verdictCounts,
 } from "./characteristics";
+import { OverrideControl } from "./OverrideForm";
+import { overrideText } from "./overrides";
 
 export function VerdictBadge({ verdict }: { verdict: VerdictMark }) {
   const t = VERDICT_TEXT[verdict];
@@ -35,6 +37,7 @@ const DUT_VERDICT_TEXT: Record<string, { icon: string; text: string }> = {
 /** The DUT disposition at the top of the page: what it is and why. */
 export function DutVerdictSummary({ verdicts }: { verdicts: Schemas["DutVerdictsOut"] }) {
   const d = verdicts.dut;
+  const overridden = (verdicts.overrides ?? []).filter((o) => o.state === "active");
   const t = DUT_VERDICT_TEXT[d.verdict] ?? { icon: "?", text: d.verdict };
   const heading =
     d.verdict === "pass"
@@ -51,6 +54,13 @@ export function DutVerdictSummary({ verdicts }: { verdicts: Schemas["DutVerdicts
         {heading} (decision rule {verdicts.decision_rule}, ISO 14253-1; {d.mandatory.length} mandatory items for the
         category)
       </p>
+      {overridden.length > 0 && (
+        <p className="override-summary">
+          <span aria-hidden="true">✎</span> {overridden.length} item verdict{overridden.length > 1 ? "s" : ""}{" "}
+          overridden by a reviewer (the DUT verdict uses them):{" "}
+          {overridden.map((o) => `${o.item} ${overrideText(o)}`).join("; ")}
+        </p>
+      )}
       {d.reasons.length > 0 && (
         <ul className="reasons">
           {d.reasons.map((r) => (
@@ -122,8 +132,42 @@ function RunLinks({ ids }: { ids: number[] }) {
   );
 }
 
-/** The table: one body per group (clause 5.1 ... 5.6), one row per item. */
-export function CharacteristicsTable({ groups }: { groups: CharacteristicGroup[] }) {
+/** The verdict cell: the effective verdict, and an override beside the computed verdict. */
+function VerdictCell({ row, dutId, onChanged }: { row: CharacteristicRow; dutId?: number; onChanged?: () => void }) {
+  const o = row.override;
+  return (
+    <td title={row.reason || undefined}>
+      <VerdictBadge verdict={row.verdict} />
+      {o && (
+        <span className="override-mark" title={overrideText(o)}>
+          {" "}
+          <span aria-hidden="true">✎</span> overridden
+          <span className="sub override-text"> {overrideText(o)}</span>
+        </span>
+      )}
+      {!o && row.reason && row.verdict !== "pass" && <span className="sub reason"> {row.reason}</span>}
+      {!o && row.lapsedOverride && (
+        <span className="flag lapsed-override">
+          {" "}
+          An earlier override lapsed when the item was re-judged ({overrideText(row.lapsedOverride)}): look again.
+        </span>
+      )}
+      {dutId !== undefined && onChanged && <OverrideControl dutId={dutId} row={row} onChanged={onChanged} />}
+    </td>
+  );
+}
+
+/** The table: one body per group (clause 5.1 ... 5.6), one row per item. With `dutId` and
+ * `onChanged`, each judged item offers the "Override" action (reviewers and admins). */
+export function CharacteristicsTable({
+  groups,
+  dutId,
+  onChanged,
+}: {
+  groups: CharacteristicGroup[];
+  dutId?: number;
+  onChanged?: () => void;
+}) {
   const counts = verdictCounts(groups);
   const summary = (Object.keys(counts) as VerdictMark[])
     .filter((k) => counts[k] > 0)
@@ -157,7 +201,13 @@ export function CharacteristicsTable({ groups }: { groups: CharacteristicGroup[]
                 </th>
               </tr>
               {g.rows.map((row) => (
-                <tr key={row.code} data-item={row.code} data-verdict={row.verdict} className={`char-${row.verdict}`}>
+                <tr
+                  key={row.code}
+                  data-item={row.code}
+                  data-verdict={row.verdict}
+                  data-overridden={row.override ? "true" : undefined}
+                  className={`char-${row.verdict}${row.override ? " char-overridden" : ""}`}
+                >
                   <th scope="row">{row.code}</th>
                   <td>
                     {row.name}
@@ -166,10 +216,7 @@ export function CharacteristicsTable({ groups }: { groups: CharacteristicGroup[]
                   </td>
                   <LimitCell row={row} />
                   <ValueCell row={row} />
-                  <td title={row.reason || undefined}>
-                    <VerdictBadge verdict={row.verdict} />
-                    {row.reason && row.verdict !== "pass" && <span className="sub reason"> {row.reason}</span>}
-                  </td>
+                  <VerdictCell row={row} dutId={dutId} onChanged={onChanged} />
                   <td className="nowrap">{row.result?.clause || row.clause || MISSING}</td>
                   <td>
                     {row.result ? (

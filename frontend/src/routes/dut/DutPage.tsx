@@ -59,6 +59,7 @@ export function DutPage() {
       limits: limits.data.limits,
       verdictRuns: figures.data ? figures.data.map((f) => f.run_id) : null,
       outputKind: model.data?.output_kind ?? null,
+      overrides: verdicts.data.overrides,
     });
   }, [verdicts.data, results.data, catalogue.data, limits.data, figures.data, model.data]);
   const families = useMemo(() => {
@@ -116,7 +117,16 @@ export function DutPage() {
         />
       )}
       {!groups && !charError && <Loading what="the characteristics" />}
-      {groups && <CharacteristicsTable groups={groups} />}
+      {groups && (
+        <CharacteristicsTable
+          groups={groups}
+          dutId={dutId}
+          onChanged={() => {
+            verdicts.reload();
+            lot.reload();
+          }}
+        />
+      )}
 
       <h2 id="plots-title">Plots</h2>
       {figures.error && <ErrorBox message={figures.error} onRetry={figures.reload} />}

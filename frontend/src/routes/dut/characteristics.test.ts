@@ -206,3 +206,49 @@ describe("item codes and sources", () => {
     expect(sourceRuns(result(1, "k", "4.4.2", { run_id: null }))).toEqual([]);
   });
 });
+
+describe("characteristicGroups: verdict overrides", () => {
+  const override = (id: number, state: string, extra: Record<string, unknown> = {}) => ({
+    id,
+    verdict_id: 100 + id,
+    dut_id: 4,
+    item: "4.4.6",
+    original_verdict: "fail",
+    verdict: "pass",
+    reason: "NCR-7: fixture loose",
+    state,
+    created_by_id: 2,
+    created_by_name: "ada",
+    created_at: "2026-12-18T12:00:00Z",
+    withdrawn_at: null,
+    withdrawn_by_id: null,
+    withdrawn_by_name: null,
+    withdraw_reason: null,
+    ...extra,
+  });
+  const groups = characteristicGroups({
+    items,
+    verdicts: [
+      verdict("4.4.6", "pass", { computed_verdict: "fail", override_id: 3, limit_id: 39 }),
+      verdict("4.4.16", "fail", { lapsed_override_id: 1, limit_id: 45 }),
+    ],
+    mandatory: [],
+    results: [],
+    limits: [limit(39, "4.4.6"), limit(45, "4.4.16")],
+    definitions: [],
+    overrides: [override(1, "lapsed", { item: "4.4.16" }), override(3, "active")],
+  });
+  const rows = new Map(groups.flatMap((g) => g.rows).map((r) => [r.code, r]));
+  it("puts the active override on its row, the effective verdict first and the computed one beside", () => {
+    const r = rows.get("4.4.6");
+    expect([r?.verdict, r?.computedVerdict, r?.override?.id]).toEqual(["pass", "fail", 3]);
+    expect(r?.lapsedOverride).toBeNull();
+  });
+  it("puts a lapsed override on the re-judged row, whose verdict is the computed one", () => {
+    const r = rows.get("4.4.16");
+    expect([r?.verdict, r?.computedVerdict, r?.override, r?.lapsedOverride?.id]).toEqual(["fail", "fail", null, 1]);
+  });
+  it("leaves an item without a verdict without a computed verdict (nothing to override)", () => {
+    expect(rows.get("4.4.25")?.computedVerdict).toBeNull();
+  });
+});

@@ -12,6 +12,7 @@ type ItemVerdict = Schemas["ItemVerdictOut"];
 type Result = Schemas["ResultOut"];
 type Limit = Schemas["LimitOut"];
 type Definition = Schemas["LimitDefinitionOut"];
+export type Override = Schemas["VerdictOverrideOut"];
 
 /** An item verdict as the API names it, plus "no_limit" for an item nobody judged. */
 export type VerdictMark =
@@ -51,6 +52,12 @@ export interface CharacteristicRow {
   judged: { value: number; unit: string } | null;
   /** Runs the result came from: its own run, or the sources of a DUT-level result. */
   runIds: number[];
+  /** The verdict the engine computed and stored (`verdict` is the effective one); null: no verdict row. */
+  computedVerdict: string | null;
+  /** The active override deciding `verdict`, if any. */
+  override: Override | null;
+  /** An earlier override that lapsed when the item was re-judged: look again. */
+  lapsedOverride: Override | null;
 }
 
 export interface CharacteristicGroup {
@@ -139,6 +146,8 @@ function unjudgedResult(item: CatalogueItem, results: Result[], runIds: Set<numb
  * @param verdictRuns runs whose results the verdict uses (null: any)
  * @param outputKind the model's output ("V", "LSB", "dps"): analogue-only items (4.4.13) do
  *   not apply to a digital or deg/s output
+ * @param overrides the DUT's verdict overrides (`overrides` of `GET /duts/{id}/verdicts`): an
+ *   item's active one and its lapsed one are put on its row
  */
 export function characteristicGroups(args: {
   items: CatalogueItem[];
@@ -149,8 +158,10 @@ export function characteristicGroups(args: {
   definitions: Definition[];
   verdictRuns?: number[] | null;
   outputKind?: string | null;
+  overrides?: Override[];
 }): CharacteristicGroup[] {
   const byId = new Map(args.results.map((r) => [r.id, r]));
+  const overrides = new Map((args.overrides ?? []).map((o) => [o.id, o]));
   const verdicts = new Map(args.verdicts.map((v) => [v.item, v]));
   const runSet = args.verdictRuns ? new Set(args.verdictRuns) : null;
   const mandatory = new Set(args.mandatory);
@@ -199,6 +210,9 @@ export function characteristicGroups(args: {
         result,
         judged,
         runIds: sourceRuns(result),
+        computedVerdict: v ? (v.computed_verdict ?? v.verdict) : null,
+        override: v?.override_id != null ? (overrides.get(v.override_id) ?? null) : null,
+        lapsedOverride: v?.lapsed_override_id != null ? (overrides.get(v.lapsed_override_id) ?? null) : null,
       };
     });
   return GROUPS.map((g) => ({ ...g, rows: rows.filter((r) => groupOf(r.clause) === g.clause) })).filter(

@@ -64,6 +64,12 @@ export function ReviewTableView({
                   <td key={columns[i]?.code} className={cell.className} title={cell.title} data-item={columns[i]?.code}>
                     <span className="mark">
                       <span aria-hidden="true">{cell.icon}</span> {cell.word}
+                      {cell.overridden ? (
+                        <span className="override-icon">
+                          {" "}
+                          <span aria-hidden="true">✎</span> overridden
+                        </span>
+                      ) : null}
                     </span>
                     <span className="val">{cell.text}</span>
                   </td>

@@ -28,6 +28,7 @@ function iv(
   return {
     item,
     verdict,
+    computed_verdict: verdict,
     reason: `${item} ${verdict}`,
     mandatory: false,
     value,
@@ -126,6 +127,20 @@ describe("buildReviewTable", () => {
       "N-02 (0.3 deg/h)",
     ]);
     expect(table.stats[0]?.cells[0]).toBe("0"); // no statistics of 4.4.6: n = 0
+  });
+  it("marks an overridden cell and says who overrode the computed verdict and why in its title", () => {
+    const override = {
+      id: 7,
+      original_verdict: "fail",
+      verdict: "pass",
+      reason: "NCR-7: fixture loose",
+      created_by_name: "ada",
+      created_at: "2026-12-18T12:00:00Z",
+    };
+    const lot = [dut(4, "N-04", "pass", [iv("4.4.21", "pass", 0.3, "deg/h", { computed_verdict: "fail", override })])];
+    const cell = buildReviewTable(lot, null, new Map([["4.4.21", "bias instability"]])).rows[0]?.cells[0];
+    expect([cell?.word, cell?.overridden, cell?.className]).toEqual(["pass", true, "rv rv-pass rv-overridden"]);
+    expect(cell?.title).toBe("4.4.21 bias instability — pass: fail → pass, overridden by ada: NCR-7: fixture loose");
   });
   it("leaves the statistics rows out until the lot summary is in", () => {
     expect(buildReviewTable(DUTS, null).stats).toEqual([]);

@@ -60,8 +60,10 @@ export interface ReviewCell {
   icon: string;
   word: string;
   className: string;
-  /** What a hover says: the item, its verdict and why. */
+  /** What a hover says: the item, its verdict and why (an override: who and why). */
   title: string;
+  /** The verdict is a reviewer's active override (the computed one is in the title). */
+  overridden?: boolean;
 }
 
 export interface ReviewRow {
@@ -98,14 +100,21 @@ function cellOf(column: ItemColumn, v: ItemVerdict): ReviewCell {
   const mark = verdictMark(v.verdict);
   const cellClass = `rv rv-${v.verdict}`;
   const value = v.value === null ? MISSING : withUnit(formatMeasured(v.value, v.uncertainty), v.unit ?? column.unit);
-  const why = v.reason ? `: ${v.reason}` : "";
+  const o = v.override;
+  const why = o
+    ? `: ${o.original_verdict} → ${o.verdict}, overridden by ${o.created_by_name}: ${o.reason}`
+    : v.reason
+      ? `: ${v.reason}`
+      : "";
+  const lapsed = !o && v.lapsed_override ? " (an earlier override lapsed when it was re-judged: look again)" : "";
   return {
     verdict: v.verdict as Verdict,
     text: value,
     icon: mark.icon,
     word: mark.text,
-    className: cellClass,
-    title: `${column.code} ${column.name} — ${mark.text}${why}`,
+    className: `${cellClass}${o ? " rv-overridden" : ""}`,
+    title: `${column.code} ${column.name} — ${mark.text}${why}${lapsed}`,
+    overridden: !!o,
   };
 }
 

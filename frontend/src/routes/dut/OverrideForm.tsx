@@ -1,0 +1,222 @@
+/**
+ * The "Override" action of one DUT item (issue 6): a reviewer (or admin) decides another
+ * verdict than the computed one with a reason and the password again; the active override
+ * can be withdrawn with a reason. Errors show at the field the API names.
+ */
+
+import { type FormEvent, useId, useState } from "react";
+import { apiPost } from "../../api/client";
+import { ApiError, errorText } from "../../api/problem";
+import { whyNot } from "../../auth/roles";
+import { useMe } from "../../auth/session";
+import type { CharacteristicRow } from "./characteristics";
+import { formProblems, MIN_REASON_CHARS, type OverrideField, overrideChoices, problemField } from "./overrides";
+
+type Errors = Partial<Record<OverrideField | "form", string>>;
+
+function FieldError({ id, text }: { id: string; text: string | undefined }) {
+  if (!text) return null;
+  return (
+    <span id={id} className="field-error" role="alert">
+      {text}
+    </span>
+  );
+}
+
+function failure(err: unknown): Errors {
+  const field = err instanceof ApiError ? problemField(err.problem) : null;
+  const text = err instanceof ApiError ? (err.problem?.detail ?? err.message) : errorText(err);
+  return field ? { [field]: text } : { form: errorText(err) };
+}
+
+export function OverrideControl({
+  dutId,
+  row,
+  onChanged,
+}: {
+  dutId: number;
+  row: CharacteristicRow;
+  onChanged: () => void;
+}) {
+  const ids = useId();
+  const notAllowed = whyNot(useMe().role, "override verdicts");
+  const choices = overrideChoices(row.computedVerdict);
+  const [open, setOpen] = useState(false);
+  const [verdict, setVerdict] = useState<string>("");
+  const [reason, setReason] = useState("");
+  const [password, setPassword] = useState("");
+  const [busy, setBusy] = useState(false);
+  const [errors, setErrors] = useState<Errors>({});
+
+  if (row.override) {
+    return <WithdrawControl overrideId={row.override.id} notAllowed={notAllowed} onChanged={onChanged} />;
+  }
+  if (!choices.length) return null;
+  if (!open) {
+    return (
+      <button
+        type="button"
+        className="override-open no-print"
+        disabled={notAllowed !== ""}
+        title={notAllowed || `Override the computed ${row.computedVerdict} of ${row.code}`}
+        onClick={() => {
+          setVerdict(choices[0] ?? "");
+          setOpen(true);
+        }}
+      >
+        Override
+      </button>
+    );
+  }
+
+  async function submit(e: FormEvent) {
+    e.preventDefault();
+    const found = formProblems({ verdict, reason, password });
+    setErrors(found);
+    if (Object.keys(found).length) return;
+    setBusy(true);
+    try {
+      await apiPost(
+        "/api/v1/duts/{dut_id}/verdicts/{item}/override",
+        { verdict: verdict as "pass", reason, password },
+        { path: { dut_id: dutId, item: row.code } },
+      );
+      setOpen(false);
+      setReason("");
+      onChanged();
+    } catch (err) {
+      setErrors(failure(err));
+    } finally {
+      setPassword("");
+      setBusy(false);
+    }
+  }
+
+  return (
+    <form className="override-form no-print" onSubmit={submit} aria-label={`Override the verdict of ${row.code}`}>
+      <label>
+        Verdict{" "}
+        <select
+          value={verdict}
+          onChange={(e) => setVerdict(e.target.value)}
+          aria-invalid={!!errors.verdict}
+          aria-describedby={`${ids}-verdict`}
+        >
+          {choices.map((c) => (
+            <option key={c} value={c}>
+              {c}
+            </option>
+          ))}
+        </select>
+      </label>
+      <FieldError id={`${ids}-verdict`} text={errors.verdict} />
+      <label>
+        Reason{" "}
+        <input
+          type="text"
+          value={reason}
+          maxLength={4000}
+          placeholder={`why, at least ${MIN_REASON_CHARS} characters (NCR, finding)`}
+          aria-invalid={!!errors.reason}
+          aria-describedby={`${ids}-reason`}
+          onChange={(e) => setReason(e.target.value)}
+        />
+      </label>
+      <FieldError id={`${ids}-reason`} text={errors.reason} />
+      <label>
+        Password{" "}
+        <input
+          type="password"
+          value={password}
+          autoComplete="current-password"
+          aria-invalid={!!errors.password}
+          aria-describedby={`${ids}-password`}
+          onChange={(e) => setPassword(e.target.value)}
+        />
+      </label>
+      <FieldError id={`${ids}-password`} text={errors.password} />
+      <button type="submit" disabled={busy}>
+        Sign override
+      </button>
+      <button type="button" onClick={() => setOpen(false)}>
+        Cancel
+      </button>
+      <FieldError id={`${ids}-form`} text={errors.form} />
+    </form>
+  );
+}
+
+function WithdrawControl({
+  overrideId,
+  notAllowed,
+  onChanged,
+}: {
+  overrideId: number;
+  notAllowed: string;
+  onChanged: () => void;
+}) {
+  const ids = useId();
+  const [open, setOpen] = useState(false);
+  const [reason, setReason] = useState("");
+  const [busy, setBusy] = useState(false);
+  const [error, setError] = useState<Errors>({});
+  if (!open) {
+    return (
+      <button
+        type="button"
+        className="override-withdraw no-print"
+        disabled={notAllowed !== ""}
+        title={notAllowed || "Withdraw the override: the computed verdict applies again"}
+        onClick={() => setOpen(true)}
+      >
+        Withdraw override
+      </button>
+    );
+  }
+
+  async function submit(e: FormEvent) {
+    e.preventDefault();
+    if (reason.trim().length < MIN_REASON_CHARS) {
+      setError({ reason: `State why, in at least ${MIN_REASON_CHARS} characters.` });
+      return;
+    }
+    setBusy(true);
+    try {
+      await apiPost(
+        "/api/v1/verdict-overrides/{override_id}/withdraw",
+        { reason },
+        { path: { override_id: overrideId } },
+      );
+      setOpen(false);
+      onChanged();
+    } catch (err) {
+      setError(failure(err));
+    } finally {
+      setBusy(false);
+    }
+  }
+
+  return (
+    <form className="override-form no-print" onSubmit={submit} aria-label="Withdraw the override">
+      <label>
+        Reason{" "}
+        <input
+          type="text"
+          value={reason}
+          maxLength={4000}
+          aria-invalid={!!error.reason}
+          aria-describedby={`${ids}-reason`}
+          onChange={(e) => setReason(e.target.value)}
+        />
+      </label>
+      <FieldError id={`${ids}-reason`} text={error.reason} />
+      <button type="submit" disabled={busy}>
+        Withdraw
+      </button>
+      <button type="button" onClick={() => setOpen(false)}>
+        Cancel
+      </button>
+      <FieldError id={`${ids}-form`} text={error.form} />
+    </form>
+  );
+}
