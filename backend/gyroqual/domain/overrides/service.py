@@ -31,10 +31,10 @@ from sqlalchemy.orm import Session
 
 from gyroqual.domain.audit import because
 from gyroqual.domain.dispositions.service import check_password
+from gyroqual.domain.duts.service import get_dut
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
 from gyroqual.domain.verdicts import ItemVerdict
 from gyroqual.persistence.models import OVERRIDE_VERDICTS, User, VerdictOverride
-from gyroqual.persistence.repositories import duts as duts_repo
 from gyroqual.persistence.repositories import verdict_overrides as overrides_repo
 from gyroqual.persistence.repositories import verdicts as verdicts_repo
 
@@ -90,8 +90,7 @@ def list_overrides(*, session: Session, dut_id: int) -> list[OverrideView]:
     NotFound
         No such DUT.
     """
-    if duts_repo.get(session, dut_id) is None:
-        raise NotFound(f"DUT {dut_id} not found", field="dut_id")
+    get_dut(session=session, dut_id=dut_id)
     return _views(session, overrides_repo.for_dut(session, dut_id=dut_id))
 
 
@@ -185,9 +184,7 @@ def create_override(
             f"verdict {verdict!r}: one of {', '.join(OVERRIDE_VERDICTS)}", field="verdict"
         )
     check_password(user, password)
-    dut = duts_repo.get(session, dut_id)
-    if dut is None:
-        raise NotFound(f"DUT {dut_id} not found", field="dut_id")
+    dut = get_dut(session=session, dut_id=dut_id)
     row = next(
         (v for v in verdicts_repo.current_for_dut(session, dut_id=dut_id) if v.item == item),
         None,

@@ -10,7 +10,14 @@ import { ApiError, errorText } from "../../api/problem";
 import { whyNot } from "../../auth/roles";
 import { useMe } from "../../auth/session";
 import type { CharacteristicRow } from "./characteristics";
-import { formProblems, MIN_REASON_CHARS, type OverrideField, overrideChoices, problemField } from "./overrides";
+import {
+  formProblems,
+  MIN_REASON_CHARS,
+  type OverrideField,
+  overrideChoices,
+  problemField,
+  reasonProblem,
+} from "./overrides";
 
 type Errors = Partial<Record<OverrideField | "form", string>>;
 
@@ -20,6 +27,39 @@ function FieldError({ id, text }: { id: string; text: string | undefined }) {
     <span id={id} className="field-error" role="alert">
       {text}
     </span>
+  );
+}
+
+/** The reason input of both forms, with its error under it. */
+function ReasonField({
+  id,
+  value,
+  error,
+  placeholder,
+  onChange,
+}: {
+  id: string;
+  value: string;
+  error: string | undefined;
+  placeholder?: string;
+  onChange: (v: string) => void;
+}) {
+  return (
+    <>
+      <label>
+        Reason{" "}
+        <input
+          type="text"
+          value={value}
+          maxLength={4000}
+          placeholder={placeholder}
+          aria-invalid={!!error}
+          aria-describedby={id}
+          onChange={(e) => onChange(e.target.value)}
+        />
+      </label>
+      <FieldError id={id} text={error} />
+    </>
   );
 }
 
@@ -110,19 +150,13 @@ export function OverrideControl({
         </select>
       </label>
       <FieldError id={`${ids}-verdict`} text={errors.verdict} />
-      <label>
-        Reason{" "}
-        <input
-          type="text"
-          value={reason}
-          maxLength={4000}
-          placeholder={`why, at least ${MIN_REASON_CHARS} characters (NCR, finding)`}
-          aria-invalid={!!errors.reason}
-          aria-describedby={`${ids}-reason`}
-          onChange={(e) => setReason(e.target.value)}
-        />
-      </label>
-      <FieldError id={`${ids}-reason`} text={errors.reason} />
+      <ReasonField
+        id={`${ids}-reason`}
+        value={reason}
+        error={errors.reason}
+        placeholder={`why, at least ${MIN_REASON_CHARS} characters (NCR, finding)`}
+        onChange={setReason}
+      />
       <label>
         Password{" "}
         <input
@@ -176,8 +210,9 @@ function WithdrawControl({
 
   async function submit(e: FormEvent) {
     e.preventDefault();
-    if (reason.trim().length < MIN_REASON_CHARS) {
-      setError({ reason: `State why, in at least ${MIN_REASON_CHARS} characters.` });
+    const problem = reasonProblem(reason);
+    if (problem) {
+      setError({ reason: problem });
       return;
     }
     setBusy(true);
@@ -198,18 +233,7 @@ function WithdrawControl({
 
   return (
     <form className="override-form no-print" onSubmit={submit} aria-label="Withdraw the override">
-      <label>
-        Reason{" "}
-        <input
-          type="text"
-          value={reason}
-          maxLength={4000}
-          aria-invalid={!!error.reason}
-          aria-describedby={`${ids}-reason`}
-          onChange={(e) => setReason(e.target.value)}
-        />
-      </label>
-      <FieldError id={`${ids}-reason`} text={error.reason} />
+      <ReasonField id={`${ids}-reason`} value={reason} error={error.reason} onChange={setReason} />
       <button type="submit" disabled={busy}>
         Withdraw
       </button>

@@ -39,6 +39,13 @@ export function problemField(p: Problem | null | undefined): OverrideField | nul
   return name === "verdict" || name === "reason" || name === "password" ? name : null;
 }
 
+/** What is wrong with a reason (an override's or a withdrawal's), null when nothing. */
+export function reasonProblem(reason: string): string | null {
+  return reason.trim().length < MIN_REASON_CHARS
+    ? `State why, in at least ${MIN_REASON_CHARS} characters (e.g. the NCR and what it found).`
+    : null;
+}
+
 /** What is wrong with the form before it is sent, by field (empty: nothing). */
 export function formProblems(form: {
   verdict: string;
@@ -47,8 +54,8 @@ export function formProblems(form: {
 }): Partial<Record<OverrideField, string>> {
   const out: Partial<Record<OverrideField, string>> = {};
   if (!OVERRIDE_VERDICTS.includes(form.verdict as OverrideVerdict)) out.verdict = "Choose the verdict decided.";
-  if (form.reason.trim().length < MIN_REASON_CHARS)
-    out.reason = `State why, in at least ${MIN_REASON_CHARS} characters (e.g. the NCR and what it found).`;
+  const reason = reasonProblem(form.reason);
+  if (reason) out.reason = reason;
   if (!form.password) out.password = "Your password again: an override is signed like a disposition.";
   return out;
 }
