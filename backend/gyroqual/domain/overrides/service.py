@@ -31,10 +31,10 @@ from sqlalchemy.orm import Session
 
 from gyroqual.domain.audit import because
 from gyroqual.domain.dispositions.service import check_password
-from gyroqual.domain.duts.service import get_dut
 from gyroqual.domain.errors import Conflict, InvalidInput, NotFound
 from gyroqual.domain.verdicts import ItemVerdict
-from gyroqual.persistence.models import OVERRIDE_VERDICTS, User, VerdictOverride
+from gyroqual.persistence.models import OVERRIDE_VERDICTS, Dut, User, VerdictOverride
+from gyroqual.persistence.repositories import duts as duts_repo
 from gyroqual.persistence.repositories import verdict_overrides as overrides_repo
 from gyroqual.persistence.repositories import verdicts as verdicts_repo
 
@@ -65,6 +65,14 @@ def _reason(text: str | None, field: str) -> str:
     return reason
 
 
+def _dut(session: Session, dut_id: int) -> Dut:
+    # (not duts.service.get_dut: that module imports the analysis, which imports this one)
+    dut = duts_repo.get(session, dut_id)
+    if dut is None:
+        raise NotFound(f"DUT {dut_id} not found", field="dut_id")
+    return dut
+
+
 def _views(session: Session, rows: Sequence[VerdictOverride]) -> list[OverrideView]:
     current = {
         v.id for v in verdicts_repo.current_for_duts(session, dut_ids={r.dut_id for r in rows})
@@ -90,7 +98,7 @@ def list_overrides(*, session: Session, dut_id: int) -> list[OverrideView]:
     NotFound
         No such DUT.
     """
-    get_dut(session=session, dut_id=dut_id)
+    _dut(session, dut_id)
     return _views(session, overrides_repo.for_dut(session, dut_id=dut_id))
 
 
@@ -184,7 +192,7 @@ def create_override(
             f"verdict {verdict!r}: one of {', '.join(OVERRIDE_VERDICTS)}", field="verdict"
         )
     check_password(user, password)
-    dut = get_dut(session=session, dut_id=dut_id)
+    dut = _dut(session, dut_id)
     row = next(
         (v for v in verdicts_repo.current_for_dut(session, dut_id=dut_id) if v.item == item),
         None,
