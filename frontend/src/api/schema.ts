@@ -2082,7 +2082,7 @@ export interface components {
             warning_band_pct?: number | null;
             /**
              * Effective From
-             * @description defaults to today (UTC)
+             * @description defaults to today (UTC); not after today: a version applies once saved
              */
             effective_from?: string | null;
             /**
@@ -2176,7 +2176,7 @@ export interface components {
             warning_band_pct?: number | null;
             /**
              * Effective From
-             * @description defaults to today (UTC)
+             * @description defaults to today (UTC); not after today: a version applies once saved
              */
             effective_from?: string | null;
             /**
