@@ -264,8 +264,11 @@ def _stop(procs: list[subprocess.Popen[bytes]]) -> None:
 
 
 @contextmanager
-def api_server(env: dict[str, str], log_dir: Path) -> Iterator[str]:
-    """uvicorn with the app factory; yields the API base URL once /health answers."""
+def api_server(
+    env: dict[str, str], log_dir: Path, pids: dict[str, int] | None = None
+) -> Iterator[str]:
+    """uvicorn with the app factory; yields the API base URL once /health answers (its pid
+    in ``pids["api server"]``)."""
     import httpx
 
     port = _free_port()
@@ -275,6 +278,8 @@ def api_server(env: dict[str, str], log_dir: Path) -> Iterator[str]:
     ]  # fmt: skip
     log = open(log_dir / "api.log", "wb")  # noqa: SIM115 - closed below
     proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
+    if pids is not None:
+        pids["api server"] = proc.pid
     base = f"http://127.0.0.1:{port}/api/v1"
     try:
         for _ in range(300):
@@ -294,9 +299,11 @@ def api_server(env: dict[str, str], log_dir: Path) -> Iterator[str]:
 
 
 @contextmanager
-def celery_workers(n: int, env: dict[str, str], log_dir: Path) -> Iterator[Callable[[], int]]:
+def celery_workers(
+    n: int, env: dict[str, str], log_dir: Path, pids: dict[str, int] | None = None
+) -> Iterator[Callable[[], int]]:
     """``n`` solo-pool worker processes sending task events (``-E``); yields a function
-    counting the workers that logged "ready"."""
+    counting the workers that logged "ready" (their pids in ``pids["worker <i>"]``)."""
     procs: list[subprocess.Popen[bytes]] = []
     logs = []
     try:
@@ -310,6 +317,8 @@ def celery_workers(n: int, env: dict[str, str], log_dir: Path) -> Iterator[Calla
                 "--loglevel=info",
             ]  # fmt: skip
             procs.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT))
+            if pids is not None:
+                pids[f"worker {i}"] = procs[-1].pid
 
         def ready() -> int:
             for p in procs:
@@ -388,6 +397,162 @@ class EventLog:
 
 
 # ---------------------------------------------------------------------------------------------
+# CPU accounting (Linux /proc): where the CPU seconds of a pass went
+# ---------------------------------------------------------------------------------------------
+
+_TICK = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+
+
+def proc_cpu_s(pid: int, *, children: bool = False) -> float | None:
+    """User + system CPU seconds of process ``pid`` (``children``: plus its reaped children's);
+    None when it is gone or /proc is not there."""
+    try:
+        raw = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    f = raw[raw.rindex(")") + 2 :].split()  # fields from 3 (state) on; comm may hold spaces
+    ticks = int(f[11]) + int(f[12]) + (int(f[13]) + int(f[14]) if children else 0)
+    return ticks / _TICK
+
+
+def machine_busy_s() -> float:
+    """CPU seconds the whole machine spent not idle (every core, every process), /proc/stat."""
+    try:
+        first = Path("/proc/stat").read_text().splitlines()[0].split()
+    except OSError:
+        return float("nan")
+    v = [int(x) for x in first[1:]]
+    idle = v[3] + (v[4] if len(v) > 4 else 0)  # idle + iowait
+    steal_guest = sum(v[7:]) if len(v) > 7 else 0  # steal, guest (guest is counted in user)
+    return (sum(v) - idle - steal_guest) / _TICK
+
+
+def _comm_pids(prefix: str) -> list[int]:
+    """Pids whose /proc/<pid>/cmdline starts with ``prefix`` (``postgres``, ``redis-server``)."""
+    out = []
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            cmd = (d / "cmdline").read_bytes().split(b"\0")[0].decode(errors="replace")
+        except OSError:
+            continue
+        if cmd.startswith(prefix) or Path(cmd).name.startswith(prefix):
+            out.append(int(d.name))
+    return out
+
+
+@dataclass
+class CpuMeter:
+    """CPU seconds of the processes of a pass between :meth:`start` and :meth:`stop`.
+
+    Named processes (the API server, each worker, this bench process with its event-receiver
+    and upload threads) are read from /proc at both ends. PostgreSQL backends come and go
+    with the connection pools, so a sampler thread reads the backends of the pass's database
+    (``pg_stat_activity``) every ``every_s`` and keeps each one's last value (a backend that
+    exits loses at most one interval); PostgreSQL's auxiliary processes (WAL writer,
+    checkpointer, background writer, autovacuum) and Redis are machine-wide and shared with
+    anything else using them. ``machine`` is every core's busy time, so ``other`` (machine
+    minus everything named) is what the rest of the machine did meanwhile.
+    """
+
+    db_url: str
+    every_s: float = 0.5
+    named: dict[str, int] = field(default_factory=dict)
+    _t0: dict[str, float] = field(default_factory=dict)
+    _backends0: dict[int, float] = field(default_factory=dict)
+    _backends: dict[int, float] = field(default_factory=dict)
+    _aux0: dict[int, float] = field(default_factory=dict)
+    _machine0: float = 0.0
+    _wall0: float = 0.0
+    _stop: threading.Event = field(default_factory=threading.Event)
+    _thread: threading.Thread | None = None
+    totals: dict[str, float] = field(default_factory=dict)
+    wall_s: float = 0.0
+
+    def _self_s(self) -> float:
+        t = os.times()
+        return t.user + t.system
+
+    def _backend_pids(self) -> list[int]:
+        import psycopg
+
+        dbname = self.db_url.rsplit("/", 1)[1].split("?")[0]
+        dsn = PG_ADMIN.replace("postgresql+psycopg://", "postgresql://")
+        with psycopg.connect(dsn, autocommit=True) as conn:
+            rows = conn.execute(
+                "SELECT pid FROM pg_stat_activity WHERE datname = %s AND pid <> pg_backend_pid()",
+                (dbname,),
+            ).fetchall()
+        return [int(r[0]) for r in rows]
+
+    def _sample_backends(self) -> None:
+        try:
+            pids = self._backend_pids()
+        except Exception:
+            return
+        for pid in pids:
+            cpu = proc_cpu_s(pid)
+            if cpu is None:
+                continue
+            self._backends0.setdefault(pid, 0.0)  # born during the pass: all of it counts
+            self._backends[pid] = cpu
+
+    def _aux(self) -> dict[int, float]:
+        """PostgreSQL's own processes other than client backends, by pid."""
+        out = {}
+        for pid in _comm_pids("postgres"):
+            try:
+                cmd = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
+            except OSError:
+                continue
+            if any(w in cmd for w in ("writer", "checkpointer", "autovacuum", "walwriter")):
+                cpu = proc_cpu_s(pid)
+                if cpu is not None:
+                    out[pid] = cpu
+        return out
+
+    def _loop(self) -> None:
+        while not self._stop.wait(self.every_s):
+            self._sample_backends()
+
+    def start(self, named: dict[str, int]) -> None:
+        self.named = dict(named)
+        self.named.setdefault("redis", next(iter(_comm_pids("redis-server")), -1))
+        self._t0 = {k: proc_cpu_s(p) or 0.0 for k, p in self.named.items()}
+        self._t0["bench"] = self._self_s()
+        existing = self._backend_pids()
+        self._backends0 = {p: c for p in existing if (c := proc_cpu_s(p)) is not None}
+        self._backends = dict(self._backends0)
+        self._aux0 = self._aux()
+        self._machine0 = machine_busy_s()
+        self._wall0 = time.monotonic()
+        self._thread = threading.Thread(target=self._loop, daemon=True)
+        self._thread.start()
+
+    def stop(self) -> dict[str, float]:
+        self._sample_backends()
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5)
+        self.wall_s = time.monotonic() - self._wall0
+        out: dict[str, float] = {}
+        for k, pid in self.named.items():
+            out[k] = (proc_cpu_s(pid) or self._t0[k]) - self._t0[k]
+        out["bench"] = self._self_s() - self._t0["bench"]
+        out["postgres backends"] = sum(
+            self._backends[p] - self._backends0.get(p, 0.0) for p in self._backends
+        )
+        aux1 = self._aux()
+        out["postgres aux"] = sum(c - self._aux0.get(p, 0.0) for p, c in aux1.items())
+        machine = machine_busy_s() - self._machine0
+        out["other (rest of machine)"] = machine - sum(out.values())
+        out["machine"] = machine
+        self.totals = out
+        return out
+
+
+# ---------------------------------------------------------------------------------------------
 # One pass
 # ---------------------------------------------------------------------------------------------
 
@@ -403,6 +568,10 @@ class PassResult:
     received_to_started: list[float]
     task_s: list[float]
     analysis_span_s: float = float("nan")
+    cpu_s: dict[str, float] = field(default_factory=dict)
+    """CPU seconds per process from the first upload to the last run analysed (CpuMeter)."""
+    phases_s: dict[str, float] = field(default_factory=dict)
+    """The workers' CPU seconds per phase of analyze_run, summed over tasks (their logs)."""
 
 
 def _pct(xs: list[float], q: float) -> float:
@@ -446,10 +615,12 @@ def one_pass(
         events = EventLog(broker)
         engine = make_engine(db_url)
         factory = make_session_factory(engine)
+        pids: dict[str, int] = {}
+        meter = CpuMeter(db_url)
         with (
             events.running(),
-            celery_workers(n_workers, env, work) as workers_ready,
-            api_server(env, work) as base,
+            celery_workers(n_workers, env, work, pids) as workers_ready,
+            api_server(env, work, pids) as base,
         ):
             end = time.monotonic() + 300
             while max(len(events.online), workers_ready()) < n_workers:
@@ -479,6 +650,7 @@ def one_pass(
                                 )
                             queued_at[int(r.json()["id"])] = time.time()
 
+            meter.start(pids)
             t0 = time.time()
             with ThreadPoolExecutor(uploaders) as pool:
                 for fut in [pool.submit(station, k) for k in range(uploaders)]:
@@ -501,6 +673,7 @@ def one_pass(
                         f"{n - (done or 0)} of {n} runs not analysed after {timeout_s} s"
                     )
                 time.sleep(0.5)
+            cpu = meter.stop()
             step("every run analysed")
             with factory() as s:
                 bad = s.execute(
@@ -513,6 +686,7 @@ def one_pass(
             ):
                 time.sleep(0.1)
             step("stopping")
+        phases = worker_phases(work, n_workers)
         engine.dispose()
         step("stopped")
     step("database dropped")
@@ -531,7 +705,38 @@ def one_pass(
         received_to_started=r2s,
         task_s=run_s,
         analysis_span_s=last - min((t.started for t in tasks if t.started), default=last),
+        cpu_s=cpu,
+        phases_s=phases,
     )
+
+
+#: the worker's per-task CPU line (gyroqual.domain.jobs.run_analysis, log level info)
+_PHASES = re.compile(r"analyze_run (\d+) cpu: (.*)$")
+_REANALYSED = re.compile(r"analyze_run \d+ re-analysed runs ([\d,]+)")
+
+
+def worker_phases(log_dir: Path, n_workers: int) -> dict[str, float]:
+    """CPU seconds per analyze_run phase, summed over every task the workers logged."""
+    out: dict[str, float] = {}
+    for i in range(n_workers):
+        path = log_dir / f"worker{i}.log"
+        if not path.exists():
+            continue
+        for line in path.read_text(errors="replace").splitlines():
+            if m := _REANALYSED.search(line):
+                out["re-analysed runs"] = out.get("re-analysed runs", 0) + len(
+                    m.group(1).split(",")
+                )
+            m = _PHASES.search(line)
+            if not m:
+                continue
+            for part in m.group(2).split():
+                name, _, value = part.partition("=")
+                try:
+                    out[name] = out.get(name, 0.0) + float(value.rstrip("s"))
+                except ValueError:
+                    continue
+    return out
 
 
 def _report(p: PassResult) -> None:
@@ -554,6 +759,21 @@ def _report(p: PassResult) -> None:
         print(f"    queue to start (incl. backlog): {ms(p.queue_to_start)}")
         print(f"    received to started:            {ms(p.received_to_started)}")
         print(f"    task run time:                  {ms(p.task_s)}")
+    if p.cpu_s:
+        total = p.cpu_s.get("machine", float("nan"))
+        named = {k: v for k, v in p.cpu_s.items() if k != "machine"}
+        print(
+            f"    CPU seconds, first upload to last run analysed ({total:.1f} s busy of "
+            f"{os.cpu_count()} cores): " + ", ".join(f"{k} {v:.1f}" for k, v in named.items())
+        )
+    if p.phases_s:
+        print(
+            "    worker CPU by analyze_run phase (sum over tasks): "
+            + ", ".join(
+                f"{k} {v:.1f} s" if k != "re-analysed runs" else f"{k} {v:.0f}"
+                for k, v in sorted(p.phases_s.items(), key=lambda kv: -kv[1])
+            )
+        )
     for line in p.failed:
         print(f"    FAILED {line}")
 

@@ -225,3 +225,90 @@ def test_new_measured_scale_factor_reanalyses_conversions(
     assert (after.value or 0) == pytest.approx((before.value or 0) * 0.0066 / a, abs=1e-4)
     # processing the sweep again finds nothing stale
     assert process_run(session=session, run_id=sweep.id).reanalysed == ()
+
+
+def test_deferred_dut_step_gives_the_same_results_once(
+    session: Session, settings: Settings, tmp_path: Path
+) -> None:
+    """The analysis task's ``defer_dut``: while another run of the DUT is queued or being
+    analysed, a run's unit of work stores its own results only; the last one computes the
+    DUT-level results and judges once. DUT A gets its three sweeps (25, -40, 85 degC) queued
+    together, as a lot's upload queues them; DUT B, same files, gets them one at a time (no
+    deferral). Both end with the same DUT-level results and verdicts, A's in one version."""
+    from sqlalchemy import select
+
+    from gyroqual.persistence.models import ResultRow, VerdictRow
+
+    model = GyroModel(part_number="SIM-D", manufacturer="Virtual", iec_category=2, output_kind="V")
+    session.add(model)
+    session.flush()
+    duts = {s: Dut(model_id=model.id, serial_number=s) for s in ("SN-DA", "SN-DB")}
+    session.add_all(
+        [
+            *duts.values(),
+            DatasheetLimit(
+                model_id=model.id,
+                item_code="4.4.4",
+                min=-1.5,
+                max=1.5,
+                unit="%",
+                definition="variation_pct",
+                effective_from=date(2025, 1, 1),
+            ),
+        ]
+    )
+    session.flush()
+
+    def ingest(serial: str, i: int, temp: float) -> Run:
+        sim = _sweep_at(temp, seed=40 + i)
+        sim.meta["dut"] = serial
+        path = tmp_path / f"{serial}_{i}.csv"
+        write_run_csv(sim, path)
+        run, _ = ingest_run(
+            session=session, settings=settings, upload_path=path, filename=path.name, meta=sim.meta
+        )
+        return run
+
+    temps = (25.0, -40.0, 85.0)
+    a_runs = [ingest("SN-DA", i, t) for i, t in enumerate(temps)]
+    for run in a_runs:
+        run.status = "queued"  # what mark_queued does once the upload is committed
+    session.flush()
+    a_out = []
+    for run in a_runs:
+        run.status = "analyzing"  # what the task's start does
+        session.flush()
+        a_out.append(process_run(session=session, run_id=run.id, defer_dut=True))
+    b_out = [
+        process_run(session=session, run_id=ingest("SN-DB", i, t).id, defer_dut=True)
+        for i, t in enumerate(temps)
+    ]
+    assert [o.deferred for o in a_out] == [True, True, False]
+    assert [o.dut_verdict is None for o in a_out] == [True, True, False]
+    assert [o.deferred for o in b_out] == [False, False, False]  # nothing else was pending
+    assert a_out[-1].dut_results == b_out[-1].dut_results == 3
+
+    def dut_level(dut: Dut) -> list[ResultRow]:
+        return list(
+            session.scalars(
+                select(ResultRow).where(ResultRow.dut_id == dut.id, ResultRow.run_id.is_(None))
+            )
+        )
+
+    def verdicts(dut: Dut) -> list[VerdictRow]:
+        return list(session.scalars(select(VerdictRow).where(VerdictRow.dut_id == dut.id)))
+
+    a_rows, b_rows = dut_level(duts["SN-DA"]), dut_level(duts["SN-DB"])
+    # A: computed once (one version, nothing superseded); B: after the 2nd and the 3rd sweep
+    assert {(r.version, r.superseded_at) for r in a_rows} == {(1, None)}
+    assert {r.version for r in b_rows} == {1, 2}
+    b_current = {r.key: r for r in b_rows if r.superseded_at is None}
+    assert {r.key: r.value for r in a_rows} == {k: r.value for k, r in b_current.items()}
+    # A judged once: one verdict row an item, never superseded; the same verdicts as B's
+    a_v, b_v = verdicts(duts["SN-DA"]), verdicts(duts["SN-DB"])
+    assert all(v.superseded_at is None for v in a_v) and len(a_v) == len({v.item for v in a_v})
+    b_now = [v for v in b_v if v.superseded_at is None]
+    assert sorted((v.item, v.verdict, v.value) for v in a_v) == sorted(
+        (v.item, v.verdict, v.value) for v in b_now
+    )
+    assert {v.item: v.verdict for v in a_v}["4.4.4"] == "pass"

@@ -57,6 +57,7 @@ from sqlalchemy.orm import Session, sessionmaker
 from gyroqual.analysis.results import Progress
 from gyroqual.domain.actor import SYSTEM, Actor, act_as, actor_of
 from gyroqual.domain.audit import because
+from gyroqual.domain.cpu import measuring, phase, summary
 from gyroqual.domain.errors import Conflict, NotFound
 from gyroqual.domain.runs import on_run_accepted
 from gyroqual.persistence.db import make_engine, make_session_factory, unit_of_work
@@ -81,6 +82,11 @@ EMBEDDED_RETRIES = 3
 COMPUTED = 0.9
 #: Smallest progress change worth a write (at most about 20 writes per analysis).
 PROGRESS_STEP = 0.05
+#: Seconds between progress writes, the first one included: an analysis shorter than this
+#: (most runs: a fraction of a second) writes none, a long one about two a second. Each
+#: write is a transaction of its own (a commit, a WAL flush) that a poller could not see
+#: before the run is analyzed anyway.
+PROGRESS_EVERY_S = 0.25
 #: A run still ``received`` this long after its upload lost its enqueue (deployment).
 RECEIVED_STALE_S = 60.0
 
@@ -116,21 +122,38 @@ def mark_failed(factory: sessionmaker[Session], run_id: int, message: str, error
             run.progress = None
 
 
+def settle_after_failure(factory: sessionmaker[Session], run_id: int, settings: Settings) -> None:
+    """Judge the DUT of a run that ended failed outside the analysis's unit of work, when no
+    other run of it is pending: runs of the DUT stored earlier may have left it to this one
+    (``process_run(defer_dut=True)``). Best effort: an error is logged."""
+    from gyroqual.domain.analysis.dut import settle_dut_if_idle  # see run_analysis
+
+    try:
+        with unit_of_work(factory) as session:
+            run = runs_repo.get(session, run_id)
+            if run is not None:
+                settle_dut_if_idle(session=session, dut_id=run.dut_id, rule=settings.decision_rule)
+    except Exception:
+        log.exception("analyze_run %s: its DUT could not be judged after the failure", run_id)
+
+
 def new_error_id() -> str:
     return uuid.uuid4().hex[:16]
 
 
 def progress_writer(factory: sessionmaker[Session], run_id: int) -> Progress:
     """A progress callback that stores the fraction done (scaled to 0..:data:`COMPUTED`) on
-    run ``run_id`` in short transactions of its own, in steps of :data:`PROGRESS_STEP`.
-    Best effort: a failed write is logged, the analysis goes on."""
-    last = [0.0]
+    run ``run_id`` in short transactions of its own, in steps of :data:`PROGRESS_STEP` at
+    most every :data:`PROGRESS_EVERY_S`. Best effort: a failed write is logged, the analysis
+    goes on."""
+    last = [0.0, time.monotonic()]
 
     def write(fraction: float) -> None:
         value = round(COMPUTED * fraction, 4)
-        if value - last[0] < PROGRESS_STEP and fraction < 1.0:
+        now = time.monotonic()
+        if value - last[0] < PROGRESS_STEP or now - last[1] < PROGRESS_EVERY_S:
             return
-        last[0] = value
+        last[0], last[1] = value, now
         try:
             with unit_of_work(factory) as session:
                 runs_repo.set_progress(session, run_id, value)
@@ -178,6 +201,18 @@ def _start(factory: sessionmaker[Session], run_id: int) -> _Start | None:
         return _Start(force, request.get("reason") if force else None, reuse, actor)
 
 
+def warm_up() -> None:
+    """Import the analysis core and load its compiled Allan kernels from numba's disk cache
+    (about a second of CPU), so that a worker pays it at start-up rather than in the first
+    run it analyses (the web process never calls this: see :func:`run_analysis`)."""
+    import numpy as np
+
+    from gyroqual.analysis.noise import overlapping_adev
+    from gyroqual.domain.analysis import dut  # noqa: F401 - the import is the warm-up
+
+    overlapping_adev(np.random.default_rng(0).normal(size=4096), 0.01)
+
+
 def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Session]) -> str:
     """Analyse run ``run_id``; its final status (``analyzed``, ``failed``, or ``missing`` when
     there is no such run). See module doc.
@@ -189,10 +224,19 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
     """
     # Imported here: the analysis core (scipy, numba) costs the web process some 200 MB of
     # memory it does not need until a run is analysed (issue 2 memory goal).
+    with measuring() as seconds:
+        status = _run_analysis(run_id, settings=settings, factory=factory)
+    log.info("analyze_run %s cpu: %s", run_id, summary(seconds))
+    return status
+
+
+def _run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Session]) -> str:
+    """:func:`run_analysis` (its CPU time measured by phase)."""
     from gyroqual.domain.analysis.dut import process_run
     from gyroqual.domain.analysis.service import prepare_analysis
 
-    start = _start(factory, run_id)
+    with phase("start"):
+        start = _start(factory, run_id)
     if start is None:
         log.warning("analyze_run: run %s not found", run_id)
         return "missing"
@@ -207,9 +251,9 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
             finally:
                 reader.rollback()
                 reader.close()
-        with unit_of_work(factory) as session:
+        with phase("commit"), unit_of_work(factory) as session:
             act_as(session, start.actor)
-            with because(session, start.reason):
+            with phase("process"), because(session, start.reason):
                 outcome = process_run(
                     session=session,
                     run_id=run_id,
@@ -217,10 +261,17 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
                     force=start.force,
                     reason=start.reason,
                     prepared=prepared,
+                    defer_dut=True,
                 )
                 run = runs_repo.get(session, run_id)
                 if run is not None and start.force:
                     run.reanalysis = None
+        if outcome.reanalysed:
+            log.info(
+                "analyze_run %s re-analysed runs %s (a new measured scale factor)",
+                run_id,
+                ",".join(map(str, outcome.reanalysed)),
+            )
         if outcome.run.status == "failed":  # the analysis rejected the data: message on the row
             log.info("analyze_run %s failed: %s", run_id, outcome.run.error)
         return outcome.run.status
@@ -230,6 +281,7 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
         error_id = new_error_id()
         log.exception("analyze_run %s failed [error id %s]", run_id, error_id)
         mark_failed(factory, run_id, f"{type(exc).__name__}: {exc}", error_id)
+        settle_after_failure(factory, run_id, settings)
         return "failed"
 
 
@@ -333,6 +385,7 @@ def run_analysis_retrying(
                 error_id = new_error_id()
                 log.exception("analyze_run %s: database error [error id %s]", run_id, error_id)
                 mark_failed(factory, run_id, f"database error: {exc.orig or exc}", error_id)
+                settle_after_failure(factory, run_id, settings)
                 return "failed"
             time.sleep(2.0**attempt)
     raise AssertionError("unreachable")

@@ -20,7 +20,7 @@ import logging
 from typing import Any
 
 from celery import Celery, Task, shared_task
-from celery.signals import worker_process_init
+from celery.signals import worker_init, worker_process_init
 from sqlalchemy.exc import DBAPIError, OperationalError
 
 from gyroqual.domain import jobs
@@ -38,6 +38,12 @@ def settings_of(app: Celery) -> Settings:
     """The settings the Celery app was built with (``create_celery``), else the environment's."""
     found = app.conf.get("gyroqual_settings")
     return found if isinstance(found, Settings) else get_settings()
+
+
+@worker_init.connect
+def _warm_up(**_: Any) -> None:
+    """Load the analysis core before the first message, not in its task (see jobs.warm_up)."""
+    jobs.warm_up()
 
 
 @worker_process_init.connect
@@ -72,6 +78,8 @@ def analyze_run(self: Task[Any, Any], run_id: int) -> str:
                 jobs.mark_failed(factory, run_id, f"database error: {exc.orig or exc}", error_id)
             except DBAPIError:
                 log.exception("analyze_run %s: could not record the failure", run_id)
+            else:
+                jobs.settle_after_failure(factory, run_id, settings)
         raise
 
 

@@ -19,6 +19,7 @@ DUT-level results; then re-judge the DUT. Nothing here commits.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
@@ -38,6 +39,7 @@ from gyroqual.domain.analysis.service import (
     jsonable,
     measured_scale_factor,
 )
+from gyroqual.domain.cpu import phase
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.runs.data import read_channel
 from gyroqual.domain.verdicts import DecisionRule, DutVerdict
@@ -69,21 +71,57 @@ class SweepPoint:
     """True when the sweep normalised the output ratiometrically (18)(19)."""
 
 
-def _mean(session: Session, run_id: int, name: str) -> float | None:
-    values = read_channel(session, run_id, name)
+#: Means of stored channels by run (id, file SHA-256, creation time) and channel: a run's
+#: channels never change once stored (a re-upload is another run), so a worker computes each
+#: sweep's mean temperature and supply once, not at every DUT-level computation of its DUT.
+_MEANS: dict[tuple[int, str, str, str], float | None] = {}
+_MEANS_MAX = 4096
+
+
+def _mean(session: Session, run: Run, name: str) -> float | None:
+    key = (run.id, run.sha256, str(run.created_at), name)
+    if key in _MEANS:
+        return _MEANS[key]
+    values = read_channel(session, run.id, name)
     values = values[np.isfinite(values)]
-    return float(values.mean()) if values.size else None
+    mean = float(values.mean()) if values.size else None
+    if len(_MEANS) >= _MEANS_MAX:
+        _MEANS.clear()
+    _MEANS[key] = mean
+    return mean
 
 
-def sweep_points(session: Session, *, dut_id: int) -> list[SweepPoint]:
-    """The scale factor of each latest valid rate-sweep attempt of a DUT."""
-    runs, _ = runs_repo.list_runs(session, dut_id=dut_id, kind="rate_sweep", limit=100_000)
+@dataclass(frozen=True)
+class DutRows:
+    """A DUT's runs and current results, read once for a DUT-level computation and judging."""
+
+    runs: Sequence[Run]
+    current: Sequence[ResultRow]
+
+    def of_run(self, run_id: int) -> list[ResultRow]:
+        """The current result set of one run (as ``results_repo.current_for_run`` orders it)."""
+        return [r for r in self.current if r.run_id == run_id]
+
+    def runs_of(self, kind: str) -> list[Run]:
+        return [r for r in self.runs if r.kind == kind]
+
+
+def dut_rows(session: Session, *, dut_id: int) -> DutRows:
+    """Every run and current result of a DUT (two queries)."""
+    runs, _ = runs_repo.list_runs(session, dut_id=dut_id, limit=100_000)
+    return DutRows(runs, results_repo.current_for_dut(session, dut_id=dut_id))
+
+
+def sweep_points(session: Session, *, dut_id: int, rows: DutRows | None = None) -> list[SweepPoint]:
+    """The scale factor of each latest valid rate-sweep attempt of a DUT (``rows``: its runs
+    and current results, read already)."""
+    rows = rows or dut_rows(session, dut_id=dut_id)
     out = []
-    for run in sorted(chosen_runs(runs), key=lambda r: r.id):
+    for run in sorted(chosen_runs(rows.runs_of("rate_sweep")), key=lambda r: r.id):
         sf = next(
             (
                 r
-                for r in results_repo.current_for_run(session, run_id=run.id)
+                for r in rows.of_run(run.id)
                 if r.key == "scale_factor" and r.status == "ok" and r.value is not None
             ),
             None,
@@ -91,10 +129,10 @@ def sweep_points(session: Session, *, dut_id: int) -> list[SweepPoint]:
         if sf is None or sf.value is None:
             continue
         cond: dict[str, Any] = run.conditions or {}
-        temp = _mean(session, run.id, "temp")
+        temp = _mean(session, run, "temp")
         if temp is None:
             temp = cond.get("ambient_temp_degc", cond.get("t_base_degc"))
-        supply = _mean(session, run.id, "vdd")
+        supply = _mean(session, run, "vdd")
         if supply is None:
             supply = cond.get("nominal_supply_v", cond.get("v_base_v"))
         norm = str((sf.inputs or {}).get("ratiometric_normalisation", "")).startswith("y = yRAW")
@@ -176,14 +214,16 @@ def dut_level_results(points: list[SweepPoint]) -> tuple[list[Result], list[Swee
     return out, sorted(used.values(), key=lambda p: p.run_id)
 
 
-def g_sensitivity(session: Session, *, dut_id: int) -> tuple[Result | None, list[dict[str, int]]]:
+def g_sensitivity(
+    session: Session, *, dut_id: int, rows: DutRows | None = None
+) -> tuple[Result | None, list[dict[str, int]]]:
     """``g_sensitivity`` (4.4.16, 5.3.3.8) from the DUT's latest parallel and orthogonal
     tilt runs (``bias.combine_g_sensitivity``: the greater magnitude; inconclusive, with the
     other as a lower bound, when one orientation is missing); None without any tilt result."""
-    runs, _ = runs_repo.list_runs(session, dut_id=dut_id, kind="tilt", limit=100_000)
+    rows = rows or dut_rows(session, dut_id=dut_id)
     found: dict[str, ResultRow] = {}
-    for run in sorted(chosen_runs(runs), key=lambda r: r.id):
-        for r in results_repo.current_for_run(session, run_id=run.id):
+    for run in sorted(chosen_runs(rows.runs_of("tilt")), key=lambda r: r.id):
+        for r in rows.of_run(run.id):
             if r.key in ("g_sensitivity_parallel", "g_sensitivity_orthogonal"):
                 found[r.key] = r
     if not found:
@@ -201,9 +241,10 @@ def g_sensitivity(session: Session, *, dut_id: int) -> tuple[Result | None, list
 
 
 def compute_dut_service(
-    *, session: Session, dut_id: int, now: datetime | None = None
+    *, session: Session, dut_id: int, now: datetime | None = None, read: DutRows | None = None
 ) -> list[ResultRow]:
     """Compute and store the DUT-level results (see module doc); the current rows.
+    ``read``: the DUT's runs and current results, read already in this transaction.
 
     Raises
     ------
@@ -212,15 +253,16 @@ def compute_dut_service(
     """
     if duts_repo.get(session, dut_id) is None:
         raise NotFound(f"DUT {dut_id} not found", field="dut_id")
-    results, used = dut_level_results(sweep_points(session, dut_id=dut_id))
+    read = read or dut_rows(session, dut_id=dut_id)
+    results, used = dut_level_results(sweep_points(session, dut_id=dut_id, rows=read))
     sources = [
         {"run_id": p.run_id, "result_id": p.result_id, "version": p.result_version} for p in used
     ]
-    g, g_sources = g_sensitivity(session, dut_id=dut_id)
+    g, g_sources = g_sensitivity(session, dut_id=dut_id, rows=read)
     if g is not None:
         results.append(g)
         sources += g_sources
-    current = list(results_repo.current_for_dut(session, dut_id=dut_id, dut_level_only=True))
+    current = [r for r in read.current if r.run_id is None]
     if (
         current
         and all((r.inputs or {}).get("sources") == sources for r in current)
@@ -263,6 +305,9 @@ class ProcessOutcome:
     reanalysed: tuple[int, ...]
     dut_results: int
     dut_verdict: DutVerdict | None
+    deferred: bool = False
+    """True when the DUT-level results and verdicts were left to a run of the DUT still
+    queued or being analysed (``defer_dut``): its own unit of work updates them."""
 
 
 def _stale_conversions(session: Session, *, dut_id: int, exclude: int) -> list[Run]:
@@ -270,12 +315,17 @@ def _stale_conversions(session: Session, *, dut_id: int, exclude: int) -> list[R
     DUT's current measured one (source ``datasheet``, or ``measured`` with another value)."""
     runs, _ = runs_repo.list_runs(session, dut_id=dut_id, limit=100_000)
     stale = []
+    measured: dict[str, float | None] = {}  # by output unit: one lookup each, not one a run
     for run in runs:
         if run.id == exclude or run.status != "analyzed" or run.output_unit == "dps":
             continue
         if run.scale_factor:  # the station stated the scale factor: it is used as given
             continue
-        sf = measured_scale_factor(session, dut_id=dut_id, output_unit=run.output_unit)
+        if run.output_unit not in measured:
+            measured[run.output_unit] = measured_scale_factor(
+                session, dut_id=dut_id, output_unit=run.output_unit
+            )
+        sf = measured[run.output_unit]
         if sf is None:
             continue
         for r in results_repo.current_for_run(session, run_id=run.id):
@@ -287,6 +337,45 @@ def _stale_conversions(session: Session, *, dut_id: int, exclude: int) -> list[R
     return stale
 
 
+def settle_dut(
+    *,
+    session: Session,
+    dut_id: int,
+    rule: DecisionRule = "simple",
+    now: datetime | None = None,
+    compute: bool = True,
+) -> tuple[int, DutVerdict]:
+    """Update the DUT-level results (``compute``) and re-judge DUT ``dut_id``, reading its
+    runs and current results once for both; the number of current DUT-level results and the
+    DUT verdict."""
+    rows = dut_rows(session, dut_id=dut_id)
+    n_dut = 0
+    if compute:
+        with phase("dut"):
+            before = {r.id for r in rows.current if r.run_id is None}
+            dut_level = compute_dut_service(session=session, dut_id=dut_id, now=now, read=rows)
+            n_dut = len(dut_level)
+            if {r.id for r in dut_level} != before:  # a new version: judge what is current now
+                rows = DutRows(rows.runs, results_repo.current_for_dut(session, dut_id=dut_id))
+    with phase("judge"):
+        verdict = judge_dut_service(
+            session=session, dut_id=dut_id, rule=rule, now=now, runs=rows.runs, results=rows.current
+        )
+    return n_dut, verdict
+
+
+def settle_dut_if_idle(
+    *, session: Session, dut_id: int, rule: DecisionRule = "simple", now: datetime | None = None
+) -> DutVerdict | None:
+    """:func:`settle_dut` under the DUT's lock, unless a run of the DUT is still queued or
+    being analysed (it settles the DUT itself); None then. For a run whose analysis ended
+    without :func:`process_run` (an unexpected error, the run marked failed)."""
+    duts_repo.lock(session, dut_id)
+    if runs_repo.pending_ids(session, dut_id=dut_id):
+        return None
+    return settle_dut(session=session, dut_id=dut_id, rule=rule, now=now)[1]
+
+
 def process_run(
     *,
     session: Session,
@@ -296,21 +385,51 @@ def process_run(
     now: datetime | None = None,
     reason: str | None = None,
     prepared: PreparedAnalysis | None = None,
+    defer_dut: bool = False,
 ) -> ProcessOutcome:
     """Analyse an accepted run (``prepared``: its analysis computed already; ``reason``: a
-    re-analysis's), update what depends on it and re-judge its DUT."""
+    re-analysis's), update what depends on it and re-judge its DUT.
+
+    The DUT's row is locked first (``SELECT ... FOR NO KEY UPDATE``, till the caller's
+    commit), so the units of work of two runs of one DUT (two workers) store, compute the
+    DUT-level results and judge one after the other, each seeing the other's results. With
+    ``defer_dut`` (the analysis task), the DUT-level results and verdicts are left to a run
+    of the DUT that is still queued or being analysed: it takes the lock after this one and
+    sees this run's results, so a DUT whose runs arrive in a batch is judged once the batch
+    is through, not once a run."""
+    found = runs_repo.get(session, run_id)
+    if found is not None:
+        duts_repo.lock(session, found.dut_id)
     outcome = analyze_run_service(
         session=session, run_id=run_id, force=force, now=now, reason=reason, prepared=prepared
     )
     run = runs_repo.get(session, run_id)
     assert run is not None
     reanalysed: list[int] = []
-    n_dut = 0
     if outcome.status == "analyzed" and run.kind == "rate_sweep":
-        for other in _stale_conversions(session, dut_id=run.dut_id, exclude=run.id):
-            analyze_run_service(session=session, run_id=other.id, force=True, now=now)
+        with phase("stale"):
+            stale = _stale_conversions(session, dut_id=run.dut_id, exclude=run.id)
+        for other in stale:
+            with phase("reanalyse", scope=True):
+                analyze_run_service(session=session, run_id=other.id, force=True, now=now)
             reanalysed.append(other.id)
-    if outcome.status == "analyzed" and run.kind in ("rate_sweep", "tilt"):
-        n_dut = len(compute_dut_service(session=session, dut_id=run.dut_id, now=now))
-    verdict = judge_dut_service(session=session, dut_id=run.dut_id, rule=rule, now=now)
+    if defer_dut and runs_repo.pending_ids(session, dut_id=run.dut_id, exclude=run.id):
+        return ProcessOutcome(outcome, tuple(reanalysed), 0, None, deferred=True)
+    # DUT-level inputs are rate sweeps and tilts; with deferral one of them may have been
+    # stored by an earlier unit of work that left the DUT to this one
+    compute = (outcome.status == "analyzed" and run.kind in DUT_LEVEL_KINDS) or (
+        defer_dut and any(r.kind in DUT_LEVEL_KINDS for r in _analysed_others(session, run))
+    )
+    n_dut, verdict = settle_dut(
+        session=session, dut_id=run.dut_id, rule=rule, now=now, compute=compute
+    )
     return ProcessOutcome(outcome, tuple(reanalysed), n_dut, verdict)
+
+
+#: The run kinds whose results feed :func:`compute_dut_service`.
+DUT_LEVEL_KINDS = ("rate_sweep", "tilt")
+
+
+def _analysed_others(session: Session, run: Run) -> list[Run]:
+    runs, _ = runs_repo.list_runs(session, dut_id=run.dut_id, status="analyzed", limit=100_000)
+    return [r for r in runs if r.id != run.id]

@@ -131,7 +131,7 @@ class _Context:
     runs: Sequence[Run]
 
 
-def _context(session: Session, dut_id: int) -> _Context:
+def _context(session: Session, dut_id: int, runs: Sequence[Run] | None = None) -> _Context:
     dut = duts_repo.get(session, dut_id)
     if dut is None:
         raise NotFound(f"DUT {dut_id} not found", field="dut_id")
@@ -139,7 +139,8 @@ def _context(session: Session, dut_id: int) -> _Context:
     if model is None:
         raise NotFound(f"DUT {dut_id}: model {dut.model_id} not found", field="dut_id")
     limits = limits_repo.list_for_model(session, model_id=model.id)
-    runs, _ = runs_repo.list_runs(session, dut_id=dut.id, limit=100_000)
+    if runs is None:
+        runs, _ = runs_repo.list_runs(session, dut_id=dut.id, limit=100_000)
     return _Context(dut, model, limits, runs)
 
 
@@ -238,17 +239,23 @@ def judge_dut_service(
     dut_id: int,
     rule: DecisionRule = "simple",
     now: datetime | None = None,
+    runs: Sequence[Run] | None = None,
+    results: Sequence[ResultRow] | None = None,
 ) -> DutVerdict:
     """Judge DUT ``dut_id`` (latest valid attempts), store changed verdicts, return the DUT
-    verdict (see module doc).
+    verdict (see module doc). ``runs`` and ``results``: the DUT's runs and current results,
+    read already in this transaction.
 
     Raises
     ------
     NotFound
         No such DUT (or its model).
     """
-    ctx = _context(session, dut_id)
-    ivs, rows = item_verdicts(session, ctx, rule=rule)
+    ctx = _context(session, dut_id, runs)
+    if results is None:
+        ivs, rows = item_verdicts(session, ctx, rule=rule)
+    else:
+        ivs, rows = judge_results(ctx, results, rule=rule)
     at = now or datetime.now(UTC)
     current = {v.item: v for v in verdicts_repo.current_for_dut(session, dut_id=dut_id)}
     new_rows: list[VerdictRow] = []

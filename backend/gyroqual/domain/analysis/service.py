@@ -25,6 +25,7 @@ from gyroqual.analysis.conditions import Device
 from gyroqual.analysis.procedures import ALGORITHM_VERSION, analyze_run
 from gyroqual.analysis.results import Progress, RunAnalysis, part, report
 from gyroqual.domain.analysis.judging import chosen_runs, off_base
+from gyroqual.domain.cpu import phase
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.runs.data import read_channels
 from gyroqual.domain.verdicts.units import IncompatibleUnits, convert
@@ -207,12 +208,27 @@ def store_run_analysis(
                 name=name,
                 version=version,
                 algorithm_version=analysis.algorithm_version,
-                data=jsonable(s.to_json()),
+                data=_series_json(s.to_json()),
             )
             for name, s in analysis.series.items()
         ],
     )
     return version, rows
+
+
+def _series_json(data: dict[str, Any]) -> dict[str, Any]:
+    """:func:`jsonable` of a series' ``to_json()``: its columns are plain already (python
+    floats, None for NaN), so only the small rest is walked, not every point."""
+    columns = data.get("columns")
+    clean = isinstance(columns, dict) and all(
+        isinstance(k, str)
+        and isinstance(v, list)
+        and all(x is None or (type(x) is float and math.isfinite(x)) for x in v)
+        for k, v in columns.items()
+    )
+    if not clean:
+        return jsonable(data)  # type: ignore[no-any-return]
+    return {k: columns if k == "columns" else jsonable(v) for k, v in data.items()}
 
 
 def _check_unique(analysis: RunAnalysis) -> None:
@@ -277,16 +293,19 @@ def prepare_analysis(
         raise NotFound(f"run {run_id}: its DUT or model is missing", field="run_id")
     try:
         conditions = conditions_adapter.validate_python(run.conditions or {})
-        device = device_for_run(session, run=run, dut=dut, model=model)
-        channels = read_channels(session, run.id)
+        with phase("device"):
+            device = device_for_run(session, run=run, dut=dut, model=model)
+        with phase("read"):
+            channels = read_channels(session, run.id)
         report(progress, CHANNELS_READ)
-        analysis = analyze_run(
-            run.kind,
-            channels,
-            conditions=conditions,
-            device=device,
-            progress=part(progress, CHANNELS_READ, 1.0),
-        )
+        with phase("analysis"):
+            analysis = analyze_run(
+                run.kind,
+                channels,
+                conditions=conditions,
+                device=device,
+                progress=part(progress, CHANNELS_READ, 1.0),
+            )
         _check_unique(analysis)
     except (ValueError, ValidationError, NotImplementedError) as exc:
         msg = str(exc) or type(exc).__name__
@@ -337,13 +356,19 @@ def analyze_run_service(
         run.error_message = msg
         return AnalyzeOutcome(run.id, "failed", None, ALGORITHM_VERSION, 0, False, msg)
     at = now or datetime.now(UTC)
-    version, rows = store_run_analysis(
-        session, run=run, analysis=prepared.analysis, at=at, device=prepared.device, reason=reason
-    )
-    run.status = "analyzed"
-    run.error_message = None
-    run.progress = 1.0
-    session.flush()
+    with phase("store"):
+        version, rows = store_run_analysis(
+            session,
+            run=run,
+            analysis=prepared.analysis,
+            at=at,
+            device=prepared.device,
+            reason=reason,
+        )
+        run.status = "analyzed"
+        run.error_message = None
+        run.progress = 1.0
+        session.flush()
     return AnalyzeOutcome(
         run.id, "analyzed", version, prepared.analysis.algorithm_version, len(rows), False
     )

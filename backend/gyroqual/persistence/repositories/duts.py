@@ -15,6 +15,13 @@ def get(session: Session, dut_id: int) -> Dut | None:
     return session.get(Dut, dut_id)
 
 
+def lock(session: Session, dut_id: int) -> None:
+    """Lock the DUT's row till the end of the transaction (PostgreSQL ``FOR NO KEY UPDATE``:
+    another such lock waits, inserting a run of the DUT does not; SQLite: a no-op, its one
+    writer at a time serialises anyway)."""
+    session.execute(select(Dut.id).where(Dut.id == dut_id).with_for_update(key_share=True))
+
+
 def get_many(session: Session, ids: Iterable[int]) -> Sequence[Dut]:
     wanted = sorted(set(ids))
     if not wanted:

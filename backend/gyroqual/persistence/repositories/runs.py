@@ -237,6 +237,18 @@ def set_progress(session: Session, run_id: int, progress: float) -> bool:
     return bool(session.execute(stmt).rowcount)  # type: ignore[attr-defined]
 
 
+#: statuses of a run whose analysis is still to come (queued, or being analysed now)
+PENDING = ("queued", "analyzing")
+
+
+def pending_ids(session: Session, *, dut_id: int, exclude: int | None = None) -> list[int]:
+    """Ids of the DUT's runs queued or being analysed (other than ``exclude``)."""
+    stmt = select(Run.id).where(Run.dut_id == dut_id, Run.status.in_(PENDING))
+    if exclude is not None:
+        stmt = stmt.where(Run.id != exclude)
+    return list(session.scalars(stmt.order_by(Run.id)).all())
+
+
 def ids_in_status(
     session: Session, *, statuses: Sequence[str], updated_before: datetime | None = None
 ) -> list[int]:
