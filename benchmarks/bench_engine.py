@@ -68,7 +68,7 @@ import time
 import uuid
 from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType
@@ -251,6 +251,14 @@ def _env(db_url: str, broker: str, data_dir: Path, worker_threads: str = "1") ->
     )
 
 
+def _tagged(env: dict[str, str], application_name: str) -> dict[str, str]:
+    """``env`` whose database URL names the client (``application_name``), so the CPU meter
+    tells the backends serving the API server from those serving the workers."""
+    url = env["GYROQUAL_DATABASE_URL"]
+    sep = "&" if "?" in url else "?"
+    return dict(env, GYROQUAL_DATABASE_URL=f"{url}{sep}application_name={application_name}")
+
+
 def _stop(procs: list[subprocess.Popen[bytes]]) -> None:
     for p in procs:
         if p.poll() is None:
@@ -277,6 +285,7 @@ def api_server(
         "--host", "127.0.0.1", "--port", str(port), "--log-level", "warning",
     ]  # fmt: skip
     log = open(log_dir / "api.log", "wb")  # noqa: SIM115 - closed below
+    env = _tagged(env, "bench-api")
     proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
     if pids is not None:
         pids["api server"] = proc.pid
@@ -316,7 +325,11 @@ def celery_workers(
                 "--without-gossip", "--without-mingle",
                 "--loglevel=info",
             ]  # fmt: skip
-            procs.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT))
+            procs.append(
+                subprocess.Popen(
+                    cmd, env=_tagged(env, "bench-worker"), stdout=log, stderr=subprocess.STDOUT
+                )
+            )
             if pids is not None:
                 pids[f"worker {i}"] = procs[-1].pid
 
@@ -462,6 +475,7 @@ class CpuMeter:
     _t0: dict[str, float] = field(default_factory=dict)
     _backends0: dict[int, float] = field(default_factory=dict)
     _backends: dict[int, float] = field(default_factory=dict)
+    _clients: dict[int, str] = field(default_factory=dict)
     _aux0: dict[int, float] = field(default_factory=dict)
     _machine0: float = 0.0
     _wall0: float = 0.0
@@ -474,29 +488,32 @@ class CpuMeter:
         t = os.times()
         return t.user + t.system
 
-    def _backend_pids(self) -> list[int]:
+    def _backend_pids(self) -> dict[int, str]:
+        """The backends of the pass's database and their clients (``application_name``)."""
         import psycopg
 
         dbname = self.db_url.rsplit("/", 1)[1].split("?")[0]
         dsn = PG_ADMIN.replace("postgresql+psycopg://", "postgresql://")
         with psycopg.connect(dsn, autocommit=True) as conn:
             rows = conn.execute(
-                "SELECT pid FROM pg_stat_activity WHERE datname = %s AND pid <> pg_backend_pid()",
+                "SELECT pid, application_name FROM pg_stat_activity"
+                " WHERE datname = %s AND pid <> pg_backend_pid()",
                 (dbname,),
             ).fetchall()
-        return [int(r[0]) for r in rows]
+        return {int(r[0]): str(r[1] or "") for r in rows}
 
     def _sample_backends(self) -> None:
         try:
             pids = self._backend_pids()
         except Exception:
             return
-        for pid in pids:
+        for pid, client in pids.items():
             cpu = proc_cpu_s(pid)
             if cpu is None:
                 continue
             self._backends0.setdefault(pid, 0.0)  # born during the pass: all of it counts
             self._backends[pid] = cpu
+            self._clients[pid] = client
 
     def _aux(self) -> dict[int, float]:
         """PostgreSQL's own processes other than client backends, by pid."""
@@ -524,6 +541,7 @@ class CpuMeter:
         existing = self._backend_pids()
         self._backends0 = {p: c for p in existing if (c := proc_cpu_s(p)) is not None}
         self._backends = dict(self._backends0)
+        self._clients = dict(existing)
         self._aux0 = self._aux()
         self._machine0 = machine_busy_s()
         self._wall0 = time.monotonic()
@@ -540,9 +558,10 @@ class CpuMeter:
         for k, pid in self.named.items():
             out[k] = (proc_cpu_s(pid) or self._t0[k]) - self._t0[k]
         out["bench"] = self._self_s() - self._t0["bench"]
-        out["postgres backends"] = sum(
-            self._backends[p] - self._backends0.get(p, 0.0) for p in self._backends
-        )
+        for pid, cpu in self._backends.items():
+            client = self._clients.get(pid, "").removeprefix("bench-") or "bench"
+            key = f"postgres for {client}"
+            out[key] = out.get(key, 0.0) + cpu - self._backends0.get(pid, 0.0)
         aux1 = self._aux()
         out["postgres aux"] = sum(c - self._aux0.get(p, 0.0) for p, c in aux1.items())
         machine = machine_busy_s() - self._machine0
@@ -588,9 +607,12 @@ def one_pass(
     timeout_s: float,
     uploaders: int = 1,
     worker_threads: str = "1",
+    backlog: bool = False,
 ) -> PassResult:
     """Upload every file (``uploaders`` stations in parallel) with ``n_workers`` workers
-    running; the timings of the pass."""
+    running; the timings of the pass. ``backlog``: the workers start once every run is
+    uploaded and queued (the engine alone: no upload competes for the cores), and the CPU is
+    counted from their start."""
     import httpx
     from sqlalchemy import func, select
 
@@ -617,17 +639,22 @@ def one_pass(
         factory = make_session_factory(engine)
         pids: dict[str, int] = {}
         meter = CpuMeter(db_url)
-        with (
-            events.running(),
-            celery_workers(n_workers, env, work, pids) as workers_ready,
-            api_server(env, work, pids) as base,
-        ):
-            end = time.monotonic() + 300
-            while max(len(events.online), workers_ready()) < n_workers:
-                if time.monotonic() > end:
-                    raise RuntimeError(f"{n_workers} workers not online after 300 s: see {work}")
-                time.sleep(0.2)
-            step("workers online and API server started")
+        with ExitStack() as stack:
+            stack.enter_context(events.running())
+
+            def start_workers() -> None:
+                workers_ready = stack.enter_context(celery_workers(n_workers, env, work, pids))
+                end = time.monotonic() + 300
+                while max(len(events.online), workers_ready()) < n_workers:
+                    if time.monotonic() > end:
+                        raise RuntimeError(f"{n_workers} workers not online after 300 s: {work}")
+                    time.sleep(0.2)
+                step("workers online")
+
+            if not backlog:
+                start_workers()
+            base = stack.enter_context(api_server(env, work, pids))
+            step("API server started")
             queued_at: dict[int, float] = {}
 
             def station(k: int) -> None:
@@ -650,13 +677,17 @@ def one_pass(
                                 )
                             queued_at[int(r.json()["id"])] = time.time()
 
-            meter.start(pids)
+            if not backlog:
+                meter.start(pids)
             t0 = time.time()
             with ThreadPoolExecutor(uploaders) as pool:
                 for fut in [pool.submit(station, k) for k in range(uploaders)]:
                     fut.result()
             upload_s = time.time() - t0
             step("uploads done")
+            if backlog:
+                start_workers()
+                meter.start(pids)
             n = len(queued_at)
             end = time.monotonic() + timeout_s
             while True:
@@ -692,6 +723,8 @@ def one_pass(
     step("database dropped")
     tasks = [t for t in events.tasks.values() if t.run_id in queued_at]
     last = max((t.finished for t in tasks if t.finished), default=time.time())
+    if backlog:  # the engine alone: from the first task's start
+        t0 = min((t.started for t in tasks if t.started), default=t0)
     q2s = [t.started - queued_at[t.run_id] for t in tasks if t.started and t.run_id]
     r2s = [t.started - t.received for t in tasks if t.started and t.received]
     run_s = [t.finished - t.started for t in tasks if t.finished and t.started]
@@ -739,12 +772,12 @@ def worker_phases(log_dir: Path, n_workers: int) -> dict[str, float]:
     return out
 
 
-def _report(p: PassResult) -> None:
+def _report(p: PassResult, span: str = "first upload to last verdict") -> None:
     def ms(xs: list[float]) -> str:
         return f"median {1e3 * statistics.median(xs):8.1f} ms  p95 {1e3 * _pct(xs, 0.95):8.1f} ms"
 
     print(
-        f"  {p.workers} worker(s): {p.runs} runs, first upload to last verdict {p.total_s:7.1f} s "
+        f"  {p.workers} worker(s): {p.runs} runs, {span} {p.total_s:7.1f} s "
         f"(uploads took {p.upload_s:.1f} s); {len(p.task_s)} task events",
         flush=True,
     )
@@ -763,7 +796,7 @@ def _report(p: PassResult) -> None:
         total = p.cpu_s.get("machine", float("nan"))
         named = {k: v for k, v in p.cpu_s.items() if k != "machine"}
         print(
-            f"    CPU seconds, first upload to last run analysed ({total:.1f} s busy of "
+            f"    CPU seconds till the last run analysed ({total:.1f} s busy of "
             f"{os.cpu_count()} cores): " + ", ".join(f"{k} {v:.1f}" for k, v in named.items())
         )
     if p.phases_s:
@@ -794,6 +827,13 @@ def main(argv: list[str] | None = None) -> None:
         help="BLAS/OpenMP threads per worker (GYROQUAL_WORKER_THREADS; 0: library defaults)",
     )
     ap.add_argument(
+        "--backlog",
+        action="store_true",
+        default=os.environ.get("BENCH_ENGINE_BACKLOG", "") not in ("", "0"),
+        help="also a pass per worker count that starts the workers once everything is queued "
+        "(the engine alone, nothing uploading meanwhile)",
+    )
+    ap.add_argument(
         "--timeout-s", type=float, default=float(os.environ.get("BENCH_ENGINE_TIMEOUT_S", "7200"))
     )
     ap.add_argument(
@@ -821,13 +861,28 @@ def main(argv: list[str] | None = None) -> None:
     for n in counts:
         results[n] = one_pass(n, files, c3, args.timeout_s, max(1, args.uploaders), threads)
         _report(results[n])
+    _goal(results, "first upload to last verdict")
+    if args.backlog:
+        print("backlog: the workers start once every run is uploaded and queued", flush=True)
+        alone = {}
+        for n in counts:
+            alone[n] = one_pass(
+                n, files, c3, args.timeout_s, max(1, args.uploaders), threads, backlog=True
+            )
+            _report(alone[n], "first task start to last verdict")
+        _goal(alone, "the engine alone")
+
+
+def _goal(results: dict[int, PassResult], what: str) -> None:
+    """The 2-worker time against half the 1-worker time (the issue's goal)."""
     if 1 in results and 2 in results:
         half = results[1].total_s / 2
         ratio = results[2].total_s / half
         print(
-            f"goal: 2 workers {results[2].total_s:.1f} s against half the 1-worker time "
-            f"{half:.1f} s: {ratio:.2f}x ({'met' if ratio <= GOAL else 'NOT met'}, goal <= {GOAL}x; "
-            f"the machine has {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f})"
+            f"goal ({what}): 2 workers {results[2].total_s:.1f} s against half the 1-worker "
+            f"time {half:.1f} s: {ratio:.2f}x ({'met' if ratio <= GOAL else 'NOT met'}, goal "
+            f"<= {GOAL}x; the machine has {os.cpu_count()} cores, load average "
+            f"{os.getloadavg()[0]:.1f})"
         )
         a1, a2 = results[1].analysis_span_s, results[2].analysis_span_s
         print(
