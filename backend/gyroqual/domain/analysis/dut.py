@@ -108,7 +108,7 @@ class DutRows:
 
 def dut_rows(session: Session, *, dut_id: int) -> DutRows:
     """Every run and current result of a DUT (two queries)."""
-    runs, _ = runs_repo.list_runs(session, dut_id=dut_id, limit=100_000)
+    runs = runs_repo.for_duts(session, dut_ids=[dut_id])
     return DutRows(runs, results_repo.current_for_dut(session, dut_id=dut_id))
 
 
@@ -344,11 +344,12 @@ def settle_dut(
     rule: DecisionRule = "simple",
     now: datetime | None = None,
     compute: bool = True,
+    rows: DutRows | None = None,
 ) -> tuple[int, DutVerdict]:
     """Update the DUT-level results (``compute``) and re-judge DUT ``dut_id``, reading its
-    runs and current results once for both; the number of current DUT-level results and the
-    DUT verdict."""
-    rows = dut_rows(session, dut_id=dut_id)
+    runs and current results once for both (``rows``: read already); the number of current
+    DUT-level results and the DUT verdict."""
+    rows = rows or dut_rows(session, dut_id=dut_id)
     n_dut = 0
     if compute:
         with phase("dut"):
@@ -417,19 +418,19 @@ def process_run(
         return ProcessOutcome(outcome, tuple(reanalysed), 0, None, deferred=True)
     # DUT-level inputs are rate sweeps and tilts; with deferral one of them may have been
     # stored by an earlier unit of work that left the DUT to this one
+    rows = dut_rows(session, dut_id=run.dut_id)
     compute = (outcome.status == "analyzed" and run.kind in DUT_LEVEL_KINDS) or (
-        defer_dut and any(r.kind in DUT_LEVEL_KINDS for r in _analysed_others(session, run))
+        defer_dut
+        and any(
+            r.kind in DUT_LEVEL_KINDS and r.status == "analyzed" and r.id != run.id
+            for r in rows.runs
+        )
     )
     n_dut, verdict = settle_dut(
-        session=session, dut_id=run.dut_id, rule=rule, now=now, compute=compute
+        session=session, dut_id=run.dut_id, rule=rule, now=now, compute=compute, rows=rows
     )
     return ProcessOutcome(outcome, tuple(reanalysed), n_dut, verdict)
 
 
 #: The run kinds whose results feed :func:`compute_dut_service`.
 DUT_LEVEL_KINDS = ("rate_sweep", "tilt")
-
-
-def _analysed_others(session: Session, run: Run) -> list[Run]:
-    runs, _ = runs_repo.list_runs(session, dut_id=run.dut_id, status="analyzed", limit=100_000)
-    return [r for r in runs if r.id != run.id]

@@ -43,7 +43,11 @@ def read_channel(
     session: Session, run_id: int, name: str, *, i0: int = 0, i1: int | None = None
 ) -> np.ndarray:
     """Samples [i0, i1) of one stored channel, bit-exact float64."""
-    blocks = runs_repo.channel_blocks(session, run_id, name, i0=i0, i1=i1)
+    return _assemble(runs_repo.channel_blocks(session, run_id, name, i0=i0, i1=i1), i0, i1)
+
+
+def _assemble(blocks: list[tuple[int, int, str, bytes]], i0: int, i1: int | None) -> np.ndarray:
+    """Samples [i0, i1) of the decoded ``blocks`` (start, n, codec, data) of one channel."""
     if not blocks:
         return np.empty(0, dtype=np.float64)
     first = blocks[0][0]
@@ -56,10 +60,10 @@ def read_channel(
 
 
 def read_channels(session: Session, run_id: int) -> dict[str, np.ndarray]:
-    """Every stored channel of a run, whole (the engine's input)."""
+    """Every stored channel of a run, whole (the engine's input), read in one query."""
     return {
-        c.name: read_channel(session, run_id, c.name)
-        for c in runs_repo.channels_of(session, run_id)
+        name: _assemble(blocks, 0, None)
+        for name, blocks in runs_repo.run_blocks(session, run_id).items()
     }
 
 

@@ -174,6 +174,29 @@ def channel_blocks(
     return [(int(r[0]), int(r[1]), str(r[2]), bytes(r[3])) for r in rows]
 
 
+def run_blocks(session: Session, run_id: int) -> dict[str, list[tuple[int, int, str, bytes]]]:
+    """Every block of every channel of a run in one query: by channel, in the order of
+    :func:`channels_of`, each channel's (start, n, codec, data) in block order."""
+    rows = session.execute(
+        select(
+            RunChannel.name,
+            RunChannel.block_index,
+            RunChannel.start,
+            RunChannel.n,
+            RunChannel.codec,
+            RunChannel.data,
+        )
+        .where(RunChannel.run_id == run_id)
+        .order_by(RunChannel.id)
+    ).all()
+    by_name: dict[str, list[tuple[int, int, int, str, bytes]]] = {}
+    for r in rows:
+        by_name.setdefault(str(r[0]), []).append(
+            (int(r[1]), int(r[2]), int(r[3]), str(r[4]), bytes(r[5]))
+        )
+    return {name: [b[1:] for b in sorted(blocks)] for name, blocks in by_name.items()}
+
+
 # -- import profiles -------------------------------------------------------------------
 
 
