@@ -92,17 +92,18 @@ def _sweep_at(temp: float, seed: int):  # type: ignore[no-untyped-def]
     return run
 
 
-def test_process_runs_over_temperature(
-    session: Session, settings: Settings, tmp_path: Path
-) -> None:
-    model = GyroModel(part_number="SIM-T", manufacturer="Virtual", iec_category=2, output_kind="V")
+def _over_temperature_duts(session: Session, part_number: str, *serials: str) -> dict[str, Dut]:
+    """A category 2 V-output model whose only limit is 4.4.4 +/-1.5 % (the sweeps of
+    :func:`_sweep_at` vary by -1.2 .. +1.3 %, +/- slope noise ~0.01 %) and DUTs of it."""
+    model = GyroModel(
+        part_number=part_number, manufacturer="Virtual", iec_category=2, output_kind="V"
+    )
     session.add(model)
     session.flush()
-    dut = Dut(model_id=model.id, serial_number="SN-T")
+    duts = {s: Dut(model_id=model.id, serial_number=s) for s in serials}
     session.add_all(
         [
-            dut,
-            # 4.4.4 +/-1.5 %: the sweeps vary by -1.2 .. +1.3 % (+/- slope noise ~0.01 %)
+            *duts.values(),
             DatasheetLimit(
                 model_id=model.id,
                 item_code="4.4.4",
@@ -115,6 +116,13 @@ def test_process_runs_over_temperature(
         ]
     )
     session.flush()
+    return duts
+
+
+def test_process_runs_over_temperature(
+    session: Session, settings: Settings, tmp_path: Path
+) -> None:
+    dut = _over_temperature_duts(session, "SIM-T", "SN-T")["SN-T"]
     outcomes = []
     for i, temp in enumerate((25.0, -40.0, 85.0)):
         path = tmp_path / f"sweep_{i}.csv"
@@ -239,25 +247,7 @@ def test_deferred_dut_step_gives_the_same_results_once(
 
     from gyroqual.persistence.models import ResultRow, VerdictRow
 
-    model = GyroModel(part_number="SIM-D", manufacturer="Virtual", iec_category=2, output_kind="V")
-    session.add(model)
-    session.flush()
-    duts = {s: Dut(model_id=model.id, serial_number=s) for s in ("SN-DA", "SN-DB")}
-    session.add_all(
-        [
-            *duts.values(),
-            DatasheetLimit(
-                model_id=model.id,
-                item_code="4.4.4",
-                min=-1.5,
-                max=1.5,
-                unit="%",
-                definition="variation_pct",
-                effective_from=date(2025, 1, 1),
-            ),
-        ]
-    )
-    session.flush()
+    duts = _over_temperature_duts(session, "SIM-D", "SN-DA", "SN-DB")
 
     def ingest(serial: str, i: int, temp: float) -> Run:
         sim = _sweep_at(temp, seed=40 + i)
