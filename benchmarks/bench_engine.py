@@ -11,12 +11,26 @@ PostgreSQL database (created and dropped here) and a free Redis database (8..15,
 
 Prints, per pass:
 - the time from the first upload to the last verdict (the last task-succeeded event; the
-  verdicts are written in the analysis transaction of each run);
+  verdicts are written in the analysis transaction of the DUT's last run);
 - the per-task overhead, median and p95, from Celery events (workers run with ``-E``):
   queue to start (the 201 answer of the upload, after which the run is ``queued``, to the
   task-started event: includes the wait behind earlier tasks), received to started
   (the broker-to-task overhead alone) and the task's run time;
-and the 2-worker time against half the 1-worker time (goal: within 1.3x).
+- the CPU seconds of each process from the first upload to the last run analysed
+  (:class:`CpuMeter`, from /proc): the API server, each worker, the PostgreSQL backends of
+  the pass's database by client (the API server's and the workers' database URLs carry an
+  ``application_name``), PostgreSQL's auxiliary processes, Redis, this bench process (event
+  receiver, uploads), and the rest of the machine (anything else running meanwhile);
+- the workers' CPU by phase of ``analyze_run``, summed over the tasks (each task logs its
+  thread's CPU by phase, :mod:`gyroqual.domain.cpu`: ``analysis`` is the clause 5 analysis
+  proper, ``read`` loading and decoding the channels, ``store`` the result and series rows,
+  ``start`` the ``analyzing`` transaction, ``dut`` and ``judge`` the DUT-level results and
+  verdicts, ``commit`` the commit with its audit entries, ``reanalyse/*`` runs re-analysed
+  for a new measured scale factor);
+and the 2-worker time against half the 1-worker time (goal: within 1.3x). ``--backlog``
+(``BENCH_ENGINE_BACKLOG=1``) adds a pass per worker count whose workers start only once every
+run is uploaded and queued: the engine's own scaling, with no upload competing for the cores
+(its time runs from the first task start).
 
 The run files are simulated once into a cache directory (``BENCH_ENGINE_CACHE``, default
 ``$TMPDIR/gq-bench-engine-cache``, one sub-directory per DUT index and seed set) and reused by
@@ -30,7 +44,8 @@ entry point's default); ``--worker-threads 0`` leaves the libraries' defaults (o
 core in each worker) for comparison.
 
 Measured 2026-12-18 on this 2-core machine, quiet (load average below 1 before the run),
-10 DUTs (160 runs, 551 MB), one station, one BLAS thread per worker:
+10 DUTs (160 runs, 551 MB), one station, one BLAS thread per worker, before the DUT step was
+coalesced (see below):
 
 =========  ==========  =========  ==========  =====  =======================
 DUTs       1 worker    2 workers  uploads     ratio  task time 1 -> 2 workers
@@ -39,14 +54,43 @@ DUTs       1 worker    2 workers  uploads     ratio  task time 1 -> 2 workers
 =========  ==========  =========  ==========  =====  =======================
 
 (ratio: 2-worker time over half the 1-worker time, goal 1.3x; uploads: the upload phase of
-the 1- and of the 2-worker pass; task time: the sum of the tasks' wall run times.) On two
-cores the 2-worker pass is bound by the CPU of everything together: the analysis, the API
-server parsing and storing the uploads, PostgreSQL; the ratio is about 1 + (the CPU that is
-not analysis) / (the analysis CPU).
+the 1- and of the 2-worker pass; task time: the sum of the tasks' wall run times.)
+
+Where the CPU goes, measured the same day with other engineers' tests running (load average
+7 to 8: the rest of the machine took 50 to 140 CPU s of each pass, so the wall times of those
+passes say little; CPU seconds, 10 DUTs, first upload to last run analysed):
+
+==============================  ======  ===========  ==========  ========  =====
+code, pass                      worker  PostgreSQL   API server  PostgreS  bench
+                                (all)   for workers  (uploads)   for API
+==============================  ======  ===========  ==========  ========  =====
+main 7f6648f, 1 worker          29.5    9.8 (both)   12.2        -         1.7
+main 7f6648f, 2 workers         30.5    10.7 (both)  13.3        -         1.7
+this change, 1 worker           14.8    3.0          12.1        4.4       1.4
+this change, 2 workers          16.5    3.4          11.9        4.5       1.4
+==============================  ======  ===========  ==========  ========  =====
+
+The worker's 14.8 s (1 worker, 160 runs) by phase: analysis 5.0, store 2.9, read 1.5,
+process 1.2 (locking the DUT, deciding the DUT step), start 1.1, other 0.8, commit 0.7,
+dut 0.4, device 0.3, judge 0.2, stale 0.2. Main's worker also paid the analysis core's import
+in its first task (about 1.5 s; the worker now loads it at start-up, before "ready"), and ran
+compute_dut after each of a DUT's 7 sweeps and tilts and judged the DUT after every one of
+its 16 runs; now the unit of work of a run leaves both to a run of the DUT that is still
+queued or being analysed (``process_run(defer_dut=True)``), so with a backlog a DUT is
+judged once.
+
+On two cores the 2-worker pass is bound by the CPU of everything together, and the
+1-worker pass by the one worker, so the ratio is at least 1 + (the CPU that is not the
+engine's) / (the engine's CPU) = 1 + (12 + 4.4 + 1.4) / (14.8 + 3.0), about 2 now: cutting
+the engine's own overhead shortens both passes but moves the ratio away from the goal. The
+uploads (the API server parsing and storing about 3.4 MB of CSV a run, and its PostgreSQL
+backend) cost more CPU than the whole engine; the goal needs them below about 0.3 of it
+(some 5 CPU s for these 160 runs), or the stations' uploads parsed elsewhere than on the
+analysis cores.
 
 Run: ``python -m benchmarks bench_engine`` (env ``BENCH_ENGINE_DUTS``, ``BENCH_ENGINE_WORKERS``
 e.g. ``1,2``, ``BENCH_ENGINE_UPLOADERS``, ``BENCH_ENGINE_WORKER_THREADS``,
-``BENCH_ENGINE_VERBOSE=1`` for the phases), or
+``BENCH_ENGINE_BACKLOG=1``, ``BENCH_ENGINE_VERBOSE=1`` for the phases), or
 ``python -m benchmarks.bench_engine --dut-count 5 --workers 1,2 --uploaders 2``.
 """
 

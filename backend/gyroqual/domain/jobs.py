@@ -3,10 +3,14 @@ the enqueueing of accepted uploads and re-analyses, and the re-queueing of stuck
 
 :func:`run_analysis` analyses one run with
 :func:`gyroqual.domain.analysis.dut.process_run` (the run's clause 5 analysis, the DUT-level
-results that depend on it, the DUT's verdicts). The run row records the progress:
+results that depend on it, the DUT's verdicts; those two are left to a run of the same DUT
+still queued or being analysed, ``defer_dut``, so a DUT whose runs arrive in a batch is
+judged once; a run that ends failed outside it judges its DUT with
+:func:`settle_after_failure`). It logs its CPU seconds by phase (:mod:`gyroqual.domain.cpu`,
+read by benchmarks/bench_engine.py). The run row records the progress:
 ``analyzing`` (progress 0, committed before the analysis starts), the fraction done while the
-analysis reads and computes (:func:`progress_writer`, committed in steps from a connection of
-its own: the analysis reads in a read-only transaction first, then stores in one unit of
+analysis reads and computes (:func:`progress_writer`, committed in steps at most every
+:data:`PROGRESS_EVERY_S` from a connection of its own: the analysis reads in a read-only transaction first, then stores in one unit of
 work), then ``analyzed`` (progress 1) or ``failed`` with the error message and an error id
 that the log prints next to the traceback. It is idempotent (``process_run`` keeps one result
 set per run and algorithm version; the storing transaction commits whole or not at all), so

@@ -13,7 +13,11 @@ unchanged source set adds nothing.
 :func:`process_run` is the one function a task calls for an accepted run: analyse it, and
 when it is a rate sweep (a new measured scale factor) re-analyse the DUT's runs that
 converted their output with another scale factor; after a sweep or a tilt run recompute the
-DUT-level results; then re-judge the DUT. Nothing here commits.
+DUT-level results; then re-judge the DUT (:func:`settle_dut`, one read of the DUT's runs and
+results for both). It locks the DUT's row first, so two runs of one DUT are stored and judged
+one after the other; the task leaves the DUT step to a run of the DUT still queued or being
+analysed (``defer_dut``), which judges the DUT once the batch is through. Nothing here
+commits.
 """
 
 from __future__ import annotations
