@@ -165,9 +165,10 @@ def store_run_analysis(
     """Store ``analysis`` as the next version of ``run``'s results and series (a
     re-analysis's ``reason`` in their inputs)."""
     version = results_repo.max_version(session, dut_id=run.dut_id, run_id=run.id) + 1
-    old = results_repo.current_for_run(session, run_id=run.id)
-    results_repo.supersede(session, ids=[r.id for r in old], at=at)
-    results_repo.supersede_series(session, run_id=run.id, at=at)
+    if version > 1:  # a first analysis has no results or series to supersede (stored together)
+        old = results_repo.current_for_run(session, run_id=run.id)
+        results_repo.supersede(session, ids=[r.id for r in old], at=at)
+        results_repo.supersede_series(session, run_id=run.id, at=at)
     extra: dict[str, Any] = {}
     if device is not None and device.scale_factor_source:
         extra = {
