@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from sqlalchemy.orm import Session
+from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.analysis.results import Result, RunAnalysis
 from gyroqual.cli.simulate import write_run_csv
@@ -302,3 +302,45 @@ def test_deferred_dut_step_gives_the_same_results_once(
         (v.item, v.verdict, v.value) for v in b_now
     )
     assert {v.item: v.verdict for v in a_v}["4.4.4"] == "pass"
+
+
+def test_a_failed_run_judges_the_dut_its_batch_left_to_it(
+    session: Session,
+    session_factory: sessionmaker[Session],
+    settings: Settings,
+    tmp_path: Path,
+) -> None:
+    """Sweep A is stored while sweep B is queued, so A leaves the DUT step to B; B then ends
+    failed outside ``process_run`` (an unexpected error, ``mark_failed``): the task's
+    ``settle_after_failure`` judges the DUT, which would otherwise keep no verdict."""
+    from sqlalchemy import select
+
+    from gyroqual.domain import jobs
+    from gyroqual.persistence.models import VerdictRow
+
+    dut = _over_temperature_duts(session, "SIM-F", "SN-F")["SN-F"]
+    runs = []
+    for i, temp in enumerate((25.0, -40.0)):
+        sim = _sweep_at(temp, seed=60 + i)
+        sim.meta["dut"] = "SN-F"
+        path = tmp_path / f"f_{i}.csv"
+        write_run_csv(sim, path)
+        run, _ = ingest_run(
+            session=session, settings=settings, upload_path=path, filename=path.name, meta=sim.meta
+        )
+        runs.append(run)
+    a, b = runs
+    a.status, b.status = "analyzing", "queued"
+    session.flush()
+    assert process_run(session=session, run_id=a.id, defer_dut=True).deferred
+
+    def verdicts() -> list[VerdictRow]:
+        return list(session.scalars(select(VerdictRow).where(VerdictRow.dut_id == dut.id)))
+
+    assert verdicts() == []
+    session.commit()  # a savepoint of the test's transaction: the factory's sessions see it
+    jobs.mark_failed(session_factory, b.id, "RuntimeError: boom", jobs.new_error_id())
+    jobs.settle_after_failure(session_factory, b.id, settings)
+    judged = {v.item: v.verdict for v in verdicts()}
+    # one temperature only (B failed): 4.4.4 has no DUT-level value to judge
+    assert judged == {"4.4.4": "not_measured"}, judged
