@@ -57,7 +57,7 @@ DUTs       1 worker    2 workers  uploads     ratio  task time 1 -> 2 workers
 the 1- and of the 2-worker pass; task time: the sum of the tasks' wall run times.)
 
 Where the CPU goes, measured the same day with other engineers' tests running (load average
-7 to 8: the rest of the machine took 50 to 140 CPU s of each pass, so the wall times of those
+7 to 11: the rest of the machine took 50 to 140 CPU s of each 10-DUT pass, so the wall times of those
 passes say little; CPU seconds, 10 DUTs, first upload to last run analysed):
 
 ==============================  ======  ===========  ==========  ========  =====
@@ -68,7 +68,12 @@ main 7f6648f, 1 worker          29.5    9.8 (both)   12.2        -         1.7
 main 7f6648f, 2 workers         30.5    10.7 (both)  13.3        -         1.7
 this change, 1 worker           14.8    3.0          12.1        4.4       1.4
 this change, 2 workers          16.5    3.4          11.9        4.5       1.4
+50 DUTs, this change, 1 worker  78.2    16.3         65.2        23.3      8.8
+50 DUTs, this change, 2 wkrs    73.6    15.1         56.0        20.9      8.1
 ==============================  ======  ===========  ==========  ========  =====
+
+(The 50-DUT passes, 800 runs, 2755 MB: 591 s and 231 s wall, "0.78x", only because the rest
+of the machine took 774 CPU s during the first pass and 274 s during the second.)
 
 The worker's 14.8 s (1 worker, 160 runs) by phase: analysis 5.0, store 2.9, read 1.5,
 process 1.2 (locking the DUT, deciding the DUT step), start 1.1, other 0.8, commit 0.7,
