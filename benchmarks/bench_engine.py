@@ -75,6 +75,23 @@ this change, 2 workers          16.5    3.4          11.9        4.5       1.4
 (The 50-DUT passes, 800 runs, 2755 MB: 591 s and 231 s wall, "0.78x", only because the rest
 of the machine took 774 CPU s during the first pass and 274 s during the second.)
 
+After rebasing on the ingest work of the same day (polars parser, 2 MiB blocks), load average
+2 to 5, 10 DUTs, ``--backlog``:
+
+==========================  ========  =========  ======  ==============================
+pass                        1 worker  2 workers  ratio   CPU s: workers, PG for them /
+                                                         API server, PG for it
+==========================  ========  =========  ======  ==============================
+first upload to last        29.5 s    32.5 s     2.20x   12.5, 2.5 / 11.1, 4.2 (1 w.)
+verdict (uploads 26/32 s)                                14.2, 2.9 / 11.1, 4.2 (2 w.)
+the engine alone (backlog)  15.8 s    10.7 s     1.35x   11.8, 2.4 (1 w.); 13.1, 2.6 (2 w.)
+==========================  ========  =========  ======  ==============================
+
+With the uploads included both passes now end about when the last upload does (the engine
+keeps up with one station even with one worker), so the ratio is about 2 by construction; the
+engine alone, 160 runs in 15.8 s on one worker (the lead's 1-worker pass: 30.5 s of task
+time), scales to 1.35x on two.
+
 The worker's 14.8 s (1 worker, 160 runs) by phase: analysis 5.0, store 2.9, read 1.5,
 process 1.2 (locking the DUT, deciding the DUT step), start 1.1, other 0.8, commit 0.7,
 dut 0.4, device 0.3, judge 0.2, stale 0.2. Main's worker also paid the analysis core's import
