@@ -36,9 +36,7 @@ def test_app_and_parser_import_no_analysis_stack(tmp_path: Path) -> None:
         (str(EXAMPLES / "static.csv"), "static"),
         (str(EXAMPLES / "cross_axis.csv"), "cross_axis"),  # the axis column: pyarrow.compute
     ]
-    code = _PROBE.format(
-        db=tmp_path / "probe.db", data=tmp_path / "data", heavy=HEAVY, files=files
-    )
+    code = _PROBE.format(db=tmp_path / "probe.db", data=tmp_path / "data", heavy=HEAVY, files=files)
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120
     )

@@ -71,9 +71,7 @@ def test_pdf_pages_render_with_tables_and_figures(
     for t in texts:  # the report's own SHA-256 in every page footer
         assert doc["sha256"][:16] in t.replace(" ", "")
     with_images = [i for i, p in enumerate(reader.pages) if p.images]
-    assert with_images and sum(len(reader.pages[i].images) for i in with_images) >= len(
-        rep.figures
-    )
+    assert with_images and sum(len(reader.pages[i].images) for i in with_images) >= len(rep.figures)
     # the figure pages are drawn in colour; the first page (scope, tables) is not
     for i in with_images:
         assert _coloured_fraction(pngs[i]) > 0.002, f"page {i + 1} shows no coloured figure"

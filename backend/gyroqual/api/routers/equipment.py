@@ -79,8 +79,12 @@ def record_calibration(
     return EquipmentOut.of(e, _today())
 
 
-@router.delete("/{equipment_id}", operation_id="delete_equipment", status_code=status.HTTP_204_NO_CONTENT)
-def delete_equipment(session: SessionDep, equipment_id: IdPath, body: DeleteIn | None = None) -> None:
+@router.delete(
+    "/{equipment_id}", operation_id="delete_equipment", status_code=status.HTTP_204_NO_CONTENT
+)
+def delete_equipment(
+    session: SessionDep, equipment_id: IdPath, body: DeleteIn | None = None
+) -> None:
     """Soft-delete an instrument with a ``reason`` (required): hidden from listings, kept with
     everything it refers to, recorded in the audit trail."""
     service.delete_equipment(session=session, equipment_id=equipment_id, data=body)

@@ -107,7 +107,9 @@ def _campaign(campaign_id: int) -> Scope:
     return CampaignScope(campaign_id)
 
 
-_PDF: dict[int | str, dict[str, Any]] = {200: {"content": {"application/pdf": {}}, "description": "the report as PDF"}}
+_PDF: dict[int | str, dict[str, Any]] = {
+    200: {"content": {"application/pdf": {}}, "description": "the report as PDF"}
+}
 _CSV: dict[int | str, dict[str, Any]] = {
     200: {
         "content": {"text/csv": {}},

@@ -96,9 +96,7 @@ def lot_counts(
 ) -> dict[int, LotCounts]:
     """Pass / fail / incomplete counts and yields of these lots (a fixed number of queries
     for the whole page, from the stored verdicts; see ``domain.analysis.disposition``)."""
-    return lot_counts_service(
-        session=session, models={r.lot.id: r.model for r in rows}, rule=rule
-    )
+    return lot_counts_service(session=session, models={r.lot.id: r.model for r in rows}, rule=rule)
 
 
 def delete_lot(*, session: Session, lot_id: int, data: DeleteIn | None) -> None:

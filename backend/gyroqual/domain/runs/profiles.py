@@ -63,9 +63,7 @@ def replace_profile(
     return row
 
 
-def delete_profile(
-    *, session: Session, station_id: int, name: str, data: DeleteIn | None
-) -> None:
+def delete_profile(*, session: Session, station_id: int, name: str, data: DeleteIn | None) -> None:
     """Soft-delete a profile with a reason; its name is free again for a new profile."""
     row = get_profile(session=session, station_id=station_id, name=name)
     soft_delete(session=session, row=row, what=f"import profile {name!r}", data=data)

@@ -11,9 +11,7 @@ from sqlalchemy.orm import Session
 T = TypeVar("T")
 
 
-def page(
-    session: Session, stmt: Select[T], *, limit: int, offset: int
-) -> tuple[Sequence[T], int]:
+def page(session: Session, stmt: Select[T], *, limit: int, offset: int) -> tuple[Sequence[T], int]:
     """Rows ``offset .. offset + limit`` of ``stmt`` (which carries its ORDER BY) and the total."""
     counted: Select[Any] = select(func.count()).select_from(stmt.order_by(None).subquery())
     total = int(session.scalar(counted) or 0)
