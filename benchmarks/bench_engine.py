@@ -110,6 +110,26 @@ backend) cost more CPU than the whole engine; the goal needs them below about 0.
 (some 5 CPU s for these 160 runs), or the stations' uploads parsed elsewhere than on the
 analysis cores.
 
+At the end of the day, everything landed, quiet machine (load average 0.5 to 3), one
+station, ``--backlog``:
+
+=====  ===========================  ========  =========  =====  ==============================
+DUTs   pass                         1 worker  2 workers  ratio  CPU s, 1 worker: workers, PG /
+                                                                API server, PG for it
+=====  ===========================  ========  =========  =====  ==============================
+10     first upload to last         19.2 s    19.4 s     2.02x  12.9, 2.6 / 11.2, 4.2
+       verdict (uploads 17/19 s)
+10     the engine alone (backlog)   13.8 s    8.7 s      1.27x  11.2, 2.3
+50     first upload to last         92.1 s    95.4 s     2.07x  60.7, 12.2 / 51.6, 19.9
+       verdict (uploads 83/95 s)
+50     the engine alone (backlog)   73.6 s    42.7 s     1.16x  60.3, 12.8
+=====  ===========================  ========  =========  =====  ==============================
+
+The engine meets the goal on its own (1.16x at 50 DUTs); from the first upload both passes
+end with the last upload, since one station's uploads (the API server and its PostgreSQL
+backend: 71.5 CPU s for 2755 MB) cost as much CPU as the engine (73 CPU s) on the same two
+cores.
+
 Run: ``python -m benchmarks bench_engine`` (env ``BENCH_ENGINE_DUTS``, ``BENCH_ENGINE_WORKERS``
 e.g. ``1,2``, ``BENCH_ENGINE_UPLOADERS``, ``BENCH_ENGINE_WORKER_THREADS``,
 ``BENCH_ENGINE_BACKLOG=1``, ``BENCH_ENGINE_VERBOSE=1`` for the phases), or

@@ -48,7 +48,11 @@ goals (wall, loaded)       parse 2.46x,     parse 5.86x / 3.66x,
 With everything landed (one-piece files parsed in the calling thread too), load 5.6: parse
 0.71 s / 0.72 CPU s, loadtxt 3.40 s / 2.34 CPU s, upload until 201 1.74 s / 1.58 CPU s, until
 readable 2.00 s / 1.81 CPU s, peak RSS 290 MB (idle 140 MB): parse 4.80x (CPU 3.26x), upload
-1.70x (CPU 1.30x), memory 2.51x. A quiet machine is still to be measured.
+1.70x (CPU 1.30x), memory 2.51x. Quiet (load 0.5), two runs back to back: parse 0.57 s /
+0.86 CPU s against loadtxt 2.20 and 2.38 s (3.86x, 4.02x), upload until 201 1.41 and 1.45 s
+(1.30x, 1.37x; until readable 1.69 s), peak RSS 294 MB (idle 133 MB; 2.55x the arrays): the
+three goals met. (loadtxt alone moves between 1.65 and 2.6 s from run to run here, in a
+fresh interpreter or not: the ratios are taken within one run.)
 
 Where an upload's server CPU goes now (per-thread CPU, loaded): polars parsing ~0.6 s, the
 parse pool's Python side and the first piece (pyarrow) ~0.3 s, block encoding ~0.25 s,

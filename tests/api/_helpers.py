@@ -31,3 +31,27 @@ def problem(r: Any, status: int) -> dict[str, Any]:
     assert r.status_code == status, r.text
     assert r.headers["content-type"].startswith("application/problem+json")
     return r.json()  # type: ignore[no-any-return]
+
+
+def sign_disposition(
+    client: Any,
+    lot_id: int,
+    *,
+    decision: str,
+    reason: str,
+    dut_id: int | None = None,
+    meaning: str = "approved",
+) -> dict[str, Any]:
+    """A reviewer's signed disposition of a lot (or of one of its DUTs), password re-entered
+    (``tests/conftest.py`` TEST_PASSWORD); asserts it was created."""
+    from tests.conftest import TEST_PASSWORD
+
+    body: dict[str, Any] = {
+        "decision": decision,
+        "reason": reason,
+        "meaning": meaning,
+        "password": TEST_PASSWORD,
+    }
+    if dut_id is not None:
+        body["dut_id"] = dut_id
+    return post(client, f"/api/v1/lots/{lot_id}/dispositions", body)

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from sqlalchemy.orm import Session
+from tests.api._helpers import sign_disposition
 
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain.analysis.dut import process_run
@@ -34,7 +35,6 @@ from gyroqual.settings import Settings
 from gyroqual.simulate.procedures import simulate
 
 API = "/api/v1"
-TEST_PASSWORD = "correct horse battery staple"  # tests/conftest.py
 
 
 def _analysed_sweep(
@@ -105,29 +105,18 @@ def test_limit_change_rejudges_open_lots_only(
     session.commit()
     assert frozen_lot_ids(session, model_id=model.id) == {closed_lot.id}
     # a reviewer signs the third lot's disposition (issue 6): its verdicts are frozen too
-    signed = client_as("reviewer").post(
-        f"{API}/lots/{signed_lot.id}/dispositions",
-        json={
-            "decision": "accept",
-            "reason": "all items within limits",
-            "meaning": "approved",
-            "password": TEST_PASSWORD,
-        },
+    sign_disposition(
+        client_as("reviewer"), signed_lot.id, decision="accept", reason="all items within limits"
     )
-    assert signed.status_code == 201, signed.text
     assert frozen_lot_ids(session, model_id=model.id) == {closed_lot.id, signed_lot.id}
     # and one DUT of the open lot: only that DUT is frozen, not its lot
-    one = client_as("reviewer").post(
-        f"{API}/lots/{open_lot.id}/dispositions",
-        json={
-            "decision": "accept",
-            "dut_id": e.id,
-            "reason": "reviewed on its own for a customer",
-            "meaning": "approved",
-            "password": TEST_PASSWORD,
-        },
+    sign_disposition(
+        client_as("reviewer"),
+        open_lot.id,
+        decision="accept",
+        reason="reviewed on its own for a customer",
+        dut_id=e.id,
     )
-    assert one.status_code == 201, one.text
     assert frozen_scope(session, model_id=model.id) == ({closed_lot.id, signed_lot.id}, {e.id})
 
     for dut in (a, b, c, e):

@@ -60,6 +60,23 @@ def _run(dut: Dut, attempt: int) -> Run:
     )
 
 
+def _bias_instability(dut_id: int, run_id: int | None = None) -> ResultRow:
+    """A 4.4.21 result of 36 +/- 3.6 deg/h (0.01 deg/s)."""
+    return ResultRow(
+        dut_id=dut_id,
+        run_id=run_id,
+        key="bias_instability",
+        item="4.4.21",
+        clause="5.4.5.3",
+        value=36.0,
+        unit="deg/h",
+        uncertainty=3.6,
+        algorithm_version="t",
+        version=1,
+        inputs={},
+    )
+
+
 def _setup(session: Session) -> dict[str, Any]:
     model = GyroModel(
         part_number="DISP-1", manufacturer="Virtual", iec_category=1, output_kind="LSB"
@@ -105,18 +122,7 @@ def _setup(session: Session) -> dict[str, Any]:
     session.add_all(duts.values())
     session.flush()
     # bias instability of A3 measured in deg/h (36 +/- 3.6), judged in deg/s (0.01)
-    bi = ResultRow(
-        dut_id=duts["A3"].id,
-        key="bias_instability",
-        item="4.4.21",
-        clause="5.4.5.3",
-        value=36.0,
-        unit="deg/h",
-        uncertainty=3.6,
-        algorithm_version="t",
-        version=1,
-        inputs={},
-    )
+    bi = _bias_instability(duts["A3"].id)
     session.add(bi)
     session.flush()
     rows = []
@@ -285,23 +291,7 @@ def test_lot_summary_costs_the_same_queries_for_more_duts(
     runs = [_run(d, attempt) for d in extra for attempt in (1, 2)]
     session.add_all(runs)
     session.flush()
-    session.add_all(
-        ResultRow(
-            dut_id=r.dut_id,
-            run_id=r.id,
-            key="bias_instability",
-            item="4.4.21",
-            clause="5.4.5.3",
-            value=36.0,
-            unit="deg/h",
-            uncertainty=3.6,
-            algorithm_version="t",
-            version=1,
-            inputs={},
-        )
-        for r in runs
-        if r.attempt == 2
-    )
+    session.add_all(_bias_instability(r.dut_id, r.id) for r in runs if r.attempt == 2)
     session.commit()
     after, body = summary()
     assert after == before

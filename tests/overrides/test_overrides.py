@@ -22,7 +22,7 @@ from typing import Any
 
 import pytest
 from sqlalchemy.orm import Session
-from tests.api._helpers import count, problem
+from tests.api._helpers import count, problem, sign_disposition
 
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain.analysis.dut import process_run
@@ -313,17 +313,8 @@ def test_an_override_makes_a_signed_disposition_stale(
 ) -> None:
     reviewer = client_as("reviewer")
     lot_id = failing["lot_id"]
-    signed = reviewer.post(
-        f"{API}/lots/{lot_id}/dispositions",
-        json={
-            "decision": "reject",
-            "reason": "OVR-01 fails 4.4.3",
-            "meaning": "approved",
-            "password": PASSWORD,
-        },
-    )
-    assert signed.status_code == 201, signed.text
-    assert signed.json()["state"] == "signed"
+    signed = sign_disposition(reviewer, lot_id, decision="reject", reason="OVR-01 fails 4.4.3")
+    assert signed["state"] == "signed"
     o = _override(reviewer, failing["dut_id"]).json()
     (d,) = reviewer.get(f"{API}/lots/{lot_id}/dispositions").json()
     assert d["state"] == "stale" and d["current_sha256"] != d["results_sha256"]
