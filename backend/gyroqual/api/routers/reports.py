@@ -47,6 +47,17 @@ def _name(report: QualificationReport) -> str:
     return _UNSAFE.sub("_", code or "") or f"{report.scope.kind}-report"
 
 
+def _attachment(
+    content: bytes, media_type: str, report: QualificationReport, suffix: str
+) -> Response:
+    """A download named ``<lot or campaign code>-<suffix>``."""
+    return Response(
+        content=content,
+        media_type=media_type,
+        headers={"Content-Disposition": f'attachment; filename="{_name(report)}-{suffix}"'},
+    )
+
+
 def _json(report: QualificationReport) -> Any:
     from gyroqual.domain.reports.service import report_document
 
@@ -57,10 +68,11 @@ def _pdf(report: QualificationReport) -> Response:
     from gyroqual.domain.reports.pdf import render_pdf
     from gyroqual.domain.reports.service import report_document
 
-    return Response(
-        content=render_pdf(report, document=report_document(report)),
-        media_type="application/pdf",
-        headers={"Content-Disposition": f'attachment; filename="{_name(report)}-report.pdf"'},
+    return _attachment(
+        render_pdf(report, document=report_document(report)),
+        "application/pdf",
+        report,
+        "report.pdf",
     )
 
 
@@ -68,14 +80,12 @@ def _csv(report: QualificationReport) -> Response:
     from gyroqual.domain.reports.bundle import report_csv
     from gyroqual.domain.reports.service import report_document
 
-    return Response(
-        content=report_csv(report_document(report)),
-        media_type="text/csv; charset=utf-8",
-        headers={"Content-Disposition": f'attachment; filename="{_name(report)}-report.csv"'},
+    return _attachment(
+        report_csv(report_document(report)), "text/csv; charset=utf-8", report, "report.csv"
     )
 
 
-def _bundle(report: Any, settings: SettingsDep) -> Response:
+def _bundle(report: QualificationReport, settings: SettingsDep) -> Response:
     import io
 
     from gyroqual.domain.reports.bundle import build_bundle
@@ -88,11 +98,7 @@ def _bundle(report: Any, settings: SettingsDep) -> Response:
     build_bundle(
         buf, document=document, pdf=render_pdf(report, document=document), store=raw_store(settings)
     )
-    return Response(
-        content=buf.getvalue(),
-        media_type="application/zip",
-        headers={"Content-Disposition": f'attachment; filename="{_name(report)}-evidence.zip"'},
-    )
+    return _attachment(buf.getvalue(), "application/zip", report, "evidence.zip")
 
 
 def _lot(lot_id: int) -> Scope:
