@@ -226,8 +226,6 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
     sqlalchemy.exc.DBAPIError
         A database error, for the caller to retry (nothing of the analysis was committed).
     """
-    # Imported here: the analysis core (scipy, numba) costs the web process some 200 MB of
-    # memory it does not need until a run is analysed (issue 2 memory goal).
     with measuring() as seconds:
         status = _run_analysis(run_id, settings=settings, factory=factory)
     log.info("analyze_run %s cpu: %s", run_id, summary(seconds))
@@ -236,6 +234,8 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
 
 def _run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Session]) -> str:
     """:func:`run_analysis` (its CPU time measured by phase)."""
+    # Imported here: the analysis core (scipy, numba) costs the web process some 200 MB of
+    # memory it does not need until a run is analysed (issue 2 memory goal).
     from gyroqual.domain.analysis.dut import process_run
     from gyroqual.domain.analysis.service import prepare_analysis
 

@@ -75,6 +75,9 @@ class SweepPoint:
     """True when the sweep normalised the output ratiometrically (18)(19)."""
 
 
+#: The run kinds whose results feed :func:`compute_dut_service`.
+DUT_LEVEL_KINDS = ("rate_sweep", "tilt")
+
 #: Means of stored channels by run (id, file SHA-256, creation time) and channel: a run's
 #: channels never change once stored (a re-upload is another run), so a worker computes each
 #: sweep's mean temperature and supply once, not at every DUT-level computation of its DUT.
@@ -434,7 +437,3 @@ def process_run(
         session=session, dut_id=run.dut_id, rule=rule, now=now, compute=compute, rows=rows
     )
     return ProcessOutcome(outcome, tuple(reanalysed), n_dut, verdict)
-
-
-#: The run kinds whose results feed :func:`compute_dut_service`.
-DUT_LEVEL_KINDS = ("rate_sweep", "tilt")

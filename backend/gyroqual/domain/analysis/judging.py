@@ -44,7 +44,15 @@ from gyroqual.domain.verdicts import (
     judge_dut,
     judge_item,
 )
-from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, ResultRow, Run, VerdictRow
+from gyroqual.persistence.models import (
+    DatasheetLimit,
+    Dut,
+    GyroModel,
+    ResultRow,
+    Run,
+    VerdictOverride,
+    VerdictRow,
+)
 from gyroqual.persistence.repositories import datasheet_limits as limits_repo
 from gyroqual.persistence.repositories import duts as duts_repo
 from gyroqual.persistence.repositories import gyro_models as models_repo
@@ -379,7 +387,9 @@ def lot_summary_service(
     outcomes: list[DutOutcome] = []
     values: dict[str, list[tuple[int, float]]] = {}
     limits: dict[str, ItemLimits] = {}
-    active = active_by_item(session=session, dut_ids=[d.id for d in duts])
+    active: dict[int, dict[str, VerdictOverride]] = {}
+    for (dut_id, item), o in active_by_item(session=session, dut_ids=[d.id for d in duts]).items():
+        active.setdefault(dut_id, {})[item] = o
 
     def judged(
         ctx: _Context, current: Sequence[ResultRow], attempts: Attempts
@@ -397,8 +407,7 @@ def lot_summary_service(
     for ctx, current in _contexts(session, duts):
         ctx, current = _in_campaign(ctx, current, campaign_id)
         ivs = judged(ctx, current, "latest")
-        mine = {item: o for (dut_id, item), o in active.items() if dut_id == ctx.dut.id}
-        effective = apply_overrides(ivs, mine)
+        effective = apply_overrides(ivs, active.get(ctx.dut.id, {}))
         final = verdict_of(ctx, effective)
         first: DutVerdictValue | None = None
         if any(r.attempt > 1 for r in ctx.runs):
