@@ -52,10 +52,13 @@ def _color(value: Any) -> Any:
     return (*rgb, parts[3] if len(parts) > 3 else 1.0)
 
 
-def _text(obj: Any) -> str:
-    if isinstance(obj, Mapping):
-        return str(obj.get("text") or "")
-    return "" if obj is None else str(obj)
+def plain_text(obj: Any) -> str:
+    """A plotly title (a string or ``{"text": ...}``) as matplotlib text: plotly's ``<br>``
+    line breaks become new lines, its other HTML tags are dropped (a PDF axis title had
+    printed ``linearity error<br>[% of full scale]``)."""
+    text = str(obj.get("text") or "") if isinstance(obj, Mapping) else str(obj or "")
+    text = re.sub(r"<br\s*/?>", "\n", text, flags=re.IGNORECASE)
+    return re.sub(r"<[^>]+>", "", text)
 
 
 def _axis_name(ref: str, letter: str) -> str:
@@ -104,8 +107,8 @@ class _Canvas:
                 ax.set_xscale("log")
             if ya.get("type") == "log":
                 ax.set_yscale("log")
-            ax.set_xlabel(_text(xa.get("title")), fontsize=7)
-            ax.set_ylabel(_text(ya.get("title")), fontsize=7)
+            ax.set_xlabel(plain_text(xa.get("title")), fontsize=7)
+            ax.set_ylabel(plain_text(ya.get("title")), fontsize=7)
             ax.tick_params(labelsize=6)
             if ya.get("type") != "log":
                 ax.ticklabel_format(axis="y", useOffset=False)
@@ -274,7 +277,7 @@ def render_png(
         _draw_shape(canvas, s)
     for a in layout.get("annotations") or []:
         _draw_annotation(fig, canvas, a)
-    fig.suptitle(_text(layout.get("title")), fontsize=9, y=0.98)
+    fig.suptitle(plain_text(layout.get("title")), fontsize=9, y=0.98)
     handles, labels = [], []
     for ax in canvas.axes.values():
         h, lab = ax.get_legend_handles_labels()
