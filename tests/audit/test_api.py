@@ -107,3 +107,35 @@ def test_audit_filters_paging_and_csv(client: Any) -> None:
     assert [json.loads(x["after"])["lot_code"] for x in rows[-3:]] == ["AUD-0", "AUD-1", "AUD-2"]
     assert rows[-1]["prev_hash"] == rows[-2]["hash"] and rows[-1]["action"] == "create"
     assert rows[-1]["at"].endswith("Z") and rows[-1]["before"] == ""
+
+
+def test_audit_csv_neutralises_formula_cells(client: Any) -> None:
+    """OWASP CSV injection: a text cell beginning with = + - @ tab CR (or the escape ')
+    gets one ' in front (docs/exports.md); the id column stays a number. (A reason is
+    stripped of surrounding white space, so a leading tab or CR is tested on text_cell.)"""
+    model = post(client, f"{API}/models", BMI088)
+    url = f"{API}/models/{model['id']}/limits"
+    limit = {"max": 3.0, "unit": "deg/h", "definition": "allan_min_raw"}
+    post(client, url, {"item_code": "4.4.21", **limit})
+    reasons = ['=HYPERLINK("http://x.invalid","y")', "+1+1", "-2+3", "@SUM(A1)", "'q"]
+    for n, reason in enumerate(reasons):
+        r = client.put(f"{url}/4.4.21", json={**limit, "max": 2.0 - n / 10, "reason": reason})
+        assert r.status_code == 201, r.text
+    r = client.get(f"{API}/audit.csv", params={"record_type": "datasheet_limits"})
+    assert r.status_code == 200
+    rows = list(csv.DictReader(io.StringIO(r.text)))
+    got = [row["reason"] for row in rows if row["reason"]]
+    # each PUT supersedes the old version and creates the new one: two entries per reason
+    assert got == [f"'{reason}" for reason in reasons for _ in range(2)], got
+    assert all(row["id"].isdigit() for row in rows)
+    assert all(row["after"][:1] in ("{", "") for row in rows)
+
+
+def test_text_cell_escapes_every_formula_start_and_nothing_else() -> None:
+    from gyroqual.domain.csv_cells import number_cell, text_cell
+
+    for start in ("=", "+", "-", "@", "\t", "\r", "'"):
+        assert text_cell(f"{start}1") == f"'{start}1"
+    for plain in ("SN-0001", "4.4.6", "deg/h", " =1", "", None):
+        assert text_cell(plain) == (plain or "")
+    assert (number_cell(-0.25), number_cell(-3), number_cell(None)) == ("-0.25", "-3", "")

@@ -51,6 +51,45 @@ def test_download_is_byte_identical(bench: Any, upload: Any, client: Any) -> Non
     assert 'filename="bench4_static.csv"' in got.headers["content-disposition"]
 
 
+def test_download_name_is_sanitised(bench: Any, upload: Any, client: Any) -> None:
+    """RFC 6266 4.3: the stored name is kept as uploaded, the header offers its last path
+    component without quotes or control characters, UTF-8 in ``filename*`` (RFC 8187
+    percent-encoding) and an ASCII ``filename`` fallback."""
+    for n, (sent, ascii_name, utf8_name) in enumerate(
+        (
+            ("../../etc/passwd.csv", "passwd.csv", "passwd.csv"),
+            ("C:\\runs\\..\\evil: 1.csv", "evil_ 1.csv", "evil%3A%201.csv"),
+            ("Prüfstand_µ.csv", "Prufstand_.csv", "Pr%C3%BCfstand_%C2%B5.csv"),
+        )
+    ):
+        content = STATIC_CSV + f"0.00{3 + n},0.1,25.0\n".encode()  # a new run each time
+        run = upload(content, meta_for(bench), filename=sent)
+        assert run.status_code in (200, 201), run.text
+        got = client.get(f"/api/v1/runs/{run.json()['id']}/file")
+        assert got.status_code == 200
+        header = got.headers["content-disposition"]
+        assert header == (f"attachment; filename=\"{ascii_name}\"; filename*=UTF-8''{utf8_name}"), (
+            header
+        )
+        assert got.content == content
+
+
+def test_content_disposition_drops_quotes_and_control_characters() -> None:
+    """A name a client could send raw (httpx percent-encodes quotes and CR/LF in multipart,
+    other clients need not): no header injection, no quote to end the fallback early."""
+    from gyroqual.api.downloads import content_disposition
+
+    got = content_disposition('a"b\r\nSet-Cookie: x=1;.csv')
+    assert (
+        got
+        == "attachment; filename=\"abSet-Cookie_ x_1.csv\"; filename*=UTF-8''abSet-Cookie%3A%20x%3D1.csv"
+    )
+    assert (
+        content_disposition("..") == "attachment; filename=\"download\"; filename*=UTF-8''download"
+    )
+    assert content_disposition("日本.csv").startswith('attachment; filename="download.csv"; ')
+
+
 def test_data_returns_exact_float64(bench: Any, upload: Any, client: Any) -> None:
     values = [0.1, -0.25, 1 / 3, 5e-324, 1.7976931348623157e308, -0.0, 123456789.00000001]
     lines = ["t,out"] + [f"{i * 0.001!r},{v!r}" for i, v in enumerate(values)]

@@ -126,3 +126,47 @@ def test_bundle_route(client: Any, stim_lot: int, tmp_path: Path) -> None:  # no
     path = tmp_path / "route.zip"
     path.write_bytes(r.content)
     assert verify_bundle(path).holds
+
+
+def test_report_csv_neutralises_text_cells_and_keeps_negative_numbers() -> None:
+    """OWASP CSV injection (docs/exports.md): a serial, a name or a reason beginning with
+    = + - @ gets one ' in front; value, uncertainty and limits stay numbers, negative too."""
+    from gyroqual.domain.reports.bundle import report_csv
+
+    verdict = {
+        "item": "4.4.6",
+        "name": "@bias",
+        "value": -0.25,
+        "unit": "deg/s",
+        "expanded_uncertainty": 0.01,
+        "lower": -0.5,
+        "upper": 0.5,
+        "verdict": "pass",
+        "computed_verdict": "pass",
+        "reason": "+within limits",
+        "result_id": 7,
+    }
+    result = {
+        "result_id": 7,
+        "clause": "5.4.5",
+        "uncertainty": 0.005,
+        "unit": "deg/s",
+        "algorithm_version": "bias-1",
+    }
+    document = {
+        "duts": [
+            {
+                "serial_number": '=HYPERLINK("http://x.invalid","SN")',
+                "golden": False,
+                "results": [result],
+                "verdicts": [verdict],
+            },
+            {"serial_number": "-SN-2", "golden": False, "results": [result], "verdicts": [verdict]},
+        ]
+    }
+    rows = list(csv.DictReader(io.StringIO(report_csv(document).decode())))
+    assert [r["dut"] for r in rows] == ['\'=HYPERLINK("http://x.invalid","SN")', "'-SN-2"]
+    first = rows[0]
+    assert (first["name"], first["reason"], first["item"]) == ("'@bias", "'+within limits", "4.4.6")
+    assert (first["value"], first["lower_limit"], first["upper_limit"]) == ("-0.25", "-0.5", "0.5")
+    assert float(first["value"]) == -0.25 and first["result_id"] == "7"

@@ -10,6 +10,7 @@ from fastapi.responses import StreamingResponse
 
 from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep
+from gyroqual.api.downloads import attachment
 from gyroqual.api.paging import TEXT_FILTER, PageDep
 from gyroqual.domain.audit import service
 from gyroqual.domain.audit.schemas import AuditAction, AuditEntryOut, AuditFacetsOut
@@ -81,5 +82,5 @@ def export_audit_csv(session: SessionDep, filters: FilterDep) -> StreamingRespon
     return StreamingResponse(
         iter(lines),
         media_type="text/csv; charset=utf-8",
-        headers={"Content-Disposition": 'attachment; filename="audit.csv"'},
+        headers=attachment("audit.csv"),
     )

@@ -18,6 +18,7 @@ from pydantic import BaseModel, ConfigDict
 
 from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep, SettingsDep
+from gyroqual.api.downloads import attachment
 from gyroqual.api.paging import IdPath
 from gyroqual.domain.auth.roles import AUDITOR, ENGINEER, REVIEWER
 from gyroqual.domain.jobs import Enqueue
@@ -54,7 +55,7 @@ def _attachment(
     return Response(
         content=content,
         media_type=media_type,
-        headers={"Content-Disposition": f'attachment; filename="{_name(report)}-{suffix}"'},
+        headers=attachment(f"{_name(report)}-{suffix}"),
     )
 
 
@@ -326,7 +327,7 @@ def _download(session: SessionDep, settings: SettingsDep, report_id: int, name: 
     return Response(
         content=data,
         media_type=media_type,
-        headers={"Content-Disposition": f'attachment; filename="report-{report_id}-{name}"'},
+        headers=attachment(f"report-{report_id}-{name}"),
     )
 
 

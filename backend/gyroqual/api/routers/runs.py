@@ -26,6 +26,7 @@ from starlette.concurrency import run_in_threadpool
 
 from gyroqual.api.access import allow, router_access, station_token_of
 from gyroqual.api.deps import SessionDep, SettingsDep
+from gyroqual.api.downloads import attachment
 from gyroqual.api.paging import PageDep
 from gyroqual.api.ratelimit import rate_limited
 from gyroqual.domain.auth.roles import OPERATOR
@@ -364,13 +365,14 @@ def get_run(session: SessionDep, run_id: int) -> RunDetail:
     responses={200: {"description": "the original bytes, as uploaded"}},
 )
 def download_run_file(session: SessionDep, settings: SettingsDep, run_id: int) -> FileResponse:
-    """The original file, byte-identical, under its uploaded name."""
+    """The original file, byte-identical, under its uploaded name (sanitised: its last path
+    component, no control characters or quotes; RFC 6266 ``filename*`` plus an ASCII
+    ``filename``)."""
     run, path = service.raw_file(session=session, settings=settings, run_id=run_id)
     return FileResponse(
         Path(path),
         media_type=MEDIA_TYPES.get(run.format, "application/octet-stream"),
-        filename=run.filename,
-        headers={"X-Content-SHA256": run.sha256},
+        headers={"X-Content-SHA256": run.sha256, **attachment(run.filename, default="run-file")},
     )
 
 

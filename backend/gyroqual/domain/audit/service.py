@@ -13,6 +13,7 @@ from sqlalchemy.orm import Session
 
 from gyroqual.domain.audit.chain import HASHED_FIELDS, canonical_json, entry_hash, utc_text
 from gyroqual.domain.audit.registry import record_types
+from gyroqual.domain.csv_cells import text_cell
 from gyroqual.persistence.models import GENESIS_HASH, AuditEntry
 from gyroqual.persistence.repositories import audit as audit_repo
 
@@ -58,7 +59,10 @@ CSV_COLUMNS = (*HASHED_FIELDS, "prev_hash", "hash")
 
 def csv_lines(*, session: Session, filters: AuditFilter) -> Iterator[str]:
     """The matching entries as CSV (header first, oldest entry first), one line at a time;
-    ``before`` / ``after`` as canonical JSON, ``at`` in UTC."""
+    ``before`` / ``after`` as canonical JSON, ``at`` in UTC. Text cells are neutralised against
+    formula injection (:func:`gyroqual.domain.csv_cells.text_cell`: one ``'`` before a cell
+    that begins with ``=``, ``+``, ``-``, ``@``, tab, CR or ``'``); ``id`` and ``actor_id``
+    stay numbers."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
 
@@ -70,14 +74,17 @@ def csv_lines(*, session: Session, filters: AuditFilter) -> Iterator[str]:
 
     yield line(list(CSV_COLUMNS))
     for row in audit_repo.iter_matching(session, **filters.as_kwargs()):
-        values = []
+        values: list[Any] = []
         for col in CSV_COLUMNS:
             v = getattr(row, col)
-            if col == "at":
-                v = utc_text(v)
+            if col in ("id", "actor_id"):
+                values.append("" if v is None else v)  # numbers: never escaped
+            elif col == "at":
+                values.append(utc_text(v))
             elif col in ("before", "after"):
-                v = "" if v is None else canonical_json(v)
-            values.append("" if v is None else v)
+                values.append(text_cell(None if v is None else canonical_json(v)))
+            else:
+                values.append(text_cell(v))
         yield line(values)
 
 

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from gyroqual.domain.csv_cells import number_cell, text_cell
 from gyroqual.persistence.rawstore import RawStore
 
 MANIFEST = "MANIFEST.sha256"
@@ -69,7 +70,9 @@ def report_csv(document: Mapping[str, Any]) -> bytes:
     value in the limit's unit, the result's standard uncertainty in the result's unit, the
     expanded uncertainty the decision rule used (guarded acceptance), the limits, the verdict
     (the effective one: a reviewer's active override, else the computed one) and the computed
-    verdict beside it."""
+    verdict beside it. Text cells are neutralised against formula injection
+    (:func:`gyroqual.domain.csv_cells.text_cell`); the number columns (value, uncertainty,
+    expanded_uncertainty, lower_limit, upper_limit, result_id) stay numbers."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
@@ -79,22 +82,22 @@ def report_csv(document: Mapping[str, Any]) -> bytes:
             r = results.get(v.get("result_id")) or {}
             w.writerow(
                 [
-                    d["serial_number"],
+                    text_cell(d["serial_number"]),
                     d["golden"],
-                    v["item"],
-                    v["name"],
-                    r.get("clause", ""),
-                    "" if v["value"] is None else repr(v["value"]),
-                    v["unit"] or "",
-                    "" if r.get("uncertainty") is None else repr(r["uncertainty"]),
-                    r.get("unit", "") if r.get("uncertainty") is not None else "",
-                    "" if v["expanded_uncertainty"] is None else repr(v["expanded_uncertainty"]),
-                    "" if v["lower"] is None else repr(v["lower"]),
-                    "" if v["upper"] is None else repr(v["upper"]),
-                    v["verdict"],
-                    v.get("computed_verdict") or v["verdict"],
-                    v["reason"],
-                    r.get("algorithm_version", ""),
+                    text_cell(v["item"]),
+                    text_cell(v["name"]),
+                    text_cell(r.get("clause")),
+                    number_cell(v["value"]),
+                    text_cell(v["unit"]),
+                    number_cell(r.get("uncertainty")),
+                    text_cell(r.get("unit")) if r.get("uncertainty") is not None else "",
+                    number_cell(v["expanded_uncertainty"]),
+                    number_cell(v["lower"]),
+                    number_cell(v["upper"]),
+                    text_cell(v["verdict"]),
+                    text_cell(v.get("computed_verdict") or v["verdict"]),
+                    text_cell(v["reason"]),
+                    text_cell(r.get("algorithm_version")),
                     v.get("result_id") or "",
                 ]
             )
