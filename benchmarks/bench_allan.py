@@ -1,4 +1,4 @@
-"""Overlapping Allan deviation: gyroqual against allantools.oadev (issue 3, ``make bench``).
+"""Overlapping Allan deviation: gyroqual against allantools.oadev (``make bench``).
 
 Same data for both: a simulated 1 kHz rate record (white rate noise plus a rate random walk),
 3.6e6 and 3.6e7 samples, octave and 10-per-decade taus (m = 1 .. (N - 1) // 3). Same

@@ -1,4 +1,4 @@
-"""Engine throughput (issue 4 "Benchmark"): a lot of DUTs with the full category 3 plan.
+"""Engine throughput: a lot of DUTs with the full category 3 plan.
 
 For a lot of ``--dut-count`` DUTs (default 50) of a category 3 V-output model, every run of
 the category 3 plan of tests/engine/test_category3_dut.py (16 runs a DUT: five rate sweeps,
@@ -287,7 +287,7 @@ def free_redis_db() -> Iterator[str]:
 
 def seed_lot(url: str, c3: ModuleType, dut_count: int) -> tuple[list[str], str]:
     """A category 3 V-output model with the engine test's limits, a lot, its DUTs, and a
-    station token to upload with (issue 6: stations send ``Authorization: Bearer``)."""
+    station token to upload with (stations send ``Authorization: Bearer``)."""
     from gyroqual.domain.auth.schemas import TokenCreate
     from gyroqual.domain.auth.service import create_token
     from gyroqual.persistence.db import make_engine, make_session_factory

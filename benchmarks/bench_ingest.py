@@ -1,4 +1,4 @@
-"""Ingestion throughput (issue 2 "Tests, CI, benchmark"): a 1 h, 1 kHz run, 4 columns.
+"""Ingestion throughput: a 1 h, 1 kHz run, 4 columns.
 
 Prints MB/s and rows/s of
 - the whole upload path: HTTP POST to a uvicorn server in a subprocess (embedded mode,
@@ -126,7 +126,7 @@ def _cpu(pid: int) -> float:
 
 def _seed_dut(url: str, data_dir: Path) -> dict[str, str]:
     """The bench model and its DUTs, and an admin's signed-in session: its cookies and the
-    CSRF header that a POST carries (issue 6 access)."""
+    CSRF header that a POST carries (see docs/access.md)."""
     import secrets
 
     from gyroqual.api.access import CSRF_COOKIE, CSRF_HEADER, SESSION_COOKIE
@@ -177,7 +177,7 @@ def upload_path_timing(csv: Path, work: Path) -> dict[str, float]:
         GYROQUAL_MODE="embedded",
         GYROQUAL_DATABASE_URL=url,
         GYROQUAL_DATA_DIR=str(work / "data"),
-        # ingestion alone: no analysis thread started by the upload (engine, issue 4)
+        # ingestion alone: no analysis thread started by the upload (engine)
         GYROQUAL_ANALYZE_ON_ACCEPT="false",
     )
     cmd = [

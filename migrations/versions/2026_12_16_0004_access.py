@@ -1,4 +1,4 @@
-"""Access (issue 6): users, auth_sessions, login_throttle, station_tokens.
+"""Access: users, auth_sessions, login_throttle, station_tokens.
 
 Revision ID: 0004
 Revises: 0009_reanalysis

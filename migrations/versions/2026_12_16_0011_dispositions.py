@@ -1,4 +1,4 @@
-"""Lot and DUT dispositions with electronic signatures (issue 6).
+"""Lot and DUT dispositions with electronic signatures.
 
 Revision ID: 0011_dispositions
 Revises: 0004

@@ -1,4 +1,4 @@
-"""Audit trail (issue 6): append-only ``audit_entries`` with a hash chain; soft deletion.
+"""Audit trail: append-only ``audit_entries`` with a hash chain; soft deletion.
 
 ``audit_entries`` refuses UPDATE, DELETE (and on PostgreSQL TRUNCATE) through triggers, for
 every role the application connects with. Lots, DUTs, equipment, test plans and import

@@ -1,4 +1,4 @@
-"""Stored qualification reports (issue 6): ``reports``, one row per generated report.
+"""Stored qualification reports: ``reports``, one row per generated report.
 
 Revision ID: 0013_reports
 Revises: 0012_audit

@@ -1,4 +1,4 @@
-"""Stored reports of a campaign (issue 6): ``reports.campaign_id``, null for a lot's report.
+"""Stored reports of a campaign: ``reports.campaign_id``, null for a lot's report.
 
 Revision ID: 0014_report_campaign
 Revises: 0013_reports

@@ -1,4 +1,4 @@
-"""Verdict overrides (issue 6 "why when a reason is required (... overriding a verdict)"):
+"""Verdict overrides:
 ``verdict_overrides``, one row per reviewer's override of one stored verdict version.
 
 Revision ID: 0015_verdict_overrides

@@ -1,8 +1,8 @@
-"""Allan deviation against published reference tables (issue 3 "External references").
+"""Allan deviation against published reference tables.
 
 NBS14 (NIST SP 1065 p. 107), the OCXO record with Stable32 1.60 results, and the maximal-
-overlap Allan variance that SMAC-Group/avar published for a real ADIS16405 log. Files in
-/work/shared/reference (see its README).
+overlap Allan variance that SMAC-Group/avar published for a real ADIS16405 log. The files are
+the project's shared reference data set, read where CI lays it beside the repository.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from numpy.testing import assert_allclose
 
 from gyroqual.analysis import noise
 
-REF = Path("/work/shared/reference")
+REF = Path(__file__).resolve().parents[2].parent / "shared" / "reference"
 ALLAN = REF / "allan"
 ADIS = REF / "real-gyro" / "adis16405"
 

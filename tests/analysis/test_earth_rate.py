@@ -1,4 +1,4 @@
-"""Earth-rate component along the input axis (5.3.3.1 (24) with the guide's erratum)."""
+"""Earth-rate component along the input axis (5.3.3.1 (24) with its erratum, standard notes 4)."""
 
 from __future__ import annotations
 

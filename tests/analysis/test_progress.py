@@ -1,4 +1,4 @@
-"""Progress callbacks of the analysis core (issue 4 "Long analyses report progress"): the
+"""Progress callbacks of the analysis core: the
 sequence a static run reports, and that reporting changes no number."""
 
 from __future__ import annotations

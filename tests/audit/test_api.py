@@ -1,4 +1,4 @@
-"""``/audit`` and ``/audit.csv``, and the reasons the API asks for (issue 6)."""
+"""``/audit`` and ``/audit.csv``, and the reasons the API asks for."""
 
 from __future__ import annotations
 

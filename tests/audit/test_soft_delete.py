@@ -1,4 +1,4 @@
-"""Soft deletion (issue 6): DELETE needs a reason, hides the record from listings, cascades
+"""Soft deletion: DELETE needs a reason, hides the record from listings, cascades
 to nothing, and is recorded in the audit trail as ``soft-delete``."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The audit trail (issue 6): entries in the same transaction, reasons, savepoints, bulk
+"""The audit trail: entries in the same transaction, reasons, savepoints, bulk
 statements, the hash chain, append-only triggers and ``gyroqual verify-audit``."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""docs/access.md is generated from the code, and every route answers as it says (issue 6).
+"""docs/access.md is generated from the code, and every route answers as it says.
 
 Every operation of the OpenAPI schema is called with no credentials, with a station token and
 signed in as each role; a "no" cell must be answered 401 or 403, a "yes" cell anything else

@@ -1,4 +1,4 @@
-"""Browser login (issue 6): Argon2id passwords, session cookie flags, expiry, CSRF, logout,
+"""Browser login: Argon2id passwords, session cookie flags, expiry, CSRF, logout,
 lockout after repeated failures, rate limit, and the actor put on the unit of work."""
 
 from __future__ import annotations

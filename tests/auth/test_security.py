@@ -1,4 +1,4 @@
-"""Security headers on every answer and no internals in error answers (issue 6)."""
+"""Security headers on every answer and no internals in error answers."""
 
 from __future__ import annotations
 

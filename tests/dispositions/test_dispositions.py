@@ -1,4 +1,4 @@
-"""Lot and DUT dispositions with electronic signature (issue 6 "Lot disposition").
+"""Lot and DUT dispositions with electronic signature.
 
 The lot: one model, a lot of two DUTs, one DUT-level result and its verdict per DUT written
 as rows (what the engine stores), so a "new result" is one more result version.

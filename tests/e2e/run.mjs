@@ -1,4 +1,4 @@
-// End-to-end tests of the browser frontend (issue 5) in Debian's Chromium, driven by
+// End-to-end tests of the browser frontend in Debian's Chromium, driven by
 // playwright-core (no browser download). The app is served by uvicorn on 127.0.0.1 (a free
 // port) with a freshly migrated temporary SQLite database seeded by `gyroqual seed-demo`, and
 // the bundle built by `make frontend` (FastAPI serves frontend/dist at /).
@@ -15,7 +15,7 @@
 // accounts, signIn }) and registers its tests with test(name, fn). Suites run after the tests
 // of this file, in name order.
 //
-// Sign-in (issue 6): the seed writes one demo account per role to work/demo-accounts.txt; the
+// Sign-in: the seed writes one demo account per role to work/demo-accounts.txt; the
 // browser context is signed in as admin before any test, and `api` / `request` go through
 // that context (its session cookie, and the CSRF header on requests that change data), so
 // suites use them rather than a bare fetch. `accounts[role]` is { username, password };

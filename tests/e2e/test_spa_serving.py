@@ -1,4 +1,4 @@
-"""FastAPI serves the built frontend at / with an SPA fallback (issue 5), API paths untouched."""
+"""FastAPI serves the built frontend at / with an SPA fallback, API paths untouched."""
 
 from __future__ import annotations
 

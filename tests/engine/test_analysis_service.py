@@ -290,7 +290,7 @@ def test_static_run_noise_verdicts_and_allan_figure(
     session: Session, settings: Settings, tmp_path: Path
 ) -> None:
     # 60 s warm-up then 600 s at 100 Hz of the default virtual gyro: N = 0.15 deg/sqrt(h),
-    # one-sided noise density sqrt(2) N / 60 = 0.0035355 (deg/s)/sqrt(Hz) (READING-GUIDE 5.4.5.1;
+    # one-sided noise density sqrt(2) N / 60 = 0.0035355 (deg/s)/sqrt(Hz) (5.4.5.1, standard notes 5;
     # the simulator's truth with its filter is 0.003585)
     model, dut, _ = _bench(session, (-1.0, 1.0))
     d = date(2025, 1, 1)

@@ -1,4 +1,4 @@
-"""REST routes of issue 4 (results, re-analysis, verdicts, lot summary, trend, matrix,
+"""REST routes of the engine (results, re-analysis, verdicts, lot summary, trend, matrix,
 figures) on both backends through the API client.
 
 The default virtual gyro's rate sweep has an initial scale factor variation of +1.72 %

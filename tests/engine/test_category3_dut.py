@@ -1,4 +1,4 @@
-"""Issue 4 "Done when": every Table 4 item mandatory for category 3 gets a result, a verdict
+"""Every Table 4 item mandatory for category 3 gets a result, a verdict
 and a figure, for one simulated category 3 DUT whose runs are stored and processed.
 
 The virtual gyro (default industrial analogue part, V output, ratiometric) runs every

@@ -1,4 +1,4 @@
-"""A limit change re-judges open lots, never closed ones (issue 4 "Work flow"), through the
+"""A limit change re-judges open lots, never closed ones, through the
 API on both backends.
 
 Hand example: the default virtual gyro's rate sweep has an initial scale factor variation
@@ -104,7 +104,7 @@ def test_limit_change_rejudges_open_lots_only(
     closing.status = "closed"
     session.commit()
     assert frozen_lot_ids(session, model_id=model.id) == {closed_lot.id}
-    # a reviewer signs the third lot's disposition (issue 6): its verdicts are frozen too
+    # a reviewer signs the third lot's disposition: its verdicts are frozen too
     sign_disposition(
         client_as("reviewer"), signed_lot.id, decision="accept", reason="all items within limits"
     )

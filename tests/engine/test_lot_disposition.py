@@ -1,8 +1,8 @@
-"""Lot counts and yields on the lots list, and the lot verdict matrix (issue 5 lot review).
+"""Lot counts and yields on the lots list, and the lot verdict matrix (the lot review).
 
 Hand-made stored verdicts of a category 1 model, whose measurable mandatory items are 4.4.2,
 4.4.10 and 4.4.23 (IEC 62047-20 Table 4, mark M for category 1). The expected dispositions
-follow the DUT rule of issue 4 by hand:
+follow the DUT rule (domain/verdicts/dut.py) by hand:
 
 lot A (8 DUTs):
   A1  the three mandatory items pass                                  pass
@@ -262,7 +262,7 @@ def test_lot_summary_costs_the_same_queries_for_more_duts(
     session: Session, client: Any, engine: Any
 ) -> None:
     """The summary of a lot of hundreds of DUTs reads runs, results and limits once for the
-    lot, not once per DUT (issue 4: lots of hundreds of DUTs)."""
+    lot, not once per DUT (lots of hundreds of DUTs)."""
     s = _setup(session)
     lot_a = s["lots"]["A"]
     statements: list[str] = []

@@ -270,8 +270,8 @@ def _statements(session: Session) -> Iterator[list[str]]:
 def test_matrix_costs_the_same_statements_for_more_duts(
     session: Session, settings: Settings, tmp_path: Path
 ) -> None:
-    """The matrix reads the lot's runs, results and verdicts once, not once per DUT (issue 4:
-    lots of hundreds of DUTs; the campaign page polls it)."""
+    """The matrix reads the lot's runs, results and verdicts once, not once per DUT
+    (lots of hundreds of DUTs; the campaign page polls it)."""
     model, lot, duts, sweep, _, campaign, _ = _setup(session)
     process_run(session=session, run_id=_upload(session, settings, tmp_path, "A-1", 1))
     with _statements(session) as sql:

@@ -1,6 +1,7 @@
-"""Item and DUT verdicts against datasheet limits (IEC 62047-20 clause 4, issue 4).
+"""Item and DUT verdicts against datasheet limits (IEC 62047-20 clause 4).
 
-Limits are taken from /work/shared/reference/datasheets.md; every expected verdict follows
+Limits are taken from the vendors' datasheets (the shared reference data); every expected
+verdict follows
 from a hand comparison written next to it.
 """
 

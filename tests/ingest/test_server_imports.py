@@ -1,4 +1,4 @@
-"""The web process stays small until it analyses (issue 2: server peak memory < 3x the arrays).
+"""The web process stays small until it analyses (server peak memory < 3x the arrays).
 
 scipy and numba (the analysis core), plotly (figures), matplotlib and reportlab (PDF reports)
 and pandas (which pyarrow's ``to_numpy`` imports when it is installed) cost some 250 MB of RSS

@@ -1,4 +1,4 @@
-"""Every bad input of issue 2 gets a problem+json error naming file, row and column, and
+"""Every bad input of docs/run-files.md gets a problem+json error naming file, row and column, and
 nothing is stored: no run row, no channel block, no raw or temp file under the data dir.
 
 Row numbers are 1-based lines of the file as a text editor shows them, counted by hand.

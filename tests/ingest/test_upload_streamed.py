@@ -1,5 +1,5 @@
-"""Uploads parsed while they stream in (issue 2 "Uploads stream to disk" and the upload-path
-speed goal): the meta part first starts the ingestion at the file's first byte; the file part
+"""Uploads parsed while they stream in (uploads stream to disk, and the upload path's
+speed): the meta part first starts the ingestion at the file's first byte; the file part
 first is ingested after the body, as before. Both give the same run for the same bytes.
 """
 

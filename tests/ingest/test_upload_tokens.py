@@ -1,4 +1,4 @@
-"""Station tokens (issue 6): created by an admin and shown once, stored hashed, accepted as
+"""Station tokens: created by an admin and shown once, stored hashed, accepted as
 ``Authorization: Bearer`` on the upload route only, scoped to a station when it names one,
 revocable, with their last-used time."""
 

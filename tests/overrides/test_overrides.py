@@ -1,5 +1,4 @@
-"""Verdict overrides with a reason (issue 6 Audit trail: "why when a reason is required (...
-overriding a verdict)"), through the API on real analysed runs.
+"""Verdict overrides with a reason, through the API on real analysed runs.
 
 The failing DUT, by hand: a category 1 part (mandatory measurable items 4.4.2, 4.4.10 and
 4.4.23, IEC 62047-20 Table 4 mark M) with the default virtual gyro's rate sweep, static

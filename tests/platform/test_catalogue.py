@@ -1,6 +1,6 @@
-"""The catalogue holds every item of READING-GUIDE.md section 2 with the guide's marks.
+"""The catalogue holds every item of IEC 62047-20 Tables 2, 3 and 4 with its marks.
 
-The expected rows below are copied verbatim from the guide's Tables 2, 3 and 4 (marks per
+The expected rows below are copied from the standard's Tables 2, 3 and 4 (marks per
 category 1/2/3 and the spec column); the test parses them and compares with the CSV data.
 """
 
@@ -18,7 +18,8 @@ from gyroqual.domain.catalogue import (
 )
 from gyroqual.runfiles.kinds import RunKind
 
-# Copied from /work/shared/standard/READING-GUIDE.md section 2 (item | name | cat 1/2/3 | spec ...)
+# The standard's Tables 2, 3 and 4 as read in docs/standard-notes.md section 1
+# (item | name | cat 1/2/3 | spec ...)
 GUIDE_ROWS = """
 | 4.2.1 | storage temperature range | M M M | min, max | degC |
 | 4.2.2 | operating temperature range | M M M | min, max | degC |

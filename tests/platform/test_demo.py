@@ -1,6 +1,6 @@
 """``gyroqual seed-demo``: the demo data on both backends, idempotent, visible through the API.
 
-Issue 4 "Demo": the STIM300 demo lot simulated, stored and analysed by ``seed_runs``. The
+The STIM300 demo lot simulated, stored and analysed by ``seed_runs``. The
 expected outcome is the design of :mod:`gyroqual.cli.demo_runs`: 12 DUTs, of which
 ``NONLINEAR_DUT`` fails 4.4.6 only (cubic nonlinearity 80x the lot's), ``UNSTABLE_DUT``
 fails the bias-stability items of ``FAILING_ITEMS`` (flicker 15x the lot's) and
@@ -184,7 +184,7 @@ def test_seed_demo_command_seeds_the_lot_once(
     finally:
         get_settings.cache_clear()
     first, second = outputs
-    # one demo account per role, its random password printed once (issue 6), kept after that
+    # one demo account per role, its random password printed once, kept after that
     for role in ("admin", "engineer", "operator", "reviewer", "auditor"):
         assert f"created  account {role} ({role}): password " in first
         assert f"exists   account {role} ({role}): password in {accounts}" in second

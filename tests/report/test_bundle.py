@@ -1,4 +1,4 @@
-"""The evidence bundle and ``gyroqual verify-report`` (issue 6 "Qualification report").
+"""The evidence bundle and ``gyroqual verify-report``.
 
 The lot of ``test_lot_report`` (two simulated DUTs, three runs each): the bundle holds the
 report, its CSV, the six raw files byte-identical to the raw store and a manifest; verify

@@ -1,4 +1,4 @@
-"""A campaign's qualification report (issue 6 "For a lot or a campaign: PDF, JSON and CSV").
+"""A campaign's qualification report.
 
 The data: the demo's STIM300 lot with two campaigns. Campaign A is the demo's (the full
 plan); campaign B applies a second plan of two measurements only (the rate sweeps over

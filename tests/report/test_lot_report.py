@@ -1,4 +1,4 @@
-"""The lot qualification report (issue 6 "Qualification report"): content, JSON hash, PDF.
+"""The lot qualification report: content, JSON hash, PDF.
 
 The data: the demo's STIM300 model, station and plan (:func:`seed_demo`) and, of its lot, two
 DUTs whose runs the demo simulates (:func:`seed_dut_runs`) for three of the plan's

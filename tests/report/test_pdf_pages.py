@@ -1,4 +1,4 @@
-"""The report's PDF pages as images (issue 6 test: pdftoppm turns the PDF into PNG pages).
+"""The report's PDF pages as images (pdftoppm turns the PDF into PNG pages).
 
 The lot of ``test_lot_report``: every page renders (``pdftoppm``, poppler-utils; skipped with
 the reason when it is not installed, .ci/run installs it), the pages hold the expected tables

@@ -1,4 +1,4 @@
-"""Titles of the figures rendered for the PDF report (issue 6: the browser's plotly figures
+"""Titles of the figures rendered for the PDF report (the browser's plotly figures
 drawn without a display): plotly's HTML line break is a new line, not printed markup."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Stored reports made by a worker task (issue 6 "Qualification report").
+"""Stored reports made by a worker task.
 
 ``POST /lots/{id}/reports`` answers 202 with a queued report and queues it (here the queue is
 a list: the test runs the task body :func:`generate_report` itself, on the test's connection);

@@ -1,4 +1,4 @@
-"""Round trips on the virtual test bench (issue 3): simulate a run, analyse it, compare with truth.
+"""Round trips on the virtual test bench: simulate a run, analyse it, compare with truth.
 
 For every run kind, the analysis of a simulated run recovers every result key of the
 bench's truth within the tolerance that ``tolerances.py`` states and justifies from the

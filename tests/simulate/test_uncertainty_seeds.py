@@ -1,4 +1,4 @@
-"""Seed study of the stated uncertainties (issue 3: "where the method allows, an uncertainty").
+"""Seed study of the stated uncertainties ("where the method allows, an uncertainty").
 
 Over K seeds of the simulator the normalised errors ``z = (estimate - truth) / u`` of a
 result must have an rms in [0.5, 2]. Why the band: with an honest standard uncertainty z

@@ -1,4 +1,4 @@
-"""Issue 4 "Done when", through the API and a real worker: the simulated runs of one
+"""Through the API and a real worker: the simulated runs of one
 category 3 DUT are uploaded (``POST /runs``), a Celery worker analyses them, and every Table 4
 item mandatory for category 3 has a result, a verdict and a figure in the API's answers.
 

@@ -1,4 +1,4 @@
-"""Issue 4 "Work flow" and "Workers": asynchronous re-analysis, progress of a long analysis,
+"""Asynchronous re-analysis, progress of a long analysis,
 and the re-queueing of runs a crash or a lost message left behind; real Celery workers
 against the local Redis and PostgreSQL, and the embedded mode's background thread.
 

@@ -1,4 +1,4 @@
-"""Failures of ``gyroqual.analyze_run`` (issue 4 "Work flow": a failure stores the error
+"""Failures of ``gyroqual.analyze_run`` (a failure stores the error
 message and the traceback id; "Workers": retries with backoff on database errors).
 
 The task runs on an eager Celery app (the embedded mode's code path) against committed

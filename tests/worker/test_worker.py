@@ -1,4 +1,4 @@
-"""Issue 4 "Workers": real Celery workers (subprocesses) against the local Redis and
+"""Real Celery workers (subprocesses) against the local Redis and
 PostgreSQL; the embedded mode's in-process analysis; the task's idempotency.
 
 Numbers: the default virtual gyro's rate sweep has an initial scale factor variation of

@@ -2,7 +2,7 @@
 
 Private helper of the bias family. The standard prints ``4.178e-3 * cos(lat)`` for a
 vertical input axis and ``4.178e-3 * sin(lat) * cos(az)`` for a horizontal one; sine and
-cosine are swapped (READING-GUIDE.md 5.3, erratum to (24)). With ``lat`` the geodetic
+cosine are swapped (docs/standard-notes.md section 4, erratum to (24)). With ``lat`` the geodetic
 latitude, the Earth's rotation vector has the local components ``OMEGA * cos(lat)`` towards
 north and ``OMEGA * sin(lat)`` towards the zenith, so the physical components are:
 

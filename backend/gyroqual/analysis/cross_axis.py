@@ -3,7 +3,7 @@
 A rate w is applied about each non-detection axis (x, then y) and the output of the
 detection axis recorded. The text's (20..23) read "w_x = Out,x x SF" with SF used as
 (deg/s) per output unit; with the scale factor a of 3.3 (output per deg/s) and the
-zero-rate output (bias) removed, as the reading guide's erratum states:
+zero-rate output (bias) removed (docs/standard-notes.md section 3):
 
     w_x = (Out,x - bias) / a,   Kx = w_x / w * 100 %   (and likewise Ky).
 

@@ -18,7 +18,8 @@ read four ways:
 Phase convention (the one of allantools and Stable32 for frequency data): the mean is removed
 and the rate integrated with a leading zero, ``x[0] = 0, x[k] = dt * sum_{i<k} (y[i] - mean)``.
 
-Density convention (reading guide 5.4): a noise density is the square root of the ONE-sided
+Density convention (docs/standard-notes.md section 5): a noise density is the square root
+of the ONE-sided
 PSD; for white rate noise it is ``sqrt(2) N`` with N the ARW in deg/sqrt(s).
 """
 
@@ -75,7 +76,8 @@ def arw_deg_per_h_per_sqrt_hz(arw_deg_per_sqrt_h: float) -> float:
 def arw_from_noise_density(density_dps_per_sqrt_hz: float) -> float:
     """ARW N in deg/sqrt(h) of white rate noise of one-sided density in (deg/s)/sqrt(Hz).
 
-    Reading guide 5.4 (IEC 62047-20 5.4.5.1/5.4.5.2): density = sqrt(2) N, N in deg/sqrt(s),
+    IEC 62047-20 5.4.5.1/5.4.5.2 with the density convention of docs/standard-notes.md
+    section 5: density = sqrt(2) N, N in deg/sqrt(s),
     so N [deg/sqrt(h)] = 60 * density / sqrt(2).
     """
     return 60.0 * float(density_dps_per_sqrt_hz) / math.sqrt(2.0)

@@ -43,7 +43,7 @@ from gyroqual.analysis.results import Progress, Result, RunAnalysis, Series, par
 #: Version of the analysis algorithms as a whole; stored with every result set.
 ALGORITHM_VERSION = "1.0"
 
-#: The run kinds, named after the standard's procedures (the run-file contract, issue 2).
+#: The run kinds, named after the standard's procedures (the run-file contract).
 RUN_KINDS: tuple[str, ...] = (
     "rate_sweep",
     "rate_hold",

@@ -14,7 +14,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-#: The fixed unit vocabulary of results (issue 3). Nothing else may appear in ``Result.unit``.
+#: The fixed unit vocabulary of results. Nothing else may appear in ``Result.unit``.
 Unit = Literal[
     "deg/s",
     "deg/h",
@@ -35,7 +35,7 @@ Unit = Literal[
     # dimensionless scale factor of a device whose output is already in deg/s.
     "deg",
     "(deg/s)/(deg/s)",
-    # Noise density of 5.4.5.1 (square root of the one-sided PSD, reading guide 5.4).
+    # Noise density of 5.4.5.1 (square root of the one-sided PSD, docs/standard-notes.md section 5).
     "(deg/s)/sqrt(Hz)",
 ]
 UNITS: tuple[str, ...] = Unit.__args__  # type: ignore[attr-defined]
@@ -64,7 +64,8 @@ def part(progress: Progress | None, lo: float, hi: float) -> Progress | None:
 class Result:
     """One computed characteristic.
 
-    ``key`` is the stable result key (issue 3 list), ``item`` the IEC item code of Table 4
+    ``key`` is the stable result key (a public contract: extended, never renamed), ``item``
+    the IEC item code of Table 4
     (``"4.4.20"``; ``""`` for beyond-the-standard results), ``clause`` the measuring clause
     (``"5.4.5.2"``, or ``"IEEE 952 C"`` for beyond-the-standard methods). ``uncertainty`` is
     a standard uncertainty in ``unit`` unless ``inputs["uncertainty_kind"]`` says otherwise

@@ -1,4 +1,4 @@
-"""Who may call which route (issue 6 "Access"): authentication, roles and CSRF.
+"""Who may call which route: authentication, roles and CSRF.
 
 Every router declares its default with ``dependencies=[router_access(write=...)]``: reading
 (GET, HEAD, OPTIONS) is open to every signed-in role, the auditor included, and changing to
@@ -199,7 +199,7 @@ def access_table(routes: Sequence[Any]) -> str:
     lines = [
         "# Access table",
         "",
-        "Who may call each route of the API (issue 6). Generated from the code by",
+        "Who may call each route of the API. Generated from the code by",
         "`gyroqual access-table > docs/access.md`; `tests/auth/test_access_table.py` fails",
         "when this file is stale and checks every route with every role against it.",
         "",

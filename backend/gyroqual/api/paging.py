@@ -13,7 +13,7 @@ from gyroqual.domain.pagination import DEFAULT_LIMIT, MAX_ID, MAX_LIMIT
 IdPath = Annotated[int, Path(ge=1, le=MAX_ID)]
 IdQuery = Annotated[int | None, Query(ge=1, le=MAX_ID)]
 
-#: ``include_deleted``: list soft-deleted rows too (issue 6; hidden by default).
+#: ``include_deleted``: list soft-deleted rows too (hidden by default).
 IncludeDeleted = Annotated[bool, Query(description="soft-deleted rows too (hidden by default)")]
 
 #: Text filters: no NUL character (PostgreSQL text cannot hold one), at most 100 characters.

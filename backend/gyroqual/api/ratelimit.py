@@ -1,4 +1,4 @@
-"""Rate limits of login and upload (issue 6): a fixed one-minute window per client.
+"""Rate limits of login and upload: a fixed one-minute window per client.
 
 The counts live in the process (``app.state.rate_limiter``): each API process limits on its
 own, so with N processes a client gets at most N times the limit, which still stops a

@@ -1,4 +1,4 @@
-"""Security headers on every answer (issue 6): a Content-Security-Policy that allows what the
+"""Security headers on every answer: a Content-Security-Policy that allows what the
 browser bundle and plotly.js need and nothing more, no sniffing, no framing, no referrer to
 other sites.
 

@@ -1,4 +1,4 @@
-"""``gyroqual verify-audit``: recompute the audit trail's hash chain (issue 6)."""
+"""``gyroqual verify-audit``: recompute the audit trail's hash chain."""
 
 from __future__ import annotations
 

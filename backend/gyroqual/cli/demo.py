@@ -3,7 +3,7 @@
 It creates, through the same domain services the REST API uses:
 
 - three gyro models, one per IEC 62047-20 category (Table 1), with the datasheet limits of
-  ``/work/shared/reference/datasheets.md`` (Bosch BMI088 category 1, ADI ADIS16470 category 2,
+  the vendors' datasheets (Bosch BMI088 category 1, ADI ADIS16470 category 2,
   Safran STIM300 category 3). Only what a datasheet states is entered, with the page it comes
   from in the note; a unit conversion is said so in the note. Mandatory items that the
   datasheet leaves out get an engineering limit (below); without one,
@@ -19,7 +19,7 @@ It creates, through the same domain services the REST API uses:
   and max items they state only a typical value for, get limits whose note says
   :data:`ENGINEERING` and why that value, so that a good DUT can pass.
 
-Runs: :func:`seed_runs` (simulated by :mod:`gyroqual.cli.demo_runs`, issue 4 "Demo").
+Runs: :func:`seed_runs` (simulated by :mod:`gyroqual.cli.demo_runs`).
 Existing rows are found by their natural keys and left as they are.
 """
 
@@ -64,12 +64,12 @@ from gyroqual.persistence.repositories import stations as stations_repo
 from gyroqual.settings import Settings, get_settings
 
 PLAN_NAME = "IEC 62047-20 qualification"
-#: The note of every limit the datasheet does not give (issue 4 "Demo": so a good DUT passes).
+#: The note of every limit the datasheet does not give (so a good DUT passes).
 ENGINEERING = "engineering limit, not in the datasheet:"
 STATION_NAME = "Bench 1"
 
 # ---------------------------------------------------------------------------------------------
-# Data: datasheet limits (values from /work/shared/reference/datasheets.md, which cites pages)
+# Data: datasheet limits (values from the vendors' datasheets; each note cites its page)
 # ---------------------------------------------------------------------------------------------
 
 
@@ -915,7 +915,7 @@ def seed_runs(
     settings: Settings | None = None,
     lots: Sequence[str] | None = None,
 ) -> dict[str, DutVerdict]:
-    """Simulate, ingest and analyse the demo runs of each seeded lot (issue 4 "Demo").
+    """Simulate, ingest and analyse the demo runs of each seeded lot.
 
     Called by ``gyroqual seed-demo`` after :func:`seed_demo`, in the same transaction. Every
     DUT of a lot of :data:`gyroqual.cli.demo_runs.DESIGNS` (``lots``: those lot codes only)

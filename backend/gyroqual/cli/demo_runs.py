@@ -1,4 +1,4 @@
-"""The demo lot's runs from the virtual test bench (issue 4 "Demo").
+"""The demo lot's runs from the virtual test bench.
 
 For every DUT of a seeded demo lot, every measurement of its plan is simulated on a unit
 drawn with :func:`gyroqual.simulate.lot.sample_unit` around the model's nominal gyro, written
@@ -49,7 +49,7 @@ from gyroqual.simulate.procedures import SimulatedRun, simulate
 # The virtual parts
 # ---------------------------------------------------------------------------------------------
 
-#: A STIM300-like tactical gyro (Safran TS1524 rev.31, /work/shared/reference/datasheets.md),
+#: A STIM300-like tactical gyro (Safran datasheet TS1524 rev.31),
 #: output in deg/s: values well inside the datasheet and engineering limits of the seed.
 STIM300_NOMINAL = GyroParams(
     output_unit="dps",

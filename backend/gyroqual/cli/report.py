@@ -1,4 +1,4 @@
-"""``gyroqual report --lot CODE -o FILE.pdf``: a lot's qualification report (issue 6);
+"""``gyroqual report --lot CODE -o FILE.pdf``: a lot's qualification report;
 ``gyroqual report --campaign ID`` (an id or a campaign code) a campaign's.
 
 Writes the PDF (its JSON attached, its SHA-256 on every page) and, with ``--json``, the same

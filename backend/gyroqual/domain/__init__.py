@@ -6,5 +6,5 @@ raise :class:`gyroqual.domain.errors.DomainError` subclasses.
 
 from gyroqual.domain.audit import install as _install_audit
 
-# Every session of the process records changes of qualification records (issue 6).
+# Every session of the process records changes of qualification records.
 _install_audit()

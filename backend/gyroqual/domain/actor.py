@@ -1,4 +1,4 @@
-"""Who is acting in a unit of work (issue 6): set by authentication, read by the audit trail.
+"""Who is acting in a unit of work: set by authentication, read by the audit trail.
 
 The web layer's authentication puts the signed-in user or station token on the request's
 session with :func:`act_as`; Celery tasks, CLI commands and the demo act as :data:`SYSTEM`

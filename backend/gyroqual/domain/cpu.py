@@ -1,4 +1,4 @@
-"""CPU time of a task by phase (issue 4 "Benchmark": where a worker's seconds go).
+"""CPU time of a task by phase (where a worker's seconds go).
 
 :func:`measuring` collects, for the code run inside it on this thread, the thread's CPU
 seconds (``time.thread_time``: the worker's own work, not the database's or the time spent

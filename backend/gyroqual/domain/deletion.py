@@ -1,4 +1,4 @@
-"""Soft deletion (issue 6): a record that bears on qualification is never hard-deleted.
+"""Soft deletion: a record that bears on qualification is never hard-deleted.
 
 Deleting stamps ``deleted_at`` / ``deleted_by`` / ``deleted_reason`` on the row; listings
 hide it by default, nothing it refers to or that refers to it changes (nothing cascades),

@@ -1,4 +1,4 @@
-"""Analysis jobs (issue 4 "Work flow" and "Workers"): the body of the ``analyze_run`` task,
+"""Analysis jobs: the body of the ``analyze_run`` task,
 the enqueueing of accepted uploads and re-analyses, and the re-queueing of stuck runs.
 
 :func:`run_analysis` analyses one run with
@@ -235,7 +235,7 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
 def _run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Session]) -> str:
     """:func:`run_analysis` (its CPU time measured by phase)."""
     # Imported here: the analysis core (scipy, numba) costs the web process some 200 MB of
-    # memory it does not need until a run is analysed (issue 2 memory goal).
+    # memory it does not need until a run is analysed.
     from gyroqual.domain.analysis.dut import process_run
     from gyroqual.domain.analysis.service import prepare_analysis
 
@@ -297,7 +297,7 @@ def request_reanalysis(
     enqueue: Enqueue,
     now: datetime | None = None,
 ) -> tuple[Run, int]:
-    """Record a re-analysis of run ``run_id`` (issue 4: a new result version supersedes the
+    """Record a re-analysis of run ``run_id`` (a new result version supersedes the
     current one) and queue it once ``session`` commits (``session.info["after_commit"]``).
     The run and the result version the re-analysis supersedes (0: none yet).
 
@@ -448,7 +448,7 @@ def make_dispatcher(settings: Settings) -> Enqueue:
 
 
 def make_report_dispatcher(settings: Settings) -> Enqueue:
-    """The callable that queues the generation of stored report ``report_id`` (issue 6):
+    """The callable that queues the generation of stored report ``report_id``:
     the Celery task ``gyroqual.generate_report`` in deployment, else the embedded background
     thread the analyses run on (one writer at a time)."""
     from gyroqual.domain.reports.stored import generate_report

@@ -45,8 +45,8 @@ _PLANE = struct.Struct("<BI")  # GQB1: method, payload length
 _PLANE2 = struct.Struct("<BII")  # GQB2: method, payload length, plane length
 _RAW, _ZLIB, _RLE, _LZ4 = 0, 1, 2, 3
 _LZ4_CODEC = pa.Codec("lz4")
-#: glibc's heap rather than pyarrow's mimalloc pool, which keeps freed pages resident (issue 2:
-#: server peak memory < 3x the arrays; the planes' buffers are freed at once).
+#: glibc's heap rather than pyarrow's mimalloc pool, which keeps freed pages resident
+#: (server peak memory < 3x the arrays; the planes' buffers are freed at once).
 _ARROW_POOL = pa.system_memory_pool()
 
 

@@ -27,7 +27,7 @@ class Column:
     description: str
 
 
-#: Canonical columns, units fixed (issue 2). ``out`` is in the run's ``output_unit``.
+#: Canonical columns, units fixed. ``out`` is in the run's ``output_unit``.
 COLUMNS: dict[str, Column] = {
     c.name: c
     for c in (

@@ -829,7 +829,7 @@ def parse_run_file(
     profile: ImportProfile | None = None,
     filename: str | None = None,
 ) -> ParsedRun:
-    """Read a whole run file into canonical float64 channels (issue 2 "Run files").
+    """Read a whole run file into canonical float64 channels.
 
     Parameters
     ----------

@@ -51,7 +51,7 @@ class GyroParams:
     Units are in the names; ``_out`` means the output unit (``output_unit``). Fractions are
     plain ratios (0.01 = 1 %).
 
-    The defaults sit among the category-2 parts of ``shared/reference/datasheets.md``: range
+    The defaults sit among the category-2 parts of the vendors' datasheets: range
     +/-300 deg/s (SCH16T), ARW 0.15 deg/sqrt(h) (ADIS16470 0.34, STIM300 0.15), bias
     instability 6 deg/h (ADIS16470 8), bias tempco 0.004 (deg/s)/degC (ICM-42688-P 0.005),
     g sensitivity 0.02 (deg/s)/g (ADIS16470 0.015, SCH16T 0.059), cross axis 1.2 % (ICM

@@ -227,7 +227,7 @@ def sweep_truth(p: GyroParams, x: np.ndarray, y: np.ndarray) -> dict[str, dict[s
     cw = np.polyfit(x[x > 0], y[x > 0], 1)[0]
     ccw = np.polyfit(x[x < 0], y[x < 0], 1)[0]
     a_typ = p.nominal_scale_factor_out_per_dps
-    note = "noise-free step means, then the guide's formula"
+    note = "noise-free step means, then the formula of docs/standard-notes.md section 2"
     return {
         "scale_factor": _truth(a, sf_unit, note + " (1)(2)"),
         "offset": _truth(b, out_unit, note + " (1)(2)"),

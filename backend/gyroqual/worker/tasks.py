@@ -1,4 +1,4 @@
-"""Celery tasks (issue 4 "Workers"): each translates a message into one domain call.
+"""Celery tasks: each translates a message into one domain call.
 
 ``analyze_run`` (task name ``gyroqual.analyze_run``) calls
 :func:`gyroqual.domain.jobs.run_analysis`, the same function the embedded mode runs

@@ -12,7 +12,7 @@ const base = {
   notes: "",
 };
 
-describe("buildRunMeta: the meta JSON of POST /api/v1/runs (issue 2 contract)", () => {
+describe("buildRunMeta: the meta JSON of POST /api/v1/runs (docs/run-files.md contract)", () => {
   it("builds the minimal meta, trimming the serial", () => {
     expect(buildRunMeta(base)).toEqual({
       dut: "SN0001",

@@ -1,6 +1,6 @@
 /**
  * Run upload: `POST /api/v1/runs`, multipart with `file` (the data) and `meta` (JSON), per the
- * platform contract of issue 2 (docs/run-files.md). 201: a new run; 200: the same bytes for the
+ * run-file contract (docs/run-files.md). 201: a new run; 200: the same bytes for the
  * same DUT and kind were already stored, the existing run is returned.
  *
  * The answer is typed from the OpenAPI (RunOut). The `meta` part is a JSON string inside the

@@ -3308,7 +3308,7 @@ export interface components {
         };
         /**
          * StoredReportOut
-         * @description A stored report (issue 6): ``queued``, ``generating``, ``ready`` or ``failed``; when
+         * @description A stored report: ``queued``, ``generating``, ``ready`` or ``failed``; when
          *     ready, the SHA-256 of the report and of each stored file, and their download URLs.
          */
         StoredReportOut: {

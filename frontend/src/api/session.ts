@@ -1,5 +1,5 @@
 /**
- * The browser session (issue 6): the CSRF token every state-changing request echoes from the
+ * The browser session: the CSRF token every state-changing request echoes from the
  * readable `gyroqual_csrf` cookie in the `X-CSRF-Token` header (double submit; the session
  * cookie itself is HttpOnly).
  */

@@ -1,5 +1,5 @@
 /**
- * What each role may change in the browser (issue 6), mirroring the routes' declarations in
+ * What each role may change in the browser, mirroring the routes' declarations in
  * docs/access.md (generated from the backend): every signed-in role reads everything; admin
  * may change whatever any role may. A control the role may not use is disabled with a
  * `title` that says why (`whyNot`).

@@ -1,4 +1,4 @@
-/** A lot's or a campaign's qualification report (issue 6): download links to the PDF, its JSON,
+/** A lot's or a campaign's qualification report: download links to the PDF, its JSON,
  * its CSV and the evidence bundle built on request, and "Generate report": a stored report made
  * by the worker, polled until it is ready, then its stored PDF, JSON and bundle (the same bytes
  * every time). The lot review page and the campaign page both show it. */

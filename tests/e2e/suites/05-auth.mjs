@@ -1,4 +1,4 @@
-// Access (issue 6): the login page, a wrong password refused in words, sign-out, an operator
+// Access: the login page, a wrong password refused in words, sign-out, an operator
 // who may not edit limits, controls a role may not use disabled with a reason, and no
 // Content-Security-Policy violation on the pages that draw plotly figures.
 

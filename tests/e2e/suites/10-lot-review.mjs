@@ -1,4 +1,4 @@
-// Lot review (issue 5): verdict counts and yields on the lots list, and the lot page's
+// Lot review: verdict counts and yields on the lots list, and the lot page's
 // disposition, DUT x item verdict table with statistics, item distribution and Allan overlay.
 // The seeded STIM300 lot (backend/gyroqual/cli/demo_runs.py): 12 DUTs, 9 pass, N2612-04 fails
 // 4.4.6, N2612-08 fails 4.4.14, 4.4.17 and 4.4.21, N2612-11 is incomplete (no resolution run).

@@ -1,4 +1,4 @@
-// DUT detail and run results (issue 5 "DUT detail", "Runs: re-analysis button"): the seeded
+// DUT detail and run results: the seeded
 // STIM300 lot's N2612-04 fails on 4.4.6 linearity, N2612-11 is incomplete (no resolution run);
 // the DUT page shows the characteristics of Table 4 with limit, value and verdict in words, and
 // the plots of its runs; the run page shows its results by version and re-analyses.

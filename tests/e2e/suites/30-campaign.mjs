@@ -1,5 +1,5 @@
 // Campaign matrix (live cell states), upload progress and the run's way to its cell, and the
-// plan form (issue 5 "Campaign", "Runs", "Plans"). The demo (backend/gyroqual/cli/demo.py):
+// plan form. The demo (backend/gyroqual/cli/demo.py):
 // DUT N2612-11 of the STIM300 lot has no resolution run (5.6.4, item 4.4.25 mandatory for
 // category 3), so it is incomplete; every other measurement of it passes.
 

@@ -1,4 +1,4 @@
-// Audit trail page (issue 6): a limit changed with a reason through the API is found on
+// Audit trail page: a limit changed with a reason through the API is found on
 // /audit with its fields before and after, its reason and its actor; filters live in the
 // URL; the CSV export holds the same entry.
 

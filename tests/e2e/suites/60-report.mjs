@@ -1,4 +1,4 @@
-// The lot's qualification report (issue 6): the lot page links the PDF, which downloads as a
+// The lot's qualification report: the lot page links the PDF, which downloads as a
 // PDF (content-type, %PDF header), and the JSON document that carries its own SHA-256. The
 // PDF of the whole demo lot takes tens of seconds on a busy machine: it is fetched once.
 // The campaign page links its campaign's report the same way (the shared ReportLinks).

@@ -1,4 +1,4 @@
-// Stored reports (issue 6): "Generate report" on the lot page queues the report on the worker
+// Stored reports: "Generate report" on the lot page queues the report on the worker
 // (the embedded thread here), the page polls until it is ready and links the stored PDF, JSON
 // and evidence bundle; the same link returns the same bytes again.
 

@@ -1,4 +1,4 @@
-// Verdict override with a reason (issue 6): the seeded N2612-04 fails on 4.4.6 linearity alone
+// Verdict override with a reason: the seeded N2612-04 fails on 4.4.6 linearity alone
 // (demo truth, 20-dut-detail); a reviewer overrides that item to pass on the DUT page (a reason
 // and the password again, refused at the field the API names when wrong), sees the DUT verdict
 // turn pass with the computed fail beside it, the lot review marks the cell, and withdrawing

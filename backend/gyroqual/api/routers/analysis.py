@@ -1,5 +1,4 @@
-"""Lot summaries, item trends across lots, campaign matrices (issue 4 "Lot summary",
-"Campaign matrix", "Retests")."""
+"""Lot summaries, item trends across lots, campaign matrices."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""``/audit``: the audit trail (issue 6), filtered and paged, and as CSV."""
+"""``/audit``: the audit trail, filtered and paged, and as CSV."""
 
 from __future__ import annotations
 

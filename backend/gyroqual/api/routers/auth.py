@@ -1,4 +1,4 @@
-"""``/auth``: browser login, logout and who is signed in (issue 6 "Access").
+"""``/auth``: browser login, logout and who is signed in.
 
 The session secret is sent in an HttpOnly, SameSite=Lax cookie (Secure with the
 ``cookie_secure`` setting or over https); its CSRF token in a readable cookie that the browser

@@ -1,4 +1,4 @@
-"""Lot and DUT dispositions with electronic signature (issue 6 "Lot disposition")."""
+"""Lot and DUT dispositions with electronic signature."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
-"""Plotly figure JSON built server-side (issue 4 "Figures"): per run, per DUT, lot Allan overlay.
+"""Plotly figure JSON built server-side: per run, per DUT, lot Allan overlay.
 
 The figure service (plotly, pandas) is imported on a figure's first request, not with the app:
-a web process that only ingests runs stays small (issue 2 memory goal).
+a web process that only ingests runs stays small.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""``/stations/{station_id}/profiles``: a station's import profiles (issue 2 "Run files")."""
+"""``/stations/{station_id}/profiles``: a station's import profiles."""
 
 from __future__ import annotations
 

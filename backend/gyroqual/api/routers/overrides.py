@@ -1,4 +1,4 @@
-"""Verdict overrides (issue 6): a reviewer overrides one current item verdict with a reason
+"""Verdict overrides: a reviewer overrides one current item verdict with a reason
 and the password again; withdraws it with a reason; everyone signed in reads them."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Results and verdicts (issue 4 "Work flow"): a run's and a DUT's versioned results, a
+"""Results and verdicts: a run's and a DUT's versioned results, a
 re-analysis that adds a version, and a DUT's verdict with the limit version and decision rule.
 """
 

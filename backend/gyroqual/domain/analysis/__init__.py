@@ -1,1 +1,1 @@
-"""Analyses of stored runs (issue 4): results stored versioned, DUTs judged, lots summarised."""
+"""Analyses of stored runs: results stored versioned, DUTs judged, lots summarised."""

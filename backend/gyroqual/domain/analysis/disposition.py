@@ -1,4 +1,4 @@
-"""Lot dispositions from the stored verdicts (issue 4 "Lot summary", issue 5 lot review).
+"""Lot dispositions from the stored verdicts (the lot summary and the lot review).
 
 The lots list and the lot review read the *stored* current verdicts (``verdicts`` rows that
 :func:`~gyroqual.domain.analysis.judging.judge_dut_service` keeps) instead of judging every

@@ -1,4 +1,4 @@
-"""DUT-level characteristics from several runs, and the per-run pipeline (issue 4 "Work flow").
+"""DUT-level characteristics from several runs, and the per-run pipeline.
 
 :func:`compute_dut_service` computes the characteristics that need several runs of one DUT:
 the scale factor variation with temperature and its coefficient (IEC 62047-20 5.1.3.3 (4),

@@ -1,6 +1,6 @@
 """Judge a DUT's stored results against its model's datasheet limits and keep the verdicts.
 
-Issue 4 "Verdicts" and "Retests": the results judged are the current versions of the
+Verdicts and retests: the results judged are the current versions of the
 latest valid attempt of each measurement (runs grouped by kind, plan measurement and the
 temperature / supply level of a multi-level measurement; the highest attempt that ended
 ``analyzed``) made at TBASE / VBASE (:func:`off_base` runs feed the DUT-level results
@@ -440,8 +440,8 @@ def first_pass_verdicts(
 def item_trend_service(
     *, session: Session, model_id: int, item: str, rule: DecisionRule = "simple"
 ) -> list[tuple[int, ItemStatistics]]:
-    """One item's statistics in every lot of a model (issue 4 "comparison of one item across
-    lots of the same model"), oldest lot first; lots where the item has no value are left out."""
+    """One item's statistics in every lot of a model (one item compared across
+    the lots of the same model), oldest lot first; lots where the item has no value are left out."""
     duts, _ = duts_repo.list_all(session, model_id=model_id, limit=100_000)
     out = []
     for lot_id in sorted({d.lot_id for d in duts if d.lot_id is not None}):

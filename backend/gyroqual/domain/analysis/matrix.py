@@ -1,4 +1,4 @@
-"""Campaign matrix, re-judging after a limit change, and golden-unit trends (issue 4).
+"""Campaign matrix, re-judging after a limit change, and golden-unit trends.
 
 :func:`campaign_matrix` is DUT x plan measurement of a campaign; each cell is one of
 ``pending`` (no run), ``uploaded`` (received or queued), ``analyzing``, ``pass``, ``fail``,
@@ -243,7 +243,7 @@ class GoldenPoint:
 
 def golden_trend(*, session: Session, model_id: int, key: str) -> list[GoldenPoint]:
     """The ``key`` results (ok, every version not superseded, every attempt) of the model's
-    golden units in time order: the trend that checks the station (issue 4 "Retests")."""
+    golden units in time order: the trend that checks the station."""
     duts, _ = duts_repo.list_all(session, model_id=model_id, limit=100_000)
     golden = [d.id for d in duts if d.golden]
     runs = {r.id: r for r in runs_repo.for_duts(session, dut_ids=golden)}

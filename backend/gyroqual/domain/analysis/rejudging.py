@@ -1,10 +1,10 @@
-"""Re-judging after a datasheet limit change (issue 4 "Work flow": every verdict records the
+"""Re-judging after a datasheet limit change (every verdict records the
 limit version it was judged against, and a limit change re-judges open lots, never signed
 ones).
 
 :func:`frozen_scope` is the one rule that says which verdicts stay: a lot is frozen when one
 of its campaigns is ``closed`` or when a lot disposition of it is signed, and a single DUT
-when a disposition of that DUT is signed (issue 6: signed and still covering the current
+when a disposition of that DUT is signed (signed and still covering the current
 results; re-judging would make it stale). :func:`rejudge_open_lots` re-judges every other
 DUT of the model against the current limits: the changed verdicts are stored with the
 new limit version and the old rows are stamped superseded (still listed by

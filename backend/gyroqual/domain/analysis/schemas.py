@@ -1,4 +1,4 @@
-"""Response shapes of results, verdicts, lot summaries and the campaign matrix (issue 4).
+"""Response shapes of results, verdicts, lot summaries and the campaign matrix.
 
 For the REST layer: each model reads the stored row (``from_attributes``) or the domain
 dataclass it mirrors, so routers only validate and return. Units are in every value's

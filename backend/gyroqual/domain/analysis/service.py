@@ -1,4 +1,4 @@
-"""Analyse a stored run and keep its results, versioned (issue 4 "Work flow").
+"""Analyse a stored run and keep its results, versioned.
 
 :func:`analyze_run_service` loads a run's channels and conditions, builds the device facts
 (the run's own scale factor, else the DUT's measured one, else the datasheet nominal, and

@@ -1,4 +1,4 @@
-"""The audit trail (issue 6): every change of a qualification record, who made it, when and
+"""The audit trail: every change of a qualification record, who made it, when and
 why, in an append-only hash chain. See :mod:`.trail` (writer), :mod:`.registry` (which
 tables), :mod:`.chain` (hash), :mod:`.service` (browse, export, verify)."""
 

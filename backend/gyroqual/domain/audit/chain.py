@@ -1,4 +1,4 @@
-"""The audit chain's hash (issue 6): SHA-256 of the previous entry's hash followed by the
+"""The audit chain's hash: SHA-256 of the previous entry's hash followed by the
 entry's canonical JSON, so changing, removing or reordering an entry breaks every later link.
 """
 

@@ -1,4 +1,4 @@
-"""Which tables the audit trail records (issue 6): one line per record type.
+"""Which tables the audit trail records: one line per record type.
 
 Every create, update and delete of a row of a registered class writes an audit entry. A
 helper adding a table that bears on qualification (users, tokens, dispositions...) adds one

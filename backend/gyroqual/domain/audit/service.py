@@ -1,4 +1,4 @@
-"""Browse, export and verify the audit trail (issue 6)."""
+"""Browse, export and verify the audit trail."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The audit trail's writer (issue 6): a SQLAlchemy listener over the registered tables.
+"""The audit trail's writer: a SQLAlchemy listener over the registered tables.
 
 - ``after_flush`` turns the flushed objects of :data:`registry.AUDITED` classes into pending
   entries (new: every column after; dirty: the changed columns before and after; deleted:

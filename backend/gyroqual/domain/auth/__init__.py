@@ -1,1 +1,1 @@
-"""Access (issue 6): local accounts with roles, browser sessions, station tokens."""
+"""Access: local accounts with roles, browser sessions, station tokens."""

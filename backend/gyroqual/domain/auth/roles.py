@@ -1,4 +1,4 @@
-"""The roles of issue 6 "Access" and what each may change.
+"""The roles of the access model and what each may change.
 
 - admin: users, station tokens, settings (and, so that one account can run a lab, everything
   the other roles may do);

@@ -1,4 +1,4 @@
-"""Accounts, browser sessions and station tokens (issue 6 "Access").
+"""Accounts, browser sessions and station tokens.
 
 Secrets (session cookies, station tokens) are 256 random bits; only their SHA-256 is stored.
 Passwords are Argon2id. Failed logins of a user name are counted in ``login_throttle``: from

@@ -1,6 +1,7 @@
 """Load the IEC item catalogue (``iec_items.csv``) and the limit-definition vocabulary.
 
-The catalogue restates READING-GUIDE.md section 2 (IEC 62047-20 Tables 2, 3 and 4): per item
+The catalogue restates IEC 62047-20 Tables 2, 3 and 4 (read as docs/standard-notes.md
+section 1 says): per item
 its code, name, table, which of min/typ/max it uses (``spec``), the mark per category
 (M mandatory, o optional, n unnecessary; Table 1 categories 1 consumer, 2 industrial,
 3 aerospace), unit, measuring clause, the result keys of the analysis that measure it and

@@ -1,1 +1,1 @@
-"""Lot and DUT dispositions with electronic signature (issue 6)."""
+"""Lot and DUT dispositions with electronic signature."""

@@ -1,4 +1,4 @@
-"""Lot and DUT dispositions with electronic signature (issue 6 "Lot disposition").
+"""Lot and DUT dispositions with electronic signature.
 
 A reviewer accepts or rejects a lot, or one DUT of it, with a reason; signing asks for the
 reviewer's password again and records the signer's name, the meaning of the signature

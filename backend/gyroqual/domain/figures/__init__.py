@@ -1,4 +1,4 @@
-"""Plotly figure JSON for the browser and the reports (issue 4), built from analysis series."""
+"""Plotly figure JSON for the browser and the reports, built from analysis series."""
 
 from gyroqual.domain.figures.builders import (
     BI_FACTOR,

@@ -690,7 +690,7 @@ def item_distribution_figure(
     title: str | None = None,
 ) -> Figure:
     """The values of one item over a lot's DUTs (label, value in the limit's unit), one point
-    per DUT, with the lot mean and the datasheet limits as lines (issue 4 "Lot summary")."""
+    per DUT, with the lot mean and the datasheet limits as lines."""
     if not values:
         raise ValueError(f"values: item {item} has no value to draw")
     labels = [label for label, _ in values]

@@ -1,1 +1,1 @@
-"""Verdict overrides: a reviewer's recorded decision on one item verdict (issue 6)."""
+"""Verdict overrides: a reviewer's recorded decision on one item verdict."""

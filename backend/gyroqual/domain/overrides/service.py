@@ -1,5 +1,4 @@
-"""Verdict overrides (issue 6 Audit trail: "why when a reason is required (... overriding a
-verdict)").
+"""Verdict overrides: a recorded decision, with its reason, that replaces one computed verdict.
 
 A material review board sometimes decides that an item verdict the engine computed is wrong
 for a reason the data cannot show (a fail caused by a fixture fault documented in an NCR, an

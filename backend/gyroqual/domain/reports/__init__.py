@@ -1,4 +1,4 @@
-"""Qualification reports of a lot or a campaign (issue 6 "Qualification report"): one content,
+"""Qualification reports of a lot or a campaign: one content,
 JSON, PDF and CSV.
 
 :func:`gyroqual.domain.reports.service.build_report` builds the content of a scope (a lot or

@@ -1,4 +1,4 @@
-"""The evidence bundle of a lot's qualification report and its offline check (issue 6).
+"""The evidence bundle of a lot's qualification report and its offline check.
 
 :func:`build_bundle` writes a zip of ``report.pdf``, ``report.json``, ``report.csv`` (per DUT
 x item: value, unit, uncertainty, limit, verdict, clause, algorithm version; from the same

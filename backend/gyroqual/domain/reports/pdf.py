@@ -1,4 +1,4 @@
-"""The PDF of a lot's or a campaign's qualification report (issue 6), rendered with reportlab.
+"""The PDF of a lot's or a campaign's qualification report, rendered with reportlab.
 
 :func:`render_pdf` prints the content built by
 :func:`gyroqual.domain.reports.service.build_report` (nothing is looked up here) on A4 pages:

@@ -1,4 +1,4 @@
-"""The content of a lot's or a campaign's qualification report (issue 6 "Qualification report").
+"""The content of a lot's or a campaign's qualification report.
 
 :func:`build_report` gathers for a :class:`Scope` (a :class:`LotScope`, or a
 :class:`CampaignScope`: a test plan applied to a lot), from the stored records and without
@@ -365,7 +365,7 @@ class ReportSignature:
 
 @dataclass(frozen=True)
 class ReportDisposition:
-    """A reviewer's signed decision on the lot (``dut`` None) or one DUT (issue 6)."""
+    """A reviewer's signed decision on the lot (``dut`` None) or one DUT."""
 
     disposition_id: int
     dut: str | None
@@ -411,7 +411,7 @@ class ReportMatrix:
 
 @dataclass(frozen=True)
 class ReportDeviation:
-    """A deviation or flag the reader must know of (issue 6: out-of-calibration equipment,
+    """A deviation or flag the reader must know of (out-of-calibration equipment,
     superseded results, retests, the Earth-rate formula used, changed limits, verdict
     overrides)."""
 

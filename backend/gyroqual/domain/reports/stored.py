@@ -1,4 +1,4 @@
-"""Stored qualification reports made by a worker task (issue 6 "Qualification report").
+"""Stored qualification reports made by a worker task.
 
 :func:`request_report` adds a ``queued`` :class:`StoredReport` of a lot or a campaign and
 queues its generation once the request's transaction commits. :func:`generate_report` (the

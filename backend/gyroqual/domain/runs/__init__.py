@@ -1,4 +1,4 @@
-"""Runs: ingesting station files (issue 2 "Run files"), reading their channels back.
+"""Runs: ingesting station files, reading their channels back.
 
 ``on_run_accepted`` is the hook list the engine appends to: each callable gets the id of a
 newly accepted run, after the request's transaction committed.

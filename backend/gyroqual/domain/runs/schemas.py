@@ -1,4 +1,4 @@
-"""Response and request shapes of runs and import profiles (issue 2 "Run files")."""
+"""Response and request shapes of runs and import profiles."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Run ingestion: one station file plus its meta become a stored, readable run (issue 2).
+"""Run ingestion: one station file plus its meta become a stored, readable run.
 
 ``ingest_run`` validates the meta (DUT, kind, campaign, plan measurement, conditions,
 equipment, station, import profile), parses the file block by block with the one run-file
@@ -98,7 +98,7 @@ _M_MMAP_THRESHOLD = -3  # glibc mallopt parameter
 @functools.cache
 def _large_buffers_back_to_os() -> bool:
     """Pin glibc's mmap threshold so the 2 MiB block buffers of an upload are returned to the
-    OS when freed (issue 2: server peak memory < 3x the arrays).
+    OS when freed (server peak memory < 3x the arrays).
 
     glibc raises its threshold dynamically after the first large free; later block buffers
     then come from the heap arenas of the parse and encode threads, and fragmentation kept
@@ -353,7 +353,7 @@ def ingest_run(
         The upload at ``upload_path`` while it is still being written: read as it grows,
         its SHA-256 and size taken from ``upload.wait()`` at the end.
     only_station_id
-        The run must be of this station (an upload with a station-scoped token, issue 6).
+        The run must be of this station (an upload with a station-scoped token).
 
     Returns
     -------

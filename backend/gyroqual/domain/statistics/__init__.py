@@ -1,4 +1,4 @@
-"""Lot statistics (issue 4): yields, per-item n / mean / std / min / max / Cpk, worst DUT."""
+"""Lot statistics: yields, per-item n / mean / std / min / max / Cpk, worst DUT."""
 
 from gyroqual.domain.statistics.lot import (
     DutOutcome,

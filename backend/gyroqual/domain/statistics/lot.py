@@ -1,4 +1,4 @@
-"""Lot statistics: disposition counts, yields and per-item capability (issue 4, IEC 62047-20 4).
+"""Lot statistics: disposition counts, yields and per-item capability (IEC 62047-20 clause 4).
 
 Pure python over plain values. Conventions, stated so that reports can quote them:
 

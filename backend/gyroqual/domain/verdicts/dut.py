@@ -1,6 +1,6 @@
 """The verdict of one DUT from its item verdicts and its model's category (IEC 62047-20 4, Table 1).
 
-Rule (issue 4): a DUT passes when every item mandatory for the model's category (Tables 2 to
+Rule: a DUT passes when every item mandatory for the model's category (Tables 2 to
 4, mark M; analogue-only items dropped for digital outputs) that has a measuring method in
 clause 5 is measured and passes, and every other stated item that was measured passes.
 Otherwise:

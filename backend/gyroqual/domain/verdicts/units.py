@@ -11,7 +11,8 @@ not a unit conversion).
 
 The conversion between deg/sqrt(h) and (deg/s)/sqrt(Hz) is dimensional only:
 1 (deg/s)/sqrt(Hz) = 1 deg/sqrt(s) = 60 deg/sqrt(h) = 3600 (deg/h)/sqrt(Hz). A one-sided
-noise density of white rate noise is sqrt(2) times the ARW N (READING-GUIDE 5.4.5.1); that
+noise density of white rate noise is sqrt(2) times the ARW N (IEC 62047-20 5.4.5.1,
+docs/standard-notes.md section 5); that
 is a convention, not a unit, and is never applied here: the limit row's ``definition``
 selects the like-with-like result instead (noise density against noise density).
 """

@@ -1,4 +1,4 @@
-"""Soft deletion (issue 6): records that bear on qualification are never hard-deleted."""
+"""Soft deletion: records that bear on qualification are never hard-deleted."""
 
 from __future__ import annotations
 

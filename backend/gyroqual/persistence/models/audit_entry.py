@@ -1,4 +1,4 @@
-"""``audit_entries``: the append-only audit trail of qualification records (issue 6).
+"""``audit_entries``: the append-only audit trail of qualification records.
 
 One row per create, update, (soft) delete of an audited record, written in the same
 transaction as the change by :mod:`gyroqual.domain.audit`. ``id`` is the entry's place in

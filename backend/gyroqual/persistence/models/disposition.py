@@ -1,5 +1,5 @@
 """``dispositions`` and ``disposition_signatures``: a reviewer's signed decision on a lot or
-one DUT (issue 6 "Lot disposition with electronic signature").
+one DUT.
 
 A disposition accepts or rejects a lot (``dut_id`` NULL) or one DUT with a reason and the
 SHA-256 of the results and verdicts it covers (``results_sha256``). Rows are never updated:

@@ -1,7 +1,7 @@
 """``results``: one computed characteristic (an ``analysis.results.Result``), versioned.
 
 A row belongs to a DUT and, when one run produced it, to that run (``run_id``); DUT-level
-characteristics computed from several runs (issue 4 ``compute_dut``) have ``run_id`` NULL.
+characteristics computed from several runs (``compute_dut``) have ``run_id`` NULL.
 Results are never overwritten: a re-analysis adds rows with ``version + 1`` and stamps
 ``superseded_at`` on the rows it replaces, so a verdict's ``result_id`` always shows the
 version it used. The current result of (run or DUT, key, qualifier) has ``superseded_at`` NULL.

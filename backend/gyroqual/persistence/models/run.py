@@ -1,4 +1,4 @@
-"""``runs``: one raw recording of one DUT for one measurement (issue 2 "Run files").
+"""``runs``: one raw recording of one DUT for one measurement.
 
 The original bytes live in the raw store under ``sha256``; the parsed channels are
 ``run_channels`` blocks. Uploading the same bytes for the same DUT and kind finds this row

@@ -1,4 +1,4 @@
-"""``station_tokens``: API tokens of test stations, scoped to uploading runs (issue 6).
+"""``station_tokens``: API tokens of test stations, scoped to uploading runs.
 
 Only the SHA-256 of the token is stored (the token is 256 random bits, so a fast hash is
 enough); ``prefix`` is its first characters, shown to tell tokens apart.

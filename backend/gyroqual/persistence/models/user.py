@@ -1,4 +1,4 @@
-"""``users``: a local account with one role (issue 6 "Access"); the password is Argon2id."""
+"""``users``: a local account with one role; the password is Argon2id."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from sqlalchemy.orm import Mapped, mapped_column
 
 from gyroqual.persistence.db import Base
 
-#: The roles of issue 6, in the order the access table lists them.
+#: The roles, in the order the access table lists them.
 ROLES = ("admin", "engineer", "operator", "reviewer", "auditor")
 
 

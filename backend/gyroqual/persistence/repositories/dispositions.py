@@ -34,7 +34,7 @@ def add(session: Session, row: Disposition | DispositionSignature) -> None:
     session.flush()
 
 
-#: The audit trail's table (issue 6 "Audit trail"), read here without its model: the users
+#: The audit trail's table, read here without its model: the users
 #: who created or changed a run (upload, re-analysis) are the authors of its results.
 _AUDIT = table(
     "audit_entries",

@@ -1,5 +1,5 @@
 /**
- * The "Override" action of one DUT item (issue 6): a reviewer (or admin) decides another
+ * The "Override" action of one DUT item: a reviewer (or admin) decides another
  * verdict than the computed one with a reason and the password again; the active override
  * can be withdrawn with a reason. Errors show at the field the API names.
  */

@@ -1,5 +1,5 @@
 /**
- * Verdict overrides on the DUT page (issue 6): which verdicts a reviewer may decide instead
+ * Verdict overrides on the DUT page: which verdicts a reviewer may decide instead
  * of the computed one, the line that shows an override beside the computed verdict, and the
  * form field an API error names. Pure: the page fetches and posts.
  */

@@ -1,4 +1,4 @@
-/** /login?next=...: sign in with a user name and password (issue 6). */
+/** /login?next=...: sign in with a user name and password. */
 
 import { type FormEvent, useState } from "react";
 import { useNavigate, useSearchParams } from "react-router";

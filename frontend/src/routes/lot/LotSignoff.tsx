@@ -1,5 +1,5 @@
 /**
- * The lot's sign-off (issue 6): its dispositions, and a form a reviewer signs with the
+ * The lot's sign-off: its dispositions, and a form a reviewer signs with the
  * password again (accept or reject, reason, meaning).
  */
 

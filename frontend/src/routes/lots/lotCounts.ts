@@ -1,7 +1,7 @@
 /**
  * Verdict counts of a lot as the API states them (`LotOut.counts`, `LotOut.yield_pct`): DUTs
  * that pass, fail or are incomplete (golden units counted apart, excluded from the yield), and
- * the first-pass and final yield in % (issue 4 "Retests"). A yield the API does not know (a lot
+ * the first-pass and final yield in %. A yield the API does not know (a lot
  * without DUTs) stays null and is shown as absent, never as 0.
  */
 

@@ -1,6 +1,6 @@
 /**
  * Re-analysis of a run (`POST /runs/{id}/reanalyze` with a reason): a new result version is
- * made and the old one marked superseded (issue 4 "Work flow"). The API may answer at once
+ * made and the old one marked superseded. The API may answer at once
  * (200 with the new `version`) or queue the work (202; the run goes queued -> analyzing ->
  * analyzed or failed): then the run's results are polled until a version newer than the one
  * before is there, or the run failed.
