@@ -16,6 +16,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from gyroqual.analysis import noise
+from gyroqual.analysis.conditions import Conditions, Device
+from gyroqual.analysis.procedures import analyze_run
 
 REF = Path(__file__).resolve().parents[2].parent / "shared" / "reference"
 ALLAN = REF / "allan"
@@ -132,3 +134,29 @@ def test_adis16405_published_allan_variance_every_tau(
     # README: 5 significant figures were reproduced by an independent check; we agree to
     # 3.6e-6 relative (the package's own summation), so 1e-5 = the 5 figures stated
     assert_allclose(c.adev**2, want, rtol=1e-5)
+
+
+@pytest.mark.parametrize("col,channel", [(0, "Gyro_X"), (1, "Gyro_Y"), (2, "Gyro_Z")])
+def test_adis16405_default_stored_series_holds_every_published_octave_tau(
+    adis: tuple[np.ndarray, dict[str, list[tuple[int, float]]]], col: int, channel: str
+) -> None:
+    """The static run's stored Allan series (default grid "octave+decade", run-files.md)
+    has every tau of the published maximal-overlap table (m = 2^k up to N/3) as a point of
+    its own: compared at 1e-5 relative (the table's 5 figures) with no interpolation."""
+    data, ref = adis
+    n = data.shape[0]
+    t = np.arange(n) * 0.01
+    run = analyze_run(
+        "static", {"t": t, "out": data[:, col]}, conditions=Conditions(), device=Device()
+    )
+    allan = run.series["allan"]
+    assert allan.meta["tau_grid"] == "octave+decade"
+    m = np.rint(np.asarray(allan.columns["tau_s"]) / 0.01).astype(np.int64)
+    octaves = [2**k for k in range(int(np.log2((n - 1) // 3)) + 1)]
+    assert set(octaves) <= set(m.tolist())  # every octave tau up to N/3 is stored
+    adev = np.asarray(allan.columns["adev_dps"])
+    for m_ref, avar_ref in ref[channel]:
+        (at,) = np.flatnonzero(m == m_ref)  # the point itself, never an interpolation
+        assert_allclose(adev[at] ** 2, avar_ref, rtol=1e-5)
+    # the decade taus are still there beside them (1, 1.26, 1.58 ... s)
+    assert {100, 126, 158, 200, 251} <= set(m.tolist())

@@ -314,6 +314,22 @@ def test_tau_grids() -> None:
         251,
     ]
     assert noise.averaging_factors(10, "all").tolist() == [1, 2, 3]
+    # octave+decade: the union, sorted: 1 2 3 4 6 10 16 25 40 63 with 8 32 64 (N = 200: m <= 66)
+    assert noise.averaging_factors(200, "octave+decade", per_decade=5).tolist() == [
+        1,
+        2,
+        3,
+        4,
+        6,
+        8,
+        10,
+        16,
+        25,
+        32,
+        40,
+        63,
+        64,
+    ]
 
 
 def test_constant_record_is_inconclusive_not_an_error() -> None:

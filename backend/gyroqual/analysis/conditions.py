@@ -15,6 +15,9 @@ from typing import Literal
 InputAxisOrientation = Literal["up", "down", "horizontal"]
 GravityOrientation = Literal["parallel", "orthogonal"]
 OutputUnit = Literal["V", "LSB", "dps"]
+#: Tau grid of a static run's Allan series (5.4.5.2, 5.4.5.3): octave taus m = 2^k, 10 per
+#: decade, or both (the default).
+TauGridName = Literal["octave", "decade", "octave+decade"]
 
 
 def _check_positive(obj: object, names: tuple[str, ...]) -> None:
@@ -81,6 +84,8 @@ class Conditions:
     # Allan tau-range overrides (5.4.5.2, 5.4.5.3); found automatically when absent
     arw_tau_range_s: tuple[float, float] | None = None
     bias_instability_tau_range_s: tuple[float, float] | None = None
+    # Allan series tau grid (5.4.5); "octave+decade" when absent
+    tau_grid: TauGridName | None = None
 
     def __post_init__(self) -> None:
         _check_positive(
@@ -113,6 +118,10 @@ class Conditions:
             rng = getattr(self, name)
             if rng is not None and not 0 < rng[0] < rng[1]:
                 raise ValueError(f"{name} must be (lo, hi) with 0 < lo < hi, got {rng}")
+        if self.tau_grid is not None and self.tau_grid not in ("octave", "decade", "octave+decade"):
+            raise ValueError(
+                f"tau_grid must be 'octave', 'decade' or 'octave+decade', got {self.tau_grid!r}"
+            )
         if self.frequencies_hz is not None and any(f <= 0 for f in self.frequencies_hz):
             raise ValueError("frequencies_hz must all be > 0")
         if self.rates_dps is not None and len(self.rates_dps) < 3:

@@ -50,7 +50,12 @@ MIN_EDF_FOR_MINIMUM = 10.0
 #: The record length 5.4.5.2 asks for (1 h after the warm-up drift has settled).
 RECORD_LENGTH_5_4_5_2_S = 3600.0
 
-TauGrid = Literal["octave", "decade", "all"]
+TauGrid = Literal["octave", "decade", "octave+decade", "all"]
+
+#: The grid a static run's Allan series is stored on when its conditions name none: the
+#: octave taus m = 2^k (those of maximal-overlap tables such as Stable32's and the R package
+#: avar's, compared without interpolation) beside 10 taus per decade (docs/standard-notes.md).
+DEFAULT_TAU_GRID: TauGrid = "octave+decade"
 
 _ITEM_ARW = "4.4.20"
 _ITEM_BI = "4.4.21"
@@ -107,7 +112,8 @@ def averaging_factors(
     """Averaging factors m (tau = m dt) of a grid, for the Allan deviation (NIST SP 1065 5.2.4).
 
     ``"octave"``: 1, 2, 4, ...; ``"decade"``: ``per_decade`` log-spaced values per decade
-    (rounded to integers, duplicates dropped); ``"all"``: every m. The default largest m is
+    (rounded to integers, duplicates dropped); ``"octave+decade"``: the union of both, sorted;
+    ``"all"``: every m. The default largest m is
     ``(n_samples - 1) // 3`` (the last octave Stable32 shows: at least about 3 tau-clusters).
 
     Raises
@@ -131,9 +137,14 @@ def averaging_factors(
         k = np.arange(math.floor(per_decade * math.log10(top)) + 2)
         ms = np.unique(np.floor(10.0 ** (k / per_decade) + 0.5).astype(np.int64))
         return ms[ms <= top]
+    if grid == "octave+decade":
+        return np.union1d(
+            averaging_factors(n_samples, "octave", m_max=top),
+            averaging_factors(n_samples, "decade", per_decade=per_decade, m_max=top),
+        )
     if grid == "all":
         return np.arange(1, top + 1, dtype=np.int64)
-    raise ValueError(f"grid: expected 'octave', 'decade' or 'all', got {grid!r}")
+    raise ValueError(f"grid: expected 'octave', 'decade', 'octave+decade' or 'all', got {grid!r}")
 
 
 # --------------------------------------------------------------------------------------
@@ -510,7 +521,7 @@ def overlapping_adev(
         Rate samples (deg/s for a gyro; any unit, the deviation is in the same unit).
     dt_s : float
         Sample period in s.
-    taus : "octave" | "decade" | "all" | array of float
+    taus : "octave" | "decade" | "octave+decade" | "all" | array of float
         A grid (:func:`averaging_factors`) or taus in s, each a multiple of ``dt_s``.
     confidence : float
         Probability of the chi-squared interval (default one standard deviation, 0.683).
@@ -1370,7 +1381,7 @@ def analyze_noise(
     frequency_band_hz: float | None = None,
     arw_tau_range_s: tuple[float, float] | None = None,
     bias_instability_tau_range_s: tuple[float, float] | None = None,
-    taus: TauGrid | np.ndarray | Sequence[float] = "decade",
+    taus: TauGrid | np.ndarray | Sequence[float] = DEFAULT_TAU_GRID,
     per_decade: int = 10,
     psd_nperseg: int | None = None,
     progress: Progress | None = None,
@@ -1432,7 +1443,12 @@ def analyze_noise(
                 "upper_dps": "deg/s",
                 "edf": "1",
             },
-            meta={"estimator": "overlapping", "confidence": curve.confidence},
+            meta={
+                "estimator": "overlapping",
+                "confidence": curve.confidence,
+                "tau_grid": taus if isinstance(taus, str) else "given",
+                "per_decade": per_decade,
+            },
         ),
         "psd": Series(
             "psd",

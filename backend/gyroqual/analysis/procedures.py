@@ -21,7 +21,8 @@ resolution             resolution.analyze_resolution                         5.6
 =====================  ====================================================  ===========
 
 For ``static`` the noise family gets the record after ``conditions.warmup_time_s`` (for
-``data_length_s`` when stated), converted to deg/s with
+``data_length_s`` when stated) on the tau grid ``conditions.tau_grid`` (default
+``"octave+decade"``), converted to deg/s with
 :func:`~gyroqual.analysis.scale_factor.conversion_scale_factor` (never guessed: a V or LSB
 output without a scale factor raises ``ValueError``).
 
@@ -141,6 +142,7 @@ def _static(
         frequency_band_hz=device.frequency_band_hz,
         arw_tau_range_s=conditions.arw_tau_range_s,
         bias_instability_tau_range_s=conditions.bias_instability_tau_range_s,
+        taus=conditions.tau_grid or noise.DEFAULT_TAU_GRID,
         progress=part(progress, STATIC_BIAS_SHARE, 1.0),
     )
     extra = {**w_inputs, "conversion_scale_factor": a, "conversion_source": a_src}

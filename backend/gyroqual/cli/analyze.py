@@ -1,4 +1,4 @@
-"""``gyroqual analyze FILE --meta META.json``: every result of one run, as one JSON object.
+"""``gyroqual analyze FILE --meta META.json [--tau-grid G]``: every result of one run, as JSON.
 
 FILE is read by the same parser as ``POST /api/v1/runs`` (CSV, gzip CSV or Parquet, canonical
 columns; a rate-sweep points file has one row per step and no ``t``), META by the same
@@ -13,12 +13,14 @@ import argparse
 import json
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from pydantic import ValidationError
 
+from gyroqual.analysis.conditions import TauGridName
 from gyroqual.analysis.procedures import analyze_run
 from gyroqual.analysis.results import Result, RunAnalysis
 from gyroqual.cli import CliError
@@ -88,9 +90,18 @@ def load_meta(path: str | Path) -> RunMeta:
         raise CliError(f"--meta {path}: field {where}: {err['msg']}{more}") from None
 
 
-def run_analyze(file: str | Path, meta_path: str | Path) -> dict[str, Any]:
-    """Parse FILE as META says and analyse it; the JSON object ``gyroqual analyze`` prints."""
+def run_analyze(
+    file: str | Path, meta_path: str | Path, *, tau_grid: TauGridName | None = None
+) -> dict[str, Any]:
+    """Parse FILE as META says and analyse it; the JSON object ``gyroqual analyze`` prints.
+
+    ``tau_grid`` (``--tau-grid``) replaces ``meta.conditions.tau_grid`` (the Allan series'
+    taus of a static run: ``octave``, ``decade`` or ``octave+decade``).
+    """
     meta = load_meta(meta_path)
+    conditions = meta.conditions
+    if tau_grid is not None:
+        conditions = replace(conditions, tau_grid=tau_grid)
     if meta.profile:
         print(
             f"gyroqual analyze: import profile {meta.profile!r} is stored by the server; "
@@ -103,7 +114,7 @@ def run_analyze(file: str | Path, meta_path: str | Path) -> dict[str, Any]:
         raise CliError(str(exc)) from None
     try:
         analysis = analyze_run(
-            meta.kind.value, parsed.channels, conditions=meta.conditions, device=meta.to_device()
+            meta.kind.value, parsed.channels, conditions=conditions, device=meta.to_device()
         )
     except ValueError as exc:
         raise CliError(f"{Path(file).name}: {exc}") from None
@@ -111,7 +122,7 @@ def run_analyze(file: str | Path, meta_path: str | Path) -> dict[str, Any]:
 
 
 def _analyze(args: argparse.Namespace) -> int:
-    obj = run_analyze(args.file, args.meta)
+    obj = run_analyze(args.file, args.meta, tau_grid=args.tau_grid)
     json.dump(obj, sys.stdout, allow_nan=False, separators=(",", ":"))
     sys.stdout.write("\n")
     return 0
@@ -121,4 +132,11 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser("analyze", help="analyse one run file; print its results as JSON")
     p.add_argument("file", help="run file (CSV, CSV.gz or Parquet, canonical columns)")
     p.add_argument("--meta", required=True, help="the run's meta JSON (as for POST /api/v1/runs)")
+    p.add_argument(
+        "--tau-grid",
+        choices=("octave", "decade", "octave+decade"),
+        default=None,
+        help="Allan series taus of a static run (replaces conditions.tau_grid; "
+        "default octave+decade: m = 2^k beside 10 per decade)",
+    )
     p.set_defaults(func=_analyze)

@@ -59,6 +59,7 @@ export const CONDITION_INFO: Record<string, ConditionInfo> = {
   nominal_supply_v: { label: "Nominal supply voltage", table: "5.4.6" },
   arw_tau_range_s: { label: "ARW tau range (override)", table: "5.4.5.2" },
   bias_instability_tau_range_s: { label: "Bias instability tau range (override)", table: "5.4.5.3" },
+  tau_grid: { label: "Allan tau grid", table: "5.4.5" },
 };
 
 /** The unit a condition field's name states ("" for counts and words). */

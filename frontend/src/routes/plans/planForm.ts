@@ -59,6 +59,7 @@ export const CONDITION_TYPES: Record<string, ConditionType> = {
   nominal_supply_v: NUM,
   arw_tau_range_s: RANGE,
   bias_instability_tau_range_s: RANGE,
+  tau_grid: { type: "choice", options: ["octave", "decade", "octave+decade"] },
 };
 
 /** Every condition field, in the order of the standard's tables. */
