@@ -1244,6 +1244,34 @@ def welch_psd(
     return Psd(f_hz=np.fft.rfftfreq(nperseg, dt), psd=psd, nperseg=nperseg, n_segments=n_seg)
 
 
+#: How the uncertainty of an rms noise reading is found (``_rms_u``).
+RMS_U_METHOD = (
+    "chi-squared (EDF) of a band power of Gaussian noise: var(P) = (1/T) sum S(f)^2 df over "
+    "the band's Welch bins (S one-sided, T the record length; Bendat & Piersol 8.5.4), the "
+    "squared bins' bias of the few-segment average removed; u(rms) = u(P) / (2 rms)"
+)
+#: Coverage factor a judged result's standard uncertainty is expanded with (GUM 6.3, k = 2).
+COVERAGE_K = 2.0
+#: Variance of one Welch bin over its square, per segment: Hann window, 50 % overlap
+#: (Welch 1967: EDF = 2 K / 1.056 for K segments), so var(S_k) = 1.056 S_k^2 / K.
+_HANN_OVERLAP_VAR = 1.056
+
+
+def _rms_u(p: Psd, sel: np.ndarray, rms: float, record_s: float) -> float | None:
+    """Standard uncertainty of an rms reading over the bins ``sel`` of ``p`` (RMS_U_METHOD).
+
+    The band power P = sum S_k df of a record of length T has var(P) = (1/T) int S^2 df for
+    Gaussian noise (the periodogram bins of the whole record are independent chi-squared
+    variables with 2 degrees of freedom each); a bin of a K-segment average overestimates
+    S_k^2 by (1 + 1.056 / K), divided out here. None without a positive rms.
+    """
+    if not (rms > 0 and record_s > 0):
+        return None
+    df = float(p.f_hz[1] - p.f_hz[0])
+    s2 = float(np.sum(p.psd[sel] ** 2) * df) / (1.0 + _HANN_OVERLAP_VAR / p.n_segments)
+    return math.sqrt(s2 / record_s) / (2.0 * rms)
+
+
 def noise_levels(
     rate: np.ndarray | Sequence[float],
     dt_s: float,
@@ -1322,6 +1350,12 @@ def noise_levels(
         power = float(np.sum(p.psd[sel]) * df)
         width = float(np.count_nonzero(sel) * df)
         rms = math.sqrt(power)
+        u_rms = _rms_u(p, sel, rms, y.size * dt)
+        u_inputs = {
+            "uncertainty_kind": "standard",
+            "uncertainty_method": RMS_U_METHOD,
+            "coverage_factor_k": COVERAGE_K,
+        }
         out.append(
             Result(
                 "in_band_noise",
@@ -1329,7 +1363,8 @@ def noise_levels(
                 "5.4.5.1",
                 rms,
                 "deg/s",
-                inputs=dict(band_inputs, summed_width_hz=width),
+                uncertainty=u_rms,
+                inputs=dict(band_inputs, summed_width_hz=width, **u_inputs),
             )
         )
         out.append(
@@ -1339,22 +1374,33 @@ def noise_levels(
                 "5.4.5.1",
                 rms / math.sqrt(width),
                 "(deg/s)/sqrt(Hz)",
+                uncertainty=None if u_rms is None else u_rms / math.sqrt(width),
                 inputs=dict(
                     band_inputs,
+                    **u_inputs,
                     summed_width_hz=width,
                     convention="sqrt of the one-sided PSD (rms / sqrt(width)); "
                     "white rate noise: sqrt(2) N",
                 ),
             )
         )
+    broadband = float(np.std(y))
     out.append(
         Result(
             "broadband_noise",
             _ITEM_BROADBAND,
             "5.4.5.1",
-            float(np.std(y)),
+            broadband,
             "deg/s",
-            inputs=dict(common, band_hz=[0.0, nyq], method="rms of the whole record, mean removed"),
+            uncertainty=_rms_u(p, p.f_hz > 0, broadband, y.size * dt),
+            inputs=dict(
+                common,
+                band_hz=[0.0, nyq],
+                method="rms of the whole record, mean removed",
+                uncertainty_kind="standard",
+                uncertainty_method=RMS_U_METHOD,
+                coverage_factor_k=COVERAGE_K,
+            ),
         )
     )
     return out

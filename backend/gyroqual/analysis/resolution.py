@@ -31,6 +31,15 @@ from gyroqual.analysis.scale_factor import (
 RESPONSE_THRESHOLD = 0.5
 #: A deciding response must lie this many standard errors from the threshold.
 DECISION_SIGMAS = 2.0
+#: Coverage factor of the expanded uncertainty of a judged result (GUM 6.3: U = k u).
+COVERAGE_K = 2.0
+RESOLUTION_U_METHOD = (
+    "GUM: the resolution lies in (next smaller increment tested, increment found]; "
+    "u_grid = width / sqrt(3), the rms distance of the reported upper end from a threshold "
+    "uniform in that interval, and u_noise = the largest standard error of the output "
+    "changes at the increment found (white-noise standard errors of the step means), in "
+    "quadrature"
+)
 
 
 def _set_value_difference(levels: np.ndarray) -> np.ndarray:
@@ -96,6 +105,7 @@ def analyze_resolution(
     scale_factor: float | None = None,
     scale_factor_source: str | None = None,
     in_band_noise_dps: float | None = None,
+    in_band_noise_u_dps: float | None = None,
 ) -> MethodAnalysis:
     """Resolution from small rate increments (IEC 62047-20 5.6.4; minimum resolution 5.6.3).
 
@@ -114,6 +124,12 @@ def analyze_resolution(
     inconclusive. With ``in_band_noise_dps`` the result is max(resolution, in-band noise rms)
     (5.6.3).
 
+    Uncertainty (GUM, standard; :data:`RESOLUTION_U_METHOD`): the tested increments bracket
+    the resolution in (d_below, d_found], d_below the next smaller increment tested (0 when
+    none): the reported d_found is off a threshold lying uniformly in that interval by
+    ``(d_found - d_below) / sqrt(3)`` rms; the noise of the step means (the standard error of
+    the output changes at d_found, in deg/s) adds in quadrature.
+
     Parameters
     ----------
     rate_dps : applied rate per sample (per step for a points file), deg/s.
@@ -125,6 +141,7 @@ def analyze_resolution(
         required for V or LSB output.
     scale_factor_source : where ``scale_factor`` came from (recorded).
     in_band_noise_dps : in-band noise rms of 5.4.5.1 in deg/s, for the minimum resolution.
+    in_band_noise_u_dps : its standard uncertainty (used when it limits the result).
 
     Returns
     -------
@@ -282,11 +299,29 @@ def analyze_resolution(
         return MethodAnalysis((_inconclusive(inputs, reason),), {"resolution": series})
     inputs["out_resolution_dps"] = res_dps
     inputs["bounded_by_smallest_tested"] = bool(res_dps == sizes[0])
+    below = sizes[i_res - 1] if i_res > 0 else 0.0
+    u_grid = (res_dps - below) / math.sqrt(3.0)
+    at_found = np.abs(size - res_dps) <= tol
+    u_noise_all = u_resp[at_found] * size[at_found]
+    u_noise = _max_or_none(u_noise_all)
+    u_value: float | None = math.hypot(u_grid, u_noise or 0.0)
+    inputs.update(
+        uncertainty_kind="standard",
+        uncertainty_method=RESOLUTION_U_METHOD
+        + ("" if u_noise is not None else "; no step noise known (points file): u_grid only"),
+        coverage_factor_k=COVERAGE_K,
+        resolution_interval_dps=[below, res_dps],
+        u_grid_dps=u_grid,
+        u_noise_dps=u_noise,
+    )
     value = res_dps
     if in_band_noise_dps is not None:
         value = max(res_dps, float(in_band_noise_dps))
         inputs["in_band_noise_dps"] = float(in_band_noise_dps)
         inputs["minimum_resolution"] = "max(Out,resolution, in-band noise rms) (5.6.3)"
         inputs["limited_by"] = "in-band noise" if in_band_noise_dps > res_dps else "increment"
-    res = Result("resolution", "4.4.25", "5.6", value, "deg/s", inputs=inputs)
+        if in_band_noise_dps > res_dps:
+            u_value = in_band_noise_u_dps
+            inputs["uncertainty_method"] = "the in-band noise rms's own (5.4.5.1)"
+    res = Result("resolution", "4.4.25", "5.6", value, "deg/s", uncertainty=u_value, inputs=inputs)
     return MethodAnalysis((res,), {"resolution": series})

@@ -27,6 +27,7 @@ import numpy as np
 
 from gyroqual.analysis._fit import LineFit, fit_line
 from gyroqual.analysis._segments import find_plateaus
+from gyroqual.analysis._window_mean import ALLAN_METHOD, _mean_u
 from gyroqual.analysis.conditions import Conditions, Device
 from gyroqual.analysis.results import Result, Series, Unit
 
@@ -53,7 +54,9 @@ class SweepPoints:
 
     ``out_mean`` is y_i in the output unit (normalised to VBASE for a ratiometric device),
     ``out_std`` the sample standard deviation over the steady part (``nan`` for a points
-    file or a single sample), ``n`` the number of samples averaged.
+    file or a single sample), ``n`` the number of samples averaged, ``out_u`` the standard
+    uncertainty of each y_i from the step's own noise (the Allan deviation at the step's
+    averaging time, IEEE 952 C; ``nan`` for a points file).
     """
 
     rate_dps: np.ndarray
@@ -62,6 +65,7 @@ class SweepPoints:
     n: np.ndarray
     layout: Layout
     inputs: Mapping[str, Any]
+    out_u: np.ndarray | None = None
 
 
 # --------------------------------------------------------------------------- helpers
@@ -227,11 +231,13 @@ def sweep_points(
     plateaus = find_plateaus(rate, t_s=t, settle_time_s=settle, min_samples=1)
     means = np.array([y[p.steady].mean() for p in plateaus])
     stds = np.array([y[p.steady].std(ddof=1) if p.n_steady > 1 else np.nan for p in plateaus])
+    us = np.array([_mean_u(y[p.steady])[1] or np.nan for p in plateaus], dtype=float)
     return SweepPoints(
         rate_dps=np.array([p.level for p in plateaus]),
         out_mean=means,
         out_std=stds,
         n=np.array([p.n_steady for p in plateaus], dtype=int),
+        out_u=us,
         layout="series",
         inputs={
             **norm,
@@ -240,6 +246,48 @@ def sweep_points(
             "steps_found": len(plateaus),
         },
     )
+
+
+#: Coverage factor of a judged result's expanded uncertainty (GUM 6.3: U = k u, k = 2).
+COVERAGE_K = 2.0
+STEP_U_METHOD = "each step mean's u from its own noise: " + ALLAN_METHOD
+
+
+def _u_mean_of(u: np.ndarray) -> float:
+    """Standard uncertainty of the mean of independent step means with uncertainties ``u``."""
+    return float(np.sqrt(np.sum(u**2)) / u.size)
+
+
+def _linearity_u(
+    x: np.ndarray,
+    u_y: np.ndarray,
+    worst: int,
+    lin_worst_pct: float,
+    fs: float,
+    u_fs: float | None,
+) -> tuple[float | None, dict[str, Any]]:
+    """Standard uncertainty of the worst linearity error (8)(9), GUM propagation.
+
+    The residual e_w = y_w - (a x_w + b) of the OLS line is linear in the step means: with
+    the hat matrix H of the line, e = (I - H) y, so u(e_w)^2 = sum_j (I - H)_wj^2 u(y_j)^2
+    (the step means independent). The relative error of FullScale adds in quadrature:
+    u(L)^2 = (100 u(e_w) / |FS|)^2 + (L u(FS) / FS)^2. The maximum over the points is not
+    corrected for the selection (the worst point's u is stated). None for a points file.
+    """
+    if u_fs is None or not np.all(np.isfinite(u_y)):
+        return None, {}
+    xc = x - x.mean()
+    hat = 1.0 / x.size + np.outer(xc, xc)[worst] / float(np.sum(xc**2))
+    row = -hat
+    row[worst] += 1.0
+    u_e = float(np.sqrt(np.sum(row**2 * u_y**2)))
+    u = float(np.hypot(100.0 * u_e / abs(fs), lin_worst_pct * u_fs / fs))
+    return _se(u), {
+        "uncertainty_kind": "standard",
+        "uncertainty_method": "GUM propagation through the OLS residual of the worst point "
+        "(hat matrix, step means independent) and FullScale; " + STEP_U_METHOD,
+        "coverage_factor_k": COVERAGE_K,
+    }
 
 
 def _side_fit(x: np.ndarray, y: np.ndarray, side: Literal["cw", "ccw"]) -> LineFit | str:
@@ -319,6 +367,18 @@ def fit_sweep(points: SweepPoints, *, conditions: Conditions, device: Device) ->
         "dof": fit.dof,
         "r2": _se(fit.r2),
     }
+    u_y = points.out_u if points.out_u is not None else np.full(n_pts, np.nan)
+    sf_inputs = dict(fit_inputs)
+    if np.all(np.isfinite(u_y)):
+        # The slope's standard error above holds the lack of fit (the device's nonlinearity,
+        # the same in every sweep of it); the step noise alone, propagated through the OLS
+        # slope sum (x_i - xbar) y_i / Sxx, is what differs between two sweeps, so ratios of
+        # sweeps (5.1.3.3, 5.1.3.5) use it.
+        xc = x - x.mean()
+        sf_inputs["slope_u_step_noise"] = _se(
+            float(np.sqrt(np.sum(xc**2 * u_y**2)) / np.sum(xc**2))
+        )
+        sf_inputs["slope_u_step_noise_method"] = STEP_U_METHOD
     results: list[Result] = [
         Result(
             "scale_factor",
@@ -327,7 +387,7 @@ def fit_sweep(points: SweepPoints, *, conditions: Conditions, device: Device) ->
             a,
             sf_unit,
             uncertainty=_se(fit.slope_se),
-            inputs=fit_inputs,
+            inputs=sf_inputs,
         ),
         Result(
             "offset",
@@ -345,7 +405,24 @@ def fit_sweep(points: SweepPoints, *, conditions: Conditions, device: Device) ->
         "x_max_dps": float(x.max()),
         "x_min_dps": float(x.min()),
     }
-    results.append(Result("full_scale", "4.4.6", "5.1.3.6", fs, out_unit, inputs=fs_inputs))
+    u_fs: float | None = None
+    if np.all(np.isfinite(u_y)):
+        u_fs = _se(
+            float(
+                np.hypot(
+                    _u_mean_of(u_y[x == x.max()]),
+                    _u_mean_of(u_y[x == x.min()]),
+                )
+            )
+        )
+        fs_inputs.update(
+            uncertainty_kind="standard",
+            uncertainty_method="u(y(2n+1)) and u(y(1)) in quadrature; " + STEP_U_METHOD,
+            coverage_factor_k=COVERAGE_K,
+        )
+    results.append(
+        Result("full_scale", "4.4.6", "5.1.3.6", fs, out_unit, uncertainty=u_fs, inputs=fs_inputs)
+    )
     if fs == 0:
         lin = np.full(n_pts, np.nan)
         results.append(
@@ -360,6 +437,7 @@ def fit_sweep(points: SweepPoints, *, conditions: Conditions, device: Device) ->
     else:
         lin = fit.residuals / abs(fs) * 100.0
         worst = int(np.argmax(np.abs(lin)))
+        u_lin, lin_u_inputs = _linearity_u(x, u_y, worst, float(lin[worst]), fs, u_fs)
         results.append(
             Result(
                 "linearity_error_max",
@@ -367,8 +445,10 @@ def fit_sweep(points: SweepPoints, *, conditions: Conditions, device: Device) ->
                 "5.1.3.6",
                 float(abs(lin[worst])),
                 "%",
+                uncertainty=u_lin,
                 inputs={
                     **fit_inputs,
+                    **lin_u_inputs,
                     "formula": "max_i |y_i - (aBASE x_i + bBASE)| / |FullScale| (8)(9)",
                     "full_scale": fs,
                     "worst_rate_dps": float(x[worst]),
@@ -731,12 +811,47 @@ def _a_base(a_base: float) -> float:
     return float(a_base)
 
 
+def _ratio_u(
+    a: np.ndarray,
+    a0: float,
+    u_a: Sequence[float | None] | None,
+    u_a0: float | None,
+    base_index: int | None,
+) -> np.ndarray | None:
+    """u of 100 (a_i / a0 - const) in %, GUM first order: the two slopes independent,
+    u^2 = (100 / a0)^2 (u(a_i)^2 + (a_i / a0)^2 u(a0)^2); 0 at the sweep that gave a0.
+    None when an uncertainty is missing."""
+    if u_a is None or u_a0 is None or len(u_a) != a.size:
+        return None
+    if any(u is None or not np.isfinite(u) for u in u_a) or not np.isfinite(u_a0):
+        return None
+    ua = np.array(u_a, dtype=float)
+    u = 100.0 / abs(a0) * np.sqrt(ua**2 + (a / a0) ** 2 * u_a0**2)
+    if base_index is not None:
+        u[base_index] = 0.0
+    return u
+
+
+def _ratio_u_inputs(u: np.ndarray) -> dict[str, Any]:
+    return {
+        "uncertainty_kind": "standard",
+        "uncertainty_method": "GUM propagation of the sweeps' slope uncertainties from their "
+        "step noise (scale_factor inputs slope_u_step_noise) through the ratio a_i / aBASE of (4) and (7), the sweeps independent; 0 at "
+        "the aBASE sweep",
+        "coverage_factor_k": COVERAGE_K,
+        "variation_u_pct": _jsonable(u),
+    }
+
+
 def scale_factor_over_temperature(
     *,
     temperatures_degc: Sequence[float],
     scale_factors: Sequence[float],
     a_base: float,
     t_base_degc: float | None = None,
+    scale_factor_uncertainties: Sequence[float | None] | None = None,
+    a_base_uncertainty: float | None = None,
+    a_base_index: int | None = None,
 ) -> tuple[Result, ...]:
     """Scale factor variation with temperature and its coefficient (5.1.3.3 (4), 5.1.3.4 (6)).
 
@@ -746,7 +861,7 @@ def scale_factor_over_temperature(
       least-squares line of aT,i over T_i (6), expressed as % of aBASE per degC (slope /
       aBASE * 100); uncertainty = the slope's standard error on the same scale.
 
-    These key names extend the issue's list (it names none for them).
+    These key names extend the result-key vocabulary (Table 4 names no keys).
 
     Parameters
     ----------
@@ -754,6 +869,11 @@ def scale_factor_over_temperature(
     scale_factors : aT,i measured at each T_i, in one unit (V/(deg/s), LSB/(deg/s), ...).
     a_base : aBASE, the scale factor at TBASE, VBASE, in the same unit.
     t_base_degc : TBASE, recorded in inputs.
+    scale_factor_uncertainties, a_base_uncertainty : standard uncertainties of aT,i and of
+        aBASE (each sweep's slope standard error); with them the variations carry
+        ``u(v_i)`` by GUM propagation (:func:`_ratio_u`).
+    a_base_index : the index of the sweep that gave aBASE, if it is one of the aT,i (its
+        variation is 0 exactly, u = 0).
 
     Raises
     ------
@@ -773,6 +893,9 @@ def scale_factor_over_temperature(
         "formula": "(aT,i - aBASE) / aBASE (4)",
     }
     i_min, i_max = int(np.argmin(var)), int(np.argmax(var))
+    u_var = _ratio_u(a_t, a0, scale_factor_uncertainties, a_base_uncertainty, a_base_index)
+    if u_var is not None:
+        inputs.update(_ratio_u_inputs(u_var))
     out = [
         Result(
             "scale_factor_temp_variation_min",
@@ -780,6 +903,7 @@ def scale_factor_over_temperature(
             "5.1.3.3",
             float(var[i_min]),
             "%",
+            uncertainty=None if u_var is None else _se(u_var[i_min]),
             inputs={**inputs, "at_temperature_degc": float(temps[i_min])},
         ),
         Result(
@@ -788,6 +912,7 @@ def scale_factor_over_temperature(
             "5.1.3.3",
             float(var[i_max]),
             "%",
+            uncertainty=None if u_var is None else _se(u_var[i_max]),
             inputs={**inputs, "at_temperature_degc": float(temps[i_max])},
         ),
     ]
@@ -830,12 +955,15 @@ def scale_factor_ratiometric(
     scale_factors: Sequence[float],
     a_base: float,
     v_base_v: float,
+    scale_factor_uncertainties: Sequence[float | None] | None = None,
+    a_base_uncertainty: float | None = None,
+    a_base_index: int | None = None,
 ) -> tuple[Result, ...]:
     """Ratiometric error for scale factor (IEC 62047-20 5.1.3.5 (7)), worst over V_i.
 
     e_i = (aV,i - aBASE * V_i / VBASE) / aBASE * 100 [%]; ``scale_factor_ratiometric_error``
     (4.4.5, 5.1.3.5) is max_i |e_i|, the signed e_i and the voltage of the worst in inputs.
-    The key name extends the issue's list.
+    The key name extends the result-key vocabulary.
 
     Parameters
     ----------
@@ -843,6 +971,8 @@ def scale_factor_ratiometric(
     scale_factors : the raw (not normalised) scale factor aV,i measured at each V_i.
     a_base : aBASE at VBASE, same unit.
     v_base_v : VBASE in V.
+    scale_factor_uncertainties, a_base_uncertainty, a_base_index : as for
+        :func:`scale_factor_over_temperature` (the supply voltages taken as exact).
 
     Raises
     ------
@@ -858,6 +988,8 @@ def scale_factor_ratiometric(
         raise ValueError(f"v_base_v must be > 0, got {v_base_v}")
     err = (a_v - a0 * volts / v_base_v) / a0 * 100.0
     worst = int(np.argmax(np.abs(err)))
+    # e_i = 100 (aV,i / aBASE - V_i / VBASE): the same ratio as (4), the voltages exact
+    u_err = _ratio_u(a_v, a0, scale_factor_uncertainties, a_base_uncertainty, a_base_index)
     return (
         Result(
             "scale_factor_ratiometric_error",
@@ -865,7 +997,9 @@ def scale_factor_ratiometric(
             "5.1.3.5",
             float(abs(err[worst])),
             "%",
+            uncertainty=None if u_err is None else _se(u_err[worst]),
             inputs={
+                **({} if u_err is None else _ratio_u_inputs(u_err)),
                 "formula": "max_i |aV,i - aBASE * V_i / VBASE| / aBASE (7)",
                 "voltages_v": _jsonable(volts),
                 "scale_factors": _jsonable(a_v),

@@ -73,6 +73,8 @@ class SweepPoint:
     v_base_v: float | None
     normalised: bool
     """True when the sweep normalised the output ratiometrically (18)(19)."""
+    scale_factor_u: float | None = None
+    """The sweep slope's standard uncertainty (:func:`_slope_u`), same unit."""
 
 
 #: The run kinds whose results feed :func:`compute_dut_service`.
@@ -150,6 +152,7 @@ def sweep_points(session: Session, *, dut_id: int, rows: DutRows | None = None) 
                 result_version=sf.version,
                 scale_factor=float(sf.value),
                 unit=sf.unit,
+                scale_factor_u=_slope_u(sf),
                 temp_degc=None if temp is None else float(temp),
                 supply_v=None if supply is None else float(supply),
                 t_base_degc=cond.get("t_base_degc"),
@@ -160,8 +163,20 @@ def sweep_points(session: Session, *, dut_id: int, rows: DutRows | None = None) 
     return out
 
 
+def _slope_u(sf: ResultRow) -> float | None:
+    """The sweep slope's uncertainty from its step noise (``slope_u_step_noise``, 5.1.3.1),
+    else its OLS standard error: the lack of fit in the latter is the device's nonlinearity,
+    common to every sweep of the DUT, which cancels in the ratios of 5.1.3.3 and 5.1.3.5."""
+    u = (sf.inputs or {}).get("slope_u_step_noise", sf.uncertainty)
+    return None if u is None else float(u)
+
+
 def _near(value: float | None, ref: float | None, tol: float) -> bool:
     return value is not None and ref is not None and abs(value - ref) <= tol
+
+
+def _index_of(points: list[SweepPoint], point: SweepPoint) -> int | None:
+    return next((i for i, p in enumerate(points) if p.run_id == point.run_id), None)
 
 
 def dut_level_results(points: list[SweepPoint]) -> tuple[list[Result], list[SweepPoint]]:
@@ -196,12 +211,16 @@ def dut_level_results(points: list[SweepPoint]) -> tuple[list[Result], list[Swee
                 scale_factors=[p.scale_factor for p in over_t],
                 a_base=a_base_pt.scale_factor,
                 t_base_degc=t_base,
+                scale_factor_uncertainties=[p.scale_factor_u for p in over_t],
+                a_base_uncertainty=a_base_pt.scale_factor_u,
+                a_base_index=_index_of(over_t, a_base_pt),
             )
         )
         used.update({p.run_id: p for p in over_t})
     over_v = [p for p in points if at_t_base(p) and p.supply_v is not None]
     volts = sorted({round(p.supply_v or 0.0, 3) for p in over_v})
     if len(volts) >= 2 and v_base is not None:
+        scale = [(p.supply_v or v_base) / v_base if p.normalised else 1.0 for p in over_v]
         raw = [
             # (18): a normalised sweep measured a_norm = a_raw VBASE / V; (7) needs a_raw
             p.scale_factor * (p.supply_v or v_base) / v_base if p.normalised else p.scale_factor
@@ -213,6 +232,12 @@ def dut_level_results(points: list[SweepPoint]) -> tuple[list[Result], list[Swee
                 scale_factors=raw,
                 a_base=a_base_pt.scale_factor,
                 v_base_v=v_base,
+                scale_factor_uncertainties=[
+                    None if p.scale_factor_u is None else p.scale_factor_u * k
+                    for p, k in zip(over_v, scale, strict=True)
+                ],
+                a_base_uncertainty=a_base_pt.scale_factor_u,
+                a_base_index=_index_of(over_v, a_base_pt),
             )
         )
         used.update({p.run_id: p for p in over_v})
