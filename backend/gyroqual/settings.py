@@ -55,8 +55,15 @@ class Settings(BaseSettings):
     login_rate_per_min: int = Field(
         default=10, ge=1, description="login attempts per minute from one client address"
     )
+    rate_limit_url: str | None = Field(
+        default=None,
+        description="Redis URL of the rate-limit counts shared by the API processes in "
+        "deployment mode (default: broker_url); embedded mode counts in process memory",
+    )
     upload_rate_per_min: int = Field(
-        default=120, ge=1, description="run uploads per minute from one client or token"
+        default=120,
+        ge=1,
+        description="run uploads per minute from one client address or validated token",
     )
     disposition_signatures: Literal[1, 2] = Field(
         default=1, description="signatures a lot or DUT disposition needs to be signed (1 or 2)"

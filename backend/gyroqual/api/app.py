@@ -12,7 +12,7 @@ from fastapi.responses import FileResponse
 from gyroqual import __version__
 from gyroqual.api.access import DEFAULT_ACCESS, PUBLIC, check_every_route_declares_access
 from gyroqual.api.problems import install_problem_handlers
-from gyroqual.api.ratelimit import RateLimiter
+from gyroqual.api.ratelimit import make_rate_limiter
 from gyroqual.api.security import install_security_headers
 from gyroqual.domain.jobs import install_enqueue, make_report_dispatcher, requeue_runs
 from gyroqual.persistence.db import make_engine, make_session_factory
@@ -51,7 +51,7 @@ def create_app(
     app.state.settings = settings
     app.state.engine = make_engine(settings.database_url)
     app.state.session_factory = make_session_factory(app.state.engine)
-    app.state.rate_limiter = RateLimiter()
+    app.state.rate_limiter = make_rate_limiter(settings)
     install_problem_handlers(app)
     install_security_headers(app)
     # accepted uploads are analysed (queued, or in-process); re-analyses use the same queue

@@ -1,17 +1,25 @@
-"""Rate limits of login and upload: a fixed one-minute window per client.
+"""Rate limits of login and upload: a fixed one-minute window per verified key.
 
-The counts live in the process (``app.state.rate_limiter``): each API process limits on its
-own, so with N processes a client gets at most N times the limit, which still stops a
-password-guessing or upload flood. Login also locks a user name after repeated failures
-(:mod:`gyroqual.domain.auth.service`), which holds across processes.
+The key is what the request has proven, never what it merely claims: the client address on
+the public login route (an ``Authorization: Bearer`` header there is ignored, so random
+tokens open no new buckets), and on the upload route the station token only after
+:class:`gyroqual.api.access.Access` has validated it (its id; a signed-in user's upload
+counts against the client address).
+
+The counts are shared by every API process: in Redis in deployment mode (``rate_limit_url``,
+default the broker's URL), in process memory in embedded mode (one process). If Redis cannot
+be reached the process falls back to its own counts (each process then limits on its own)
+and logs it; login also locks a user name after repeated failures in the database
+(:mod:`gyroqual.domain.auth.service`), which holds across processes either way.
 """
 
 from __future__ import annotations
 
+import logging
 import threading
 import time
 from collections.abc import Callable
-from typing import Literal
+from typing import Literal, Protocol
 
 from fastapi import Depends, Request
 from fastapi.params import Depends as DependsParam
@@ -19,12 +27,21 @@ from fastapi.params import Depends as DependsParam
 from gyroqual.domain.errors import TooManyRequests
 from gyroqual.settings import Settings
 
+log = logging.getLogger(__name__)
+
 Bucket = Literal["login", "upload"]
 WINDOW_S = 60.0
+#: Redis key prefix of the windows: ``<prefix><bucket>:<key>:<window number>``
+REDIS_PREFIX = "gyroqual:ratelimit:"
 
 
-class RateLimiter:
-    """At most ``limit`` hits per key in each ``WINDOW_S`` window."""
+class RateLimiter(Protocol):
+    def hit(self, bucket: str, key: str, limit: int) -> int | None:
+        """Count one hit; None if within the limit, else the seconds until the window ends."""
+
+
+class MemoryRateLimiter:
+    """At most ``limit`` hits per key in each ``WINDOW_S`` window, counted in this process."""
 
     def __init__(self, clock: Callable[[], float] = time.monotonic) -> None:
         self._clock = clock
@@ -32,7 +49,6 @@ class RateLimiter:
         self._windows: dict[tuple[str, str], tuple[float, int]] = {}
 
     def hit(self, bucket: str, key: str, limit: int) -> int | None:
-        """Count one hit; None if within the limit, else the seconds until the window ends."""
         now = self._clock()
         with self._lock:
             start, n = self._windows.get((bucket, key), (now, 0))
@@ -46,23 +62,65 @@ class RateLimiter:
         return None
 
 
+class RedisRateLimiter:
+    """The same windows in Redis, shared by every API process: one ``INCR`` per hit on the
+    key of the current window (wall-clock minute), which expires with it."""
+
+    def __init__(self, url: str, clock: Callable[[], float] = time.time) -> None:
+        import redis
+
+        self._redis = redis.Redis.from_url(url, socket_timeout=2.0, socket_connect_timeout=2.0)
+        self._clock = clock
+        self._fallback = MemoryRateLimiter()
+
+    def hit(self, bucket: str, key: str, limit: int) -> int | None:
+        now = self._clock()
+        window = int(now // WINDOW_S)
+        name = f"{REDIS_PREFIX}{bucket}:{key}:{window}"
+        try:
+            pipe = self._redis.pipeline()
+            pipe.incr(name)
+            pipe.expire(name, int(WINDOW_S) + 1, nx=True)
+            n = int(pipe.execute()[0])
+        except Exception as exc:  # Redis down: this process's own counts, said in the log
+            log.warning("rate limit counts in process memory: Redis unreachable (%s)", exc)
+            return self._fallback.hit(bucket, key, limit)
+        if n > limit:
+            return int(WINDOW_S - (now - window * WINDOW_S)) + 1
+        return None
+
+
+def make_rate_limiter(settings: Settings) -> RateLimiter:
+    """Redis-backed in deployment mode, process memory in embedded mode."""
+    if settings.mode == "deployment":
+        return RedisRateLimiter(settings.rate_limit_url or settings.broker_url)
+    return MemoryRateLimiter()
+
+
 def _limit_of(settings: Settings, bucket: Bucket) -> int:
     return settings.login_rate_per_min if bucket == "login" else settings.upload_rate_per_min
+
+
+def client_key(request: Request, bucket: Bucket) -> str:
+    """The verified key of a request: the validated station token's id on the upload route,
+    else the client address (headers the request merely sends are not used)."""
+    if bucket == "upload":
+        token = getattr(request.state, "station_token", None)  # set once Access validated it
+        if token is not None:
+            return f"token:{token.id}"
+    return f"addr:{request.client.host if request.client else 'unknown'}"
 
 
 def rate_limited(bucket: Bucket) -> DependsParam:
     """A route dependency: 429 with ``Retry-After`` past the bucket's per-minute limit.
 
-    The key is the client address, or the station token when the request carries one.
+    List it after the route's access dependency, which validates a station token first.
     """
 
     def check(request: Request) -> None:
         settings: Settings = request.app.state.settings
         limiter: RateLimiter = request.app.state.rate_limiter
-        auth = request.headers.get("authorization", "")
-        client = request.client.host if request.client else "unknown"
-        key = f"token:{auth[7:27]}" if auth[:7].lower() == "bearer " else client
-        wait_s = limiter.hit(bucket, key, _limit_of(settings, bucket))
+        wait_s = limiter.hit(bucket, client_key(request, bucket), _limit_of(settings, bucket))
         if wait_s is not None:
             raise TooManyRequests(
                 f"too many {bucket} requests: at most {_limit_of(settings, bucket)} a minute; "

@@ -245,6 +245,19 @@ def _resolve_equipment(session: Session, refs: list[int | str]) -> list[Equipmen
     return out
 
 
+def _check_equipment_scope(equipment: list[Equipment], station_id: int) -> None:
+    """A station-scoped token names only its station's instruments (an instrument of another
+    station, or of none, would be recorded as used at this one)."""
+    for i, e in enumerate(equipment):
+        if e.station_id != station_id:
+            where = "no station" if e.station_id is None else f"station {e.station_id}"
+            raise Forbidden(
+                f"this token uploads only runs of station {station_id}: equipment "
+                f"{e.kind} {e.serial_number} (id {e.id}) belongs to {where}",
+                field=f"meta.equipment[{i}]",
+            )
+
+
 def equipment_flags(equipment: list[Equipment], on_date: date) -> list[dict[str, Any]]:
     """One flag per instrument past its calibration due date on ``on_date`` (Annex A)."""
     return [
@@ -353,7 +366,8 @@ def ingest_run(
         The upload at ``upload_path`` while it is still being written: read as it grows,
         its SHA-256 and size taken from ``upload.wait()`` at the end.
     only_station_id
-        The run must be of this station (an upload with a station-scoped token).
+        The run must be of this station, and its equipment this station's (an upload with a
+        station-scoped token).
 
     Returns
     -------
@@ -366,7 +380,8 @@ def ingest_run(
     InvalidInput
         Bad meta (field named) or a bad file (``file``, ``row``, ``column`` named).
     Forbidden
-        The run's station is not ``only_station_id``.
+        The run's station is not ``only_station_id``, or an instrument in
+        ``meta.equipment`` is not of that station (field ``meta.equipment[i]``).
     """
     upload_path = Path(upload_path)
     _large_buffers_back_to_os()
@@ -409,6 +424,8 @@ def _ingest(
     dut = _resolve_dut(session, meta.dut, campaign)
     pm = _resolve_plan_measurement(session, meta, campaign)
     equipment = _resolve_equipment(session, meta.equipment)
+    if only_station_id is not None:
+        _check_equipment_scope(equipment, only_station_id)
     station = _resolve_station(session, meta.station, equipment)
     if only_station_id is not None and (station is None or station.id != only_station_id):
         raise Forbidden(
