@@ -137,9 +137,21 @@ def test_profile_without_a_tbase_plateau() -> None:
 
 def test_required_conditions_are_named() -> None:
     t, y, temp = loop_record()
-    with pytest.raises(ValueError, match=r"conditions\.temp_step_degc is required"):
+    with pytest.raises(ValueError, match=r"conditions\.temp_steps_per_leg \(or temp_step_degc\)"):
         analyze_thermal(
-            t_s=t, out=y, temp_degc=temp, conditions=Conditions(t_base_degc=25.0), device=Device()
+            t_s=t,
+            out=y,
+            temp_degc=temp,
+            conditions=Conditions(t_base_degc=25.0, t_max_degc=45.0, t_min_degc=5.0),
+            device=Device(),
+        )
+    with pytest.raises(ValueError, match="temp_tolerance_degc must be > 0 and below half"):
+        analyze_thermal(
+            t_s=t,
+            out=y,
+            temp_degc=temp,
+            conditions=replace(COND, temp_tolerance_degc=5.0),
+            device=Device(),
         )
     with pytest.raises(ValueError, match=r"conditions\.t_base_degc is required"):
         analyze_thermal(
@@ -212,9 +224,9 @@ def test_a_temperature_that_never_holds_gives_inconclusive_results() -> None:
     assert res.series["thermal_loop"].columns["bias_dps"].size == 0
 
 
-def test_a_stated_temperature_without_plateau_makes_the_extremes_inconclusive() -> None:
-    # The plan states 55 degC too, the loop never reached it: min/max and hysteresis keep
-    # their hand values but are inconclusive (an extreme may be missed); the slope stands.
+def test_a_stated_temperature_without_plateau_makes_the_results_inconclusive() -> None:
+    # The plan states 55 degC too, the loop never reached it: every result keeps its hand
+    # value but is inconclusive (an extreme, and the slope over the range, may be missed).
     t, y, temp = loop_record()
     cond = replace(COND, temperatures_degc=(5.0, 15.0, 25.0, 35.0, 45.0, 55.0))
     res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=cond, device=Device())
@@ -225,7 +237,96 @@ def test_a_stated_temperature_without_plateau_makes_the_extremes_inconclusive() 
     ):
         r = res.result(key)
         assert r.status == "inconclusive", key
-        assert "55.0" in (r.reason or "") and "temperatures_degc" in (r.reason or "")
+        assert "planned temperature(s) 55 degC" in (r.reason or ""), r.reason
         assert_allclose(r.value, value, rtol=RTOL)
-        assert r.inputs["missing_levels"] == [55.0]
-    assert res.result("bias_temp_coefficient").status == "ok"
+        assert r.inputs["plan_problems"] == [r.reason]
+    co = res.result("bias_temp_coefficient")
+    assert co.status == "inconclusive" and "55 degC" in (co.reason or "")
+    assert_allclose(co.value, 13.6 / 1200, rtol=RTOL)
+
+
+# Unequal legs (5.3.4.4 e: one change is 1/m of that leg's change), m = 2: the hot leg
+# 25 -> 45 in 10 degC steps, the cold leg 25 -> 10 in 7.5 degC steps. Same biases as above.
+LEVELS_U = (25, 35, 45, 35, 25, 17.5, 10, 17.5, 25)
+COND_U = Conditions(
+    t_base_degc=25.0,
+    t_max_degc=45.0,
+    t_min_degc=10.0,
+    temp_steps_per_leg=2,
+    settle_time_s=5.0,
+    hold_time_s=20.0,
+)
+
+
+def test_unequal_legs_without_temp_step() -> None:
+    # No temp_step_degc: the levels come from TBASE, TMAX, TMIN and m. Hand values:
+    # 5.3.3.6 a against P0: min -0.22 at 10 degC, max +0.25 at 45 degC.
+    # 5.3.3.7: at 35 |0.12 - 0.08| = 0.04, at 25 |0.02 - (-0.03)| = 0.05, at 17.5
+    #   |-0.08 - (-0.14)| = 0.06 -> 0.06 at 17.5 degC.
+    # 5.3.3.6 b: x = T - 25 = [0, 10, 20, 10, 0, -7.5, -15, -7.5, 0], sum x = 10, sum b = 0,
+    #   sum x^2 = 100 + 400 + 100 + 56.25 + 225 + 56.25 = 937.5, Sxx = 937.5 - 100/9,
+    #   Sxy = sum x b - sum x sum b / 9 = 1.2 + 5 + 0.8 + 1.05 + 3.3 + 0.6 = 11.95.
+    t, y, temp = loop_record(levels=LEVELS_U)
+    res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=COND_U, device=Device())
+    assert all(r.status == "ok" for r in res.results), [r.reason for r in res.results]
+    assert_allclose(res.result("bias_temp_sensitivity_min").value, -0.22, rtol=RTOL)
+    assert res.result("bias_temp_sensitivity_min").inputs["level_degc"] == 10.0
+    assert_allclose(res.result("bias_temp_sensitivity_max").value, 0.25, rtol=RTOL)
+    hy = res.result("bias_hysteresis")
+    assert_allclose(hy.value, 0.06, rtol=RTOL)
+    assert hy.inputs["level_degc"] == 17.5
+    assert_allclose(res.result("bias_temp_coefficient").value, 11.95 / (937.5 - 100 / 9), rtol=RTOL)
+    loop = res.series["thermal_loop"]
+    assert_allclose(loop.columns["level_degc"], LEVELS_U)
+    assert_allclose(loop.columns["leg"], LEGS)
+    assert hy.inputs["plan_levels_degc"] == list(LEVELS_U)
+    assert "m steps per leg" in hy.inputs["levels_source"]
+
+
+def test_unequal_legs_on_a_grid_are_named_not_mislabelled() -> None:
+    # The same record stated with temp_step_degc = 10 only (the grid 25 + 10 k): the two
+    # 17.5 degC plateaus are 2.5 degC off the grid level 15 and the 10 degC one 5 degC off
+    # 5 and 15 (more than the 1 degC tolerance). None is taken as a grid level: each is
+    # named by its time span (plateaus 5, 6, 7, one every 24 s, 20 samples each: t =
+    # 120..139 s, 144..163 s, 168..187 s) and temperature; every result is inconclusive.
+    t, y, temp = loop_record(levels=LEVELS_U)
+    res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=COND, device=Device())
+    for r in res.results:
+        assert r.status == "inconclusive", r.key
+        assert "plateau t = 120..139 s measured 17.50 degC" in (r.reason or ""), r.reason
+        assert "plateau t = 168..187 s measured 17.50 degC" in (r.reason or "")
+        assert "plateau t = 144..163 s measured 10.00 degC" in (r.reason or "")
+        assert "planned level 15 degC" in (r.reason or "")
+    off = res.result("bias_hysteresis").inputs["off_label_plateaus"]
+    assert [o["t_start_s"] for o in off] == [120.0, 144.0, 168.0]
+
+
+def test_a_plateau_off_its_planned_level_is_never_used_as_it() -> None:
+    # The plan states the profile in time order (LEVELS, TBASE three times); the chamber
+    # held the 5 degC plateau (the 7th, t = 144..163 s) at 7.5 degC. It is not reported as
+    # the 5 degC one: every result is inconclusive, the reason names its span and
+    # temperature. The three TBASE plateaus stay three (legs 0, -1, +1), never merged.
+    held = tuple(7.5 if i == 6 else lv for i, lv in enumerate(LEVELS))
+    t, y, temp = loop_record(levels=held)
+    cond = replace(COND, temp_step_degc=None, temperatures_degc=tuple(float(v) for v in LEVELS))
+    res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=cond, device=Device())
+    for r in res.results:
+        assert r.status == "inconclusive", r.key
+        assert "plateau t = 144..163 s measured 7.50 degC is off its planned level 5 degC" in (
+            r.reason or ""
+        ), r.reason
+    loop = res.series["thermal_loop"]
+    assert list(loop.columns["level_degc"]) == [25, 35, 45, 35, 25, 15, 15, 25]
+    assert list(loop.columns["leg"][[0, 4, 7]]) == [0, -1, 1]
+
+
+def test_levels_from_the_record_when_the_conditions_state_none() -> None:
+    # Only TBASE: every plateau is labelled by its own measured temperature; the hand values
+    # of the first test hold.
+    t, y, temp = loop_record()
+    cond = Conditions(t_base_degc=25.0, settle_time_s=5.0, hold_time_s=20.0)
+    res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=cond, device=Device())
+    assert all(r.status == "ok" for r in res.results)
+    assert_allclose(res.result("bias_hysteresis").value, 0.06, rtol=RTOL)
+    assert_allclose(res.result("bias_temp_coefficient").value, 13.6 / 1200, rtol=RTOL)
+    assert "measured plateau temperatures" in res.result("bias_hysteresis").inputs["levels_source"]

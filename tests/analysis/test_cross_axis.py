@@ -34,7 +34,10 @@ SETTLE = Conditions(settle_time_s=1.0)
 
 
 def test_known_leak_with_rest_step() -> None:
-    rec = record([(AXIS_X, 0.0, 10.0), (AXIS_X, 100.0, 14.0), (AXIS_Y, 100.0, 8.0)])
+    # Each mounting has its rest step; both at 10 LSB here (a remount step: see below).
+    rec = record(
+        [(AXIS_X, 0.0, 10.0), (AXIS_X, 100.0, 14.0), (AXIS_Y, 0.0, 10.0), (AXIS_Y, 100.0, 8.0)]
+    )
     res = analyze_cross_axis(**rec, conditions=SETTLE, device=LSB, scale_factor=2.0)
     r = {x.key: x for x in res.results}
     assert_allclose(r["cross_axis_kx"].value, 2.0, rtol=RTOL)
@@ -53,10 +56,59 @@ def test_known_leak_with_rest_step() -> None:
     sem = np.sqrt(1 / 3) / 2
     assert_allclose(r["cross_axis_kx"].uncertainty, np.sqrt(2) * sem / 2, rtol=1e-9)
     s = res.series["cross_axis"]
-    assert_allclose(s.columns["rate_equiv_dps"], [0.0, 2.0, -1.0], atol=1e-12)
+    assert_allclose(s.columns["rate_equiv_dps"], [0.0, 2.0, 0.0, -1.0], atol=1e-12)
     json.dumps(s.to_json())
     for x in res.results:
         json.dumps(dict(x.inputs))
+
+
+def test_each_mounting_uses_its_own_zero_rate_output() -> None:
+    # 5.2.5: the DUT is switched off and remounted between the x and y measurements, and its
+    # zero-rate output steps from 10 LSB (x mounting) to 13 LSB (y mounting), a bias
+    # repeatability step (5.3.3.4). Leaks as above: about x at 100 deg/s 10 + 4 = 14 LSB,
+    # about y 13 - 2 = 11 LSB. With each mounting's own rest: Kx = (14 - 10)/2/100 = 2 %,
+    # Ky = (11 - 13)/2/100 = -1 %. One bias averaged over both rests (11.5 LSB) would give
+    # Kx = 1.25 % and Ky = -0.25 %.
+    rec = record(
+        [(AXIS_X, 0.0, 10.0), (AXIS_X, 100.0, 14.0), (AXIS_Y, 0.0, 13.0), (AXIS_Y, 100.0, 11.0)]
+    )
+    res = analyze_cross_axis(**rec, conditions=SETTLE, device=LSB, scale_factor=2.0)
+    r = {x.key: x for x in res.results}
+    assert_allclose(r["cross_axis_kx"].value, 2.0, rtol=RTOL)
+    assert_allclose(r["cross_axis_ky"].value, -1.0, rtol=RTOL)
+    assert_allclose(r["cross_axis_kx"].inputs["bias"], 10.0, rtol=RTOL)
+    assert_allclose(r["cross_axis_ky"].inputs["bias"], 13.0, rtol=RTOL)
+    assert "y mounting's own 1 zero-rate step" in r["cross_axis_ky"].inputs["bias_source"]
+    assert_allclose(r["cross_axis_max"].inputs["bias"], 10.0, rtol=RTOL)
+    assert_allclose(
+        res.series["cross_axis"].columns["rate_equiv_dps"], [0.0, 2.0, 0.0, -1.0], atol=1e-12
+    )
+
+
+def test_an_axis_without_its_own_rest_step() -> None:
+    # Rest only on the x mounting. About y one rate (+100 deg/s): its bias does not cancel
+    # and the x mounting's zero-rate output is not the y mounting's: inconclusive. With
+    # +100 and -100 about y (11 and 15 LSB, leak -1 % around 13 LSB) the bias cancels:
+    # Ky = (100 (11 - b) - 100 (15 - b)) / (2 * 2e4) * 100 = -400/40000 * 100 = -1 %.
+    one = record([(AXIS_X, 0.0, 10.0), (AXIS_X, 100.0, 14.0), (AXIS_Y, 100.0, 11.0)])
+    r = {
+        x.key: x
+        for x in analyze_cross_axis(**one, conditions=SETTLE, device=LSB, scale_factor=2.0).results
+    }
+    assert r["cross_axis_kx"].status == "ok"
+    ky = r["cross_axis_ky"]
+    assert ky.status == "inconclusive" and ky.value is None
+    assert "no zero-rate step about the y axis" in (ky.reason or "")
+    assert r["cross_axis_max"].status == "inconclusive"
+    pair = record(
+        [(AXIS_X, 0.0, 10.0), (AXIS_X, 100.0, 14.0), (AXIS_Y, 100.0, 11.0), (AXIS_Y, -100.0, 15.0)]
+    )
+    r = {
+        x.key: x
+        for x in analyze_cross_axis(**pair, conditions=SETTLE, device=LSB, scale_factor=2.0).results
+    }
+    assert_allclose(r["cross_axis_ky"].value, -1.0, rtol=RTOL)
+    assert "cancels" in r["cross_axis_ky"].inputs["bias_source"]
 
 
 def test_plus_minus_pair_cancels_a_bias_error() -> None:
@@ -77,9 +129,9 @@ def test_points_file_and_dps_output() -> None:
     # 0.5 + 3 -> Kx = 3/200 = 1.5 %; about y 200 deg/s gives 0.5 - 1 -> Ky = -0.5 %.
     # z rows are ignored. No step scatter: no uncertainty.
     res = analyze_cross_axis(
-        rate_dps=[0.0, 200.0, 200.0, 50.0],
-        out=[0.5, 3.5, -0.5, 49.0],
-        axis=[AXIS_X, AXIS_X, AXIS_Y, AXIS_Z],
+        rate_dps=[0.0, 200.0, 0.0, 200.0, 50.0],
+        out=[0.5, 3.5, 0.5, -0.5, 49.0],
+        axis=[AXIS_X, AXIS_X, AXIS_Y, AXIS_Y, AXIS_Z],
         conditions=Conditions(),
         device=Device(),
     )

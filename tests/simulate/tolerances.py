@@ -104,6 +104,11 @@ def tolerance(
     # ---- 5.2 cross axis: K from the +w and -w step means (bias cancels)
     if key.startswith("cross_axis_"):
         w = float(cond["input_rate_dps"])
+        rates = info.get("rates_dps", [w, -w])
+        if abs(sum(rates)) > 1e-9:
+            # one-sided rates: K = (y+ - bias)/(a w), bias from the mounting's own rest step
+            s_k = diff_sigma(p, 10.0 - settle) / w * 100.0
+            return K_SIGMA * s_k + 1e-9, f"{K_SIGMA} x sigma of (y+ - y0)/(a w) in %"
         s_k = diff_sigma(p, 10.0 - settle) / (2.0 * w) * 100.0
         return K_SIGMA * s_k + 1e-9, f"{K_SIGMA} x sigma of (y+ - y-)/(2 a w) in %"
     # ---- 5.3 bias
@@ -134,11 +139,15 @@ def tolerance(
             "band edge"
         )
     if key.startswith("bias_temp_") or key == "bias_hysteresis":
-        step = float(cond["temp_step_degc"])
-        tol_degc = min(step / 4.0, 1.0)
+        # The plateau levels as planned (the simulator's info: the meta may state them as
+        # temperatures_degc, TMAX/TMIN with m steps per leg, or a temp_step_degc grid); the
+        # analysis's default chamber tolerance is min(1 degC, a quarter of their spacing).
+        levels = np.asarray(info.get("levels_degc", cond.get("temperatures_degc")), dtype=float)
+        spacing = float(np.min(np.diff(np.unique(levels))))
+        tol_degc = float(cond.get("temp_tolerance_degc", min(spacing / 4.0, 1.0)))
         edge_s = tol_degc / float(cond["temp_ramp_degc_per_min"]) * 60.0
         window = float(cond["hold_time_s"]) - settle + edge_s
-        t_span = max(abs(t - p.t_base_degc) for t in cond["temperatures_degc"])
+        t_span = float(np.max(np.abs(levels - p.t_base_degc)))
         dbias_dt = abs(p.bias_tempco_dps_per_degc) + 2 * abs(p.bias_tempco2_dps_per_degc2) * t_span
         sys = edge_s / window * (abs(p.bias_hysteresis_dps) + dbias_dt * tol_degc)
         noise = K_SIGMA * diff_sigma(p, float(cond["hold_time_s"]) - settle)
@@ -149,7 +158,7 @@ def tolerance(
             f"{sys:.3g} deg/s"
         )
         if key == "bias_temp_coefficient":
-            t = np.asarray(cond["temperatures_degc"], dtype=float)
+            t = levels
             gain = float(np.sum(np.abs(t - t.mean())) / _sxx(t))
             return (sys + noise) * gain, why + ", propagated to the LS slope"
         return sys + noise, why

@@ -1015,6 +1015,275 @@ def analyze_power_on(
 # --------------------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class _ThermalPlan:
+    """The plateau temperatures a thermal run was planned to hold (5.3.4.4 e).
+
+    ``ordered``: ``levels`` is the profile in time order (each plateau one entry), matched to
+    the plateaus found in order; otherwise ``levels`` is a set and each plateau takes the
+    nearest one. ``complete``: every level of the set must be visited (a grid from
+    ``temp_step_degc`` alone is not: it only says where plateaus may be).
+    """
+
+    levels: tuple[float, ...]
+    ordered: bool
+    complete: bool
+    source: str
+
+
+def thermal_loop_levels(
+    t_base_degc: float, t_max_degc: float, t_min_degc: float, steps_per_leg: int
+) -> list[float]:
+    """Plateau temperatures of TBASE -> TMAX -> TBASE -> TMIN -> TBASE in time order.
+
+    IEC 62047-20 5.3.4.4 e: each change is 1/m of that leg's temperature change, so the hot
+    leg steps by ``(TMAX - TBASE) / m`` and the cold leg by ``(TBASE - TMIN) / m``.
+    """
+    m = int(steps_per_leg)
+    if m < 1:
+        raise ValueError(f"temp_steps_per_leg must be >= 1, got {steps_per_leg}")
+    hot = [t_base_degc + (t_max_degc - t_base_degc) * k / m for k in range(m + 1)]
+    cold = [t_base_degc - (t_base_degc - t_min_degc) * k / m for k in range(m + 1)]
+    return hot + hot[-2::-1] + cold[1:] + cold[-2::-1]
+
+
+def _thermal_plan(conditions: Conditions, t_base: float, temp: np.ndarray) -> _ThermalPlan | None:
+    """The planned levels from the conditions, or None when the conditions state none."""
+    stated = conditions.temperatures_degc
+    if stated:
+        # Rounded to 1e-6 degC: a profile computed in floating point (25.000000000000004)
+        # states one level, not two 4e-15 apart.
+        levels = tuple(round(float(v), 6) for v in stated)
+        ordered = len(set(levels)) < len(levels)
+        how = "profile in time order" if ordered else "each level once: the set of levels"
+        return _ThermalPlan(levels, ordered, True, f"conditions.temperatures_degc ({how})")
+    t_max, t_min = conditions.t_max_degc, conditions.t_min_degc
+    if t_max is not None and t_min is not None:
+        m = conditions.temp_steps_per_leg
+        how = "conditions.temp_steps_per_leg"
+        if m is None:
+            step = conditions.temp_step_degc
+            if step is None:
+                raise ValueError(
+                    "conditions.temp_steps_per_leg (or temp_step_degc) is required with "
+                    "t_max_degc and t_min_degc for a thermal run"
+                )
+            legs = max(t_max - t_base, t_base - t_min)
+            m = max(1, math.ceil(legs / step - 1e-9))
+            how = f"m = {m} from conditions.temp_step_degc over the longer leg"
+        levels = tuple(round(v, 6) for v in thermal_loop_levels(t_base, t_max, t_min, m))
+        src = f"TBASE -> TMAX -> TBASE -> TMIN -> TBASE, m steps per leg ({how})"
+        return _ThermalPlan(levels, True, True, src)
+    if conditions.temp_step_degc is not None:
+        step = float(conditions.temp_step_degc)
+        k_lo = math.floor((float(temp.min()) - t_base) / step) - 1
+        k_hi = math.ceil((float(temp.max()) - t_base) / step) + 1
+        grid = tuple(float(t_base + k * step) for k in range(k_lo, k_hi + 1))
+        return _ThermalPlan(grid, False, False, "grid t_base_degc + k * temp_step_degc")
+    return None
+
+
+def _thermal_tolerance(plan: _ThermalPlan | None, stated: float | None) -> float:
+    """Chamber tolerance: the stated one, else min(1 degC, a quarter of the level spacing)."""
+    spacing = None
+    if plan is not None:
+        distinct = np.unique(plan.levels)
+        if distinct.size > 1:
+            spacing = float(np.min(np.diff(distinct)))
+    if stated is None:
+        return 1.0 if spacing is None else min(1.0, spacing / 4.0)
+    tol = float(stated)
+    if not tol > 0 or (spacing is not None and not tol < spacing / 2.0):
+        bound = "" if spacing is None else f" and below half the level spacing {spacing:g} degC"
+        raise ValueError(f"temp_tolerance_degc must be > 0{bound}, got {tol}")
+    return tol
+
+
+def _settled_segments(
+    channel: np.ndarray,
+    *,
+    t: np.ndarray,
+    band: float,
+    tolerance: float,
+    min_duration_s: float | None,
+) -> list[tuple[int, int]]:
+    """``[start, stop)`` of the segments where the recorded temperature holds still.
+
+    A segment grows while each new sample stays within ``band`` of the segment's running
+    mean. Segments of fewer than 3 samples (a ramp of an instant step, a spike) are dropped;
+    neighbours whose medians agree within ``band`` are merged only when every sample between
+    them stays within ``tolerance`` of that level (the chamber never left it: two TBASE
+    plateaus either side of a leg are never one). Each is trimmed to its core
+    (:func:`_trim_to_core`); a segment whose fitted linear trend moves more than ``band``
+    over its length is a slow ramp, not a plateau; segments shorter than ``min_duration_s``
+    (default a tenth of the longest) are dropped.
+    """
+    runs: list[tuple[int, int]] = []
+    start, total, count = 0, float(channel[0]), 1
+    for i in range(1, channel.size):
+        v = float(channel[i])
+        if abs(v - total / count) <= band:
+            total += v
+            count += 1
+        else:
+            runs.append((start, i))
+            start, total, count = i, v, 1
+    runs.append((start, channel.size))
+    merged: list[tuple[int, int]] = []
+    for lo, hi in (r for r in runs if r[1] - r[0] >= 3):
+        if merged:
+            plo, phi = merged[-1]
+            level = 0.5 * (float(np.median(channel[plo:phi])) + float(np.median(channel[lo:hi])))
+            gap = channel[phi:lo]
+            if abs(
+                float(np.median(channel[plo:phi])) - float(np.median(channel[lo:hi]))
+            ) <= band and (gap.size == 0 or float(np.max(np.abs(gap - level))) <= tolerance):
+                merged[-1] = (plo, hi)
+                continue
+        merged.append((lo, hi))
+    still: list[tuple[int, int]] = []
+    for lo, hi in merged:
+        lo, hi = _trim_to_core(channel, lo, hi, tolerance)
+        if hi - lo < 3:
+            continue
+        seg_t = t[lo:hi]
+        slope = float(np.polyfit(seg_t - seg_t[0], channel[lo:hi], 1)[0])
+        if abs(slope) * float(seg_t[-1] - seg_t[0]) > band:
+            continue
+        still.append((lo, hi))
+    if not still:
+        return []
+    durations = [float(t[hi - 1] - t[lo]) + _dt(t) for lo, hi in still]
+    floor = 0.1 * max(durations) if min_duration_s is None else min_duration_s
+    return [s for s, d in zip(still, durations, strict=True) if d >= floor]
+
+
+def _align(measured: list[float], levels: tuple[float, ...], tol: float) -> list[int | None]:
+    """For each plateau (time order) the index of its planned level in ``levels`` (time order).
+
+    Order-preserving alignment (dynamic programming): matching plateau i to level j costs
+    ``|T_i - L_j| / tol``, leaving a plateau or a level unmatched costs 2; so a plateau a
+    little off its level is still matched to it (and then found off its label), while one
+    far from every level is left unmatched. ``None``: the plateau is not in the plan.
+    """
+    n, m = len(measured), len(levels)
+    cost = np.zeros((n + 1, m + 1))
+    cost[:, 0] = 2.0 * np.arange(n + 1)
+    cost[0, :] = 2.0 * np.arange(m + 1)
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            cost[i, j] = min(
+                cost[i - 1, j - 1] + abs(measured[i - 1] - levels[j - 1]) / tol,
+                cost[i - 1, j] + 2.0,
+                cost[i, j - 1] + 2.0,
+            )
+    out: list[int | None] = [None] * n
+    i, j = n, m
+    while i > 0 and j > 0:
+        if math.isclose(
+            cost[i, j], cost[i - 1, j - 1] + abs(measured[i - 1] - levels[j - 1]) / tol
+        ):
+            out[i - 1] = j - 1
+            i, j = i - 1, j - 1
+        elif math.isclose(cost[i, j], cost[i - 1, j] + 2.0):
+            i -= 1
+        else:
+            j -= 1
+    return out
+
+
+@dataclass(frozen=True)
+class _Labelled:
+    """Plateaus found, with their planned level and what is wrong with the plan."""
+
+    plateaus: list[tuple[Plateau, int]]  # used plateaus with their level index
+    found_index: list[int]  # position of each used plateau among those found
+    labels: np.ndarray  # sorted distinct level labels (degC); index into it above
+    problems: list[str]  # reasons that make every result inconclusive
+    info: dict[str, Any]
+
+
+def _span(t: np.ndarray, p: Plateau) -> str:
+    return f"t = {float(t[p.start]):g}..{float(t[p.stop - 1]):g} s"
+
+
+def _label_plateaus(
+    found: list[Plateau],
+    measured: list[float],
+    *,
+    plan: _ThermalPlan | None,
+    t_base: float,
+    tol: float,
+    t: np.ndarray,
+) -> _Labelled:
+    """Label each plateau by its measured temperature and match it to the plan (5.3.4.4 e).
+
+    A plateau further than ``tol`` from the level it is matched to is not used as that level
+    (a problem naming its time span and temperature); a planned level with no plateau is a
+    problem; a plateau outside the plan is not used (listed in ``info``).
+    """
+    problems: list[str] = []
+    label: list[float | None] = []
+    if plan is None:
+        # No levels stated: the plateaus' own temperatures, those within tol of TBASE at it.
+        for m in measured:
+            label.append(t_base if abs(m - t_base) <= tol else round(m, 1))
+        source = "measured plateau temperatures (the conditions state no levels)"
+    elif plan.ordered:
+        match = _align(measured, plan.levels, tol)
+        label = [None if j is None else plan.levels[j] for j in match]
+        matched = {j for j in match if j is not None}
+        absent = [j for j in range(len(plan.levels)) if j not in matched]
+        if absent:
+            problems.append(
+                f"{len(plan.levels) - len(absent)} of {len(plan.levels)} planned plateaus "
+                "found; none for "
+                + ", ".join(
+                    f"{plan.levels[j]:g} degC (plateau {j + 1} of the plan)" for j in absent
+                )
+            )
+        source = plan.source
+    else:
+        levels = np.asarray(plan.levels)
+        label = [float(levels[int(np.argmin(np.abs(levels - m)))]) for m in measured]
+        if plan.complete:
+            absent_v = [v for v in sorted(set(plan.levels)) if v not in set(label)]
+            if absent_v:
+                problems.append(
+                    "no plateau at the planned temperature(s) "
+                    + ", ".join(f"{v:g}" for v in absent_v)
+                    + " degC"
+                )
+        source = plan.source
+    off: list[dict[str, Any]] = []
+    unplanned: list[dict[str, Any]] = []
+    used: list[tuple[Plateau, float]] = []
+    found_index: list[int] = []
+    for i, (p, m, lv) in enumerate(zip(found, measured, label, strict=True)):
+        where = {"t_start_s": float(t[p.start]), "t_stop_s": float(t[p.stop - 1]), "temp_degc": m}
+        if lv is None:
+            unplanned.append(where)
+        elif abs(m - lv) > tol:
+            off.append({**where, "level_degc": lv})
+            problems.append(
+                f"plateau {_span(t, p)} measured {m:.2f} degC is off its planned level "
+                f"{lv:g} degC by more than temp_tolerance_degc = {tol:g} degC: not used as it"
+            )
+        else:
+            used.append((p, lv))
+            found_index.append(i)
+    labels = np.unique([lv for _, lv in used]) if used else np.empty(0)
+    plats = [(replace(p, level=lv), int(np.searchsorted(labels, lv))) for p, lv in used]
+    info: dict[str, Any] = {
+        "levels_source": source,
+        "plan_levels_degc": None if plan is None else list(plan.levels),
+        "off_label_plateaus": off,
+        "unplanned_plateaus": unplanned,
+        "plateau_spans_s": [[float(t[p.start]), float(t[p.stop - 1])] for p, _ in plats],
+    }
+    return _Labelled(plats, found_index, labels, problems, info)
+
+
 def analyze_thermal(
     *,
     t_s: np.ndarray,
@@ -1026,12 +1295,22 @@ def analyze_thermal(
 ) -> BiasAnalysis:
     """Bias over the temperature loop TBASE-TMAX-TBASE-TMIN-TBASE (IEC 62047-20 5.3.4.4).
 
-    Plateaus: samples within ``temp_tolerance_degc`` (default ``min(temp_step_degc / 4, 1)``
-    degC) of a level ``t_base_degc + k * temp_step_degc`` (5.3.4.4 e: steps of 1/m of the
-    range), lasting at least half of ``hold_time_s`` (when stated), trimmed to the samples
-    where the temperature holds still and cut to ``hold_time_s`` from the arrival (5.3.4.4 e:
-    "keep the temperature for specified time"); ``settle_time_s`` is dropped at the start
-    of each. The bias of a plateau is its mean output in deg/s (Earth
+    Plateaus come from the recorded temperature itself (:func:`_settled_segments`): the
+    segments where it holds still, in time order, lasting at least half of ``hold_time_s``
+    (when stated), trimmed to the samples where it holds still and cut to ``hold_time_s``
+    from the arrival (5.3.4.4 e: "keep the temperature for specified time");
+    ``settle_time_s`` is dropped at the start of each. Each is labelled by its measured mean
+    temperature and matched to the plan's levels (:func:`_thermal_plan`):
+    ``temperatures_degc`` in time order (matched in order, so the TBASE plateaus either side
+    of a leg stay apart; a list naming each level once is read as the set of levels), or
+    TBASE/TMAX/TMIN with ``temp_steps_per_leg`` = m, each leg in m steps of its own size
+    (:func:`thermal_loop_levels`), or the grid ``t_base_degc + k * temp_step_degc``, or,
+    with none of these, the plateaus' own temperatures. A plateau further than the chamber
+    tolerance (``temp_tolerance_degc``, default min(1 degC, a quarter of the smallest level
+    spacing)) from its planned level is never used as that level, and a planned level with
+    no plateau is missing: every result is then inconclusive, the reason naming the
+    plateau's time span and measured temperature, or the levels not found. The bias of a
+    plateau is its mean output in deg/s (Earth
     rate subtracted when stated: it is constant and cancels in every result). A plateau's
     leg is the direction it was approached from: +1 up (from a lower level), -1 down; the
     first plateau has leg 0 (approached from neither side).
@@ -1051,11 +1330,12 @@ def analyze_thermal(
     t_s : sample times, s, strictly increasing.
     out : gyro output in ``device.output_unit``.
     temp_degc : measured DUT temperature, degC.
-    conditions : ``t_base_degc`` and ``temp_step_degc`` (required), ``hold_time_s``,
-        ``settle_time_s``, Earth-rate fields; ``temperatures_degc`` when stated: a stated
-        level with no plateau makes the sensitivity and hysteresis inconclusive.
+    conditions : ``t_base_degc`` (required); the levels as ``temperatures_degc``, or
+        ``t_max_degc``, ``t_min_degc`` and ``temp_steps_per_leg`` (or ``temp_step_degc``),
+        or ``temp_step_degc`` alone; ``temp_tolerance_degc``, ``hold_time_s``,
+        ``settle_time_s``, Earth-rate fields.
     device : ``output_unit`` and ``scale_factor`` (required for V or LSB output).
-    temp_tolerance_degc : band around a level that counts as being on it (chamber stability).
+    temp_tolerance_degc : chamber tolerance around a level, degC; overrides the condition.
 
     Returns
     -------
@@ -1065,47 +1345,64 @@ def analyze_thermal(
     Raises
     ------
     ValueError naming ``t_s``, ``out``, ``temp_degc``, ``scale_factor``,
-    ``conditions.t_base_degc``, ``conditions.temp_step_degc`` or ``temp_tolerance_degc``.
+    ``conditions.t_base_degc``, ``conditions.temp_steps_per_leg`` (TMAX and TMIN without
+    m or a step) or ``temp_tolerance_degc``.
     """
     t, y = _record(t_s, out)
     temp = _channel("temp_degc", temp_degc, t.size)
     divisor, conv = _conversion(device, required=True)
     assert divisor is not None
     t_base = _required(conditions, "t_base_degc", "thermal")
-    step = _required(conditions, "temp_step_degc", "thermal")
-    tol = min(step / 4.0, 1.0) if temp_tolerance_degc is None else float(temp_tolerance_degc)
-    if not 0 < tol < step / 2:
-        raise ValueError(f"temp_tolerance_degc must be in (0, temp_step_degc/2), got {tol}")
+    plan = _thermal_plan(conditions, t_base, temp)
+    stated_tol = (
+        conditions.temp_tolerance_degc if temp_tolerance_degc is None else temp_tolerance_degc
+    )
+    tol = _thermal_tolerance(plan, stated_tol)
     settle, s_inputs = _settle(conditions)
     hold = conditions.hold_time_s
-    k_lo = math.floor((float(temp.min()) - t_base) / step) - 1
-    k_hi = math.ceil((float(temp.max()) - t_base) / step) + 1
-    ks = np.arange(k_lo, k_hi + 1)
-    levels = t_base + ks * step
-    plats = _level_plateaus(
+    segments = _settled_segments(
         temp,
-        levels=levels,
-        tolerance=tol,
         t=t,
-        settle_time_s=settle,
-        min_duration_s=0.5 * hold if hold is not None else 0.0,
-        max_duration_s=hold,
+        band=tol / 2.0,
+        tolerance=tol,
+        min_duration_s=0.5 * hold if hold is not None else None,
     )
+    found: list[Plateau] = []
+    for start, stop in segments:
+        if hold is not None:
+            stop = min(stop, int(np.searchsorted(t, t[start] + hold, side="left")))
+        settled = int(np.searchsorted(t, t[start] + settle, side="left"))
+        if stop - settled >= 1:
+            found.append(Plateau(start, stop, settled, float(np.median(temp[start:stop]))))
+    measured = [float(np.mean(temp[p.steady])) for p in found]
+    # The leg of each plateau: the direction it was approached from, over every settled
+    # segment in time order (also those not used), a repeat of the same level keeps its leg.
+    all_legs: list[int] = []
+    for i, m in enumerate(measured):
+        if i == 0:
+            all_legs.append(0)
+        elif abs(m - measured[i - 1]) > tol:
+            all_legs.append(int(np.sign(m - measured[i - 1])))
+        else:
+            all_legs.append(all_legs[-1])
+    labelled = _label_plateaus(found, measured, plan=plan, t_base=t_base, tol=tol, t=t)
+    plats = labelled.plateaus
+    legs = [all_legs[i] for i in labelled.found_index]
+    levels = labelled.labels
     earth = _earth(conditions)
     offset = earth.value_dps if earth is not None else 0.0
     rows = _pool_plateaus(_plateau_biases(plats, temp, y / divisor - offset, t), plats, y / divisor)
     dt = _dt(t)
-    base_k = int(np.flatnonzero(ks == 0)[0])
-    legs = [
-        0 if i == 0 else int(np.sign(rows[i].level - rows[i - 1].level)) for i in range(len(rows))
-    ]
+    base_hits = np.flatnonzero(np.isclose(levels, t_base)) if levels.size else np.empty(0, int)
+    base_k = int(base_hits[0]) if base_hits.size else -1
     inputs: dict[str, Any] = {
         **conv,
         **s_inputs,
         "t_base_degc": t_base,
-        "temp_step_degc": step,
+        "temp_step_degc": conditions.temp_step_degc,
         "temp_tolerance_degc": tol,
         "hold_time_s": hold,
+        **labelled.info,
         "plateaus": len(rows),
         "levels_degc": [r.level for r in rows],
         "legs": legs,
@@ -1264,17 +1561,12 @@ def analyze_thermal(
         results.append(
             Result("bias_hysteresis", "4.4.15", "5.3.3.7", worst[1], "deg/s", worst[2], h_in)
         )
-    missing = _missing_levels(conditions.temperatures_degc, [r.measured for r in rows], tol)
-    if missing:
-        # The extremes over the range (and the loop) are incomplete without a stated level;
-        # the slope of the plateaus found still stands.
-        reason = (
-            f"no plateau at the stated temperature(s) {missing} degC "
-            f"(conditions.temperatures_degc, tolerance {tol:g} degC)"
-        )
-        results = [
-            r if r.key == "bias_temp_coefficient" else _demote(r, reason, missing) for r in results
-        ]
+    if labelled.problems:
+        # The plan's levels were not all held: an extreme over the range, the loop and the
+        # slope over it may be missed or mislabelled, so no result stands as ok.
+        reason = "; ".join(labelled.problems)
+        extra = {"plan_problems": labelled.problems}
+        results = [_demote(r, reason, extra) for r in results]
     return BiasAnalysis(results=tuple(results), series=series)
 
 
@@ -1288,14 +1580,14 @@ def _missing_levels(
     return [float(v) for v in sorted(set(stated)) if not np.any(np.abs(m - v) <= tol)]
 
 
-def _demote(r: Result, reason: str, missing: list[float]) -> Result:
+def _demote(r: Result, reason: str, extra: Mapping[str, Any]) -> Result:
     """``r`` made inconclusive (value kept) with ``reason``; already-inconclusive ones too."""
     why = reason if r.status == "ok" else f"{r.reason}; {reason}"
     return replace(
         r,
         status="inconclusive",
         reason=why,
-        inputs={**r.inputs, "missing_levels": missing},
+        inputs={**r.inputs, **extra},
     )
 
 
@@ -1463,7 +1755,7 @@ def analyze_supply_steps(
             f"no plateau at the stated supply voltage(s) {missing} V "
             f"(conditions.voltages_v, tolerance {tol:g} V): the largest error may be missed"
         )
-        result = _demote(result, reason, missing)
+        result = _demote(result, reason, {"missing_levels": missing})
     return BiasAnalysis(results=(result,), series=series)
 
 

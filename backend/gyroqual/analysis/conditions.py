@@ -62,6 +62,14 @@ class Conditions:
     reference_time_s: float | None = None
     reference_output_band_dps: float | None = None  # start-up band of 5.3.3.9
     temp_step_degc: float | None = None
+    # 5.3.4.4 e: the loop TBASE -> TMAX -> TBASE -> TMIN -> TBASE, each leg in m steps of
+    # 1/m of that leg's own temperature change (so the hot and cold steps may differ)
+    t_max_degc: float | None = None
+    t_min_degc: float | None = None
+    temp_steps_per_leg: int | None = None  # m of 5.3.4.4 e
+    # chamber tolerance: a plateau whose mean is further than this from its planned level
+    # is not that level (default min(1 degC, a quarter of the smallest level spacing))
+    temp_tolerance_degc: float | None = None
     hold_time_s: float | None = None
     temp_ramp_degc_per_min: float | None = None
     tilt_step_deg: float | None = None
@@ -99,6 +107,8 @@ class Conditions:
                 "reference_time_s",
                 "reference_output_band_dps",
                 "temp_step_degc",
+                "temp_steps_per_leg",
+                "temp_tolerance_degc",
                 "hold_time_s",
                 "temp_ramp_degc_per_min",
                 "sample_rate_hz",
@@ -122,6 +132,14 @@ class Conditions:
             raise ValueError(
                 f"tau_grid must be 'octave', 'decade' or 'octave+decade', got {self.tau_grid!r}"
             )
+        for name, bound, sign in (
+            ("t_max_degc", self.t_base_degc, 1),
+            ("t_min_degc", self.t_base_degc, -1),
+        ):
+            value = getattr(self, name)
+            if value is not None and bound is not None and not sign * (value - bound) > 0:
+                side = "above" if sign > 0 else "below"
+                raise ValueError(f"{name} must be {side} t_base_degc ({bound}), got {value}")
         if self.frequencies_hz is not None and any(f <= 0 for f in self.frequencies_hz):
             raise ValueError("frequencies_hz must all be > 0")
         if self.rates_dps is not None and len(self.rates_dps) < 3:

@@ -60,6 +60,19 @@ def _steps(
     return steps
 
 
+def _rest_bias(
+    rest: list[tuple[float, float, float, float, int]],
+) -> tuple[float, float, int] | None:
+    """(bias, its standard error, steps) from one mounting's zero-rate steps; None if none."""
+    if not rest:
+        return None
+    n_rest = np.array([s[4] for s in rest], dtype=float)
+    b = float(np.dot(n_rest, [s[2] for s in rest]) / n_rest.sum())
+    sems = np.array([s[3] for s in rest])
+    u_b = float(np.sqrt(np.sum((n_rest * sems) ** 2)) / n_rest.sum())
+    return b, u_b, len(rest)
+
+
 def analyze_cross_axis(
     *,
     rate_dps: np.ndarray | Sequence[float],
@@ -76,17 +89,22 @@ def analyze_cross_axis(
     """Cross axis sensitivities Kx, Ky (IEC 62047-20 5.2.5, (20..23) with the erratum).
 
     The record is split into steps of one ``axis`` code and one rate (after
-    ``conditions.settle_time_s``; without a time axis each row is a step). The bias is the
-    mean output of the zero-rate steps of the run (any axis: at rest the axis does not
-    matter), else the ``bias`` argument. For each of the x and y axes, with its non-zero
-    steps (w_i, y_i):
+    ``conditions.settle_time_s``; without a time axis each row is a step). The DUT is
+    switched off, remounted and switched on between the x and y measurements (5.2.5), so
+    each mounting has its own zero-rate output (the bias repeatability of 5.3.3.4): the
+    bias of an axis is the mean output of the zero-rate steps with that axis code, never
+    one averaged over both mountings. Without such a step the ``bias`` argument is used;
+    without either, an axis whose rates sum to zero (+w, -w) needs no bias (it cancels) and
+    any other is inconclusive. For each of the x and y axes, with its non-zero steps
+    (w_i, y_i):
 
         Kx = sum_i w_i (y_i - bias) / (a sum_i w_i^2) * 100 %
 
     the least-squares slope through the origin of w_x = (y - bias)/a over w, which is
     w_x / w for a single rate; a +w/-w pair cancels a bias error. The uncertainty combines
     the standard errors of the step means (white-noise assumption) and of the bias from
-    the run's rest steps (a ``bias`` argument is taken as exact); none for a points file.
+    the axis's own rest steps (a ``bias`` argument is taken as exact); none for a points
+    file. Each result's ``inputs`` give the ``bias`` it used and its ``bias_source``.
 
     Parameters
     ----------
@@ -98,7 +116,7 @@ def analyze_cross_axis(
     scale_factor : a in output units per deg/s (the DUT's measured sweep, or meta); falls
         back to ``device.scale_factor``; required for V or LSB output.
     scale_factor_source : where ``scale_factor`` came from (recorded).
-    bias : zero-rate output in output units, used when the run has no rest step.
+    bias : zero-rate output in output units, used for an axis with no rest step of its own.
 
     Returns
     -------
@@ -123,18 +141,13 @@ def analyze_cross_axis(
     t = time_axis(rate.size, t_s, conditions)
     settle = conditions.settle_time_s or 0.0
     steps = _steps(rate, y, ax, t, settle)
-    rest = [s for s in steps if s[1] == 0]
-    if rest:
-        n_rest = np.array([s[4] for s in rest], dtype=float)
-        b = float(np.dot(n_rest, [s[2] for s in rest]) / n_rest.sum())
-        sems = np.array([s[3] for s in rest])
-        u_b = float(np.sqrt(np.sum((n_rest * sems) ** 2)) / n_rest.sum())
-        b_src = f"mean output of the run's {len(rest)} zero-rate step(s)"
-    elif bias is not None:
-        if not np.isfinite(bias):
-            raise ValueError(f"bias must be finite, got {bias}")
-        b, u_b, b_src = float(bias), 0.0, "bias argument (taken as exact)"
-    else:
+    if bias is not None and not np.isfinite(bias):
+        raise ValueError(f"bias must be finite, got {bias}")
+    own = {
+        name: _rest_bias([s for s in steps if s[0] == code and s[1] == 0])
+        for name, code in _AXES.items()
+    }
+    if all(v is None for v in own.values()) and bias is None:
         raise ValueError(
             "bias is required: the run has no zero-rate step to take the zero-rate output from"
         )
@@ -145,13 +158,12 @@ def analyze_cross_axis(
         "scale_factor": a,
         "scale_factor_unit": sf_unit,
         "scale_factor_source": a_src,
-        "bias": b,
-        "bias_source": b_src,
         "settle_time_s": float(settle),
         "uncertainty_kind": "standard errors of the step means, white-noise assumption",
     }
     results: list[Result] = []
     ks: dict[str, tuple[float, float | None]] = {}
+    biases: dict[str, float] = {}
     for name, code in _AXES.items():
         pts = [s for s in steps if s[0] == code and s[1] != 0]
         key = f"cross_axis_k{name}"
@@ -173,6 +185,34 @@ def analyze_cross_axis(
         ym = np.array([s[2] for s in pts])
         se = np.array([s[3] for s in pts])
         ssw = float(np.dot(w, w))
+        rest_b = own[name]
+        if rest_b is not None:
+            b, u_b, n_rest = rest_b
+            b_src = f"mean output of the {name} mounting's own {n_rest} zero-rate step(s)"
+        elif bias is not None:
+            b, u_b, b_src = float(bias), 0.0, "bias argument (taken as exact)"
+        elif abs(float(w.sum())) <= 1e-12 * float(np.abs(w).sum()):
+            b, u_b = 0.0, 0.0
+            b_src = "none needed: the rates about this axis sum to zero, the bias cancels"
+        else:
+            results.append(
+                Result(
+                    key,
+                    "4.4.9",
+                    "5.2",
+                    None,
+                    "%",
+                    inputs=common,
+                    status="inconclusive",
+                    reason=(
+                        f"no zero-rate step about the {name} axis: its mounting's own zero-rate "
+                        "output is needed (the DUT is remounted between the axes, 5.2.5) and "
+                        "its rates do not cancel a bias"
+                    ),
+                )
+            )
+            continue
+        biases[name] = b
         k = float(np.dot(w, ym - b) / (a * ssw) * 100.0)
         u2 = (np.dot(w**2, se**2) + (w.sum() * u_b) ** 2) / (a * ssw) ** 2
         u = float(np.sqrt(u2) * 100.0) if np.isfinite(u2) else None
@@ -185,7 +225,13 @@ def analyze_cross_axis(
                 k,
                 "%",
                 uncertainty=u,
-                inputs={**common, "rates_dps": [float(v) for v in w], "n_steps": len(pts)},
+                inputs={
+                    **common,
+                    "bias": b,
+                    "bias_source": b_src,
+                    "rates_dps": [float(v) for v in w],
+                    "n_steps": len(pts),
+                },
             )
         )
     if len(ks) == 2:
@@ -198,7 +244,12 @@ def analyze_cross_axis(
                 abs(ks[worst][0]),
                 "%",
                 uncertainty=ks[worst][1],
-                inputs={**common, "formula": "max(|Kx|, |Ky|)", "axis": worst},
+                inputs={
+                    **common,
+                    "formula": "max(|Kx|, |Ky|)",
+                    "axis": worst,
+                    "bias": biases[worst],
+                },
             )
         )
     else:
@@ -216,7 +267,8 @@ def analyze_cross_axis(
         )
     used = [s for s in steps if s[0] in (AXIS_X, AXIS_Y)]
     cols = np.array([(s[0], s[1], s[2], s[3]) for s in used], dtype=float).reshape(-1, 4)
-    w_equiv = (cols[:, 2] - b) / a
+    b_of = np.array([biases.get("x" if c == AXIS_X else "y", np.nan) for c in cols[:, 0]])
+    w_equiv = (cols[:, 2] - b_of) / a
     with np.errstate(divide="ignore", invalid="ignore"):
         k_pts = np.where(cols[:, 1] != 0, w_equiv / cols[:, 1] * 100.0, np.nan)
     series = Series(
@@ -235,6 +287,6 @@ def analyze_cross_axis(
             "rate_equiv_dps": "deg/s",
             "k_pct": "%",
         },
-        meta={"bias": b, "scale_factor": a},
+        meta={"bias": biases, "scale_factor": a, "bias_per": "mounting (axis)"},
     )
     return MethodAnalysis(tuple(results), {"cross_axis": series})

@@ -24,6 +24,7 @@ Pure numpy/scipy; the truth of the noise results uses the IEEE 952 noise model o
 from __future__ import annotations
 
 import inspect
+import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
@@ -333,30 +334,37 @@ def simulate_cross_axis(
     rng: np.random.Generator,
     *,
     rate_dps: float = 100.0,
+    rates_dps: Sequence[float] | None = None,
+    remount_bias_step_dps: float = 0.0,
     step_s: float = 10.0,
     settle_s: float = 1.0,
     sample_rate_hz: float = 100.0,
     dut: str = "SIM-0001",
 ) -> SimulatedRun:
-    """Cross axis sensitivity (IEC 62047-20 5.2.5): rest, +w, -w about x, then about y.
+    """Cross axis sensitivity (IEC 62047-20 5.2.5): rest, then the rates about x; the same about y.
+
+    The rates about each axis are ``rates_dps`` (default ``+rate_dps, -rate_dps``). Between
+    the x and y measurements the DUT is switched off, remounted and switched on (5.2.5), and
+    its zero-rate output steps by ``remount_bias_step_dps`` (a bias repeatability step,
+    5.3.3.4) for the whole y mounting.
 
     Truth: Kx, Ky of the model in %, and max(|Kx|, |Ky|) (``cross_axis_max``).
     """
     p = params
     fs = sample_rate_hz
-    seq = [
-        (0.0, 0.0),
-        (0.0, rate_dps),
-        (0.0, -rate_dps),
-        (1.0, 0.0),
-        (1.0, rate_dps),
-        (1.0, -rate_dps),
-    ]
+    applied = [rate_dps, -rate_dps] if rates_dps is None else [float(w) for w in rates_dps]
+    seq = [(0.0, 0.0)] + [(0.0, w) for w in applied] + [(1.0, 0.0)] + [(1.0, w) for w in applied]
     t, axis = _steps([a for a, _ in seq], step_s, fs)
     _, rate = _steps([w for _, w in seq], step_s, fs)
     rx = np.where(axis == 0.0, rate, 0.0)
     ry = np.where(axis == 1.0, rate, 0.0)
-    inputs = Inputs(t_s=t, rate_x_dps=rx, rate_y_dps=ry, temp_degc=p.t_base_degc)
+    inputs = Inputs(
+        t_s=t,
+        rate_x_dps=rx,
+        rate_y_dps=ry,
+        temp_degc=p.t_base_degc,
+        cycle_bias_dps=np.where(axis == 1.0, remount_bias_step_dps, 0.0),
+    )
     y, _ = _out(p, inputs, fs, rng)
     conditions = {
         "t_base_degc": p.t_base_degc,
@@ -371,8 +379,9 @@ def simulate_cross_axis(
         "cross_axis_ky": _truth(ky, "%", note),
         "cross_axis_max": _truth(max(abs(kx), abs(ky)), "%", note + ", max(|Kx|, |Ky|)"),
     }
+    info = {"rates_dps": applied, "remount_bias_step_dps": remount_bias_step_dps}
     return SimulatedRun(
-        "cross_axis", channels, _meta(p, "cross_axis", conditions, dut), truth, fs, 0
+        "cross_axis", channels, _meta(p, "cross_axis", conditions, dut), truth, fs, 0, info
     )
 
 
@@ -644,12 +653,23 @@ def simulate_power_on(
     return SimulatedRun("power_on", channels, _meta(p, "power_on", conditions, dut), truth, fs, 0)
 
 
-def thermal_profile(t_base: float, t_max: float, t_min: float, step: float) -> list[float]:
-    """Plateau temperatures of TBASE -> TMAX -> TBASE -> TMIN -> TBASE (5.3.4.4 e)."""
+def thermal_profile(
+    t_base: float, t_max: float, t_min: float, step: float, *, cold_step: float | None = None
+) -> list[float]:
+    """Plateau temperatures of TBASE -> TMAX -> TBASE -> TMIN -> TBASE (5.3.4.4 e).
+
+    The hot leg steps by ``step``, the cold leg by ``cold_step`` (default ``step``): 5.3.4.4 e
+    makes one change 1/m of *that leg's* temperature change, so the two usually differ.
+    """
+    cold = step if cold_step is None else cold_step
     up = list(np.arange(t_base, t_max + step / 2, step))
-    down = list(np.arange(t_max - step, t_min - step / 2, -step))
-    back = list(np.arange(t_min + step, t_base + step / 2, step))
-    return [float(v) for v in up + down + back]
+    down = list(np.arange(t_max - step, t_base - step / 2, -step))
+    down += list(np.arange(t_base - cold, t_min - cold / 2, -cold))
+    back = list(np.arange(t_min + cold, t_base + cold / 2, cold))
+    return [round(float(v), 9) for v in up + down + back]
+
+
+ThermalPlan = Literal["temperatures", "extremes", "grid"]
 
 
 def simulate_thermal(
@@ -659,6 +679,10 @@ def simulate_thermal(
     t_max_degc: float = 85.0,
     t_min_degc: float = -35.0,
     step_degc: float = 20.0,
+    steps_per_leg: int | None = None,
+    levels_degc: Sequence[float] | None = None,
+    plateau_offsets_degc: Sequence[float] | None = None,
+    plan: ThermalPlan = "temperatures",
     hold_s: float = 120.0,
     settle_s: float = 30.0,
     ramp_degc_per_min: float = 5.0,
@@ -669,24 +693,53 @@ def simulate_thermal(
 
     The chamber ramps at ``ramp_degc_per_min`` between plateaus held ``hold_s``; the DUT
     follows the chamber. The thermal hysteresis term is +h/2 after a rise and -h/2 after a
-    fall (the part starts as after a rise). Truth (5.3.3.6, 5.3.3.7) from the noise-free
-    plateau biases: sensitivity min/max against the first (TBASE) plateau, least-squares
-    coefficient over all plateaus, hysteresis = h.
+    fall (the part starts as after a rise).
+
+    The profile: ``step_degc`` on both legs, or with ``steps_per_leg`` = m each leg in m
+    steps of its own size ((TMAX - TBASE)/m hot, (TBASE - TMIN)/m cold: unequal legs), or
+    ``levels_degc`` in any order. ``plateau_offsets_degc`` (one per plateau) holds plateau i
+    at its level plus the offset while the plan still states the level (a chamber off its
+    set point); ``info["off_label_plateaus"]`` lists those off by more than 1 degC (the
+    default chamber tolerance). ``plan`` says how the meta states the levels:
+    ``temperatures`` (``temperatures_degc`` in time order), ``extremes`` (``t_max_degc``,
+    ``t_min_degc``, ``temp_steps_per_leg``; needs ``steps_per_leg``) or ``grid``
+    (``temp_step_degc`` only).
+
+    Truth (5.3.3.6, 5.3.3.7) from the noise-free plateau biases at the temperatures really
+    held: sensitivity min/max against the first plateau when it is at TBASE (else the mean
+    of the TBASE plateaus), least-squares coefficient over all plateaus, hysteresis = h
+    (given only when a level is visited both ascending and descending).
     """
     p = params
     fs = sample_rate_hz
-    levels = thermal_profile(p.t_base_degc, t_max_degc, t_min_degc, step_degc)
+    cold_step = None
+    if levels_degc is not None:
+        levels = [float(v) for v in levels_degc]
+    elif steps_per_leg is not None:
+        step_degc = (t_max_degc - p.t_base_degc) / steps_per_leg
+        cold_step = (p.t_base_degc - t_min_degc) / steps_per_leg
+        levels = thermal_profile(
+            p.t_base_degc, t_max_degc, t_min_degc, step_degc, cold_step=cold_step
+        )
+    else:
+        levels = thermal_profile(p.t_base_degc, t_max_degc, t_min_degc, step_degc)
+    offsets = [0.0] * len(levels) if plateau_offsets_degc is None else list(plateau_offsets_degc)
+    if len(offsets) != len(levels):
+        raise ValueError(
+            f"plateau_offsets_degc needs one offset per plateau ({len(levels)}), got {len(offsets)}"
+        )
+    held = [lv + off for lv, off in zip(levels, offsets, strict=True)]
     temps: list[np.ndarray] = []
     dirs: list[np.ndarray] = []
     plateau_slices: list[tuple[int, int]] = []
     pos = 0
     direction = 1.0
     n_hold = round(hold_s * fs)
-    for i, lv in enumerate(levels):
+    for i, lv in enumerate(held):
         if i > 0:
-            prev = levels[i - 1]
-            n_ramp = round(abs(lv - prev) / ramp_degc_per_min * 60.0 * fs)
-            direction = 1.0 if lv > prev else -1.0
+            prev = held[i - 1]
+            n_ramp = max(1, round(abs(lv - prev) / ramp_degc_per_min * 60.0 * fs))
+            direction = 1.0 if levels[i] > levels[i - 1] else -1.0
             temps.append(prev + (lv - prev) * (np.arange(1, n_ramp + 1) / n_ramp))
             dirs.append(np.full(n_ramp, direction))
             pos += n_ramp
@@ -701,10 +754,24 @@ def simulate_thermal(
     earth = _earth_up(BENCH_LATITUDE_DEG)
     inputs = Inputs(t_s=t, temp_degc=temp, direction=dirn, earth_rate_dps=earth)
     y, clean = _out(p, inputs, fs, rng)
+    stated: dict[str, Any]
+    if plan == "temperatures":
+        stated = {"temperatures_degc": levels}
+    elif plan == "extremes":
+        if steps_per_leg is None:
+            raise ValueError("plan 'extremes' needs steps_per_leg (m of 5.3.4.4 e)")
+        stated = {
+            "t_max_degc": t_max_degc,
+            "t_min_degc": t_min_degc,
+            "temp_steps_per_leg": steps_per_leg,
+        }
+    elif plan == "grid":
+        stated = {"temp_step_degc": step_degc}
+    else:
+        raise ValueError(f"plan must be temperatures, extremes or grid, got {plan!r}")
     conditions = {
         **_bias_conditions(p),
-        "temperatures_degc": levels,
-        "temp_step_degc": step_degc,
+        **stated,
         "hold_time_s": hold_s,
         "temp_ramp_degc_per_min": ramp_degc_per_min,
         "settle_time_s": settle_s,
@@ -712,22 +779,43 @@ def simulate_thermal(
     channels = {"t": t, "out": y, "temp": _temp_column(n, temp, rng)}
     a = p.scale_factor_out_per_dps
     bias = np.array([clean[lo:hi].mean() / a for lo, hi in plateau_slices])
-    others = bias[1:] - bias[0]
-    coef = np.polyfit(np.array(levels), bias, 1)[0]
+    base = [i for i, lv in enumerate(levels) if lv == p.t_base_degc]
+    ref_i = [0] if base and base[0] == 0 else base
+    ref = float(np.mean(bias[ref_i])) if ref_i else math.nan
+    others = np.array([b - ref for i, b in enumerate(bias) if i not in ref_i])
+    coef = np.polyfit(np.array(held), bias, 1)[0]
     note = "noise-free plateau biases"
+    ref_note = (
+        " minus the first TBASE plateau (5.3.3.6)"
+        if ref_i == [0]
+        else " minus the mean TBASE plateau (5.3.3.6)"
+    )
     truth = {
-        "bias_temp_sensitivity_min": _truth(
-            float(others.min()), "deg/s", note + " minus the first TBASE plateau (5.3.3.6)"
-        ),
-        "bias_temp_sensitivity_max": _truth(
-            float(others.max()), "deg/s", note + " minus the first TBASE plateau (5.3.3.6)"
-        ),
+        "bias_temp_sensitivity_min": _truth(float(others.min()), "deg/s", note + ref_note),
+        "bias_temp_sensitivity_max": _truth(float(others.max()), "deg/s", note + ref_note),
         "bias_temp_coefficient": _truth(
             float(coef), "(deg/s)/degC", note + ", least-squares slope over T (5.3.3.6)"
         ),
-        "bias_hysteresis": _truth(p.bias_hysteresis_dps, "deg/s", "model hysteresis h (5.3.3.7)"),
     }
-    return SimulatedRun("thermal", channels, _meta(p, "thermal", conditions, dut), truth, fs, 0)
+    legs = [0] + [int(np.sign(b - a_)) for a_, b in itertools.pairwise(levels)]
+    visited_both = {lv for lv, g in zip(levels, legs, strict=True) if g == 1} & {
+        lv for lv, g in zip(levels, legs, strict=True) if g == -1
+    }
+    if visited_both:
+        truth["bias_hysteresis"] = _truth(
+            p.bias_hysteresis_dps, "deg/s", "model hysteresis h (5.3.3.7)"
+        )
+    off = [
+        {"plateau": i, "level_degc": lv, "held_degc": h_}
+        for i, (lv, h_) in enumerate(zip(levels, held, strict=True))
+        if abs(h_ - lv) > 1.0
+    ]
+    info = {"levels_degc": levels, "held_degc": held, "off_label_plateaus": off}
+    if cold_step is not None:
+        info["steps_degc"] = {"hot": step_degc, "cold": cold_step}
+    return SimulatedRun(
+        "thermal", channels, _meta(p, "thermal", conditions, dut), truth, fs, 0, info
+    )
 
 
 def simulate_supply_steps(
