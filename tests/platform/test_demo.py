@@ -5,7 +5,8 @@ expected outcome is the design of :mod:`gyroqual.cli.demo_runs`: 12 DUTs, of whi
 ``NONLINEAR_DUT`` fails 4.4.6 only (cubic nonlinearity 80x the lot's), ``UNSTABLE_DUT``
 fails the bias-stability items of ``FAILING_ITEMS`` (flicker 15x the lot's) and
 ``INCOMPLETE_DUT`` misses the resolution run, so 4.4.25 (mandatory for category 3) is not
-measured: 9 pass, 2 fail, 1 incomplete. Checked on PostgreSQL through ``seed_runs`` and the
+measured: 9 pass, 2 fail, 1 incomplete. A fresh demo holds version 1 of every result and verdict,
+none superseded. Checked on PostgreSQL through ``seed_runs`` and the
 lot summary REST route, and on SQLite through the ``seed-demo`` command (twice: the second
 run creates nothing).
 """
@@ -33,7 +34,8 @@ from gyroqual.domain.analysis.disposition import lot_counts_service, lot_verdict
 from gyroqual.domain.analysis.judging import dut_verdict, lot_summary_service
 from gyroqual.domain.catalogue import get_item
 from gyroqual.persistence.db import make_engine, make_session_factory
-from gyroqual.persistence.models import Lot, Run
+from gyroqual.domain.reports.service import lot_report
+from gyroqual.persistence.models import Lot, ResultRow, Run, VerdictRow
 from gyroqual.persistence.repositories import duts as duts_repo
 from gyroqual.persistence.repositories import gyro_models as models_repo
 from gyroqual.persistence.repositories import runs as runs_repo
@@ -137,6 +139,18 @@ def _check_lot(session: Session, lot: Lot) -> None:
         d: {r.kind for r in runs if r.dut_id == duts[d].id} for d in (INCOMPLETE_DUT, "N2612-01")
     }
     assert kinds["N2612-01"] - kinds[INCOMPLETE_DUT] == {MISSING_RUN[INCOMPLETE_DUT]}
+    # a fresh demo: every result (of a run and DUT-level) and every verdict is version 1,
+    # nothing superseded (the DUT step runs once per DUT, after its runs), and the report
+    # flags no superseded result
+    ids = [d.id for d in duts.values()]
+    results = session.scalars(select(ResultRow).where(ResultRow.dut_id.in_(ids))).all()
+    assert any(r.run_id is None for r in results)
+    assert {(r.version, r.superseded_at) for r in results} == {(1, None)}
+    verdicts = session.scalars(select(VerdictRow).where(VerdictRow.dut_id.in_(ids))).all()
+    assert verdicts and {v.superseded_at for v in verdicts} == {None}
+    report = lot_report(session=session, lot_id=lot.id)
+    assert "superseded_results" not in {d.code for d in report.deviations}
+    assert all(r.superseded_by is None for d in report.duts for r in d.results)
 
 
 def _code(code: str) -> tuple[int, ...]:

@@ -24,6 +24,7 @@ from sqlalchemy.orm import Session
 
 from gyroqual.cli.demo import STIM300, seed_demo
 from gyroqual.cli.demo_runs import DESIGNS, STIM300_LOT, PlannedRun, seed_dut_runs, stim300_runs
+from gyroqual.domain.analysis.dut import process_run
 from gyroqual.domain.reports.service import (
     canonical_json,
     condition_unit,
@@ -236,3 +237,55 @@ def test_report_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
     assert "N2612-04" in flat and "4.4.6" in flat and "auditor A" in flat
     assert main(["report", "--lot", "NO-SUCH-LOT", "-o", str(out), "--database-url", url]) == 2
     assert "no lot 'NO-SUCH-LOT'" in capsys.readouterr().err
+
+
+def test_superseded_flag_only_for_a_reanalysis_or_a_retest(
+    session: Session, settings: Settings, stim_lot: int
+) -> None:
+    """A fresh lot has every result at version 1 and no supersede flag. A DUT-level result
+    that gains a version because another sweep of its DUT arrived is not flagged (nothing was
+    superseded by a re-analysis); a re-analysed run is, and so is every DUT-level result
+    computed from it."""
+    rep = lot_report(session=session, lot_id=stim_lot)
+    results = [r for d in rep.duts for r in d.results]
+    assert results and {r.version for r in results} == {1}
+    assert "superseded_results" not in {d.code for d in rep.deviations}
+
+    # one more sweep (a second temperature of measurement 1) for N2612-03: 4.4.4 again, v2
+    seeded = seed_demo(session=session, models=[STIM300])
+    (m,) = seeded.models
+    every = stim300_runs(list(STIM300.measurements))
+    cold = [r for r in every if r.ordinal == 1][1]
+    design = replace(DESIGNS[STIM300_LOT], runs=lambda plan: [*_runs(plan), cold])
+    dut = next(d for d in m.duts if d.serial_number == "N2612-03")
+    index = sorted(d.serial_number for d in m.duts).index("N2612-03") + 1
+    done = seed_dut_runs(
+        session=session,
+        settings=settings,
+        design=design,
+        dut=dut,
+        index=index,
+        plan_id=m.plan_id,
+        plan_spec=list(STIM300.measurements),
+        campaign_code=m.campaign.code,
+        equipment=seeded.equipment,
+    )
+    assert done.created == 1
+    rep = lot_report(session=session, lot_id=stim_lot)
+    dut_level = [r for d in rep.duts for r in d.results if r.run_id is None]
+    grown = [r for r in dut_level if r.version == 2]
+    assert grown and all(r.superseded_by is None for r in grown)
+    assert "superseded_results" not in {d.code for d in rep.deviations}
+
+    # a re-analysis of N2612-03's TBASE sweep: its results and the DUT-level ones are flagged
+    base = min(r.run_id for r in rep.runs if r.dut == "N2612-03" and r.kind == "rate_sweep")
+    process_run(session=session, run_id=base, force=True, reason="test: re-analysis")
+    rep = lot_report(session=session, lot_id=stim_lot)
+    flag = next(d for d in rep.deviations if d.code == "superseded_results")
+    assert "superseded by a re-analysis" in flag.text and flag.duts == ("N2612-03",)
+    assert base in flag.run_ids
+    flagged = {r.result_id for d in rep.duts for r in d.results if r.superseded_by}
+    assert set(flag.result_ids) == flagged
+    (dut03,) = [d for d in rep.duts if d.serial_number == "N2612-03"]
+    assert {r.superseded_by for r in dut03.results if r.run_id == base} == {"re-analysis"}
+    assert {r.superseded_by for r in dut03.results if r.run_id is None} == {"re-analysis"}

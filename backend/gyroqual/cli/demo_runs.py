@@ -4,7 +4,10 @@ For every DUT of a seeded demo lot, every measurement of its plan is simulated o
 drawn with :func:`gyroqual.simulate.lot.sample_unit` around the model's nominal gyro, written
 to a CSV file in a temporary directory, stored through :func:`ingest_run` (the upload
 service of ``POST /api/v1/runs``: raw bytes, SHA-256, channels) and analysed with
-:func:`process_run`, so the demo shows verdicts at start-up.
+:func:`process_run`, so the demo shows verdicts at start-up. A DUT's runs are analysed rate
+sweeps first (every other run converts its output with the measured scale factor from the
+start, none is re-analysed), and its DUT-level results and verdicts are computed once, after
+its last run (:func:`settle_dut`): a fresh demo holds version 1 of every result.
 
 Designed outcomes of the STIM300 lot (by simulator parameters, never by editing results):
 
@@ -32,13 +35,13 @@ import numpy as np
 from sqlalchemy.orm import Session
 
 from gyroqual.cli.simulate import write_run_csv
-from gyroqual.domain.analysis.dut import process_run
+from gyroqual.domain.analysis.dut import process_run, settle_dut
 from gyroqual.domain.analysis.judging import measurement_key
 from gyroqual.domain.plans.service import get_plan
 from gyroqual.domain.runs.measurement import measurement_key_of
 from gyroqual.domain.runs.service import ingest_run
 from gyroqual.domain.verdicts import DutVerdict
-from gyroqual.persistence.models import Dut, Equipment
+from gyroqual.persistence.models import Dut, Equipment, Run
 from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.settings import Settings
 from gyroqual.simulate.lot import Spread, sample_unit
@@ -386,6 +389,7 @@ def seed_dut_runs(
     if len(have) >= len(planned_runs):  # seeded before: nothing to simulate
         out.existed = len(planned_runs)
         return out
+    stored_now: list[tuple[Run, str]] = []
     with tempfile.TemporaryDirectory(prefix="gyroqual-demo-") as tmp:
         for j, planned in enumerate(design.runs(plan_spec)):
             if planned.kind == missing:
@@ -419,12 +423,18 @@ def seed_dut_runs(
             if not created:
                 out.existed += 1
                 continue
-            outcome = process_run(session=session, run_id=run.id)
-            out.created += 1
+            stored_now.append((run, planned.kind))
             have.add(measurement_key(run))
-            if outcome.run.status != "analyzed":
-                raise RuntimeError(
-                    f"demo run {run.id} ({dut.serial_number} {planned.kind}) ended "
-                    f"{outcome.run.status}: {outcome.run.error}"
-                )
+    # sweeps first: a sweep analysed after a run that converted with the datasheet's scale
+    # factor would re-analyse that run (a version 2 that is no re-analysis anybody asked for)
+    for run, kind in sorted(stored_now, key=lambda rk: (rk[1] != "rate_sweep", rk[0].id)):
+        outcome = process_run(session=session, run_id=run.id, dut_step=False)
+        out.created += 1
+        if outcome.run.status != "analyzed":
+            raise RuntimeError(
+                f"demo run {run.id} ({dut.serial_number} {kind}) ended "
+                f"{outcome.run.status}: {outcome.run.error}"
+            )
+    if stored_now:
+        settle_dut(session=session, dut_id=dut.id)
     return out

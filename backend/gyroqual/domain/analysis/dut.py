@@ -419,6 +419,7 @@ def process_run(
     reason: str | None = None,
     prepared: PreparedAnalysis | None = None,
     defer_dut: bool = False,
+    dut_step: bool = True,
 ) -> ProcessOutcome:
     """Analyse an accepted run (``prepared``: its analysis computed already; ``reason``: a
     re-analysis's), update what depends on it and re-judge its DUT.
@@ -429,7 +430,9 @@ def process_run(
     ``defer_dut`` (the analysis task), the DUT-level results and verdicts are left to a run
     of the DUT that is still queued or being analysed: it takes the lock after this one and
     sees this run's results, so a DUT whose runs arrive in a batch is judged once the batch
-    is through, not once a run."""
+    is through, not once a run. ``dut_step=False`` leaves the DUT-level results and verdicts
+    to the caller, who stores a DUT's runs together (the demo seed) and calls
+    :func:`settle_dut` once after the last, so each DUT-level result is computed once."""
     found = runs_repo.get(session, run_id)
     if found is not None:
         duts_repo.lock(session, found.dut_id)
@@ -446,7 +449,9 @@ def process_run(
             with phase("reanalyse", scope=True):
                 analyze_run_service(session=session, run_id=other.id, force=True, now=now)
             reanalysed.append(other.id)
-    if defer_dut and runs_repo.pending_ids(session, dut_id=run.dut_id, exclude=run.id):
+    if not dut_step or (
+        defer_dut and runs_repo.pending_ids(session, dut_id=run.dut_id, exclude=run.id)
+    ):
         return ProcessOutcome(outcome, tuple(reanalysed), 0, None, deferred=True)
     # DUT-level inputs are rate sweeps and tilts; with deferral one of them may have been
     # stored by an earlier unit of work that left the DUT to this one

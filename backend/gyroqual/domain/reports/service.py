@@ -284,6 +284,10 @@ class ReportResult:
     """The run whose analysis gave this result (None for a DUT-level result)."""
     campaign_ids: tuple[int, ...] = ()
     """The campaigns of ``run_ids`` (a DUT-level result may combine several)."""
+    superseded_by: str | None = None
+    """Why earlier versions of this result exist: ``"re-analysis"`` (the run, or a source
+    of a DUT-level result, was analysed again), ``"retest"`` (a source measurement has a
+    later attempt) or None (version 1, or a DUT-level result that grew with its DUT's runs)."""
 
 
 @dataclass(frozen=True)
@@ -557,6 +561,7 @@ def _dut_report(
         return campaign_id is None or bool(set(result_run_ids(r)) & rec.in_scope)
 
     rows = [r for r in results_repo.current_for_dut(session, dut_id=rec.dut.id) if reported(r)]
+    attempt_of = {r.id: r.attempt for r in rec.runs}
     results = tuple(
         ReportResult(
             result_id=r.id,
@@ -578,6 +583,7 @@ def _dut_report(
             campaign_ids=tuple(
                 sorted({c for i in result_run_ids(r) if (c := campaign_of.get(i)) is not None})
             ),
+            superseded_by=_superseded_by(r, attempt_of),
         )
         for r in sorted(rows, key=lambda r: (_item_key(r.item), r.key, r.qualifier, r.id))
     )
@@ -630,6 +636,26 @@ def _dut_report(
         scope_verdict=scope_verdict,
         overrides=overrides,
     )
+
+
+def _superseded_by(r: ResultRow, attempt_of: Mapping[int, int]) -> str | None:
+    """Why result ``r`` has earlier versions (:attr:`ReportResult.superseded_by`).
+
+    A run's result has version 2 or later only when the run was analysed again. A DUT-level
+    result gets a new version whenever its source set changes, which is also the case when
+    its DUT's runs simply arrive one after the other; it was superseded by a re-analysis only
+    when one of its sources is a re-analysed result (version > 1), by a retest when one is a
+    later attempt of its measurement."""
+    if r.version <= 1:
+        return None
+    if r.run_id is not None:
+        return "re-analysis"
+    sources = [s for s in (r.inputs or {}).get("sources") or [] if isinstance(s, dict)]
+    if any(int(s.get("version") or 1) > 1 for s in sources):
+        return "re-analysis"
+    if any(attempt_of.get(int(s.get("run_id") or 0), 1) > 1 for s in sources):
+        return "retest"
+    return None
 
 
 def _item_key(code: str) -> tuple[int, ...]:
@@ -970,13 +996,14 @@ def deviations(
                 tuple(r.run_id for r in retests),
             )
         )
-    reanalysed = [(d.serial_number, r) for d in duts for r in d.results if r.version > 1]
+    reanalysed = [(d.serial_number, r) for d in duts for r in d.results if r.superseded_by]
     if reanalysed:
+        why = sorted({r.superseded_by or "" for _, r in reanalysed})
         out.append(
             ReportDeviation(
                 "superseded_results",
                 f"{len(reanalysed)} reported results are version 2 or later: earlier versions "
-                "were superseded by a re-analysis and stay stored",
+                f"were superseded by a {' or a '.join(why)} and stay stored",
                 tuple(sorted({s for s, _ in reanalysed})),
                 tuple(sorted({i for _, r in reanalysed for i in r.run_ids})),
                 tuple(r.result_id for _, r in reanalysed),
