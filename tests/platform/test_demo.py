@@ -33,8 +33,8 @@ from gyroqual.cli.demo_runs import (
 from gyroqual.domain.analysis.disposition import lot_counts_service, lot_verdicts_service
 from gyroqual.domain.analysis.judging import dut_verdict, lot_summary_service
 from gyroqual.domain.catalogue import get_item
-from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.domain.reports.service import lot_report
+from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.persistence.models import Lot, ResultRow, Run, VerdictRow
 from gyroqual.persistence.repositories import duts as duts_repo
 from gyroqual.persistence.repositories import gyro_models as models_repo
