@@ -51,8 +51,23 @@ services:
   api:
     <<: *gyroqual-image
     environment: *gyroqual-env
-    command: ["uvicorn", "--factory", "gyroqual.api.app:create_app", "--host", "0.0.0.0", "--port", "8000"]
+    # GYROQUAL_API_WORKERS processes (default: one per core); they share nothing but the
+    # database and the broker
+    command:
+      - sh
+      - -c
+      - >-
+        exec uvicorn --factory gyroqual.api.app:create_app --host 0.0.0.0 --port 8000
+        --workers "$$(python -c 'from gyroqual.settings import get_settings; print(get_settings().api_processes)')"
     ports: ["8000:8000"]
+    # /api/v1/ready: the database, the broker and free space in /data (503 naming what is
+    # wrong); /api/v1/health only says the process is alive
+    healthcheck:
+      test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/api/v1/ready', timeout=5)"]
+      interval: 10s
+      timeout: 6s
+      start_period: 20s
+      retries: 3
     depends_on:
       migrate: {condition: service_completed_successfully}
       redis: {condition: service_healthy}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from functools import lru_cache
 from pathlib import Path
 from typing import Literal
@@ -65,9 +66,39 @@ class Settings(BaseSettings):
         ge=1,
         description="run uploads per minute from one client address or validated token",
     )
+    upload_stall_timeout_s: float = Field(
+        default=30.0,
+        gt=0,
+        description="an upload whose body sends no bytes this long is answered 408",
+    )
+    max_concurrent_uploads: int = Field(
+        default=64, ge=1, description="uploads one API process receives at once (503 past it)"
+    )
+    max_concurrent_uploads_per_token: int = Field(
+        default=8,
+        ge=1,
+        description="uploads of one station token or client received at once (429 past it)",
+    )
+    ready_min_free_bytes: int = Field(
+        default=100 * 1024**2,
+        ge=0,
+        description="GET /ready fails when the data directory has less free space",
+    )
+    api_workers: int = Field(
+        default=0,
+        ge=0,
+        description="API processes of make serve and docker-compose (0: one per core)",
+    )
     disposition_signatures: Literal[1, 2] = Field(
         default=1, description="signatures a lot or DUT disposition needs to be signed (1 or 2)"
     )
+
+    @property
+    def api_processes(self) -> int:
+        """API worker processes of ``make serve`` and docker-compose (``api_workers``, else
+        one per core). Each is stateless: sessions, lockouts, runs and jobs live in the
+        database and the broker, so any process answers any request."""
+        return self.api_workers or os.cpu_count() or 1
 
     @property
     def tasks_in_process(self) -> bool:

@@ -32,6 +32,7 @@ from gyroqual.domain.actor import Actor, act_as
 from gyroqual.domain.auth import service
 from gyroqual.domain.auth.roles import ALL_ROLES, SIGNED_IN, Role, roles
 from gyroqual.domain.errors import Forbidden, Unauthorized
+from gyroqual.persistence.db import unit_of_work
 from gyroqual.persistence.models import AuthSession, StationToken, User
 
 SESSION_COOKIE = "gyroqual_session"
@@ -91,6 +92,9 @@ class Access:
                 "a station token may only upload runs; sign in for anything else",
                 field="Authorization",
             )
+        # the last-use stamp commits at once, before the request's transaction begins
+        with unit_of_work(request.app.state.session_factory) as stamping:
+            service.stamp_token_use(session=stamping, secret=secret)
         token = service.resolve_token(session=session, secret=secret)
         request.state.station_token = token
         act_as(session, Actor("token", token.id, token.name, "station"))

@@ -4,17 +4,20 @@ from __future__ import annotations
 
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from dataclasses import asdict
 from pathlib import Path
 
 from fastapi import APIRouter, FastAPI, HTTPException
-from fastapi.responses import FileResponse
+from fastapi.responses import FileResponse, JSONResponse
 
 from gyroqual import __version__
 from gyroqual.api.access import DEFAULT_ACCESS, PUBLIC, check_every_route_declares_access
-from gyroqual.api.problems import install_problem_handlers
+from gyroqual.api.problems import DATABASE_RETRY_AFTER_S, install_problem_handlers, problem
 from gyroqual.api.ratelimit import make_rate_limiter
 from gyroqual.api.security import install_security_headers
+from gyroqual.api.uploads import UploadSlots
 from gyroqual.domain.jobs import install_enqueue, make_report_dispatcher, requeue_runs
+from gyroqual.domain.readiness import readiness
 from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.settings import Settings, get_settings
 
@@ -52,6 +55,9 @@ def create_app(
     app.state.engine = make_engine(settings.database_url)
     app.state.session_factory = make_session_factory(app.state.engine)
     app.state.rate_limiter = make_rate_limiter(settings)
+    app.state.upload_slots = UploadSlots(
+        overall=settings.max_concurrent_uploads, per_key=settings.max_concurrent_uploads_per_token
+    )
     install_problem_handlers(app)
     install_security_headers(app)
     # accepted uploads are analysed (queued, or in-process); re-analyses use the same queue
@@ -64,7 +70,31 @@ def create_app(
 
     @api.get("/health", operation_id="health", dependencies=[PUBLIC])
     def health() -> dict[str, str]:
+        """The process is alive (it says nothing of the database: see ``/ready``)."""
         return {"status": "ok", "version": __version__}
+
+    @api.get(
+        "/ready",
+        operation_id="ready",
+        dependencies=[PUBLIC],
+        responses={503: {"description": "not ready: the failing checks say what is wrong"}},
+    )
+    def ready() -> JSONResponse:
+        """Whether requests can be served: the database, the broker (deployment) and free
+        space in the data directory; 503 problem+json naming what is wrong when not."""
+        checks = readiness(settings=settings, engine=app.state.engine)
+        rows = [asdict(c) for c in checks]
+        failing = [c for c in checks if not c.ok]
+        if not failing:
+            return JSONResponse({"status": "ready", "version": __version__, "checks": rows})
+        response = problem(
+            503,
+            "Not ready",
+            "; ".join(f"{c.name}: {c.detail}" for c in failing),
+            checks=rows,
+        )
+        response.headers["Retry-After"] = str(DATABASE_RETRY_AFTER_S)
+        return response
 
     for router in _routers():
         api.include_router(router)

@@ -62,3 +62,29 @@ class TooManyRequests(DomainError):
     def __init__(self, detail: str, *, retry_after_s: int, **extra: object) -> None:
         super().__init__(detail, retry_after_s=retry_after_s, **extra)
         self.retry_after_s = retry_after_s
+
+
+class RequestTimeout(DomainError):
+    """The client stopped sending its request body (an upload that stalled)."""
+
+    status = 408
+    title = "Request timeout"
+
+
+class Unavailable(DomainError):
+    """The service cannot answer now (database down or busy, too many uploads at once);
+    ``retry_after_s`` says when to try again."""
+
+    status = 503
+    title = "Service unavailable"
+
+    def __init__(self, detail: str, *, retry_after_s: int, **extra: object) -> None:
+        super().__init__(detail, retry_after_s=retry_after_s, **extra)
+        self.retry_after_s = retry_after_s
+
+
+class InsufficientStorage(DomainError):
+    """The data directory's (or the database's) file system is full: nothing was stored."""
+
+    status = 507
+    title = "Insufficient storage"

@@ -64,7 +64,12 @@ from gyroqual.domain.audit import because
 from gyroqual.domain.cpu import measuring, phase, summary
 from gyroqual.domain.errors import Conflict, NotFound
 from gyroqual.domain.runs import on_run_accepted
-from gyroqual.persistence.db import make_engine, make_session_factory, unit_of_work
+from gyroqual.persistence.db import (
+    make_engine,
+    make_session_factory,
+    read_session,
+    unit_of_work,
+)
 from gyroqual.persistence.models import Run
 from gyroqual.persistence.repositories import results as results_repo
 from gyroqual.persistence.repositories import runs as runs_repo
@@ -247,7 +252,7 @@ def _run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sess
     try:
         prepared: PreparedAnalysis | None = None
         if not start.reuse:  # read and compute in a read-only transaction, reporting progress
-            reader = factory()
+            reader = read_session(factory)
             try:
                 prepared = prepare_analysis(
                     session=reader, run_id=run_id, progress=progress_writer(factory, run_id)

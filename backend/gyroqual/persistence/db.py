@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -19,6 +20,14 @@ NAMING_CONVENTION = {
 }
 
 
+#: Seconds a SQLite write transaction waits for the write lock before it gives up.
+SQLITE_BUSY_TIMEOUT_S = 30.0
+#: Seconds to wait for a PostgreSQL connection to open.
+CONNECT_TIMEOUT_S = 5
+#: Execution option of connections that only read (SQLite: a deferred BEGIN, see make_engine).
+READ_ONLY = "gyroqual_read_only"
+
+
 class Base(DeclarativeBase):
     metadata = MetaData(naming_convention=NAMING_CONVENTION)
 
@@ -33,9 +42,19 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
     pysqlite recipe ("Serializable isolation / Savepoints / Transactional DDL"), the driver's
     handling is switched off (``isolation_level = None``) and SQLAlchemy emits BEGIN itself
     whenever it begins a transaction, so SAVEPOINT, ROLLBACK and transactional DDL are real.
+
+    That BEGIN is ``BEGIN IMMEDIATE``: the transaction takes the database's write lock up front,
+    waiting up to ``sqlite_busy_timeout_s`` for another writer to finish. A plain (deferred)
+    BEGIN reads first and upgrades to the write lock at its first INSERT; in WAL mode that
+    upgrade fails at once with "database is locked" whenever another writer committed since
+    the read began, without waiting (the busy timeout does not apply to it). Connections with
+    the execution option ``READ_ONLY`` (see :func:`read_only`) begin deferred instead: WAL
+    lets them read a snapshot while a writer writes, so reads never wait for writes nor
+    block them.
     """
     if url.startswith("sqlite"):
-        kwargs.setdefault("connect_args", {"check_same_thread": False, "timeout": 30})
+        timeout_s = float(kwargs.pop("sqlite_busy_timeout_s", SQLITE_BUSY_TIMEOUT_S))
+        kwargs.setdefault("connect_args", {"check_same_thread": False, "timeout": timeout_s})
         engine = create_engine(url, **kwargs)
 
         @event.listens_for(engine, "connect")
@@ -48,15 +67,36 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
 
         @event.listens_for(engine, "begin")
         def _sqlite_begin(conn: Any) -> None:
-            conn.exec_driver_sql("BEGIN")
+            deferred = conn.get_execution_options().get(READ_ONLY, False)
+            conn.exec_driver_sql("BEGIN" if deferred else "BEGIN IMMEDIATE")
 
         return engine
+    kwargs.pop("sqlite_busy_timeout_s", None)
     kwargs.setdefault("pool_pre_ping", True)
+    if url.startswith("postgresql"):
+        # a database host that does not answer fails the request in seconds (503), not minutes
+        kwargs.setdefault("connect_args", {"connect_timeout": CONNECT_TIMEOUT_S})
     return create_engine(url, **kwargs)
+
+
+@functools.lru_cache(maxsize=16)
+def _read_only_engine(engine: Engine) -> Engine:
+    return engine.execution_options(**{READ_ONLY: True})
 
 
 def make_session_factory(engine: Engine) -> sessionmaker[Session]:
     return sessionmaker(bind=engine, expire_on_commit=False, autoflush=False)
+
+
+def read_session(factory: sessionmaker[Session]) -> Session:
+    """A session of ``factory`` for reading only: on SQLite its transactions begin deferred
+    (see :func:`make_engine`), so it never waits for the write lock nor holds it while it
+    reads, and writers (a progress stamp) go on meanwhile. Same pool, same database; a
+    factory bound to a connection (a test's outer transaction) is used as it is."""
+    bind = factory.kw.get("bind")
+    if isinstance(bind, Engine):
+        return factory(bind=_read_only_engine(bind))
+    return factory()
 
 
 @contextmanager

@@ -4,7 +4,13 @@ The upload is read from the request stream by a streaming multipart parser strai
 temp file under ``data_dir`` (hashed while it is written, never held in memory whole), with
 ``max_upload_bytes`` enforced while streaming. When the ``meta`` part comes before the
 ``file`` part (as curl -F and httpx send them in that order), the domain service starts at the
-file's first byte and parses and stores it while it streams in; otherwise after the body.
+file's first byte and parses it while it streams in; otherwise after the body.
+
+No database connection is held while the body streams: the credential check's transaction
+is committed first (``release_connection``), the meta's look-ups end theirs before the file
+is read, and the run's rows are written in one short transaction after the last byte. A body
+that sends nothing for ``upload_stall_timeout_s`` is answered 408 and its temp file removed;
+the uploads received at once are capped (``gyroqual.api.uploads``).
 """
 
 from __future__ import annotations
@@ -22,20 +28,22 @@ from typing import Any
 from fastapi import APIRouter, Query, Request, Response, status
 from fastapi.responses import FileResponse
 from python_multipart.multipart import MultipartParser, parse_options_header
+from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
 from gyroqual.api.access import allow, router_access, station_token_of
-from gyroqual.api.deps import SessionDep, SettingsDep
+from gyroqual.api.deps import SessionDep, SettingsDep, release_connection
 from gyroqual.api.downloads import attachment
 from gyroqual.api.paging import PageDep
 from gyroqual.api.ratelimit import rate_limited
+from gyroqual.api.uploads import UploadSlots
 from gyroqual.domain.auth.roles import OPERATOR
-from gyroqual.domain.errors import InvalidInput, PayloadTooLarge
+from gyroqual.domain.errors import InvalidInput, PayloadTooLarge, RequestTimeout
 from gyroqual.domain.pagination import Page
 from gyroqual.domain.runs import data as data_service
 from gyroqual.domain.runs import service
 from gyroqual.domain.runs.schemas import ChannelOut, RunData, RunDetail, RunOut
-from gyroqual.persistence.models import Run
+from gyroqual.persistence.models import Run, StationToken
 from gyroqual.persistence.rawstore import Incoming
 from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.runfiles.kinds import RunKind
@@ -225,8 +233,20 @@ async def receive_upload(
             "on_part_data": on_part_data,
         },
     )
+    stall_s = settings.upload_stall_timeout_s
     try:
-        async for chunk in request.stream():
+        chunks = request.stream().__aiter__()
+        while True:
+            try:
+                chunk = await asyncio.wait_for(anext(chunks), stall_s)
+            except StopAsyncIteration:
+                break
+            except TimeoutError:
+                raise RequestTimeout(
+                    f"the upload sent no bytes for {stall_s:g} s (upload_stall_timeout_s) "
+                    f"after {up.size} bytes of the file: nothing was stored",
+                    field="body",
+                ) from None
             if chunk:
                 parser.write(chunk)
             if up.error is not None:
@@ -242,7 +262,7 @@ async def receive_upload(
         with contextlib.suppress(Exception):  # the first error is the one to report
             await run_in_threadpool(up.writer.close)
         up.incoming.discard()
-        if isinstance(exc, InvalidInput | PayloadTooLarge):
+        if isinstance(exc, InvalidInput | PayloadTooLarge | RequestTimeout):
             raise
         if isinstance(exc, Exception) and "multipart" in type(exc).__module__:
             raise InvalidInput(f"malformed multipart body: {exc}", field="body") from None
@@ -260,9 +280,18 @@ async def receive_upload(
     responses={
         200: {"description": "the same bytes were stored for this DUT and kind already"},
         403: {"description": "the role or the station token may not upload this run"},
+        408: {"description": "the body stalled (no bytes for upload_stall_timeout_s)"},
         413: {"description": "the file is larger than max_upload_bytes"},
-        429: {"description": "too many uploads a minute from this client or token"},
+        429: {
+            "description": "too many uploads a minute, or at once, from this client or token "
+            "(Retry-After)"
+        },
         422: {"description": "bad meta or file; names the file, row and column"},
+        503: {
+            "description": "the database is unavailable, or this process receives "
+            "max_concurrent_uploads already (Retry-After)"
+        },
+        507: {"description": "the server's storage is full; nothing was stored"},
     },
 )
 async def upload_run(
@@ -274,6 +303,23 @@ async def upload_run(
     same DUT and kind before.
     """
     token = station_token_of(request)
+    user = getattr(request.state, "user", None)
+    key = f"token:{token.id}" if token else f"user:{user.id if user else request.client}"
+    slots: UploadSlots = request.app.state.upload_slots
+    with slots.hold(key):
+        # the credential check is done: no connection is held while the body streams
+        await run_in_threadpool(release_connection, session)
+        run, created = await _receive_and_ingest(request, session, settings, token)
+    if not created:
+        response.status_code = status.HTTP_200_OK
+    return RunOut.model_validate(run)
+
+
+async def _receive_and_ingest(
+    request: Request, session: Session, settings: Settings, token: StationToken | None
+) -> tuple[Run, bool]:
+    """Stream the body to the raw store's incoming area and ingest it (while it streams when
+    the meta came first)."""
     streaming: asyncio.Task[tuple[Run, bool]] | None = None
 
     def ingest(up: _Upload, meta: bytes, *, streamed: bool) -> Any:
@@ -288,6 +334,7 @@ async def upload_run(
                 sha256=None if streamed else up.incoming.sha256,
                 upload=up.incoming if streamed else None,
                 only_station_id=token.station_id if token else None,
+                release=functools.partial(release_connection, session) if streamed else None,
             )
         )
 
@@ -303,12 +350,9 @@ async def upload_run(
                 await streaming
         raise
     if streaming is not None:
-        run, created = await streaming
-    else:  # the file came before the meta: ingest it now that it is whole
-        run, created = await ingest(up, meta, streamed=False)
-    if not created:
-        response.status_code = status.HTTP_200_OK
-    return RunOut.model_validate(run)
+        return await streaming
+    # the file came before the meta: ingest it now that it is whole
+    return await ingest(up, meta, streamed=False)  # type: ignore[no-any-return]
 
 
 @router.get("", operation_id="list_runs")

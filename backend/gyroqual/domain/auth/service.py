@@ -250,14 +250,31 @@ def revoke_token(*, session: Session, token_id: int) -> StationToken:
     return row
 
 
-def resolve_token(*, session: Session, secret: str, now: datetime | None = None) -> StationToken:
-    """The live token of a Bearer ``secret``, its last-used time stamped; else Unauthorized."""
+#: ``last_used_at`` of a station token is stamped at most this often (seconds).
+TOKEN_STAMP_EVERY_S = 60
+
+
+def resolve_token(*, session: Session, secret: str) -> StationToken:
+    """The live token of a Bearer ``secret``; else Unauthorized. Reads only: the last-use
+    stamp is :func:`stamp_token_use`, in a transaction of its own."""
     row = users_repo.token_by_secret(session, _sha256(secret))
     if row is None or row.revoked_at is not None:
         raise Unauthorized("unknown or revoked station token", field="Authorization")
-    row.last_used_at = now or _now()
-    session.flush()
     return row
+
+
+def stamp_token_use(*, session: Session, secret: str, now: datetime | None = None) -> None:
+    """Stamp the token's ``last_used_at`` unless it was stamped in the last
+    :data:`TOKEN_STAMP_EVERY_S` seconds. The caller commits it on its own, at once: a stamp
+    inside a request's transaction would lock the token's row until the request ends, and
+    every other upload with the token would wait for it."""
+    now = now or _now()
+    users_repo.stamp_token_used(
+        session,
+        _sha256(secret),
+        now=now,
+        older_than=now - timedelta(seconds=TOKEN_STAMP_EVERY_S),
+    )
 
 
 def role_of(user: User) -> Role:

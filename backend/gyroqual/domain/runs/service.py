@@ -10,11 +10,14 @@ the uploaded file is deleted. Services never commit; the caller owns the transac
 An upload can be ingested while it still streams in (``upload=``, an ``Incoming`` being
 written): parsing and encoding keep pace with the transfer, and the database is written from
 the upload's last byte on (its SHA-256 is known then; a same-bytes upload stops there and
-answers with the existing run, as before).
+answers with the existing run, as before). With ``release=`` the caller ends its
+transaction once the meta is resolved, so no database connection is held while the bytes
+arrive; the run's rows are then one short transaction at the end.
 """
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ctypes.util
 import functools
@@ -348,6 +351,7 @@ def ingest_run(
     sha256: str | None = None,
     upload: StreamedUpload | None = None,
     only_station_id: int | None = None,
+    release: Callable[[], None] | None = None,
 ) -> tuple[Run, bool]:
     """Store one uploaded run file; returns ``(run, created)``.
 
@@ -368,6 +372,11 @@ def ingest_run(
     only_station_id
         The run must be of this station, and its equipment this station's (an upload with a
         station-scoped token).
+    release
+        Called once the meta is resolved (DUT, campaign, plan, equipment, station, profile
+        read), before the file is: the caller may end its transaction there, so a streamed
+        upload holds no database connection while its bytes arrive. The run's rows are
+        written afterwards, from the upload's last byte on, in one savepoint.
 
     Returns
     -------
@@ -387,7 +396,15 @@ def ingest_run(
     _large_buffers_back_to_os()
     try:
         return _ingest(
-            session, settings, upload_path, filename, meta, sha256, upload, only_station_id
+            session,
+            settings,
+            upload_path,
+            filename,
+            meta,
+            sha256,
+            upload,
+            only_station_id,
+            release,
         )
     finally:
         upload_path.unlink(missing_ok=True)
@@ -418,6 +435,7 @@ def _ingest(
     sha256: str | None,
     upload: StreamedUpload | None,
     only_station_id: int | None = None,
+    release: Callable[[], None] | None = None,
 ) -> tuple[Run, bool]:
     meta, raw_meta = parse_meta(meta_in)
     campaign = _resolve_campaign(session, meta.campaign)
@@ -503,8 +521,17 @@ def _ingest(
         )
         return run
 
+    if release is not None:  # the meta is resolved; nothing more is read until the last byte
+        release()
     try:
-        with session.begin_nested():
+        with contextlib.ExitStack() as writes:
+
+            def begin_writes() -> None:
+                """The savepoint of every row of this run, opened at the first write (for a
+                streamed upload: once its last byte arrived), so no transaction is open
+                while the bytes stream in."""
+                writes.enter_context(session.begin_nested())
+
             reader = open_run_file(
                 upload_path, kind=meta.kind, profile=profile, filename=filename, growing=upload
             )
@@ -512,7 +539,7 @@ def _ingest(
                 c: (meta.output_unit if COLUMNS[c].unit == "output_unit" else COLUMNS[c].unit)
                 for c in reader.columns
             }
-            sink = _BlockSink(session, units, add_run, upload)
+            sink = _BlockSink(session, units, add_run, upload, begin_writes)
             if upload is None:
                 sink.start(digest, size)
             _store_channels(reader.columns, reader.batches(), sink)
@@ -561,8 +588,10 @@ class _BlockSink:
         units: dict[str, str],
         add_run: Callable[[str, int], Run],
         upload: StreamedUpload | None,
+        begin_writes: Callable[[], None],
     ) -> None:
         self._session = session
+        self._begin_writes = begin_writes
         self._units = units
         self._add_run = add_run
         self._upload = upload
@@ -572,6 +601,7 @@ class _BlockSink:
 
     def start(self, sha256: str, size: int) -> None:
         """Add the run row and insert the blocks held so far."""
+        self._begin_writes()
         self._run = self._add_run(sha256, size)
         held, self._held = self._held, []
         runs_repo.add_blocks(self._session, self._run.id, held, self._units)

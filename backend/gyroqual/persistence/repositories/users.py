@@ -53,6 +53,22 @@ def token_by_secret(session: Session, secret_sha256: str) -> StationToken | None
     ).one_or_none()
 
 
+def stamp_token_used(
+    session: Session, secret_sha256: str, *, now: datetime, older_than: datetime
+) -> None:
+    """Set the live token's ``last_used_at`` to ``now`` unless it was stamped after
+    ``older_than`` (then nothing is written and no row is locked)."""
+    session.execute(
+        update(StationToken)
+        .where(
+            StationToken.secret_sha256 == secret_sha256,
+            StationToken.revoked_at.is_(None),
+            (StationToken.last_used_at.is_(None)) | (StationToken.last_used_at < older_than),
+        )
+        .values(last_used_at=now)
+    )
+
+
 def get_token(session: Session, token_id: int) -> StationToken | None:
     return session.get(StationToken, token_id)
 
