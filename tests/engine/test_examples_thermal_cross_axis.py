@@ -1,0 +1,94 @@
+"""docs/examples thermal and cross_axis analyse with every result ok, through the command line
+(``gyroqual analyze``) and through the REST API (upload, analysis, results).
+
+The thermal example states its loop as ``temperatures_degc`` in time order (TBASE 25, TMAX
+85, TMIN -40) and no ``temp_step_degc``; its bias is 0.002 (deg/s)/degC times (T - 25) plus
+white noise (``docs/examples/make_examples.py``), so the coefficient is 0.002 and the
+sensitivities are 0.002 * (-65) = -0.13 and 0.002 * 60 = +0.12 deg/s. The cross-axis example
+has a rest step in each mounting; Kx = +1 %, Ky = -2 % by construction.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+from sqlalchemy.orm import Session, sessionmaker
+
+from gyroqual.cli import main
+from gyroqual.domain import jobs
+from gyroqual.persistence.models import Dut, GyroModel, Lot
+from gyroqual.settings import Settings
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
+API = "/api/v1"
+KINDS = ("thermal", "cross_axis")
+
+#: (value, allowed error): the example's construction; the error is at least 4 sigma of its
+#: white noise of 0.02 deg/s. Thermal: plateau means of 150 samples (200 s at 1 Hz less 50 s
+#: settling), a difference of two 0.02 sqrt(2/150) = 0.0023 deg/s, 4 sigma 0.009; the slope
+#: over T = 25, 85, 25, -40, 25 (Sxx = 7820) 0.0016 / sqrt(7820) = 1.8e-5, 4 sigma 7e-5. Cross
+#: axis: (y+ - y-) / (2 w) from 25-sample step means (3 s at 10 Hz less 0.5 s) at 100 deg/s,
+#: 0.02 sqrt(2/25) / 200 * 100 = 0.0028 %, 4 sigma 0.011 %.
+EXPECTED = {
+    "bias_temp_coefficient": (0.002, 1e-4),
+    "bias_temp_sensitivity_min": (-0.13, 0.01),
+    "bias_temp_sensitivity_max": (0.12, 0.01),
+    "bias_hysteresis": (0.0, 0.01),
+    "cross_axis_kx": (1.0, 0.02),
+    "cross_axis_ky": (-2.0, 0.02),
+    "cross_axis_max": (2.0, 0.02),
+}
+
+
+def _check(kind: str, results: list[dict[str, Any]]) -> None:
+    keys = {r["key"] for r in results}
+    assert keys == {k for k in EXPECTED if k.startswith("bias_" if kind == "thermal" else "cross")}
+    for r in results:
+        assert r["status"] == "ok", f"{kind} {r['key']}: {r.get('reason')}"
+        assert r["uncertainty"] is not None and r["uncertainty"] > 0, r["key"]
+        value, tol = EXPECTED[r["key"]]
+        assert abs(r["value"] - value) <= tol, (r["key"], r["value"])
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_example_through_the_cli(kind: str, capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["analyze", str(EXAMPLES / f"{kind}.csv"), "--meta", str(EXAMPLES / f"{kind}.meta.json")]
+    assert main(argv) == 0
+    _check(kind, json.loads(capsys.readouterr().out)["results"])
+
+
+@pytest.fixture
+def analyse_now(app: Any, settings: Settings, session_factory: sessionmaker[Session]) -> None:
+    """Analyses run at once after the request's commit, on the test's connection."""
+    app.state.enqueue_analysis = lambda run_id: jobs.run_analysis(
+        run_id, settings=settings, factory=session_factory
+    )
+
+
+@pytest.mark.usefixtures("analyse_now")
+def test_examples_through_the_api(session: Session, client: Any) -> None:
+    model = GyroModel(part_number="EX-1", manufacturer="Docs", iec_category=3, output_kind="dps")
+    session.add(model)
+    session.flush()
+    lot = Lot(model_id=model.id, lot_code="L-EX", size=1)
+    session.add(lot)
+    session.flush()
+    session.add(Dut(model_id=model.id, lot_id=lot.id, serial_number="SN-0001"))
+    session.commit()
+    for kind in KINDS:
+        csv = EXAMPLES / f"{kind}.csv"
+        r = client.post(
+            f"{API}/runs",
+            files={"file": (csv.name, csv.read_bytes(), "text/csv")},
+            data={"meta": (EXAMPLES / f"{kind}.meta.json").read_text()},
+        )
+        assert r.status_code == 201, r.text
+        run = int(r.json()["id"])
+        go = client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "docs example"})
+        assert go.status_code == 202, go.text
+        body = client.get(f"{API}/runs/{run}/results").json()
+        assert body["status"] == "analyzed", body
+        _check(kind, body["results"])
