@@ -26,8 +26,8 @@ PSD; for white rate noise it is ``sqrt(2) N`` with N the ARW in deg/sqrt(s).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -774,7 +774,10 @@ def arw_reading(
 
 
 def bias_instability_reading(
-    curve: AllanCurve, tau_range_s: tuple[float, float] | None = None
+    curve: AllanCurve,
+    tau_range_s: tuple[float, float] | None = None,
+    *,
+    check_minimum: bool = True,
 ) -> tuple[Result, Result]:
     """Bias instability (IEC 62047-20 5.4.5.3, item 4.4.21): minimum / 0.664, and the raw minimum.
 
@@ -783,8 +786,9 @@ def bias_instability_reading(
     ``"raw_minimum"``; the catalogue's ``allan_min_raw`` definition). The minimum is searched
     over ``tau_range_s`` or the whole curve; the reported tau range is the flat part around
     it (points within two standard deviations of the minimum). Inconclusive when the curve is
-    still falling at its longest tau (the record is too short to show the minimum) or rises
-    from its shortest one.
+    still falling at its longest tau (the record is too short to show the minimum; unless
+    ``check_minimum`` is False: :func:`analyze_noise` decides that with
+    :func:`bias_instability_resolution`) or rises from its shortest one.
     """
     inputs = _curve_inputs(curve)
     if tau_range_s is not None:
@@ -836,7 +840,7 @@ def bias_instability_reading(
             )
             unc_raw = (hi_h - lo_h) / 2.0
             unc = unc_raw / FLICKER_FACTOR
-        if tau_range_s is None and k == idx.size - 1 and idx.size > 1:
+        if check_minimum and tau_range_s is None and k == idx.size - 1 and idx.size > 1:
             reason = (
                 f"the Allan deviation is still falling at the longest tau "
                 f"({curve.tau_s[i_min]:.4g} s): the record ({curve.record_s:.4g} s) is too short "
@@ -1189,6 +1193,309 @@ def _fit_results(curve: AllanCurve, fit: NoiseModelFit) -> list[Result]:
 
 
 # --------------------------------------------------------------------------------------
+# Does the record resolve each reading? (5.4.5.2, 5.4.5.3, IEEE 952 C.4)
+# --------------------------------------------------------------------------------------
+
+#: Log-log slope tolerance of the -1/2 (white rate noise) region that ARW is read on.
+ARW_SLOPE_TOLERANCE = 0.05
+#: Log-log slope tolerance of the +1/2 (rate random walk) region that K is read on.
+RRW_SLOPE_TOLERANCE = 0.15
+#: Span (ratio of taus) a slope region must cover to count as a region, not a passing point.
+REGION_SPAN = 2.0
+#: Longest record an estimate of the needed length looks at, in records of the given one.
+_NEEDED_HORIZON = 1e4
+
+
+@dataclass(frozen=True)
+class Resolution:
+    """Whether a record resolves one noise reading, and the length that would.
+
+    ``needed_s`` is the record length the fitted IEEE 952 model says would resolve the
+    reading (None when it cannot be estimated, e.g. the model has no such region at any
+    tau); ``needed_is_lower_bound`` when an unresolved term was taken at its 2-sd bound, so
+    the length is a lower bound.
+    """
+
+    resolved: bool
+    reason: str | None = None
+    needed_s: float | None = None
+    needed_is_lower_bound: bool = False
+
+    def inputs(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"resolved_by_record": self.resolved}
+        if self.needed_s is not None:
+            out["record_needed_s"] = self.needed_s
+            out["record_needed_is_lower_bound"] = self.needed_is_lower_bound
+        return out
+
+
+def format_duration(seconds: float) -> str:
+    """A record length for a reason: ``"4 h"``, ``"25 min"``, ``"100 s"`` (2 significant)."""
+    if seconds >= 3600.0:
+        return f"{seconds / 3600.0:.2g} h"
+    if seconds >= 60.0:
+        return f"{seconds / 60.0:.2g} min"
+    return f"{seconds:.2g} s"
+
+
+def _needed_text(res_needed: float | None, lower: bool, record_s: float) -> str:
+    if res_needed is None:
+        return f"{format_duration(record_s)} recorded"
+    about = "more than about" if lower else "about"
+    return f"{about} {format_duration(res_needed)} needed, {format_duration(record_s)} recorded"
+
+
+def _model_adev(coef: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    return np.sqrt(np.maximum(_model_basis(tau) @ coef, 0.0))
+
+
+def _model_slope(coef: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    terms = _model_basis(tau) * coef
+    total = np.sum(terms, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return 0.5 * (terms @ np.array([-2.0, -1.0, 0.0, 1.0, 2.0])) / total
+
+
+def _lower_bounds(fit: NoiseModelFit, terms: Sequence[str]) -> np.ndarray:
+    """Fit coefficients with each of ``terms`` at its 2-sd lower bound (>= 0)."""
+    coef = fit.coefficients.copy()
+    for t in terms:
+        j = MODEL_TERMS.index(t)
+        coef[j] = max(coef[j] - 2.0 * math.sqrt(max(float(fit.covariance[j, j]), 0.0)), 0.0)
+    return coef
+
+
+def _dense_taus(curve: AllanCurve) -> np.ndarray:
+    lo = float(curve.tau_s[0])
+    hi = max(float(curve.tau_s[-1]), curve.record_s) * _NEEDED_HORIZON
+    return np.logspace(math.log10(lo), math.log10(hi), 2000)
+
+
+def _first_region(slopes: np.ndarray, tau: np.ndarray, target: float, tol: float) -> int | None:
+    """Index of the tau where the first region of slope ``target +/- tol`` spanning
+    :data:`REGION_SPAN` in tau is complete (its upper end), or None."""
+    ok = np.abs(slopes - target) <= tol
+    start: int | None = None
+    for i in range(tau.size):
+        if ok[i]:
+            if start is None:
+                start = i
+            if tau[i] >= REGION_SPAN * tau[start] * (1 - 1e-9):
+                return i
+        else:
+            start = None
+    return None
+
+
+def _scan_needed(
+    curve: AllanCurve,
+    fit: NoiseModelFit,
+    terms: Sequence[str],
+    reached: Callable[[np.ndarray, float], bool],
+) -> tuple[float | None, bool]:
+    """The shortest record length T at which ``reached(coefficients, T)`` holds, and whether
+    it is a lower bound.
+
+    When the fit has any of ``terms``: each at its 2-sd lower bound, its standard deviation
+    scaled to a record of length T as 1/T (the 1/sqrt(T) of more averages per tau, and the
+    longer taus a longer record adds where the term dominates): the length at which the
+    record would resolve the reading by the same rule, if the fitted model is right.
+    Calibrated by simulation (white + flicker noise, N = 0.15 deg/sqrt(h), B = 0.5 deg/h,
+    10 Hz): from 2 h records the estimates are 6.7 to 16 h (10 seeds), 6 h records are not
+    resolved and 24 h records always are. When the fit has none of them: each at its 2-sd
+    upper bound (the earliest the terms can show): a lower bound.
+    """
+    js = [MODEL_TERMS.index(t) for t in terms]
+    sd = np.array([math.sqrt(max(float(fit.covariance[j, j]), 0.0)) for j in js])
+    lengths = curve.record_s * 2.0 ** (np.arange(1, 8 * math.log2(_NEEDED_HORIZON) + 1) / 8.0)
+    if not np.any(fit.coefficients[js] > 0):
+        coef = fit.coefficients.copy()
+        coef[js] = coef[js] + 2.0 * sd
+        for length in lengths:
+            if reached(coef, float(length)):
+                return float(length), True
+        return None, True
+    for length in lengths:
+        coef = fit.coefficients.copy()
+        scale = curve.record_s / float(length)
+        coef[js] = np.maximum(coef[js] - 2.0 * sd * scale, 0.0)
+        if reached(coef, float(length)):
+            return float(length), False
+    return None, False
+
+
+def arw_resolution(curve: AllanCurve, fit: NoiseModelFit | None) -> Resolution:
+    """ARW (5.4.5.2) needs a -1/2 region: slope -1/2 +/- 0.05 over a factor 2 in tau.
+
+    On the fitted model's slope when a fit exists (as :func:`arw_reading` finds its range),
+    else on the data. Unresolved: the length whose longest tau (about record / 3) completes
+    the model's first such region.
+    """
+    slopes = _local_slopes(curve, fit)
+    i = _first_region(slopes, curve.tau_s, -0.5, ARW_SLOPE_TOLERANCE)
+    if i is not None:
+        return Resolution(True)
+    if fit is None or not fit.coefficients[1] > 0:
+        return Resolution(
+            False,
+            "no -1/2 region (white rate noise) over a factor 2 in tau: ARW (5.4.5.2) is not "
+            f"resolved; the noise model holds no white rate noise to estimate a length from "
+            f"({format_duration(curve.record_s)} recorded)",
+        )
+    dense = _dense_taus(curve)
+    j = _first_region(_model_slope(fit.coefficients, dense), dense, -0.5, ARW_SLOPE_TOLERANCE)
+    if j is None:
+        return Resolution(
+            False,
+            "no -1/2 region (white rate noise) over a factor 2 in tau: the other noise terms "
+            "dominate at every tau of the fitted model, so a longer record does not resolve "
+            f"ARW (5.4.5.2) ({format_duration(curve.record_s)} recorded)",
+        )
+    needed = float(dense[j]) * curve.record_s / float(curve.tau_s[-1])
+    return Resolution(
+        False,
+        "-1/2 region not resolved (5.4.5.2): " + _needed_text(needed, False, curve.record_s),
+        needed,
+    )
+
+
+def bias_instability_resolution(curve: AllanCurve, fit: NoiseModelFit | None) -> Resolution:
+    """The minimum of 5.4.5.3 is resolved when the curve turns up, or flattens within its
+    confidence interval, before the longest tau with enough averages (EDF >= 10).
+
+    With the fitted IEEE 952 model (smooth where the estimates scatter): at that longest tau
+    the model is within the relative interval half-width of the lowest point of its own
+    minimum. Without a fit, on the data: the lowest such point is not the longest one, or
+    the point a factor 2 shorter lies inside the lowest point's interval. Unresolved: the
+    record length at which the model gets there (the longest usable tau scales with the
+    record), estimated by :func:`_scan_needed`.
+    """
+    usable = np.flatnonzero(np.isfinite(curve.edf) & (curve.edf >= MIN_EDF_FOR_MINIMUM))
+    if usable.size == 0:
+        return Resolution(True)  # the reading itself says no point is usable
+    rec = format_duration(curve.record_s)
+    tau_u = float(curve.tau_s[usable[-1]])
+    if usable.size == 1:
+        return Resolution(
+            False,
+            f"minimum not resolved (5.4.5.3): one point with EDF >= {MIN_EDF_FOR_MINIMUM:g} "
+            f"({tau_u:.4g} s); the record is too short ({rec} recorded)",
+        )
+    k = int(np.argmin(curve.adev[usable]))
+    i_min = int(usable[k])
+    rs = _rel_sd(curve)
+    half = (
+        float(rs[i_min]) if math.isfinite(rs[i_min]) else 1.0 / math.sqrt(2.0 * MIN_EDF_FOR_MINIMUM)
+    )
+    if fit is None:
+        if k < usable.size - 1:
+            return Resolution(True)
+        upper = float(curve.upper[i_min])
+        if not math.isfinite(upper):
+            upper = float(curve.adev[i_min]) * (1.0 + half)
+        earlier = usable[curve.tau_s[usable] <= tau_u / REGION_SPAN * (1 + 1e-9)]
+        if earlier.size and curve.adev[earlier[-1]] <= upper:
+            return Resolution(True)
+        return Resolution(
+            False,
+            "minimum not resolved (5.4.5.3): the Allan deviation is still falling at the "
+            f"longest tau with EDF >= {MIN_EDF_FOR_MINIMUM:g} ({tau_u:.4g} s); the record is "
+            f"too short ({rec} recorded)",
+        )
+    dense = _dense_taus(curve)
+
+    def flat_from(coef: np.ndarray) -> float | None:
+        # the shortest tau where the model is within `half` of its minimum (or of its flicker
+        # floor); None when it gets there only at the horizon (no floor, no turn-up)
+        model = _model_adev(coef, dense)
+        j_min = int(np.argmin(model))
+        j = int(np.flatnonzero(model[: j_min + 1] <= model[j_min] * (1.0 + half))[0])
+        return None if j == dense.size - 1 else float(dense[j])
+
+    # resolved only if even the model with B and K at their lower 2-sd bounds (the latest
+    # minimum the fit allows) flattens before the longest usable tau
+    tau_low = flat_from(_lower_bounds(fit, ("B", "K")))
+    if tau_low is not None and tau_u >= tau_low * (1 - 1e-9):
+        return Resolution(True)
+    ratio = curve.record_s / tau_u  # the longest usable tau scales with the record
+
+    def reached(coef: np.ndarray, length: float) -> bool:
+        tau_flat = flat_from(coef)
+        return tau_flat is not None and tau_flat * ratio <= length
+
+    needed, lower = _scan_needed(curve, fit, ("B", "K"), reached)
+    return Resolution(
+        False,
+        "minimum not resolved (5.4.5.3): with flicker and random walk at their 2-sd lower "
+        "bounds the fitted noise model is still falling beyond the minimum's interval at the "
+        f"longest tau with EDF >= {MIN_EDF_FOR_MINIMUM:g} ({tau_u:.4g} s), the record is too "
+        "short; " + _needed_text(needed, lower, curve.record_s),
+        needed,
+        lower,
+    )
+
+
+def rate_random_walk_resolution(curve: AllanCurve, fit: NoiseModelFit | None) -> Resolution:
+    """Rate random walk (IEEE 952 C.4) needs a +1/2 region past the minimum: slope +1/2 +/-
+    0.15 over a factor 2 in tau (on the fitted model's slope when a fit exists, as the
+    tangent reading finds its range). Unresolved: the length whose longest tau (about
+    record / 3) completes the model's first such region, estimated by :func:`_scan_needed`.
+    """
+    slopes = _local_slopes(curve, fit)
+    i_min = int(np.argmin(curve.adev))
+    past = np.arange(curve.tau_s.size) > i_min
+    i = _first_region(np.where(past, slopes, np.nan), curve.tau_s, 0.5, RRW_SLOPE_TOLERANCE)
+    if i is not None:
+        return Resolution(True)
+    if fit is None:
+        return Resolution(
+            False,
+            "no +1/2 region (rate random walk) past the minimum over a factor 2 in tau: the "
+            f"record is too short for it ({format_duration(curve.record_s)} recorded)",
+        )
+    dense = _dense_taus(curve)
+    ratio = curve.record_s / float(curve.tau_s[-1])  # the longest tau scales with the record
+
+    def reached(coef: np.ndarray, length: float) -> bool:
+        j = _first_region(_model_slope(coef, dense), dense, 0.5, RRW_SLOPE_TOLERANCE)
+        return j is not None and float(dense[j]) * ratio <= length
+
+    needed, lower = _scan_needed(curve, fit, ("K",), reached)
+    return Resolution(
+        False,
+        "no +1/2 region (rate random walk) past the minimum over a factor 2 in tau: the "
+        "record is too short for it; " + _needed_text(needed, lower, curve.record_s),
+        needed,
+        lower,
+    )
+
+
+def _apply_resolution(
+    results: Sequence[Result], resolutions: Mapping[str, Resolution]
+) -> list[Result]:
+    """Every reading of a key in ``resolutions`` (all its qualifiers) says in its inputs
+    whether the record resolves it; one the record does not resolve is inconclusive, with
+    the reason and the record length that would resolve it."""
+    out = []
+    for r in results:
+        res = resolutions.get(r.key)
+        if res is None:
+            out.append(r)
+        elif res.resolved:
+            out.append(replace(r, inputs={**r.inputs, **res.inputs()}))
+        else:
+            out.append(
+                replace(
+                    r,
+                    inputs={**r.inputs, **res.inputs()},
+                    status="inconclusive",
+                    reason=res.reason or r.reason,
+                )
+            )
+    return out
+
+
+# --------------------------------------------------------------------------------------
 # Power spectral density and noise levels (5.4.5.1)
 # --------------------------------------------------------------------------------------
 
@@ -1454,7 +1761,13 @@ def analyze_noise(
     fit = fit_noise_model(curve) if np.count_nonzero(curve.adev > 0) >= 3 else None
     report(progress, 0.8)
     results: list[Result] = [arw_reading(curve, arw_tau_range_s, fit=fit)]
-    results.extend(bias_instability_reading(curve, bias_instability_tau_range_s))
+    results.extend(
+        bias_instability_reading(
+            curve,
+            bias_instability_tau_range_s,
+            check_minimum=bias_instability_tau_range_s is not None,
+        )
+    )
     if fit is not None:
         results.extend(_fit_results(curve, fit))
     else:
@@ -1469,6 +1782,17 @@ def analyze_noise(
         for key, unit in missing:
             results.append(Result(key, "", _BEYOND, None, unit, status="inconclusive", reason=why))
     results.append(rate_random_walk_tangent(curve, fit=fit))
+    resolutions = {
+        "bias_instability": bias_instability_resolution(curve, fit),
+        "rate_random_walk": rate_random_walk_resolution(curve, fit),
+    }
+    if arw_tau_range_s is None:
+        resolutions["arw"] = arw_resolution(curve, fit)
+    if bias_instability_tau_range_s is not None:
+        del resolutions["bias_instability"]
+    if "bias_instability" in resolutions:
+        resolutions["bias_instability_allan_minimum"] = resolutions["bias_instability"]
+    results = _apply_resolution(results, resolutions)
     psd = welch_psd(y, dt, nperseg=psd_nperseg)
     results.extend(noise_levels(y, dt, frequency_band_hz=frequency_band_hz, psd=psd))
     report(progress, 1.0)
