@@ -292,3 +292,25 @@ def test_psd_band_from_the_in_band_result() -> None:
         "in_band_noise", "4.4.18", "5.4.5.1", 0.007, "deg/s", inputs={"band_hz": [0.0, 40.0]}
     )
     assert "band 40 Hz" in _texts(psd_figure(series, [r]))
+
+
+def test_user_text_is_shown_literally_not_as_plotly_markup() -> None:
+    """plotly renders a subset of HTML in legends, ticks and titles: a DUT serial
+    ``<a href=x>y</a>`` must stay text (entities, which plotly decodes), in the overlay
+    legend and the lot distribution's category ticks; the PDF renderer prints it as typed."""
+    from gyroqual.domain.figures.builders import item_distribution_figure, label_text
+    from gyroqual.domain.figures.static import plain_text, render_png
+
+    serial = "<a href=x>y</a>"
+    escaped = "&lt;a href=x&gt;y&lt;/a&gt;"
+    assert label_text(serial) == escaped and label_text("R&D $5") == "R&amp;D $5"
+    fig = allan_overlay_figure([(serial, _allan_series()), ("SN-2", _allan_series(0.2))])
+    assert [t["name"] for t in fig["data"][:2]] == [escaped, "SN-2"]
+    assert "<a" not in json.dumps(fig)
+    dist = item_distribution_figure("4.4.6", [(serial, 0.1), ("SN-2", 0.2)], unit="deg/h")
+    assert dist["data"][0]["x"] == [escaped, "SN-2"]
+    assert "<a" not in json.dumps(dist)
+    # the PDF side: entities back to characters, a lone '$' no mathtext
+    assert plain_text({"text": escaped}) == serial
+    assert render_png(fig)[:8] == b"\x89PNG\r\n\x1a\n"
+    assert render_png(allan_overlay_figure([("$x$ & <b>", _allan_series())]))[:4] == b"\x89PNG"

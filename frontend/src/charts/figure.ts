@@ -17,6 +17,15 @@ export interface PreparedFigure {
   config: Record<string, unknown>;
 }
 
+/**
+ * Text from user data (a DUT serial, a channel name) shown literally in a plotly label:
+ * plotly renders a subset of HTML in legends, titles, ticks and hover text, so `&`, `<` and
+ * `>` go as entities (which plotly decodes), as the backend's figure builders do.
+ */
+export function plotText(text: string): string {
+  return text.replace(/&/g, "&amp;").replace(/</g, "&lt;").replace(/>/g, "&gt;");
+}
+
 /** True when `v` has the shape of a plotly figure (a `data` array of trace objects). */
 export function isFigureJson(v: unknown): v is FigureJson {
   if (typeof v !== "object" || v === null) return false;

@@ -31,6 +31,13 @@ describe("runFigure: raw time-series viewer", () => {
     expect(layout.yaxis2!.domain![1]).toBeCloseTo(0.48, 12);
     expect(fig.data[1]).toMatchObject({ yaxis: "y2", xaxis: "x", x: [0, 1, 2] });
   });
+  it("shows channel names from the file literally (plotly label syntax escaped)", () => {
+    const fig = runFigure({ ...data, series: { "<b>x</b>&y": { unit: "V", x: [0], y: [1] } } });
+    const layout = fig.layout as Record<string, { title: { text: string } }>;
+    expect(layout.yaxis!.title.text).toBe("&lt;b&gt;x&lt;/b&gt;&amp;y [V]");
+    expect(fig.data[0]!.name).toBe("&lt;b&gt;x&lt;/b&gt;&amp;y");
+    expect(fig.data[0]!.hovertemplate).toBe("%{y} V<extra>&lt;b&gt;x&lt;/b&gt;&amp;y</extra>");
+  });
   it("labels a run without t by sample index", () => {
     const fig = runFigure({ ...data, x_channel: "index", x_unit: "" });
     expect((fig.layout as { xaxis: { title: { text: string } } }).xaxis.title.text).toBe("sample index [-]");

@@ -7,13 +7,13 @@
  */
 
 import type { Schemas } from "../api/client";
-import type { FigureJson } from "./figure";
+import { type FigureJson, plotText } from "./figure";
 
 type RunData = Schemas["RunData"];
 
-/** Axis title with its unit in brackets: "out [deg/s]". */
+/** Axis title with its unit in brackets: "out [deg/s]" (channel names shown literally). */
 export function titled(name: string, unit: string): string {
-  return `${name} [${unit || "-"}]`;
+  return plotText(`${name} [${unit || "-"}]`);
 }
 
 /** Unit of a run channel for a title: `out` is in the run's output unit (V, LSB or dps). */
@@ -50,13 +50,13 @@ export function runFigure(data: RunData, opts: { range?: [number, number] } = {}
     return {
       type: "scatter",
       mode: "lines",
-      name,
+      name: plotText(name),
       x: s.x,
       y: s.y,
       xaxis: "x",
       yaxis: `y${axis}`,
       line: { width: 1 },
-      hovertemplate: `%{y} ${channelUnit(s.unit)}<extra>${name}</extra>`,
+      hovertemplate: `%{y} ${plotText(channelUnit(s.unit))}<extra>${plotText(name)}</extra>`,
     };
   });
   return { data: traces, layout };

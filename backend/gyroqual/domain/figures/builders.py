@@ -22,6 +22,10 @@ Series column names follow the analysis modules (``tau_s``, ``adev_dps``, ``f_hz
 ``gain_db``, ``phase_deg``, ``rate_dps``, ``out_mean``, ``temp_degc``, ``bias_dps``, ...);
 a few spellings are accepted for each, and a missing column raises ``ValueError`` naming the
 series and the names looked for.
+
+Text from user data (DUT serials in legends and category ticks, series column names) passes
+through :func:`label_text`: plotly renders a subset of HTML in every text (``<a href>``,
+``<b>``, ``<br>``), so a serial ``<a href=x>y</a>`` would become a link in a legend.
 """
 
 from __future__ import annotations
@@ -40,6 +44,15 @@ from plotly.utils import PlotlyJSONEncoder
 from gyroqual.analysis.results import Result, Series
 from gyroqual.domain.verdicts.judge import Limit
 from gyroqual.domain.verdicts.units import IncompatibleUnits, convert
+
+_LABEL_ESCAPES = str.maketrans({"&": "&amp;", "<": "&lt;", ">": "&gt;"})
+
+
+def label_text(text: str) -> str:
+    """``text`` from user data shown literally by plotly: ``&``, ``<``, ``>`` as entities
+    (plotly's label syntax is a subset of HTML; it decodes these entities back)."""
+    return text.translate(_LABEL_ESCAPES)
+
 
 TEMPLATE = "plotly_white"
 #: Bias instability B = Allan minimum / 0.664 (IEC 62047-20 5.4.5.3, sqrt(2 ln 2 / pi)).
@@ -342,14 +355,15 @@ def allan_overlay_figure(
     *,
     title: str = "Allan deviation of the lot",
 ) -> Figure:
-    """The Allan curves of several DUTs (label, series) on one log-log plot, with limits."""
+    """The Allan curves of several DUTs (label, series) on one log-log plot, with limits;
+    the labels (DUT serials) shown literally (:func:`label_text`)."""
     if not curves:
         raise ValueError("curves: at least one (label, series) pair is needed")
     fig = go.Figure()
     taus = []
     unit = ""
     for label, s in curves:
-        tau, _, unit = _allan_traces(fig, s, label, band=False)
+        tau, _, unit = _allan_traces(fig, s, label_text(label), band=False)
         taus.append(tau)
     _limit_lines(fig, limits, np.concatenate(taus), unit)
     return _finish(
@@ -664,16 +678,16 @@ def series_figure(series: Series, *, title: str | None = None) -> Figure:
                 x=x,
                 y=np.asarray(series.columns[n], dtype=float),
                 mode="lines+markers",
-                name=f"{n} [{series.units.get(n, '')}]",
+                name=label_text(f"{n} [{series.units.get(n, '')}]"),
                 meta={"role": n},
             )
         )
     y_unit = str(series.units.get(names[1], ""))
     return _finish(
         fig,
-        title or series.name,
-        xaxis=_axis(x_name, str(series.units.get(x_name, ""))),
-        yaxis=_axis(names[1], y_unit),
+        label_text(title or series.name),
+        xaxis=_axis(label_text(x_name), label_text(str(series.units.get(x_name, "")))),
+        yaxis=_axis(label_text(names[1]), label_text(y_unit)),
     )
 
 
@@ -690,10 +704,11 @@ def item_distribution_figure(
     title: str | None = None,
 ) -> Figure:
     """The values of one item over a lot's DUTs (label, value in the limit's unit), one point
-    per DUT, with the lot mean and the datasheet limits as lines."""
+    per DUT, with the lot mean and the datasheet limits as lines; the labels (DUT serials)
+    shown literally (:func:`label_text`)."""
     if not values:
         raise ValueError(f"values: item {item} has no value to draw")
-    labels = [label for label, _ in values]
+    labels = [label_text(label) for label, _ in values]
     ys = np.array([v for _, v in values], dtype=float)
     fig = go.Figure()
     fig.add_trace(

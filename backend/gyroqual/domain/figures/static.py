@@ -10,6 +10,7 @@ line shapes, and text annotations; anything else in a figure is left out.
 
 from __future__ import annotations
 
+import html
 import io
 import math
 import re
@@ -55,10 +56,16 @@ def _color(value: Any) -> Any:
 def plain_text(obj: Any) -> str:
     """A plotly title (a string or ``{"text": ...}``) as matplotlib text: plotly's ``<br>``
     line breaks become new lines, its other HTML tags are dropped (a PDF axis title had
-    printed ``linearity error<br>[% of full scale]``)."""
+    printed ``linearity error<br>[% of full scale]``); the entities of escaped user text
+    (``&lt;`` from a DUT serial ``<a>``) become their characters again."""
     text = str(obj.get("text") or "") if isinstance(obj, Mapping) else str(obj or "")
     text = re.sub(r"<br\s*/?>", "\n", text, flags=re.IGNORECASE)
-    return re.sub(r"<[^>]+>", "", text)
+    return html.unescape(re.sub(r"<[^>]+>", "", text))
+
+
+def _literal(text: str) -> str:
+    """Text matplotlib prints as is: a ``$`` would start mathtext (``$x$`` is typeset)."""
+    return text.replace("$", r"\$")
 
 
 def _axis_name(ref: str, letter: str) -> str:
@@ -72,8 +79,8 @@ def _numbers(values: Sequence[Any] | None) -> list[float]:
 
 def _xs(values: Sequence[Any] | None) -> list[Any]:
     vals = list(values or [])
-    if any(isinstance(v, str) for v in vals):
-        return [str(v) for v in vals]
+    if any(isinstance(v, str) for v in vals):  # category labels (DUT serials): literal text
+        return [_literal(html.unescape(str(v))) for v in vals]
     return _numbers(vals)
 
 
@@ -107,8 +114,8 @@ class _Canvas:
                 ax.set_xscale("log")
             if ya.get("type") == "log":
                 ax.set_yscale("log")
-            ax.set_xlabel(plain_text(xa.get("title")), fontsize=7)
-            ax.set_ylabel(plain_text(ya.get("title")), fontsize=7)
+            ax.set_xlabel(_literal(plain_text(xa.get("title"))), fontsize=7)
+            ax.set_ylabel(_literal(plain_text(ya.get("title"))), fontsize=7)
             ax.tick_params(labelsize=6)
             if ya.get("type") != "log":
                 ax.ticklabel_format(axis="y", useOffset=False)
@@ -133,7 +140,7 @@ def _draw_trace(canvas: _Canvas, trace: Mapping[str, Any], color: Any) -> None:
     x, y = _xs(trace.get("x")), _numbers(trace.get("y"))
     if not x or not y:
         return
-    name = str(trace.get("name") or "")
+    name = _literal(plain_text(trace.get("name")))
     line = trace.get("line") or {}
     marker = trace.get("marker") or {}
     c = _color(line.get("color")) or _color(marker.get("color")) or color
@@ -184,7 +191,7 @@ def _draw_shape(canvas: _Canvas, shape: Mapping[str, Any]) -> None:
 
 
 def _draw_annotation(fig: MplFigure, canvas: _Canvas, ann: Mapping[str, Any]) -> None:
-    text = re.sub(r"<[^>]+>", " ", str(ann.get("text") or "")).strip()
+    text = html.unescape(re.sub(r"<[^>]+>", " ", str(ann.get("text") or ""))).strip()
     if not text:
         return
     xref, yref = str(ann.get("xref", "x")), str(ann.get("yref", "y"))
@@ -277,7 +284,7 @@ def render_png(
         _draw_shape(canvas, s)
     for a in layout.get("annotations") or []:
         _draw_annotation(fig, canvas, a)
-    fig.suptitle(plain_text(layout.get("title")), fontsize=9, y=0.98)
+    fig.suptitle(_literal(plain_text(layout.get("title"))), fontsize=9, y=0.98)
     handles, labels = [], []
     for ax in canvas.axes.values():
         h, lab = ax.get_legend_handles_labels()

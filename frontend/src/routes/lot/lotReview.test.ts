@@ -192,6 +192,18 @@ describe("Allan overlay", () => {
     expect(fig.data[1]).toBe(served.data[2]);
     expect(served.data[1]?.name).toBe("N-02"); // the served figure is not changed
   });
+  it("finds the worst DUT by its escaped name: a serial with markup stays text", () => {
+    // the backend serves user text escaped for plotly's label syntax (&, <, > as entities)
+    const markup = {
+      data: [
+        { name: "&lt;a href=x&gt;y&lt;/a&gt;", meta: { role: "adev" } },
+        { name: "N-01", meta: { role: "adev" } },
+      ],
+      layout: {},
+    };
+    const fig = highlightWorst(markup, { serial: "<a href=x>y</a>", label: "worst BI" });
+    expect(fig.data.map((t) => t.name)).toEqual(["N-01", "&lt;a href=x&gt;y&lt;/a&gt; — worst BI"]);
+  });
 });
 
 describe("50 DUTs x 25 items", () => {

@@ -6,7 +6,7 @@
  */
 
 import type { Schemas } from "../../api/client";
-import type { FigureJson } from "../../charts/figure";
+import { type FigureJson, plotText } from "../../charts/figure";
 import { formatMeasured, formatNumber, MISSING, withUnit } from "../../lib/format";
 import { VERDICT_TEXT } from "../dut/characteristics";
 
@@ -246,8 +246,8 @@ export function distributionFigure(
       x: mine.map((p) => p.value),
       y: mine.map(() => 0),
       cliponaxis: false,
-      text: mine.map((p) => p.serial),
-      hovertemplate: `%{text}: %{x} ${unit} (${VERDICT_MARKS[verdict as Verdict].text})<extra></extra>`,
+      text: mine.map((p) => plotText(p.serial)),
+      hovertemplate: `%{text}: %{x} ${plotText(unit)} (${VERDICT_MARKS[verdict as Verdict].text})<extra></extra>`,
       name: `DUT, ${VERDICT_MARKS[verdict as Verdict].text}`,
       marker: { color: VERDICT_COLOURS[verdict], symbol: VERDICT_SYMBOLS[verdict], size: 10 },
       meta: { role: "duts", verdict },
@@ -310,15 +310,17 @@ export function worstAllanDut(
  */
 export function highlightWorst(fig: FigureJson, worst: { serial: string; label: string } | null): FigureJson {
   if (!worst) return fig;
+  const label = plotText(worst.label);
   const data = fig.data.map((t) => {
     const role = (t.meta as { role?: string } | undefined)?.role;
     if (role !== "adev") return t;
     const name = String(t.name ?? "");
-    const isWorst = name === worst.serial || name.startsWith(`${worst.serial} `);
+    const serial = plotText(worst.serial); // the served names are escaped (plotly label text)
+    const isWorst = name === serial || name.startsWith(`${serial} `);
     return isWorst
       ? {
           ...t,
-          name: `${name} — ${worst.label}`,
+          name: `${name} — ${label}`,
           line: { color: "#e8590c", width: 4 },
           marker: { size: 7 },
           opacity: 1,
@@ -327,7 +329,7 @@ export function highlightWorst(fig: FigureJson, worst: { serial: string; label: 
   });
   // the worst curve on top
   const order = [...data].sort(
-    (a, b) => Number(String(a.name).includes(worst.label)) - Number(String(b.name).includes(worst.label)),
+    (a, b) => Number(String(a.name).includes(label)) - Number(String(b.name).includes(label)),
   );
   return { ...fig, data: order };
 }
