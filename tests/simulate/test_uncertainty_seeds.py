@@ -244,3 +244,17 @@ def test_guarded_rule_works_on_the_items_that_gained_an_uncertainty() -> None:
         assert verdict(v + 1.5 * u, "guarded") == "inconclusive", r.key
         assert verdict(v + 3.0 * u, "guarded") == "pass", r.key
         assert verdict(v - 3.0 * u, "guarded") == "fail", r.key
+
+
+def test_unequal_legs_and_remounted_cross_axis_uncertainties() -> None:
+    """The thermal loop with unequal legs (m = 3: 20 degC hot and 21.67 degC cold steps,
+    stated as TMAX/TMIN/m) and a cross-axis run with one-sided rates whose zero-rate output
+    steps by 0.5 deg/s between mountings: each axis's u combines its step means' and its own
+    rest step's standard errors."""
+    thermal = ["bias_temp_sensitivity_min", "bias_temp_sensitivity_max", "bias_hysteresis"]
+    thermal.append("bias_temp_coefficient")
+    legs = {"t_min_degc": -40.0, "steps_per_leg": 3, "plan": "extremes"}
+    _check(_z("thermal", GyroParams(), thermal, **legs))
+    remount = {"rates_dps": [100.0], "remount_bias_step_dps": 0.5}
+    params = GyroParams(cross_axis_kx=0.01, cross_axis_ky=-0.02)
+    _check(_z("cross_axis", params, ["cross_axis_kx", "cross_axis_ky"], **remount))

@@ -757,6 +757,8 @@ def simulate_thermal(
     stated: dict[str, Any]
     if plan == "temperatures":
         stated = {"temperatures_degc": levels}
+        if levels_degc is None and steps_per_leg is None:
+            stated["temp_step_degc"] = step_degc  # one step on both legs: state it too
     elif plan == "extremes":
         if steps_per_leg is None:
             raise ValueError("plan 'extremes' needs steps_per_leg (m of 5.3.4.4 e)")
