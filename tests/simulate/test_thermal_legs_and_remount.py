@@ -167,3 +167,19 @@ def test_cross_axis_remount_bias_step() -> None:
     b_y = results["cross_axis_ky"]["inputs"]["bias"]
     # The two mountings' zero-rate outputs differ by the step, in output units (a * 0.5).
     assert abs((b_y - b_x) - 0.5 * a) < 0.01 * a
+
+
+def test_slow_ramps_and_a_grid_plan_recover_the_truth() -> None:
+    """A chamber ramping at 1 degC/min (20 min per 20 degC step, longer than the 120 s
+    holds) stated only as a 20 degC grid: the ramps, which stay within the 0.5 degC
+    stillness band of a running mean for up to a minute, are not plateaus (their trend is
+    the whole band), and the 13 plateaus on the grid give the truth."""
+    params = GyroParams()
+    run = simulate(
+        "thermal", seed=9, params=params, ramp_degc_per_min=1.0, sample_rate_hz=2.0, plan="grid"
+    )
+    assert set(run.meta["conditions"]) >= {"temp_step_degc"}
+    assert "temperatures_degc" not in run.meta["conditions"]
+    assert _recovers(run, params) == sorted([*THERMAL, "bias_hysteresis"])
+    inputs = _analyse(run)["bias_hysteresis"]["inputs"]
+    assert inputs["plateaus"] == 13 and inputs["unplanned_plateaus"] == []
