@@ -27,6 +27,12 @@ class Settings(BaseSettings):
     broker_url: str = Field(default="redis://127.0.0.1:6379/0", description="Celery broker")
     data_dir: Path = Field(default=Path("var/data"), description="raw run files (by SHA-256)")
     max_upload_bytes: int = Field(default=2 * 1024**3, description="upload size limit")
+    max_decompressed_bytes: int | None = Field(
+        default=None,
+        ge=1,
+        description="limit on a run file's data decompressed (gzip bytes, Parquet pages' "
+        "uncompressed size); default: max_upload_bytes",
+    )
     secret_key: str = Field(default="embedded-demo-not-secret", description="session signing")
     decision_rule: Literal["simple", "guarded"] = Field(
         default="simple", description="ISO 14253-1 acceptance: simple or guarded"
@@ -99,6 +105,14 @@ class Settings(BaseSettings):
         one per core). Each is stateless: sessions, lockouts, runs and jobs live in the
         database and the broker, so any process answers any request."""
         return self.api_workers or os.cpu_count() or 1
+
+    @property
+    def decompressed_limit_bytes(self) -> int:
+        """The decompressed-size limit in force (``max_decompressed_bytes``, else the upload
+        limit: a file's data may not pass the upload limit however they are packed)."""
+        if self.max_decompressed_bytes is not None:
+            return self.max_decompressed_bytes
+        return self.max_upload_bytes
 
     @property
     def tasks_in_process(self) -> bool:

@@ -193,6 +193,57 @@ class ParsedRun:
     decimal: str | None = None
 
 
+class RunFileTooLarge(RunFileError):
+    """The file's data, decompressed, pass ``limit_bytes`` (a gzip or Parquet bomb).
+
+    Reading stops at the limit: a file that expands past it is refused without being read
+    whole (docs/run-files.md "Size limits").
+    """
+
+    def __init__(self, message: str, *, file: str | None = None, limit_bytes: int) -> None:
+        self.limit_bytes = limit_bytes
+        super().__init__(message, file=file)
+
+
+class _LimitedReader(io.RawIOBase):
+    """Reads ``inner`` (decompressed bytes) and raises :class:`RunFileTooLarge` once more
+    than ``limit_bytes`` came out of it."""
+
+    def __init__(self, inner: BinaryIO, limit_bytes: int, name: str) -> None:
+        self._inner = inner
+        self._limit = limit_bytes
+        self._name = name
+        self._count = 0
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer: Any) -> int:
+        view = memoryview(buffer).cast("B")
+        # one byte past the limit is enough to know the data pass it
+        want = min(len(view), self._limit + 1 - self._count)
+        if want <= 0:
+            want = 1
+        data = self._inner.read(want)
+        n = len(data)
+        view[:n] = data
+        self._count += n
+        if self._count > self._limit:
+            raise RunFileTooLarge(
+                f"the decompressed data pass the limit of {self._limit} bytes "
+                "(max_decompressed_bytes)",
+                file=self._name,
+                limit_bytes=self._limit,
+            )
+        return n
+
+    def close(self) -> None:
+        try:
+            self._inner.close()
+        finally:
+            super().close()
+
+
 class GrowingFile(Protocol):
     """A file still being written (an upload streaming in), read while it grows.
 
@@ -280,10 +331,12 @@ class RunFileReader:
         profile: ImportProfile | None = None,
         filename: str | None = None,
         growing: GrowingFile | None = None,
+        max_data_bytes: int | None = None,
     ) -> None:
         self.path = Path(path)
         self.name = filename or self.path.name
         self._growing = growing
+        self.max_data_bytes = max_data_bytes
         try:
             self.kind = RunKind(kind)
         except ValueError:
@@ -313,13 +366,34 @@ class RunFileReader:
             self._parquet = pq.ParquetFile(self.path)
         except (pa.ArrowException, OSError) as exc:
             raise RunFileError(f"not a valid Parquet file: {exc}", file=self.name) from None
+        if self.max_data_bytes is not None:
+            meta = self._parquet.metadata
+            declared = sum(
+                meta.row_group(i).column(j).total_uncompressed_size
+                for i in range(meta.num_row_groups)
+                for j in range(meta.num_columns)
+            )
+            if declared > self.max_data_bytes:
+                raise self._too_large(f"the Parquet pages hold {declared} bytes uncompressed")
         return tuple(self._parquet.schema_arrow.names)
+
+    def _too_large(self, what: str) -> RunFileTooLarge:
+        assert self.max_data_bytes is not None
+        return RunFileTooLarge(
+            f"{what}; the limit is {self.max_data_bytes} bytes (max_decompressed_bytes)",
+            file=self.name,
+            limit_bytes=self.max_data_bytes,
+        )
 
     def _binary(self) -> BinaryIO:
         """The file's (decompressed) bytes from the start; follows a growing upload."""
         raw = self._growing.follow() if self._growing is not None else open(self.path, "rb")  # noqa: SIM115
         if self.format == "csv.gz":
-            return _OwningGzipFile(raw)  # type: ignore[return-value]
+            gz: BinaryIO = _OwningGzipFile(raw)  # type: ignore[assignment]
+            if self.max_data_bytes is None:
+                return gz
+            limited = _LimitedReader(gz, self.max_data_bytes, self.name)
+            return io.BufferedReader(limited, buffer_size=1 << 16)  # type: ignore[return-value]
         return raw
 
     def _text(self) -> io.TextIOBase:
@@ -448,10 +522,16 @@ class RunFileReader:
                     file=self.name,
                     column=source,
                 )
+        decoded = 0
         try:
-            yield from self._parquet.iter_batches(
+            for batch in self._parquet.iter_batches(
                 batch_size=PARQUET_BATCH_ROWS, columns=list(self.source_columns)
-            )
+            ):
+                # the footer's sizes are the writer's word: count what the pages decode to
+                decoded += batch.nbytes
+                if self.max_data_bytes is not None and decoded > self.max_data_bytes:
+                    raise self._too_large(f"the Parquet data decode to at least {decoded} bytes")
+                yield batch
         except (pa.ArrowException, OSError) as exc:
             raise RunFileError(f"corrupt Parquet data: {exc}", file=self.name) from None
 
@@ -808,18 +888,30 @@ def open_run_file(
     profile: ImportProfile | None = None,
     filename: str | None = None,
     growing: GrowingFile | None = None,
+    max_data_bytes: int | None = None,
 ) -> RunFileReader:
     """Open a run file for streaming; reads and checks the header (columns, kind) now.
 
     ``growing`` reads ``path`` while it is still being written (an upload streaming in):
     parsing then keeps pace with the transfer, and Parquet waits for the whole file.
+    ``max_data_bytes`` bounds the decompressed gzip bytes and the Parquet pages'
+    uncompressed (declared and decoded) size; None: unbounded.
 
     Raises
     ------
+    RunFileTooLarge
+        The decompressed data pass ``max_data_bytes`` (reading stops there).
     RunFileError
         Empty file, unknown or missing columns, wrong Parquet schema, corrupt gzip.
     """
-    return RunFileReader(Path(path), kind=kind, profile=profile, filename=filename, growing=growing)
+    return RunFileReader(
+        Path(path),
+        kind=kind,
+        profile=profile,
+        filename=filename,
+        growing=growing,
+        max_data_bytes=max_data_bytes,
+    )
 
 
 def parse_run_file(
