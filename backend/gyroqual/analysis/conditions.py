@@ -20,18 +20,27 @@ OutputUnit = Literal["V", "LSB", "dps"]
 TauGridName = Literal["octave", "decade", "octave+decade"]
 
 
+class ConditionError(ValueError):
+    """A condition out of its range; ``field`` names it (``latitude_deg``), so a caller can
+    point at ``meta.conditions.latitude_deg`` rather than the whole object."""
+
+    def __init__(self, field: str, message: str) -> None:
+        super().__init__(message)
+        self.field = field
+
+
 def _check_positive(obj: object, names: tuple[str, ...]) -> None:
     for name in names:
         value = getattr(obj, name)
         if value is not None and not value > 0:
-            raise ValueError(f"{name} must be > 0, got {value}")
+            raise ConditionError(name, f"{name} must be > 0, got {value}")
 
 
 def _check_non_negative(obj: object, names: tuple[str, ...]) -> None:
     for name in names:
         value = getattr(obj, name)
         if value is not None and value < 0:
-            raise ValueError(f"{name} must be >= 0, got {value}")
+            raise ConditionError(name, f"{name} must be >= 0, got {value}")
 
 
 @dataclass(frozen=True)
@@ -119,18 +128,23 @@ class Conditions:
         )
         _check_non_negative(self, ("warmup_time_s", "settle_time_s", "humidity_pct"))
         if self.latitude_deg is not None and not -90 <= self.latitude_deg <= 90:
-            raise ValueError(f"latitude_deg must be within [-90, 90], got {self.latitude_deg}")
+            raise ConditionError(
+                "latitude_deg", f"latitude_deg must be within [-90, 90], got {self.latitude_deg}"
+            )
         if self.humidity_pct is not None and self.humidity_pct > 100:
-            raise ValueError(f"humidity_pct must be <= 100, got {self.humidity_pct}")
+            raise ConditionError(
+                "humidity_pct", f"humidity_pct must be <= 100, got {self.humidity_pct}"
+            )
         if self.voltages_v is not None and any(v <= 0 for v in self.voltages_v):
-            raise ValueError("voltages_v must all be > 0")
+            raise ConditionError("voltages_v", "voltages_v must all be > 0")
         for name in ("arw_tau_range_s", "bias_instability_tau_range_s"):
             rng = getattr(self, name)
             if rng is not None and not 0 < rng[0] < rng[1]:
-                raise ValueError(f"{name} must be (lo, hi) with 0 < lo < hi, got {rng}")
+                raise ConditionError(name, f"{name} must be (lo, hi) with 0 < lo < hi, got {rng}")
         if self.tau_grid is not None and self.tau_grid not in ("octave", "decade", "octave+decade"):
-            raise ValueError(
-                f"tau_grid must be 'octave', 'decade' or 'octave+decade', got {self.tau_grid!r}"
+            raise ConditionError(
+                "tau_grid",
+                f"tau_grid must be 'octave', 'decade' or 'octave+decade', got {self.tau_grid!r}",
             )
         for name, bound, sign in (
             ("t_max_degc", self.t_base_degc, 1),
@@ -139,11 +153,15 @@ class Conditions:
             value = getattr(self, name)
             if value is not None and bound is not None and not sign * (value - bound) > 0:
                 side = "above" if sign > 0 else "below"
-                raise ValueError(f"{name} must be {side} t_base_degc ({bound}), got {value}")
+                raise ConditionError(
+                    name, f"{name} must be {side} t_base_degc ({bound}), got {value}"
+                )
         if self.frequencies_hz is not None and any(f <= 0 for f in self.frequencies_hz):
-            raise ValueError("frequencies_hz must all be > 0")
+            raise ConditionError("frequencies_hz", "frequencies_hz must all be > 0")
         if self.rates_dps is not None and len(self.rates_dps) < 3:
-            raise ValueError("rates_dps needs at least 3 rates (x1..x2n+1, n >= 1)")
+            raise ConditionError(
+                "rates_dps", "rates_dps needs at least 3 rates (x1..x2n+1, n >= 1)"
+            )
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:

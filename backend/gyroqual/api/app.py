@@ -116,7 +116,8 @@ def mount_frontend(app: FastAPI, dist: Path) -> None:
 
     @app.get("/{path:path}", include_in_schema=False)
     def spa(path: str) -> FileResponse:
-        if path == "api" or path.startswith("api/"):
+        if path == "api" or path.startswith("api/") or "\x00" in path:
+            # a NUL byte names no file (the OS refuses it): not found, not a server error
             raise HTTPException(status_code=404, detail="Not Found")
         target = (root / path).resolve()
         if path and target.is_file() and target.is_relative_to(root):

@@ -7,11 +7,18 @@ from typing import Annotated
 
 from fastapi import Depends, Path, Query
 
-from gyroqual.domain.pagination import DEFAULT_LIMIT, MAX_ID, MAX_LIMIT
+from gyroqual.domain.pagination import DEFAULT_LIMIT, MAX_LIMIT
+from gyroqual.limits import MAX_ID, NAME_MAX, NO_NUL
 
 #: A row id in the path / as a query filter (1 .. 2**31 - 1, see ``MAX_ID``).
 IdPath = Annotated[int, Path(ge=1, le=MAX_ID)]
 IdQuery = Annotated[int | None, Query(ge=1, le=MAX_ID)]
+#: An IEC item in the path (``4.4.21``).
+ItemPath = Annotated[
+    str, Path(pattern=r"^\d+(\.\d+)+$", max_length=16, description="IEC item, e.g. 4.4.21")
+]
+#: A name in the path (an import profile's): no NUL, at most ``NAME_MAX`` characters.
+NamePath = Annotated[str, Path(min_length=1, max_length=NAME_MAX, pattern=NO_NUL)]
 
 #: ``include_deleted``: list soft-deleted rows too (hidden by default).
 IncludeDeleted = Annotated[bool, Query(description="soft-deleted rows too (hidden by default)")]

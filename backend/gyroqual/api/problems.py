@@ -12,6 +12,7 @@ from fastapi.responses import JSONResponse
 from sqlalchemy import exc as sa_exc
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
+from gyroqual.api.security import set_security_headers
 from gyroqual.domain.errors import DomainError, InsufficientStorage, Unavailable
 
 PROBLEM_JSON = "application/problem+json"
@@ -107,5 +108,11 @@ def install_problem_handlers(app: FastAPI) -> None:
         clear = infrastructure_problem(exc)
         if clear is not None:
             log.warning("%s %s: %s (%s)", request.method, request.url.path, clear.title, exc)
-            return problem_of(clear)
-        return problem(500, "Internal server error", "An unexpected error occurred.")
+            response = problem_of(clear)
+        else:
+            response = problem(500, "Internal server error", "An unexpected error occurred.")
+        # answered from outside the middleware stack: the security headers are set here
+        set_security_headers(
+            response.headers, path=request.url.path, https=request.url.scheme == "https"
+        )
+        return response

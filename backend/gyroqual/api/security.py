@@ -43,6 +43,16 @@ HEADERS = {
 _DOC_PATHS = ("/docs", "/redoc")
 
 
+def set_security_headers(headers: MutableHeaders, *, path: str, https: bool) -> None:
+    """The headers every answer carries (an earlier value of the same name wins)."""
+    for name, value in HEADERS.items():
+        headers.setdefault(name, value)
+    if not path.startswith(_DOC_PATHS):
+        headers.setdefault("Content-Security-Policy", CONTENT_SECURITY_POLICY)
+    if https:
+        headers.setdefault("Strict-Transport-Security", "max-age=31536000")
+
+
 class SecurityHeaders:
     """Pure ASGI middleware (no buffering: uploads and downloads stream through untouched)."""
 
@@ -58,17 +68,15 @@ class SecurityHeaders:
 
         async def send_with_headers(message: Message) -> None:
             if message["type"] == "http.response.start":
-                headers = MutableHeaders(scope=message)
-                for name, value in HEADERS.items():
-                    headers.setdefault(name, value)
-                if not path.startswith(_DOC_PATHS):
-                    headers.setdefault("Content-Security-Policy", CONTENT_SECURITY_POLICY)
-                if https:
-                    headers.setdefault("Strict-Transport-Security", "max-age=31536000")
+                set_security_headers(MutableHeaders(scope=message), path=path, https=https)
             await send(message)
 
         await self.app(scope, receive, send_with_headers)
 
 
 def install_security_headers(app: FastAPI) -> None:
+    """Every answer gets the headers: this middleware for the answers of the routes and of
+    Starlette's own 404/405; the 500 answer of an unexpected exception is built outside the
+    middleware stack (Starlette's ServerErrorMiddleware), so ``api.problems`` sets them on
+    it with :func:`set_security_headers`."""
     app.add_middleware(SecurityHeaders)

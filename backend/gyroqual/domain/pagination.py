@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Generic, TypeVar
+from typing import Generic, TypeVar
 
 from pydantic import BaseModel, Field
+
+from gyroqual.limits import MAX_ID, DbId
 
 T = TypeVar("T")
 
@@ -12,10 +14,8 @@ T = TypeVar("T")
 DEFAULT_LIMIT = 50
 MAX_LIMIT = 500
 
-#: Ids are 32-bit integer keys on PostgreSQL; a larger number is refused as bad input (422)
-#: instead of reaching the database as an out-of-range parameter.
-MAX_ID = 2_147_483_647
-DbId = Annotated[int, Field(ge=1, le=MAX_ID)]
+#: Ids are 32-bit integer keys on PostgreSQL (``gyroqual.limits``).
+__all__ = ["DEFAULT_LIMIT", "MAX_ID", "MAX_LIMIT", "DbId", "Page"]
 
 
 class Page(BaseModel, Generic[T]):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import re
-from datetime import datetime
 
 from fastapi import APIRouter, Header, Query, Response, status
 from pydantic import BaseModel, Field
@@ -24,6 +23,7 @@ from gyroqual.domain.analysis.schemas import (
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.domain.pagination import Page
+from gyroqual.domain.timestamps import UtcDatetime
 from gyroqual.persistence.models import Dut, GyroModel, ResultRow, VerdictOverride
 
 router = APIRouter(tags=["analysis"], dependencies=[router_access(write=())])
@@ -45,7 +45,7 @@ class GoldenPointOut(BaseModel):
     dut_id: int
     run_id: int | None
     station_id: int | None
-    created_at: datetime
+    created_at: UtcDatetime
     value: float
     unit: str
 
@@ -66,7 +66,7 @@ class VerdictOverrideBrief(BaseModel):
     verdict: str
     reason: str
     created_by_name: str
-    created_at: datetime
+    created_at: UtcDatetime
 
 
 def _brief(o: VerdictOverride | None) -> VerdictOverrideBrief | None:

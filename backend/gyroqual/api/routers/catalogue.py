@@ -28,5 +28,7 @@ def list_catalogue_items(
 
 
 @router.get("/definitions", operation_id="list_limit_definitions")
-def list_limit_definitions(item_code: str | None = None) -> list[LimitDefinitionOut]:
+def list_limit_definitions(
+    item_code: str | None = Query(default=None, max_length=16, description="IEC item"),
+) -> list[LimitDefinitionOut]:
     return [LimitDefinitionOut.of(d) for d in definitions(item_code)]

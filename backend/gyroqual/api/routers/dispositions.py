@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from datetime import datetime
 from typing import Literal
 
 from fastapi import APIRouter, status
@@ -14,6 +13,7 @@ from gyroqual.api.paging import IdPath
 from gyroqual.domain.auth.roles import REVIEWER
 from gyroqual.domain.dispositions import service
 from gyroqual.domain.inputs import InputModel
+from gyroqual.domain.timestamps import UtcDatetime
 
 router = APIRouter(tags=["dispositions"], dependencies=[router_access(write=REVIEWER)])
 
@@ -33,7 +33,7 @@ class SignatureOut(BaseModel):
     user_id: int
     signer_name: str
     meaning: str
-    signed_at: datetime
+    signed_at: UtcDatetime
     results_sha256: str
 
 
@@ -49,7 +49,7 @@ class DispositionOut(BaseModel):
     results_sha256: str = Field(description="SHA-256 of the results and verdicts it covers")
     current_sha256: str = Field(description="the same hash of the results now")
     created_by_id: int
-    created_at: datetime
+    created_at: UtcDatetime
     signatures: list[SignatureOut]
 
     @classmethod

@@ -36,6 +36,7 @@ def list_lots(
     ),
     sort: str = Query(
         default="-id",
+        max_length=32,
         description="id, lot_code, received_on, manufactured_on or part_number; - descending",
     ),
     limit: int = Query(default=DEFAULT_LIMIT, ge=1, le=MAX_LIMIT, description="page size"),

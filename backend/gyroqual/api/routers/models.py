@@ -6,7 +6,7 @@ from fastapi import APIRouter, Query, status
 
 from gyroqual.api.access import router_access
 from gyroqual.api.deps import SessionDep, SettingsDep
-from gyroqual.api.paging import IdPath, PageDep
+from gyroqual.api.paging import IdPath, ItemPath, PageDep
 from gyroqual.domain.auth.roles import ENGINEER
 from gyroqual.domain.catalogue import get_item
 from gyroqual.domain.catalogue.schemas import MissingItemOut
@@ -96,7 +96,11 @@ def add_model_limit(
     status_code=status.HTTP_201_CREATED,
 )
 def version_model_limit(
-    session: SessionDep, settings: SettingsDep, model_id: IdPath, item_code: str, body: LimitVersion
+    session: SessionDep,
+    settings: SettingsDep,
+    model_id: IdPath,
+    item_code: ItemPath,
+    body: LimitVersion,
 ) -> LimitOut:
     """Supersede the current limit of an item with a new version (the old one is kept); the
     model's DUTs outside closed campaigns are re-judged against it (their old verdicts stay,
@@ -114,7 +118,7 @@ def version_model_limit(
 
 @router.get("/{model_id}/limits/{item_code}", operation_id="get_model_limit_history")
 def get_model_limit_history(
-    session: SessionDep, model_id: IdPath, item_code: str
+    session: SessionDep, model_id: IdPath, item_code: ItemPath
 ) -> list[LimitOut]:
     """Every version of the model's limit for one item, oldest first (the last is current)."""
     rows = service.limit_history(session=session, model_id=model_id, item_code=item_code)

@@ -3,24 +3,20 @@ and the password again; withdraws it with a reason; everyone signed in reads the
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Literal
 
-from fastapi import APIRouter, Path, status
+from fastapi import APIRouter, status
 from pydantic import Field
 
 from gyroqual.api.access import CurrentUser, router_access
 from gyroqual.api.deps import SessionDep
-from gyroqual.api.paging import IdPath
+from gyroqual.api.paging import IdPath, ItemPath
 from gyroqual.domain.analysis.schemas import VerdictOverrideOut
 from gyroqual.domain.auth.roles import REVIEWER
 from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.overrides import service
 
 router = APIRouter(tags=["verdicts"], dependencies=[router_access(write=REVIEWER)])
-
-ItemPath = Annotated[
-    str, Path(pattern=r"^\d+(\.\d+)+$", max_length=16, description="IEC item, e.g. 4.4.21")
-]
 
 
 class OverrideCreate(InputModel):

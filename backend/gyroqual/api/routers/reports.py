@@ -9,7 +9,6 @@ goal, ``tests/ingest/test_server_imports.py``).
 from __future__ import annotations
 
 import re
-from datetime import datetime
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from fastapi import APIRouter, Depends, Request, status
@@ -23,6 +22,7 @@ from gyroqual.api.paging import IdPath
 from gyroqual.domain.auth.roles import AUDITOR, ENGINEER, REVIEWER
 from gyroqual.domain.jobs import Enqueue
 from gyroqual.domain.reports.stored import get_report, request_report, stored_file
+from gyroqual.domain.timestamps import UtcDatetime
 
 if TYPE_CHECKING:  # the service is imported on a report's first request (module doc)
     from gyroqual.domain.reports.service import QualificationReport, Scope
@@ -240,8 +240,8 @@ class StoredReportOut(BaseModel):
     status: Literal["queued", "generating", "ready", "failed"]
     decision_rule: Literal["simple", "guarded"]
     requested_by: str
-    requested_at: datetime
-    generated_at: datetime | None
+    requested_at: UtcDatetime
+    generated_at: UtcDatetime | None
     report_sha256: str | None
     pdf_sha256: str | None
     json_sha256: str | None

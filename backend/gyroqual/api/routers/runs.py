@@ -34,7 +34,7 @@ from starlette.concurrency import run_in_threadpool
 from gyroqual.api.access import allow, router_access, station_token_of
 from gyroqual.api.deps import SessionDep, SettingsDep, release_connection
 from gyroqual.api.downloads import attachment
-from gyroqual.api.paging import PageDep
+from gyroqual.api.paging import IdPath, IdQuery, PageDep
 from gyroqual.api.ratelimit import rate_limited
 from gyroqual.api.uploads import UploadSlots
 from gyroqual.domain.auth.roles import OPERATOR
@@ -43,6 +43,7 @@ from gyroqual.domain.pagination import Page
 from gyroqual.domain.runs import data as data_service
 from gyroqual.domain.runs import service
 from gyroqual.domain.runs.schemas import ChannelOut, RunData, RunDetail, RunOut
+from gyroqual.limits import NO_NUL
 from gyroqual.persistence.models import Run, StationToken
 from gyroqual.persistence.rawstore import Incoming
 from gyroqual.persistence.repositories import runs as runs_repo
@@ -77,6 +78,7 @@ _UPLOAD_BODY: dict[str, Any] = {
                         },
                         "meta": {
                             "type": "string",
+                            "maxLength": MAX_META_BYTES,
                             "description": "JSON object: dut, kind, campaign, output_unit, "
                             "scale_factor, conditions, equipment, station, profile, notes, "
                             "attempt_reason (docs/run-files.md)",
@@ -359,12 +361,13 @@ async def _receive_and_ingest(
 def list_runs(
     session: SessionDep,
     paging: PageDep,
-    dut: int | None = Query(default=None, description="DUT id"),
+    dut: IdQuery = None,
     kind: RunKind | None = None,
-    campaign: int | None = Query(default=None, description="campaign id"),
+    campaign: IdQuery = None,
     status_: str | None = Query(
         default=None,
         alias="status",
+        max_length=16,
         pattern="^(received|queued|analyzing|analyzed|failed)$",
         description="received, queued, analyzing, analyzed or failed",
     ),
@@ -397,7 +400,7 @@ def _detail(session: Any, run: Run) -> RunDetail:
 
 
 @router.get("/{run_id}", operation_id="get_run")
-def get_run(session: SessionDep, run_id: int) -> RunDetail:
+def get_run(session: SessionDep, run_id: IdPath) -> RunDetail:
     """A run with its status, flags, equipment and stored channels."""
     return _detail(session, service.get_run(session=session, run_id=run_id))
 
@@ -408,7 +411,7 @@ def get_run(session: SessionDep, run_id: int) -> RunDetail:
     response_class=FileResponse,
     responses={200: {"description": "the original bytes, as uploaded"}},
 )
-def download_run_file(session: SessionDep, settings: SettingsDep, run_id: int) -> FileResponse:
+def download_run_file(session: SessionDep, settings: SettingsDep, run_id: IdPath) -> FileResponse:
     """The original file, byte-identical, under its uploaded name (sanitised: its last path
     component, no control characters or quotes; RFC 6266 ``filename*`` plus an ASCII
     ``filename``)."""
@@ -423,9 +426,12 @@ def download_run_file(session: SessionDep, settings: SettingsDep, run_id: int) -
 @router.get("/{run_id}/data", operation_id="get_run_data")
 def get_run_data(
     session: SessionDep,
-    run_id: int,
+    run_id: IdPath,
     channels: str | None = Query(
-        default=None, description="comma-separated channel names (default: all but t)"
+        default=None,
+        max_length=1000,
+        pattern=NO_NUL,
+        description="comma-separated channel names (default: all but t)",
     ),
     max_points: int = Query(default=2000, ge=2, le=data_service.MAX_POINTS_LIMIT),
     t0: float | None = Query(default=None, description="window start [s]"),

@@ -7,10 +7,11 @@ dataclass it mirrors, so routers only validate and return. Units are in every va
 
 from __future__ import annotations
 
-from datetime import datetime
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
+
+from gyroqual.domain.timestamps import UtcDatetime
 
 
 class ResultOut(BaseModel):
@@ -32,8 +33,8 @@ class ResultOut(BaseModel):
     inputs: dict[str, Any]
     algorithm_version: str
     version: int
-    superseded_at: datetime | None
-    created_at: datetime | None
+    superseded_at: UtcDatetime | None
+    created_at: UtcDatetime | None
 
 
 class VerdictOut(BaseModel):
@@ -52,8 +53,8 @@ class VerdictOut(BaseModel):
     value: float | None
     unit: str | None
     expanded_uncertainty: float | None
-    superseded_at: datetime | None
-    created_at: datetime | None
+    superseded_at: UtcDatetime | None
+    created_at: UtcDatetime | None
 
 
 class ItemVerdictOut(BaseModel):
@@ -179,8 +180,8 @@ class VerdictOverrideOut(BaseModel):
     )
     created_by_id: int
     created_by_name: str
-    created_at: datetime
-    withdrawn_at: datetime | None
+    created_at: UtcDatetime
+    withdrawn_at: UtcDatetime | None
     withdrawn_by_id: int | None
     withdrawn_by_name: str | None
     withdraw_reason: str | None

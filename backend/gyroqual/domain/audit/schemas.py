@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from datetime import datetime
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
+
+from gyroqual.domain.timestamps import UtcDatetime
 
 AuditAction = Literal["create", "update", "delete", "soft-delete"]
 
@@ -15,7 +16,7 @@ class AuditEntryOut(BaseModel):
 
     model_config = ConfigDict(from_attributes=True)
     id: int = Field(description="place in the hash chain, from 1")
-    at: datetime
+    at: UtcDatetime
     actor_kind: Literal["user", "token", "system"]
     actor_id: int | None
     actor_name: str

@@ -9,6 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId
 from gyroqual.domain.timestamps import UtcDatetime
+from gyroqual.limits import Notes
 from gyroqual.persistence.models import Campaign, Lot, TestPlan
 
 CampaignStatus = Literal["planned", "active", "complete", "closed"]
@@ -20,13 +21,13 @@ class CampaignCreate(InputModel):
     plan_id: DbId
     lot_id: DbId
     status: CampaignStatus = "planned"
-    notes: str = ""
+    notes: Notes = ""
 
 
 class CampaignUpdate(InputModel):
     model_config = ConfigDict(extra="forbid")
     status: CampaignStatus | None = None
-    notes: str | None = None
+    notes: Notes | None = None
 
 
 class CampaignOut(BaseModel):

@@ -10,6 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from gyroqual.domain.catalogue.schemas import MissingItemOut
 from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.timestamps import UtcDatetime
+from gyroqual.limits import Notes
 
 
 class GyroModelCreate(InputModel):
@@ -19,7 +20,7 @@ class GyroModelCreate(InputModel):
     iec_category: Literal[1, 2, 3] = Field(description="IEC 62047-20 Table 1 category")
     output_kind: Literal["V", "LSB", "dps"]
     ratiometric: bool = False
-    notes: str = ""
+    notes: Notes = ""
 
 
 class GyroModelOut(BaseModel):
@@ -42,9 +43,10 @@ class LimitValues(InputModel):
     typ: float | None = Field(default=None, allow_inf_nan=False)
     max: float | None = Field(default=None, allow_inf_nan=False)
     unit: str = Field(min_length=1, max_length=32)
-    note: str = ""
+    note: Notes = ""
     definition: str | None = Field(
         default=None,
+        max_length=100,
         description="how the vendor defines the item (vocabulary: GET /catalogue/definitions)",
     )
     warning_band_pct: float | None = Field(

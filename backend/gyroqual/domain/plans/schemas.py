@@ -11,6 +11,7 @@ from gyroqual.domain.deletion import DeletedOut
 from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId
 from gyroqual.domain.timestamps import UtcDatetime
+from gyroqual.limits import Notes
 from gyroqual.runfiles.kinds import RunKind
 
 
@@ -29,7 +30,7 @@ class PlanCreate(InputModel):
     model_config = ConfigDict(extra="forbid")
     name: str = Field(min_length=1, max_length=100)
     model_id: DbId
-    notes: str = ""
+    notes: Notes = ""
     measurements: list[MeasurementIn] = Field(default_factory=list)
 
 

@@ -25,7 +25,7 @@ from gyroqual.domain.plans.schemas import MeasurementIn, PlanCreate
 from gyroqual.persistence.models import PlanMeasurement, TestPlan
 from gyroqual.persistence.repositories import campaigns as campaigns_repo
 from gyroqual.persistence.repositories import plans as plans_repo
-from gyroqual.runfiles.meta import conditions_adapter
+from gyroqual.runfiles.meta import conditions_adapter, error_loc
 
 _FIELDS = frozenset(Conditions.field_names())
 
@@ -57,11 +57,8 @@ def validate_conditions(raw: Mapping[str, Any], *, where: str = "conditions") ->
         cond = conditions_adapter.validate_python(dict(raw))
     except ValidationError as exc:
         err = exc.errors()[0]
-        loc = ".".join(str(p) for p in err["loc"])
+        loc = ".".join(str(p) for p in error_loc(err))  # a range check names its field
         msg = str(err["msg"]).removeprefix("Value error, ")
-        if not loc:  # a __post_init__ check: its message starts with the field name
-            first = msg.split(" ", 1)[0]
-            loc = first if first in _FIELDS else ""
         name = f"{where}.{loc}" if loc else where
         raise InvalidInput(f"{name}: {msg}", field=name) from None
     dumped: dict[str, Any] = conditions_adapter.dump_python(cond, mode="json", exclude_none=True)

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from datetime import datetime
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from gyroqual.domain.timestamps import UtcDatetime
+from gyroqual.limits import MAX_ITEMS, Name
 from gyroqual.runfiles.profile import ImportProfile
 
 
@@ -36,7 +37,7 @@ class RunOut(BaseModel):
     conditions: dict[str, Any]
     notes: str
     flags: list[dict[str, Any]] = Field(validation_alias="equipment_flags")
-    created_at: datetime | None
+    created_at: UtcDatetime | None
 
 
 class ChannelOut(BaseModel):
@@ -83,10 +84,18 @@ class ProfileFields(BaseModel):
     model_config = ConfigDict(extra="forbid")
     delimiter: Literal[",", ";", "\t"] | None = None
     decimal: Literal[".", ","] | None = None
-    renames: dict[str, str] = Field(default_factory=dict, description="file column -> canonical")
-    scale: dict[str, float] = Field(default_factory=dict, description="canonical column -> factor")
-    offset: dict[str, float] = Field(default_factory=dict, description="canonical column -> offset")
-    ignore: list[str] = Field(default_factory=list, description="file columns to drop")
+    renames: dict[Name, Name] = Field(
+        default_factory=dict, max_length=MAX_ITEMS, description="file column -> canonical"
+    )
+    scale: dict[Name, float] = Field(
+        default_factory=dict, max_length=MAX_ITEMS, description="canonical column -> factor"
+    )
+    offset: dict[Name, float] = Field(
+        default_factory=dict, max_length=MAX_ITEMS, description="canonical column -> offset"
+    )
+    ignore: list[Name] = Field(
+        default_factory=list, max_length=MAX_ITEMS, description="file columns to drop"
+    )
 
     def to_profile(self, name: str) -> ImportProfile:
         """The parser's profile; raises ValueError naming the bad entry."""
@@ -118,5 +127,5 @@ class ProfileOut(ProfileFields):
     id: int
     station_id: int
     name: str
-    created_at: datetime | None
-    updated_at: datetime | None
+    created_at: UtcDatetime | None
+    updated_at: UtcDatetime | None

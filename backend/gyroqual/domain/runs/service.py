@@ -39,7 +39,7 @@ from sqlalchemy import event
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
-from gyroqual.domain.errors import Conflict, Forbidden, InvalidInput, NotFound
+from gyroqual.domain.errors import Conflict, Forbidden, InvalidInput, NotFound, PayloadTooLarge
 from gyroqual.domain.runs.measurement import measurement_key_of
 from gyroqual.persistence.channels import BLOCK_VALUES, EncodedBlock, ParallelBlockWriter
 from gyroqual.persistence.models import (
@@ -59,8 +59,8 @@ from gyroqual.persistence.repositories import plans as plans_repo
 from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.persistence.repositories import stations as stations_repo
 from gyroqual.runfiles.kinds import COLUMNS
-from gyroqual.runfiles.meta import RunMeta, conditions_adapter
-from gyroqual.runfiles.parser import GrowingFile, RunFileError, open_run_file
+from gyroqual.runfiles.meta import RunMeta, conditions_adapter, field_name, meaningful_errors
+from gyroqual.runfiles.parser import GrowingFile, RunFileError, RunFileTooLarge, open_run_file
 from gyroqual.runfiles.profile import ImportProfile
 from gyroqual.settings import Settings
 
@@ -141,11 +141,8 @@ def parse_meta(meta: RunMeta | Mapping[str, Any] | str | bytes) -> tuple[RunMeta
         return RunMeta.model_validate(dict(raw)), dict(raw)
     except ValidationError as exc:
         errors = [
-            {
-                "field": ".".join(["meta", *(str(p) for p in e["loc"])]),
-                "message": e["msg"],
-            }
-            for e in exc.errors()
+            {"field": field_name(loc), "message": msg}
+            for loc, msg in meaningful_errors(exc.errors())
         ]
         first = errors[0]
         detail = "; ".join(f"{e['field']}: {e['message']}" for e in errors)
@@ -533,7 +530,12 @@ def _ingest(
                 writes.enter_context(session.begin_nested())
 
             reader = open_run_file(
-                upload_path, kind=meta.kind, profile=profile, filename=filename, growing=upload
+                upload_path,
+                kind=meta.kind,
+                profile=profile,
+                filename=filename,
+                growing=upload,
+                max_data_bytes=settings.decompressed_limit_bytes,
             )
             units = {
                 c: (meta.output_unit if COLUMNS[c].unit == "output_unit" else COLUMNS[c].unit)
@@ -549,6 +551,10 @@ def _ingest(
                 session, run.id, [(e.id, e.is_calibration_due(today)) for e in equipment]
             )
             session.flush()
+    except RunFileTooLarge as exc:
+        raise PayloadTooLarge(
+            str(exc), file=exc.file or filename, field="file", limit_bytes=exc.limit_bytes
+        ) from None
     except RunFileError as exc:
         raise InvalidInput(
             str(exc), file=exc.file or filename, row=exc.row, column=exc.column

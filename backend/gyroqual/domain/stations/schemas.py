@@ -10,6 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from gyroqual.domain.deletion import DeletedOut
 from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.pagination import DbId
+from gyroqual.limits import Notes
 from gyroqual.persistence.models import Equipment
 
 EquipmentKind = Literal[
@@ -27,7 +28,7 @@ class StationCreate(InputModel):
     model_config = ConfigDict(extra="forbid")
     name: str = Field(min_length=1, max_length=100)
     location: str = Field(default="", max_length=200)
-    notes: str = ""
+    notes: Notes = ""
 
 
 class Calibration(InputModel):
