@@ -168,7 +168,8 @@ def test_analyze_store_version_and_judge(
     figs = figures_for_run(session=session, run_id=run.id)
     assert list(figs) == ["sweep"]
     roles = [t["meta"]["role"] for t in figs["sweep"]["data"]]
-    assert roles == ["points", "fit", "cw", "ccw", "residuals"]
+    # the model's 4.4.6 limit as +/- lines on the residual panel, the judged value marked
+    assert roles == ["points", "fit", "cw", "ccw", "residuals", "limit", "limit", "value"]
     # the 11 step means of the sweep, and the fitted slope of version 2 in the legend
     assert len(figs["sweep"]["data"][0]["x"]) == 11
     sf2 = next(

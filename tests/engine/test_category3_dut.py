@@ -119,6 +119,15 @@ def _runs() -> list[Any]:
     ]
 
 
+#: Items whose plot draws the datasheet limit in the plot's unit (linearity band, Bode limit
+#: frequency, thermal band, repeatability and drift bands, start-up time, resolution,
+#: cross-axis and g-sensitivity limits, ARW at tau = 1 s, bias instability).
+DRAWN_LIMITS = frozenset(
+    {"4.4.6", "4.4.9", "4.4.12", "4.4.14", "4.4.16", "4.4.17", "4.4.20", "4.4.21", "4.4.22"}
+    | {"4.4.23", "4.4.25"}
+)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("db_backend", ["postgres"], indirect=True, scope="session")
 def test_category3_dut_every_mandatory_item(
@@ -161,6 +170,16 @@ def test_category3_dut_every_mandatory_item(
         # a figure of the run behind the result (DUT-level results: of each source run)
         sources = [res.run_id] if res.run_id else [s["run_id"] for s in res.inputs["sources"]]
         assert all(figures[s] for s in sources), (code, sources)
+        if code in DRAWN_LIMITS:
+            # the plot that backs the verdict draws the item's limit and marks the value
+            roles = {
+                (t.get("meta") or {}).get("role")
+                for s in sources
+                for fig in figures[s].values()
+                for t in fig["data"]
+                if (t.get("meta") or {}).get("item") == code
+            }
+            assert "limit" in roles, (code, roles)
         if v.verdict == "inconclusive":
             assert v.reason, code
         else:

@@ -15,9 +15,12 @@ from gyroqual.domain.figures import (
     allan_overlay_figure,
     bias_temperature_figure,
     bode_figure,
+    cross_axis_figure,
+    power_cycles_figure,
+    power_on_figure,
     psd_figure,
+    resolution_figure,
     scale_factor_figure,
-    series_figure,
     tilt_figure,
 )
 from gyroqual.domain.verdicts import Limit
@@ -89,17 +92,30 @@ def test_allan_figure_log_log_with_fits_and_limits() -> None:
     )
     text = _texts(fig)
     assert "N = 0.1 deg/sqrt(h)" in text
-    assert "B = 0.4518 deg/h" in text and "Allan min = 0.3 deg/h" in text
+    # the slope-0 line is the Allan minimum, 0.3 deg/h, and says so; B = 0.3 / 0.664 beside it
+    assert "Allan min = 0.3 deg/h (this line); B = min / 0.664 = 0.4518 deg/h" in text
     assert "K = 2 deg/h/sqrt(h)" in text
     # K is read at the right end of the curve: its label runs leftwards, inside the plot
     (k_label,) = (a for a in fig["layout"]["annotations"] if a["text"].startswith("K = "))
     assert k_label["xanchor"] == "right" and k_label["x"] == pytest.approx(math.log10(1000.0))
-    bi_limit = next(t for t in fig["data"] if t["meta"].get("item") == "4.4.21")
+    limit_of = {t["meta"]["item"]: t for t in fig["data"] if t["meta"]["role"] == "limit"}
+    bi_limit = limit_of["4.4.21"]
     # a limit defined as min / 0.664 is drawn on the curve at 0.5 * 0.664 = 0.332 deg/h
     assert_allclose(bi_limit["y"], 0.5 * math.sqrt(2 * math.log(2) / math.pi), rtol=1e-12)
     assert "0.5 deg/h" in bi_limit["name"]
-    arw_limit = next(t for t in fig["data"] if t["meta"].get("item") == "4.4.20")
-    assert_allclose(np.array(arw_limit["y"]), 9.0 / np.sqrt(np.array(arw_limit["x"])), rtol=1e-12)
+    assert "Allan min ≤ 0.3321 deg/h" in bi_limit["name"]  # the drawn level is the one stated
+    arw_limit = limit_of["4.4.20"]
+    # N limit 0.15 deg/sqrt(h): sigma = 60 * 0.15 / sqrt(tau) = 9 / sqrt(tau) deg/h, drawn only
+    # around its reading point tau = 1 s (a decade, 10^-0.5 .. 10^0.5 s), not across every tau
+    xs = np.array(arw_limit["x"])
+    assert_allclose(np.array(arw_limit["y"]), 9.0 / np.sqrt(xs), rtol=1e-12)
+    assert_allclose([xs.min(), xs.max()], [10**-0.5, 10**0.5], rtol=1e-12)
+    assert "sigma ≤ 9 deg/h" in arw_limit["name"]
+    # the DUT's values are marked where they are read: N at tau = 1 s (6 deg/h), the minimum
+    values = {t["meta"]["item"]: t for t in fig["data"] if t["meta"]["role"] == "value"}
+    assert values["4.4.20"]["x"] == [1.0] and values["4.4.20"]["y"] == pytest.approx([6.0])
+    assert values["4.4.21"]["y"] == pytest.approx([0.3])
+    assert fig["layout"]["meta"]["items"] == ["4.4.20", "4.4.21"]
 
 
 def test_allan_missing_column_names_it() -> None:
@@ -189,9 +205,22 @@ def test_scale_factor_figure() -> None:
         Result("scale_factor", "4.4.2", "5.1.3.1", 100.0, "LSB/(deg/s)"),
         Result("linearity_error_max", "4.4.6", "5.1.3.6", 0.005, "%"),
     ]
-    fig = scale_factor_figure(series, results)
+    # the datasheet's 4.4.6 limit, 0.002 % of full scale (the demo STIM300's 20 ppm)
+    lim = Limit("4.4.6", "%", max=0.002, definition="pct_full_scale", limit_id=6)
+    fig = scale_factor_figure(series, results, [lim])
     roles = _roles(fig)
-    assert roles == ["points", "fit", "cw", "ccw", "residuals"]
+    assert roles == ["points", "fit", "cw", "ccw", "residuals", "limit", "limit", "value"]
+    # the limit on the residual panel (x2/y2), in its unit: +/-0.002 % across the sweep
+    band = [t for t in fig["data"] if t["meta"]["role"] == "limit"]
+    assert sorted(t["y"][0] for t in band) == pytest.approx([-0.002, 0.002])
+    assert all(t["yaxis"] == "y2" and t["x"] == [-300.0, 300.0] for t in band)
+    assert band[0]["name"] == "4.4.6 limit ±0.002 % of full scale"
+    # the judged value marked at the worst residual (-200 deg/s: +3 LSB), in words
+    value = _trace(fig, "value")
+    assert value["x"] == [-200.0] and value["y"] == pytest.approx([0.005])
+    text = "linearity error max = 0.005 % of full scale: exceeds the 0.002 % limit"
+    assert value["name"] == text and text in _texts(fig)
+    assert "4.4.6" in fig["layout"]["meta"]["items"]
     cw = _trace(fig, "cw")
     assert min(cw["x"]) == 0.0 and max(cw["x"]) == 300.0
     assert cw["y"][-1] == pytest.approx(99.99 * 300 + 5.5)
@@ -218,8 +247,17 @@ def test_bias_temperature_loop() -> None:
         },
     )
     results = [Result("bias_hysteresis", "4.4.15", "5.3.3.7", 0.002, "deg/s")]
-    fig = bias_temperature_figure(series, results)
-    assert _roles(fig) == ["up", "down"]
+    # the STIM300's 4.4.12 limit: bias error over temperature +/-10 deg/h, stored in deg/s
+    lim = Limit("4.4.12", "deg/s", min=-10 / 3600, max=10 / 3600, definition="variation")
+    fig = bias_temperature_figure(series, results, [lim])
+    assert _roles(fig) == ["up", "down", "limit", "limit", "value"]
+    # drawn in deg/h around the bias at TBASE (0.025 deg/s = 90 deg/h): 80 and 100 deg/h
+    band = [t for t in fig["data"] if t["meta"]["role"] == "limit"]
+    assert sorted(t["y"][0] for t in band) == pytest.approx([80.0, 100.0])
+    assert "±10 deg/h around the TBASE bias 90 deg/h" in band[0]["name"]
+    # the largest deviation from TBASE: at TMIN -40 degC, (-0.040 - 0.025) deg/s = -234 deg/h
+    value = _trace(fig, "value")
+    assert value["x"] == [-40.0] and "-234 deg/h" in value["name"]
     down = _trace(fig, "down")
     # the down leg starts at the last up point (85 degC) so the loop is drawn closed
     assert down["x"][:2] == [85.0, 55.0]
@@ -229,10 +267,11 @@ def test_bias_temperature_loop() -> None:
     up = _trace(fig, "up")
     assert up["x"] == [25.0, 55.0, 85.0, None, -7.5, -40.0, -7.5, 25.0]
     assert up["y"][3] is None and up["error_y"]["array"][3] is None
-    assert up["y"][4] == pytest.approx(0.001 * -7.5 + 0.002)  # a down-leg point (hysteresis)
-    assert "hysteresis = 0.002 deg/s" in _texts(fig)
+    # a down-leg point (hysteresis), in deg/h
+    assert up["y"][4] == pytest.approx((0.001 * -7.5 + 0.002) * 3600)
+    assert "hysteresis = 7.2 deg/h" in _texts(fig)  # 0.002 deg/s x 3600
     assert fig["layout"]["xaxis"]["title"]["text"] == "temperature [degC]"
-    assert fig["layout"]["yaxis"]["title"]["text"] == "bias [deg/s]"
+    assert fig["layout"]["yaxis"]["title"]["text"] == "bias [deg/h]"
 
 
 def test_tilt_figure() -> None:
@@ -244,10 +283,18 @@ def test_tilt_figure() -> None:
         {"alin_g": alin, "bias_dps": bias, "fit_dps": bias},
         {"alin_g": "g", "bias_dps": "deg/s", "fit_dps": "deg/s"},
     )
-    fig = tilt_figure(series, [Result("g_sensitivity", "4.4.16", "5.3.3.8", 0.05, "(deg/s)/g")])
-    assert _roles(fig) == ["points", "fit"]
-    assert "g_sensitivity = 0.05 (deg/s)/g" in _texts(fig)
+    # the STIM300's 4.4.16 limit, 7 deg/h/g, stored in (deg/s)/g
+    lim = Limit("4.4.16", "(deg/s)/g", max=7 / 3600)
+    gs = Result("g_sensitivity", "4.4.16", "5.3.3.8", 0.05, "(deg/s)/g")
+    fig = tilt_figure(series, [gs], [lim])
+    assert _roles(fig) == ["points", "fit", "limit", "limit"]
+    # 0.05 (deg/s)/g = 180 (deg/h)/g; the limit slopes +/-7 (deg/h)/g through the 0 g bias
+    # of the fit, 0.01 deg/s = 36 deg/h: at Alin = 1 g they reach 43 and 29 deg/h
+    assert "linear g sensitivity = 180 (deg/h)/g (limit ±7 (deg/h)/g)" in _texts(fig)
+    lines = [t for t in fig["data"] if t["meta"]["role"] == "limit"]
+    assert sorted(t["y"][-1] for t in lines) == pytest.approx([29.0, 43.0])
     assert "[g]" in fig["layout"]["xaxis"]["title"]["text"]
+    assert fig["layout"]["yaxis"]["title"]["text"] == "bias [deg/h]"
 
 
 def test_psd_figure() -> None:
@@ -266,19 +313,6 @@ def test_psd_figure() -> None:
     assert "(deg/s)^2/Hz" in fig["layout"]["yaxis"]["title"]["text"]
     # rms in band = sqrt(1e-6 * 50) = 0.007071
     assert "in_band_noise = 0.007071 deg/s" in _texts(fig) and "band 50 Hz" in _texts(fig)
-
-
-def test_series_figure_generic() -> None:
-    series = Series(
-        "power_cycles",
-        {"cycle": np.array([1.0, 2.0, 3.0]), "bias_dps": np.array([0.1, 0.12, 0.09])},
-        {"cycle": "-", "bias_dps": "deg/s"},
-    )
-    fig = series_figure(series)
-    assert fig["data"][0]["y"] == [0.1, 0.12, 0.09]
-    assert fig["layout"]["yaxis"]["title"]["text"] == "bias_dps [deg/s]"
-    with pytest.raises(ValueError, match="two columns"):
-        series_figure(Series("one", {"a": np.zeros(2)}, {"a": "s"}))
 
 
 def test_psd_band_from_the_in_band_result() -> None:
@@ -314,3 +348,147 @@ def test_user_text_is_shown_literally_not_as_plotly_markup() -> None:
     assert plain_text({"text": escaped}) == serial
     assert render_png(fig)[:8] == b"\x89PNG\r\n\x1a\n"
     assert render_png(allan_overlay_figure([("$x$ & <b>", _allan_series())]))[:4] == b"\x89PNG"
+
+
+def test_power_cycles_figure_bias_per_cycle_with_the_repeatability_band() -> None:
+    # five cycles; biases in deg/s chosen so the deviations from their mean are round in deg/h
+    dev_dph = np.array([-3.0, 1.0, 5.0, -2.0, -1.0])  # sums to 0: mean = 100 deg/h
+    bias = (100.0 + dev_dph) / 3600.0
+    series = Series(
+        "power_cycles",
+        {"cycle": np.arange(1.0, 6.0), "bias_dps": bias, "u_dps": np.full(5, 0.5 / 3600)},
+        {"cycle": "-", "bias_dps": "deg/s", "u_dps": "deg/s"},
+    )
+    results = [
+        Result("bias_repeatability_min", "4.4.14", "5.3.3.4", -3.0 / 3600, "deg/s"),
+        Result("bias_repeatability_max", "4.4.14", "5.3.3.4", 5.0 / 3600, "deg/s"),
+    ]
+    # the STIM300's run-to-run limit 4 deg/h, stored as +/-4/3600 deg/s
+    lim = Limit("4.4.14", "deg/s", min=-4 / 3600, max=4 / 3600)
+    fig = power_cycles_figure(series, results, [lim])
+    assert fig["layout"]["xaxis"]["title"]["text"] == "power cycle [-]"
+    assert fig["layout"]["yaxis"]["title"]["text"] == "bias [deg/h]"
+    assert _trace(fig, "points")["y"] == pytest.approx(100.0 + dev_dph)
+    assert _trace(fig, "mean")["y"] == pytest.approx([100.0, 100.0])
+    band = [t for t in fig["data"] if t["meta"]["role"] == "limit"]
+    assert sorted(t["y"][0] for t in band) == pytest.approx([96.0, 104.0])
+    assert band[0]["name"] == "4.4.14 limit ±4 deg/h around the mean"
+    values = [t for t in fig["data"] if t["meta"]["role"] == "value"]
+    assert [v["x"] for v in values] == [[1.0], [3.0]]  # cycle 3 (+5 deg/h) breaks the band
+    assert "largest deviation 5 deg/h (cycle 3)" in values[1]["name"]
+    assert "bias repeatability: smallest -3 deg/h, largest 5 deg/h (limit ±4 deg/h)" in _texts(fig)
+
+
+def test_power_on_figure_drift_band_and_start_up_time() -> None:
+    t = np.arange(1.0, 61.0)
+    bias = (20.0 + 0.1 * t) / 3600.0  # drifts 0.1 deg/h per s from 20 deg/h
+    series = Series(
+        "power_on",
+        {"t_s": t, "bias_dps": bias},
+        {"t_s": "s", "bias_dps": "deg/s"},
+        meta={"reference_dps": 20.1 / 3600},
+    )
+    results = [
+        Result("bias_drift_power_on", "4.4.17", "5.3.3.5", 5.9 / 3600, "deg/s"),
+        Result("startup_time", "4.4.22", "5.3.3.9", 0.6, "s"),
+    ]
+    limits = [Limit("4.4.17", "deg/s", max=10 / 3600), Limit("4.4.22", "s", typ=0.7, max=1.0)]
+    fig = power_on_figure(series, results, limits)
+    assert fig["layout"]["yaxis"]["title"]["text"] == "bias [deg/h]"
+    # 4.4.17 band: reference 20.1 deg/h +/- 10 deg/h
+    band = [
+        t for t in fig["data"] if t["meta"]["role"] == "limit" and t["meta"]["item"] == "4.4.17"
+    ]
+    assert sorted(b["y"][0] for b in band) == pytest.approx([10.1, 30.1])
+    # the largest drift at t = 60 s: 26 - 20.1 = 5.9 deg/h
+    drift = next(v for v in fig["data"] if v["meta"] == {"role": "value", "item": "4.4.17"})
+    assert drift["x"] == [60.0] and "largest drift 5.9 deg/h at 60 s" in drift["name"]
+    (start,) = (v for v in fig["data"] if v["meta"] == {"role": "value", "item": "4.4.22"})
+    (st_lim,) = (v for v in fig["data"] if v["meta"] == {"role": "limit", "item": "4.4.22"})
+    assert start["x"] == [0.6, 0.6] and st_lim["x"] == [1.0, 1.0]
+    assert st_lim["name"] == "4.4.22 limit start-up time ≤ 1 s"
+
+
+def test_resolution_figure_steps_against_threshold_and_limit() -> None:
+    dx = np.array([0.005, 0.01, 0.02, 0.05])
+    dy = np.array([0.001, 0.004, 0.015, 0.049])  # responses 0.2, 0.4, 0.75, 0.98
+    series = Series(
+        "resolution",
+        {
+            "t_s": np.arange(4.0),
+            "increment_dps": dx,
+            "output_change_dps": dy,
+            "response": dy / dx,
+            "response_u": np.full(4, 0.05),
+            "filtered_noise_dps": np.full(4, 0.003),
+        },
+        {
+            "t_s": "s",
+            "increment_dps": "deg/s",
+            "output_change_dps": "deg/s",
+            "response": "(deg/s)/(deg/s)",
+            "response_u": "(deg/s)/(deg/s)",
+            "filtered_noise_dps": "deg/s",
+        },
+        meta={"threshold": 0.5},
+    )
+    results = [Result("resolution", "4.4.25", "5.6", 0.02, "deg/s")]
+    fig = resolution_figure(series, results, [Limit("4.4.25", "deg/s", max=0.01)])
+    lay = fig["layout"]
+    assert lay["xaxis2"]["title"]["text"] == "applied rate increment [deg/s]"
+    assert lay["yaxis"]["title"]["text"] == "output change [deg/s]"
+    assert _trace(fig, "response")["y"] == pytest.approx([0.2, 0.4, 0.75, 0.98])
+    assert _trace(fig, "noise")["y"] == pytest.approx([0.003] * 4)
+    # 50 % of each increment on the top panel, the 0.5 response threshold below
+    thresholds = [t for t in fig["data"] if t["meta"]["role"] == "threshold"]
+    assert thresholds[0]["y"] == pytest.approx(0.5 * dx) and thresholds[1]["y"] == [0.5, 0.5]
+    # the resolution found (0.02 deg/s) and the limit (0.01 deg/s) on both panels
+    found = [t["x"] for t in fig["data"] if t["meta"] == {"role": "value", "item": "4.4.25"}]
+    limit = [t for t in fig["data"] if t["meta"] == {"role": "limit", "item": "4.4.25"}]
+    assert found == [[0.02, 0.02]] * 2 and [t["x"] for t in limit] == [[0.01, 0.01]] * 2
+    assert limit[0]["name"] == "4.4.25 limit ≤ 0.01 deg/s"
+
+
+def test_cross_axis_figure_per_mounting_with_the_fit_and_limit() -> None:
+    rate = np.array([-100.0, 0.0, 100.0, -100.0, 0.0, 100.0])
+    code = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0])
+    equiv = np.where(code == 0, 0.0005, -0.0008) * rate  # Kx = 0.05 %, Ky = -0.08 %
+    series = Series(
+        "cross_axis",
+        {"axis_code": code, "rate_dps": rate, "out_mean": equiv, "rate_equiv_dps": equiv},
+        {
+            "axis_code": "0=x, 1=y",
+            "rate_dps": "deg/s",
+            "out_mean": "deg/s",
+            "rate_equiv_dps": "deg/s",
+        },
+    )
+    results = [
+        Result("cross_axis_kx", "4.4.9", "5.2", 0.05, "%"),
+        Result("cross_axis_ky", "4.4.9", "5.2", -0.08, "%"),
+        Result("cross_axis_max", "4.4.9", "5.2", 0.08, "%"),
+    ]
+    fig = cross_axis_figure(series, results, [Limit("4.4.9", "%", max=0.1)])
+    points = [t for t in fig["data"] if t["meta"]["role"] == "points"]
+    assert [p["meta"]["axis"] for p in points] == ["x", "y"]
+    assert all(p["mode"] == "markers" for p in points)  # points of a mounting are not joined
+    fits = {t["meta"]["axis"]: t for t in fig["data"] if t["meta"]["role"] == "fit"}
+    assert fits["x"]["y"] == pytest.approx([-0.05, 0.05]) and fits["y"]["name"] == "Ky = -0.08 %"
+    limit = [t for t in fig["data"] if t["meta"]["role"] == "limit"]
+    assert sorted(t["y"][-1] for t in limit) == pytest.approx([-0.1, 0.1])  # 0.1 % of 100 deg/s
+    assert "max(|Kx|, |Ky|) = 0.08 % (limit ±0.1 %)" in _texts(fig)
+    assert fig["layout"]["xaxis"]["title"]["text"] == "rate applied about the cross axis [deg/s]"
+
+
+def test_every_series_of_the_engine_has_its_purpose_built_figure() -> None:
+    """No generic plot: each series name the analysis modules store has a builder."""
+    import re
+    from pathlib import Path
+
+    import gyroqual.analysis as analysis
+    from gyroqual.domain.figures.service import BUILDERS
+
+    names: set[str] = set()
+    for path in Path(analysis.__file__).parent.glob("*.py"):
+        names |= set(re.findall(r"Series\(\s*(?:name=)?\"(\w+)\"", path.read_text()))
+    assert len(names) >= 12 and names <= set(BUILDERS), names - set(BUILDERS)

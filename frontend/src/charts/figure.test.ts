@@ -4,6 +4,7 @@ import {
   axisTitle,
   type FigureJson,
   isFigureJson,
+  PLOT_CONFIG,
   prepareFigure,
   printRanges,
   screenRanges,
@@ -34,6 +35,29 @@ describe("figure JSON", () => {
     expect(p.layout.annotations).toEqual([{ text: "N = 0.08 deg/sqrt(h)" }]);
     expect(p.layout.height).toBe(300);
     expect(p.config).toMatchObject({ responsive: true, displaylogo: false });
+  });
+  it("draws every chart with no feature that sends data to another origin", () => {
+    // a served config asking for plotly's cloud features does not get them
+    const p = prepareFigure({
+      ...allan,
+      config: {
+        showSendToCloud: true,
+        showEditInChartStudio: true,
+        showLink: true,
+        displaylogo: true,
+        scrollZoom: true,
+      },
+    });
+    expect(p.config).toMatchObject({
+      displaylogo: false,
+      showSendToCloud: false,
+      showEditInChartStudio: false,
+      showLink: false,
+      topojsonURL: "",
+      scrollZoom: true,
+    });
+    expect(p.config.modeBarButtonsToRemove).toEqual(expect.arrayContaining(["sendDataToCloud", "editInChartStudio"]));
+    expect(p.config).toEqual({ responsive: true, scrollZoom: true, ...PLOT_CONFIG });
   });
   it("lets the served layout win over the defaults", () => {
     const p = prepareFigure({ data: [], layout: { height: 600, margin: { l: 1 } } });

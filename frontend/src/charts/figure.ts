@@ -2,7 +2,34 @@
  * Figure JSON as the API serves it (plotly's `fig.to_json()` from the Python plotly package:
  * {data, layout, frames?}), prepared for the page: responsive, our font, no plotly logo,
  * axis types (log for Allan and Bode frequency) and titles (with units) kept as served.
+ *
+ * No data leaves the lab: every chart is drawn with PLOT_CONFIG, which removes each plotly
+ * feature that talks to another origin (the "Share chart" / "Edit in Chart Studio" upload to
+ * plotly's cloud, the link out, the topojson and MathJax fetches from a CDN). A served
+ * figure's own config cannot turn them back on.
  */
+
+/**
+ * The one plotly.js config of every chart (README "No request leaves the lab"):
+ * no logo link, no cloud upload or Chart Studio button, no "edit chart" link, no topojson from
+ * cdn.plot.ly (a geo trace would fetch it: none is drawn), no MathJax typesetting (a "$...$"
+ * label stays text). The mode bar keeps zoom, pan, autoscale and the local PNG download.
+ */
+export const PLOT_CONFIG: Readonly<Record<string, unknown>> = Object.freeze({
+  displaylogo: false,
+  showSendToCloud: false,
+  showEditInChartStudio: false,
+  showLink: false,
+  sendData: false,
+  linkText: "",
+  plotlyServerURL: "",
+  topojsonURL: "",
+  typesetMath: false,
+  modeBarButtonsToRemove: ["sendDataToCloud", "editInChartStudio", "toggleHover"],
+});
+
+/** Config keys a served figure may set (display only; nothing that reaches another origin). */
+const SERVED_CONFIG_KEYS = new Set(["scrollZoom", "doubleClick", "displayModeBar", "staticPlot"]);
 
 export interface FigureJson {
   data: Record<string, unknown>[];
@@ -71,6 +98,11 @@ export function sharedWith(layout: Record<string, unknown>, key: string): string
   return m ? `${m[1]}axis${m[2]}` : null;
 }
 
+/** The display-only keys of a served figure's config (the rest is dropped). */
+function servedConfig(config: Record<string, unknown> | undefined): Record<string, unknown> {
+  return Object.fromEntries(Object.entries(config ?? {}).filter(([k]) => SERVED_CONFIG_KEYS.has(k)));
+}
+
 /** The served figure with our display defaults; the served layout wins where it says. */
 export function prepareFigure(fig: FigureJson, opts: { height?: number; title?: string } = {}): PreparedFigure {
   const served = fig.layout ?? {};
@@ -87,7 +119,7 @@ export function prepareFigure(fig: FigureJson, opts: { height?: number; title?: 
   return {
     data: fig.data,
     layout,
-    config: { responsive: true, displaylogo: false, ...(fig.config ?? {}) },
+    config: { responsive: true, ...servedConfig(fig.config), ...PLOT_CONFIG },
   };
 }
 

@@ -1,4 +1,5 @@
-"""Plotly figure JSON for the browser and the reports, built from analysis series."""
+"""Plotly figure JSON for the browser and the reports, built from analysis series (one
+purpose-built figure per series, each drawing the datasheet limits of the items it backs)."""
 
 from gyroqual.domain.figures.builders import (
     BI_FACTOR,
@@ -7,9 +8,14 @@ from gyroqual.domain.figures.builders import (
     allan_overlay_figure,
     bias_temperature_figure,
     bode_figure,
+    cross_axis_figure,
+    power_cycles_figure,
+    power_on_figure,
     psd_figure,
+    rate_hold_figure,
+    resolution_figure,
     scale_factor_figure,
-    series_figure,
+    supply_steps_figure,
     tilt_figure,
 )
 
@@ -20,8 +26,13 @@ __all__ = [
     "allan_overlay_figure",
     "bias_temperature_figure",
     "bode_figure",
+    "cross_axis_figure",
+    "power_cycles_figure",
+    "power_on_figure",
     "psd_figure",
+    "rate_hold_figure",
+    "resolution_figure",
     "scale_factor_figure",
-    "series_figure",
+    "supply_steps_figure",
     "tilt_figure",
 ]

@@ -34,6 +34,7 @@ import base64
 import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -42,8 +43,15 @@ from plotly.subplots import make_subplots
 from plotly.utils import PlotlyJSONEncoder
 
 from gyroqual.analysis.results import Result, Series
-from gyroqual.domain.verdicts.judge import Limit
-from gyroqual.domain.verdicts.units import IncompatibleUnits, convert
+from gyroqual.domain.verdicts.judge import Limit, LimitError, bounds_for, full_scale_dps
+from gyroqual.domain.verdicts.units import (
+    IncompatibleUnits,
+    conversion_factor,
+    convert,
+    datasheet_unit,
+    limit_text,
+    number,
+)
 
 _LABEL_ESCAPES = str.maketrans({"&": "&amp;", "<": "&lt;", ">": "&gt;"})
 
@@ -170,6 +178,177 @@ def _vline_log(fig: go.Figure, x: float, text: str, *, axis: str = "") -> None:
     )
 
 
+# --- datasheet limits drawn in the plot's own unit ------------------------------------------
+
+LIMIT_COLOR = "red"
+VALUE_COLOR = "black"
+
+
+def plot_label(text: str) -> str:
+    """A trace name or annotation text the figures compose (numbers, units, item codes),
+    shown literally: the same rule as user data (:func:`label_text`), in one place."""
+    return label_text(text)
+
+
+#: Max-only items whose value is a signed error (|error| <= max, drawn as -max..max); the
+#: other max-only items are positive quantities (start-up time, resolution, noise: <= max).
+SIGNED_ITEMS = frozenset(
+    {"4.4.5", "4.4.6", "4.4.9", "4.4.12", "4.4.13", "4.4.14", "4.4.15", "4.4.16", "4.4.17"}
+)
+
+
+@dataclass(frozen=True)
+class DrawnLimit:
+    """A datasheet limit row's bounds in a plot's unit (None = unbounded on that side)."""
+
+    limit: Limit
+    lower: float | None
+    upper: float | None
+    typ: float | None
+    unit: str
+    text: str
+    """The limit in words in the plot's unit: "±4 deg/h", "≤ 0.002 %", "≥ 262 Hz"."""
+
+
+def limit_in(limits: Sequence[Limit], item: str, unit: str) -> DrawnLimit | None:
+    """The limit row of ``item`` with its bounds converted to ``unit`` (a max-only error item
+    bounds |value|: drawn as -max..max), or None when there is none or it is not convertible."""
+    lim = next((x for x in limits if x.item_code == item), None)
+    if lim is None:
+        return None
+    try:
+        b = bounds_for(lim)
+        f = conversion_factor(lim.unit, unit)
+    except (LimitError, IncompatibleUnits):
+        return None
+    lo = None if b.lower is None else b.lower * f
+    hi = None if b.upper is None else b.upper * f
+    signed = b.magnitude and item in SIGNED_ITEMS
+    if signed and hi is not None:
+        lo = -hi
+    typ = None if lim.typ is None else lim.typ * f
+    text = limit_text(lo, hi, unit, magnitude=signed, typ=typ)
+    return DrawnLimit(lim, lo, hi, typ, unit, text)
+
+
+def _xspan(x: np.ndarray) -> tuple[float, float]:
+    fin = x[np.isfinite(x)]
+    return (float(fin.min()), float(fin.max())) if fin.size else (0.0, 1.0)
+
+
+def _hlimits(
+    fig: go.Figure,
+    drawn: DrawnLimit,
+    x: np.ndarray,
+    *,
+    around: float = 0.0,
+    name: str | None = None,
+    row: int | None = None,
+) -> None:
+    """The limit's bounds (offset by ``around``) as dashed red lines across ``x``; a typ-only
+    row as a dotted grey line (informational: the datasheet guarantees nothing)."""
+    x0, x1 = _xspan(x)
+    levels = [b for b in (drawn.lower, drawn.upper) if b is not None]
+    style = {"dash": "dash", "color": LIMIT_COLOR}
+    if not levels and drawn.typ is not None:
+        levels, style = [drawn.typ], {"dash": "dot", "color": "gray"}
+    for i, level in enumerate(levels):
+        trace = go.Scatter(
+            x=[x0, x1],
+            y=[around + level, around + level],
+            mode="lines",
+            line=style,
+            name=plot_label(name or f"{drawn.limit.item_code} limit {drawn.text}"),
+            legendgroup=f"limit {drawn.limit.item_code}",
+            showlegend=i == 0,
+            meta={"role": "limit", "item": drawn.limit.item_code, "limit_id": drawn.limit.limit_id},
+        )
+        if row is None:
+            fig.add_trace(trace)
+        else:
+            fig.add_trace(trace, row=row, col=1)
+
+
+def _vlimit(
+    fig: go.Figure,
+    x: float,
+    y: tuple[float, float],
+    text: str,
+    *,
+    role: str,
+    item: str,
+    color: str = LIMIT_COLOR,
+    row: int | None = None,
+) -> None:
+    """A vertical line at ``x`` from y[0] to y[1] as a trace (in the legend, and drawn by the
+    report's renderer like any trace)."""
+    trace = go.Scatter(
+        x=[x, x],
+        y=list(y),
+        mode="lines",
+        line={"dash": "dash" if role == "limit" else "dot", "color": color},
+        name=plot_label(text),
+        meta={"role": role, "item": item},
+    )
+    if row is None:
+        fig.add_trace(trace)
+    else:
+        fig.add_trace(trace, row=row, col=1)
+
+
+def _value_marker(
+    fig: go.Figure,
+    x: float,
+    y: float,
+    u: float | None,
+    text: str,
+    *,
+    item: str,
+    row: int | None = None,
+) -> None:
+    """The DUT's judged value as a black diamond with its uncertainty (+/- u) as error bar."""
+    trace = go.Scatter(
+        x=[x],
+        y=[y],
+        mode="markers",
+        marker={"symbol": "diamond", "size": 11, "color": VALUE_COLOR},
+        error_y={"type": "data", "array": [u]} if u is not None and math.isfinite(u) else None,
+        name=plot_label(text),
+        meta={"role": "value", "item": item},
+    )
+    if row is None:
+        fig.add_trace(trace)
+    else:
+        fig.add_trace(trace, row=row, col=1)
+
+
+def _u_in(r: Result, unit: str) -> float | None:
+    if r.uncertainty is None or not math.isfinite(r.uncertainty):
+        return None
+    return _in(abs(r.uncertainty), r.unit, unit)
+
+
+def _fmt_u(u: float | None) -> str:
+    return f" +/- {u:.2g}" if u is not None else ""
+
+
+def _yspan(*arrays: np.ndarray | Sequence[float | None]) -> tuple[float, float]:
+    vals = np.concatenate(
+        [np.asarray([np.nan if v is None else v for v in a], dtype=float) for a in arrays]
+    )
+    fin = vals[np.isfinite(vals)]
+    if not fin.size:
+        return (0.0, 1.0)
+    lo, hi = float(fin.min()), float(fin.max())
+    pad = 0.05 * (hi - lo or abs(hi) or 1.0)
+    return (lo - pad, hi + pad)
+
+
+def _items(fig: go.Figure, items: Sequence[str]) -> None:
+    """The IEC items the figure backs (layout.meta.items): the page puts failing ones first."""
+    fig.update_layout(meta={"items": list(items)})
+
+
 # --- Allan deviation -------------------------------------------------------------------
 
 
@@ -204,7 +383,20 @@ def _allan_traces(
     return tau, y, shown
 
 
+#: The ARW limit is drawn where N is read (5.4.5.2: the -1/2 line at tau = 1 s), over
+#: tau = 1/sqrt(10) .. sqrt(10) s: a -1/2 line across every tau would be crossed at long tau
+#: by a good DUT whose curve has turned up into bias instability.
+ARW_SEGMENT_S = (10.0**-0.5, 10.0**0.5)
+
+
 def _limit_lines(fig: go.Figure, limits: Sequence[Limit], tau: np.ndarray, unit: str) -> None:
+    """The 4.4.21 and 4.4.20 limits on an Allan plot in ``unit`` (deg/h).
+
+    4.4.21 is a level: a limit defined as the raw Allan minimum is drawn at its value; one
+    defined as B = minimum / 0.664 (5.4.5.3) is drawn where the curve's minimum must stay,
+    limit x 0.664, and its name states both numbers. 4.4.20 (``allan_tau1``) is a short -1/2
+    segment through sigma(1 s) = N_limit / 60 deg/s, the reading point of N (5.4.5.2).
+    """
     if tau.size == 0:
         return
     t = np.geomspace(float(np.nanmin(tau)), float(np.nanmax(tau)), 50)
@@ -217,16 +409,19 @@ def _limit_lines(fig: go.Figure, limits: Sequence[Limit], tau: np.ndarray, unit:
                 continue
             over = lim.definition in (None, "allan_min_over_0664")
             y_line = level * BI_FACTOR if over else level
-            text = f"BI limit {lim.max:g} {lim.unit}" + (
-                " (Allan min / 0.664): curve min must stay below" if over else " (raw Allan min)"
+            text = (
+                f"4.4.21 limit B ≤ {number(level)} {unit}: Allan min ≤ "
+                f"{number(y_line)} {unit} (B = min / 0.664)"
+                if over
+                else f"4.4.21 limit ≤ {number(level)} {unit} (raw Allan minimum)"
             )
             fig.add_trace(
                 go.Scatter(
                     x=t,
                     y=np.full_like(t, y_line),
                     mode="lines",
-                    line={"dash": "dash", "color": "red"},
-                    name=text,
+                    line={"dash": "dash", "color": LIMIT_COLOR},
+                    name=plot_label(text),
                     meta={"role": "limit", "item": "4.4.21", "limit_id": lim.limit_id},
                 )
             )
@@ -235,14 +430,18 @@ def _limit_lines(fig: go.Figure, limits: Sequence[Limit], tau: np.ndarray, unit:
             if n is None:
                 continue
             # sigma(tau) = N / sqrt(tau): N [deg/sqrt(h)] = 60 sigma(1 s) [deg/s]
-            sigma_dps = n / 60.0 / np.sqrt(t)
+            seg = np.geomspace(*ARW_SEGMENT_S, 9)
+            sigma = n / 60.0 / np.sqrt(seg) * convert(1.0, "deg/s", unit)
             fig.add_trace(
                 go.Scatter(
-                    x=t,
-                    y=sigma_dps * convert(1.0, "deg/s", unit),
+                    x=seg,
+                    y=sigma,
                     mode="lines",
-                    line={"dash": "dash", "color": "darkred"},
-                    name=f"ARW limit {lim.max:g} {lim.unit}",
+                    line={"dash": "dash", "color": LIMIT_COLOR, "width": 3},
+                    name=plot_label(
+                        f"4.4.20 limit N ≤ {number(n)} deg/sqrt(h), read at tau = 1 s "
+                        f"(sigma ≤ {number(sigma[4])} {unit})"
+                    ),
                     meta={"role": "limit", "item": "4.4.20", "limit_id": lim.limit_id},
                 )
             )
@@ -281,40 +480,64 @@ def allan_figure(
                 )
             )
             # the -1/2 line at tau = 1 s: sigma(1 s) = N / 60 deg/s
+            u_n = _u_in(arw, "deg/sqrt(h)")
+            _value_marker(
+                fig,
+                1.0,
+                n / 60.0 * to_unit,
+                None if u_n is None else u_n / 60.0 * to_unit,
+                f"N = {number(n)}{_fmt_u(u_n)} deg/sqrt(h) (read at tau = 1 s)",
+                item="4.4.20",
+            )
             fig.add_annotation(
                 x=0.0,
                 y=math.log10(n / 60.0 * to_unit),
-                text=f"N = {n:.4g} deg/sqrt(h)",
+                text=plot_label(f"N = {number(n)} deg/sqrt(h)"),
                 showarrow=True,
             )
     bmin = _find(results, "bias_instability_allan_minimum")
     bi = _find(results, "bias_instability")
-    level = None
+    # The slope-0 line is the Allan minimum; B = minimum / 0.664 (5.4.5.3). Every number
+    # written beside the line says which of the two it is, so the line's height matches it.
+    level = b_val = u_level = None
     if bmin is not None:
         level = _in(float(bmin.value or 0.0), bmin.unit, unit)
+        u_level = _u_in(bmin, unit)
     elif bi is not None:
         v = _in(float(bi.value or 0.0), bi.unit, unit)
         level = None if v is None else v * BI_FACTOR
+        u_b = _u_in(bi, unit)
+        u_level = None if u_b is None else u_b * BI_FACTOR
+    if bi is not None:
+        b_val = _in(float(bi.value or 0.0), bi.unit, unit)
+    elif level is not None:
+        b_val = level / BI_FACTOR
     if level is not None and t.size:
-        b_text = []
-        if bi is not None:
-            b_text.append(f"B = {bi.value:.4g} {bi.unit} (min / 0.664)")
-        if bmin is not None:
-            b_text.append(f"Allan min = {bmin.value:.4g} {bmin.unit}")
+        b_text = f"Allan min = {number(level)} {unit} (this line)"
+        if b_val is not None:
+            b_text += f"; B = min / 0.664 = {number(b_val)} {unit}"
         fig.add_trace(
             go.Scatter(
                 x=t,
                 y=np.full_like(t, level),
                 mode="lines",
                 line={"dash": "dot"},
-                name="slope 0 (B)",
+                name=plot_label(f"slope 0: Allan min {number(level)} {unit}"),
                 meta={"role": "fit", "slope": 0.0},
             )
         )
         finite = np.isfinite(y_adev) & (y_adev > 0)
         x_at = float(tau[finite][np.argmin(y_adev[finite])]) if finite.any() else float(t[0])
+        _value_marker(
+            fig,
+            x_at,
+            level,
+            u_level,
+            f"Allan min = {number(level)}{_fmt_u(u_level)} {unit} at tau = {number(x_at)} s",
+            item="4.4.21",
+        )
         fig.add_annotation(
-            x=math.log10(x_at), y=math.log10(level), text="; ".join(b_text), showarrow=True
+            x=math.log10(x_at), y=math.log10(level), text=plot_label(b_text), showarrow=True
         )
     rrw = _find(results, "rate_random_walk")
     if rrw is not None and t.size:
@@ -341,6 +564,7 @@ def allan_figure(
                 xanchor="right",
             )
     _limit_lines(fig, limits, tau, unit)
+    _items(fig, ("4.4.20", "4.4.21"))
     return _finish(
         fig,
         title,
@@ -378,12 +602,18 @@ def allan_overlay_figure(
 
 
 def bode_figure(
-    series: Series, results: Sequence[Result] = (), *, title: str = "Frequency response"
+    series: Series,
+    results: Sequence[Result] = (),
+    limits: Sequence[Limit] = (),
+    *,
+    title: str = "Frequency response",
 ) -> Figure:
     """Bode gain (dB) and phase (deg) over log frequency (5.5, (30)).
 
     Markers: -3 dB on the gain, -90 deg on the phase, vertical lines at ``bandwidth_3db``
-    and ``bandwidth_90deg``, the gain peak (``gain_peak`` at ``gain_peak_frequency``).
+    and ``bandwidth_90deg``, the gain peak (``gain_peak`` at ``gain_peak_frequency``); the
+    4.4.23 limit frequency as a red line on the gain panel, the 4.4.24 gain-peak limit as a
+    red level.
     """
     f, _ = _col(series, ("f_hz", "frequency_hz", "f"))
     gain, _ = _col(series, ("gain_db", "gain"))
@@ -433,6 +663,40 @@ def bode_figure(
             ax=-60,
             ay=40,
         )
+    g_span = _yspan(gain, [-3.0])
+    f3 = _find(results, "bandwidth_3db")
+    band_lim = limit_in(limits, "4.4.23", "Hz")
+    if band_lim is not None:
+        for edge in (band_lim.lower, band_lim.upper):
+            if edge is not None and edge > 0:
+                _vlimit(
+                    fig,
+                    edge,
+                    g_span,
+                    f"4.4.23 limit f-3dB {band_lim.text}",
+                    role="limit",
+                    item="4.4.23",
+                    row=1,
+                )
+    if f3 is not None and f3.value and f3.value > 0:
+        u3 = _u_in(f3, "Hz")
+        fig.add_trace(
+            go.Scatter(
+                x=[f3.value],
+                y=[-3.0],
+                mode="markers",
+                marker={"symbol": "diamond", "size": 11, "color": VALUE_COLOR},
+                error_x={"type": "data", "array": [u3]} if u3 is not None else None,
+                name=plot_label(f"f-3dB = {number(f3.value)}{_fmt_u(u3)} Hz"),
+                meta={"role": "value", "item": "4.4.23"},
+            ),
+            row=1,
+            col=1,
+        )
+    peak_lim = limit_in(limits, "4.4.24", "dB")
+    if peak_lim is not None:
+        _hlimits(fig, peak_lim, f, name=f"4.4.24 limit gain peak {peak_lim.text}", row=1)
+    _items(fig, ("4.4.23", "4.4.24"))
     fig.update_layout(template=TEMPLATE, title={"text": title})
     fig.update_xaxes(type="log", exponentformat="power")
     fig.update_xaxes(title_text="frequency [Hz]", row=2, col=1)
@@ -445,11 +709,16 @@ def bode_figure(
 
 
 def scale_factor_figure(
-    series: Series, results: Sequence[Result] = (), *, title: str = "Scale factor"
+    series: Series,
+    results: Sequence[Result] = (),
+    limits: Sequence[Limit] = (),
+    *,
+    title: str = "Scale factor",
 ) -> Figure:
     """Sweep points with the least-squares line (5.1.3.1 (1)(2)), the CW and CCW lines
     (5.1.3.8, from ``series.meta['cw'|'ccw']`` slope/intercept) and, below, the linearity
-    residuals in % of full scale (5.1.3.6 (8)(9))."""
+    residuals in % of full scale (5.1.3.6 (8)(9)) with the 4.4.6 limit as +/- lines and the
+    largest residual (the judged value) marked with its uncertainty."""
     x, _ = _col(series, ("rate_dps",))
     y, out_unit = _col(series, ("out_mean", "out"))
     fit, _ = _col(series, ("fit",), required=False)
@@ -504,15 +773,37 @@ def scale_factor_figure(
             col=1,
         )
     le = _find(results, "linearity_error_max")
-    if le is not None:
+    lin_lim = limit_in(limits, "4.4.6", "%")
+    if lin_lim is None:
+        # an absolute limit (deg/s) in % of the measured full scale (5.1.3.6 (9))
+        fs = full_scale_dps(results)
+        lim = next((x for x in limits if x.item_code == "4.4.6"), None)
+        dps = limit_in(limits, "4.4.6", "deg/s")
+        if fs and dps is not None and lim is not None and dps.upper is not None:
+            pct = dps.upper / fs * 100.0
+            lin_lim = DrawnLimit(
+                lim, -pct, pct, None, "%", f"±{number(pct)} % ({dps.text} of {number(fs)} deg/s)"
+            )
+    if lin_lim is not None and x.size:
+        _hlimits(fig, lin_lim, x, name=f"4.4.6 limit {lin_lim.text} of full scale", row=2)
+    if le is not None and le.value is not None:
+        text = f"linearity error max = {number(le.value)} {le.unit} of full scale"
+        if lin_lim is not None and lin_lim.upper is not None:
+            over = abs(le.value) > lin_lim.upper
+            text += (
+                f": exceeds the {number(lin_lim.upper)} % limit"
+                if over
+                else f": within the {number(lin_lim.upper)} % limit"
+            )
+        if lin.size and np.isfinite(lin).any():
+            j = int(np.nanargmax(np.abs(lin)))
+            _value_marker(
+                fig, float(x[j]), float(lin[j]), _u_in(le, "%"), text, item="4.4.6", row=2
+            )
         fig.add_annotation(
-            xref="paper",
-            yref="paper",
-            x=1.0,
-            y=0.28,
-            showarrow=False,
-            text=f"linearity error max = {le.value:.4g} {le.unit} of full scale",
+            xref="paper", yref="paper", x=1.0, y=0.28, showarrow=False, text=plot_label(text)
         )
+    _items(fig, ("4.4.2", "4.4.3", "4.4.4", "4.4.5", "4.4.6", "4.4.8"))
     fig.update_layout(template=TEMPLATE, title={"text": title})
     fig.update_xaxes(title_text="applied rate [deg/s]", row=2, col=1)
     fig.update_yaxes(title_text=f"output [{out_unit}]", row=1, col=1)
@@ -547,13 +838,21 @@ def _take(col: np.ndarray, idx: np.ndarray) -> np.ndarray:
 
 
 def bias_temperature_figure(
-    series: Series, results: Sequence[Result] = (), *, title: str = "Bias over temperature"
+    series: Series,
+    results: Sequence[Result] = (),
+    limits: Sequence[Limit] = (),
+    *,
+    title: str = "Bias over temperature",
 ) -> Figure:
     """Bias per temperature plateau along the profile TBASE-TMAX-TBASE-TMIN-TBASE, the up and
-    down legs as separate traces (5.3.3.6, 5.3.3.7), with the hysteresis and coefficient."""
+    down legs as separate traces (5.3.3.6, 5.3.3.7), in deg/h, with the 4.4.12 limit as a band
+    around the bias at TBASE (the sensitivity of 5.3.3.6 a is bias - bias(TBASE)) and the
+    largest deviation marked."""
     temp, _ = _col(series, ("temp_degc", "level_degc"))
-    bias, bunit = _col(series, ("bias_dps", "bias"))
-    u, _ = _col(series, ("u_dps", "u"), required=False)
+    bias_raw, bunit = _col(series, ("bias_dps", "bias"))
+    u_raw, _ = _col(series, ("u_dps", "u"), required=False)
+    f, unit = _rate_scale(bunit)
+    bias, u = bias_raw * f, u_raw * f
     leg, _ = _col(series, ("leg",), required=False)
     fig = go.Figure()
     groups = (
@@ -576,25 +875,62 @@ def bias_temperature_figure(
                 meta={"role": name},
             )
         )
+    base = float(bias[0]) if bias.size and np.isfinite(bias[0]) else 0.0
+    band = limit_in(limits, "4.4.12", unit)
+    if band is not None and band.limit.definition in (None, "variation") and temp.size:
+        _hlimits(
+            fig,
+            band,
+            temp,
+            around=base,
+            name=f"4.4.12 limit {band.text} around the TBASE bias {number(base)} {unit}",
+        )
+    if bias.size and np.isfinite(bias).any():
+        j = int(np.nanargmax(np.abs(bias - base)))
+        _value_marker(
+            fig,
+            float(temp[j]),
+            float(bias[j]),
+            float(u[j]) if u.size and np.isfinite(u[j]) else None,
+            f"largest deviation from TBASE: {number(float(bias[j]) - base)} {unit}",
+            item="4.4.12",
+        )
     notes = []
-    for key, label in (("bias_hysteresis", "hysteresis"), ("bias_temp_coefficient", "coefficient")):
+    for key, text, item in (
+        ("bias_hysteresis", "hysteresis", "4.4.15"),
+        ("bias_temp_coefficient", "coefficient", "4.4.12"),
+    ):
         r = _find(results, key)
-        if r is not None:
-            notes.append(f"{label} = {r.value:.4g} {r.unit}")
+        if r is not None and r.value is not None:
+            shown = datasheet_unit(r.unit, item)
+            v = _in(r.value, r.unit, shown)
+            note = f"{text} = {number(v if v is not None else r.value)} {shown if v is not None else r.unit}"
+            hl = limit_in(limits, item, shown) if key == "bias_hysteresis" else None
+            if hl is not None:
+                note += f" (limit {hl.text})"
+            notes.append(note)
     if notes:
-        _note(fig, "; ".join(notes))
-    return _finish(fig, title, xaxis=_axis("temperature", "degC"), yaxis=_axis("bias", bunit))
+        _note(fig, plot_label("; ".join(notes)))
+    _items(fig, ("4.4.12", "4.4.15"))
+    return _finish(fig, title, xaxis=_axis("temperature", "degC"), yaxis=_axis("bias", unit))
 
 
 def tilt_figure(
-    series: Series, results: Sequence[Result] = (), *, title: str = "Tilt response"
+    series: Series,
+    results: Sequence[Result] = (),
+    limits: Sequence[Limit] = (),
+    *,
+    title: str = "Tilt response",
 ) -> Figure:
-    """Bias over the applied acceleration Alin = g0 sin(gamma) (5.3.3.8, (28)) with the
-    fitted line; the slope is the linear g sensitivity."""
+    """Bias over the applied acceleration Alin = g0 sin(gamma) (5.3.3.8, (28)) in deg/h with
+    the fitted line; the slope is the linear g sensitivity, and the 4.4.16 limit is drawn as
+    the two lines of the largest slope allowed through the fit's bias at 0 g."""
     alin, _ = _col(series, ("alin_g",))
-    bias, bunit = _col(series, ("bias_dps", "bias"))
-    u, _ = _col(series, ("u_dps",), required=False)
-    fit, _ = _col(series, ("fit_dps", "fit"), required=False)
+    bias_raw, bunit = _col(series, ("bias_dps", "bias"))
+    u_raw, _ = _col(series, ("u_dps",), required=False)
+    fit_raw, _ = _col(series, ("fit_dps", "fit"), required=False)
+    f, unit = _rate_scale(bunit)
+    bias, u, fit = bias_raw * f, u_raw * f, fit_raw * f
     fig = go.Figure()
     fig.add_trace(
         go.Scatter(
@@ -606,23 +942,52 @@ def tilt_figure(
             meta={"role": "points"},
         )
     )
+    o = np.argsort(alin)
     if fit.size:
-        o = np.argsort(alin)
         fig.add_trace(
             go.Scatter(
                 x=alin[o], y=fit[o], mode="lines", name="least-squares line", meta={"role": "fit"}
             )
         )
+    gs_unit = f"({unit})/g"
+    lim = limit_in(limits, "4.4.16", gs_unit)
+    if lim is not None and lim.upper is not None and alin.size:
+        # bias at 0 g of the fit: where the limit slopes are drawn from
+        b0 = float(np.interp(0.0, alin[o], fit[o])) if fit.size else float(np.nanmean(bias))
+        xs = np.array(_xspan(alin))
+        for i, sign in enumerate((1.0, -1.0)):
+            fig.add_trace(
+                go.Scatter(
+                    x=xs,
+                    y=b0 + sign * lim.upper * xs,
+                    mode="lines",
+                    line={"dash": "dash", "color": LIMIT_COLOR},
+                    name=plot_label(f"4.4.16 limit slope {lim.text}"),
+                    legendgroup="limit 4.4.16",
+                    showlegend=i == 0,
+                    meta={"role": "limit", "item": "4.4.16", "limit_id": lim.limit.limit_id},
+                )
+            )
     for key in ("g_sensitivity", "g_sensitivity_parallel", "g_sensitivity_orthogonal"):
         r = _find(results, key)
-        if r is not None:
-            _note(fig, f"{key} = {r.value:.4g} {r.unit}")
+        if r is not None and r.value is not None:
+            v = _in(r.value, r.unit, gs_unit)
+            uv = _u_in(r, gs_unit)
+            text = (
+                f"linear g sensitivity = {number(v)}{_fmt_u(uv)} {gs_unit}"
+                if v is not None
+                else f"{key} = {number(r.value)} {r.unit}"
+            )
+            if lim is not None and lim.upper is not None and v is not None:
+                text += f" (limit {lim.text})"
+            _note(fig, plot_label(text))
             break
+    _items(fig, ("4.4.16",))
     return _finish(
         fig,
         title,
         xaxis=_axis("applied acceleration Alin = g0 sin(gamma)", "g"),
-        yaxis=_axis("bias", bunit),
+        yaxis=_axis("bias", unit),
     )
 
 
@@ -663,31 +1028,474 @@ def psd_figure(
     )
 
 
-def series_figure(series: Series, *, title: str | None = None) -> Figure:
-    """A plain plot of a series: its first column on x, every other numeric column on y
-    (power cycles, power-on drift, supply steps, cross axis, rate hold)."""
-    names = list(series.columns)
-    if len(names) < 2:
-        raise ValueError(f"series {series.name!r}: needs at least two columns, has {names}")
-    x_name = names[0]
-    x = np.asarray(series.columns[x_name], dtype=float)
+# --- bias repeatability, drift after power on, supply steps (5.3.3.3, 5.3.3.4, 5.3.3.5) ---
+
+
+def power_cycles_figure(
+    series: Series,
+    results: Sequence[Result] = (),
+    limits: Sequence[Limit] = (),
+    *,
+    title: str = "Bias repeatability over power cycles",
+) -> Figure:
+    """The bias of each power cycle in deg/h with its uncertainty (5.3.3.4), the mean of the
+    cycles, the 4.4.14 limits as a band around that mean (the repeatability is b_i - mean(b))
+    and the cycles of the smallest and largest deviation marked."""
+    cycle, _ = _col(series, ("cycle",))
+    bias_raw, bunit = _col(series, ("bias_dps", "bias"))
+    u_raw, _ = _col(series, ("u_dps", "u"), required=False)
+    f, unit = _rate_scale(bunit)
+    bias, u = bias_raw * f, u_raw * f
     fig = go.Figure()
-    for n in names[1:]:
+    fig.add_trace(
+        go.Scatter(
+            x=cycle,
+            y=bias,
+            error_y={"type": "data", "array": u} if u.size else None,
+            mode="markers",
+            name="bias per cycle",
+            meta={"role": "points"},
+        )
+    )
+    mean = float(np.nanmean(bias)) if bias.size else 0.0
+    fig.add_trace(
+        go.Scatter(
+            x=list(_xspan(cycle)),
+            y=[mean, mean],
+            mode="lines",
+            line={"dash": "dot", "color": "gray"},
+            name=plot_label(f"mean of the cycles {number(mean)} {unit}"),
+            meta={"role": "mean"},
+        )
+    )
+    lim = limit_in(limits, "4.4.14", unit)
+    if lim is not None:
+        _hlimits(fig, lim, cycle, around=mean, name=f"4.4.14 limit {lim.text} around the mean")
+    words = []
+    for key, side in (
+        ("bias_repeatability_min", "smallest"),
+        ("bias_repeatability_max", "largest"),
+    ):
+        r = _find(results, key)
+        if r is None or r.value is None or not bias.size:
+            continue
+        v = _in(r.value, r.unit, unit)
+        if v is None:
+            continue
+        j = int(np.nanargmin(np.abs(bias - mean - v)))
+        uv = _u_in(r, unit)
+        _value_marker(
+            fig,
+            float(cycle[j]),
+            float(bias[j]),
+            uv,
+            f"{side} deviation {number(v)}{_fmt_u(uv)} {unit} (cycle {int(cycle[j])})",
+            item="4.4.14",
+        )
+        words.append(f"{side} {number(v)} {unit}")
+    if words:
+        text = "bias repeatability: " + ", ".join(words)
+        if lim is not None:
+            text += f" (limit {lim.text})"
+        _note(fig, plot_label(text))
+    _items(fig, ("4.4.14",))
+    return _finish(fig, title, xaxis=_axis("power cycle", "-"), yaxis=_axis("bias", unit))
+
+
+def power_on_figure(
+    series: Series,
+    results: Sequence[Result] = (),
+    limits: Sequence[Limit] = (),
+    *,
+    title: str = "Bias drift after power on",
+) -> Figure:
+    """The moving-average bias in deg/h over the time since power on (5.3.3.5), the reference
+    (mean just after start-up) with the 4.4.17 limit as a band around it, the largest drift
+    marked, and the start-up time (5.3.3.9) with its 4.4.22 limit as vertical lines."""
+    t, _ = _col(series, ("t_s",))
+    bias_raw, bunit = _col(series, ("bias_dps", "bias"))
+    f, unit = _rate_scale(bunit)
+    bias = bias_raw * f
+    meta: Mapping[str, Any] = series.meta or {}
+    fig = go.Figure()
+    fig.add_trace(
+        go.Scatter(
+            x=t,
+            y=bias,
+            mode="lines",
+            name=plot_label("bias, moving average over the reference time"),
+            meta={"role": "bias"},
+        )
+    )
+    ref_raw = meta.get("reference_dps")
+    ref = _in(float(ref_raw), bunit, unit) if isinstance(ref_raw, int | float) else None
+    drift = _find(results, "bias_drift_power_on")
+    lim = limit_in(limits, "4.4.17", unit)
+    if ref is not None and t.size:
         fig.add_trace(
             go.Scatter(
-                x=x,
-                y=np.asarray(series.columns[n], dtype=float),
-                mode="lines+markers",
-                name=label_text(f"{n} [{series.units.get(n, '')}]"),
-                meta={"role": n},
+                x=list(_xspan(t)),
+                y=[ref, ref],
+                mode="lines",
+                line={"dash": "dot", "color": "gray"},
+                name=plot_label(f"reference {number(ref)} {unit}"),
+                meta={"role": "reference"},
             )
         )
-    y_unit = str(series.units.get(names[1], ""))
+        if lim is not None:
+            _hlimits(fig, lim, t, around=ref, name=f"4.4.17 limit {lim.text} around the reference")
+        if bias.size and np.isfinite(bias).any():
+            j = int(np.nanargmax(np.abs(bias - ref)))
+            v = _in(float(drift.value), drift.unit, unit) if drift and drift.value else None
+            uv = _u_in(drift, unit) if drift else None
+            shown = v if v is not None else float(bias[j] - ref)
+            _value_marker(
+                fig,
+                float(t[j]),
+                float(bias[j]),
+                uv,
+                f"largest drift {number(shown)}{_fmt_u(uv)} {unit} at {number(float(t[j]))} s",
+                item="4.4.17",
+            )
+    y_span = _yspan(bias, [ref] if ref is not None else [])
+    start = _find(results, "startup_time")
+    if start is not None and start.value is not None:
+        _vlimit(
+            fig,
+            float(start.value),
+            y_span,
+            f"start-up time {number(start.value)} {start.unit}",
+            role="value",
+            item="4.4.22",
+            color=VALUE_COLOR,
+        )
+    st_lim = limit_in(limits, "4.4.22", "s")
+    if st_lim is not None and st_lim.upper is not None:
+        _vlimit(
+            fig,
+            st_lim.upper,
+            y_span,
+            f"4.4.22 limit start-up time {st_lim.text}",
+            role="limit",
+            item="4.4.22",
+        )
+    _items(fig, ("4.4.17", "4.4.22"))
+    return _finish(fig, title, xaxis=_axis("time since power on", "s"), yaxis=_axis("bias", unit))
+
+
+def supply_steps_figure(
+    series: Series,
+    results: Sequence[Result] = (),
+    limits: Sequence[Limit] = (),
+    *,
+    title: str = "Bias over supply voltage",
+) -> Figure:
+    """The bias at each supply voltage (5.3.3.3) with the ratiometric expectation
+    b(VBASE) V / VBASE and, below, the ratiometric error per step with the 4.4.13 limit."""
+    vdd, _ = _col(series, ("vdd_v",))
+    bias, bunit = _col(series, ("bias", "bias_dps"))
+    u, _ = _col(series, ("u", "u_dps"), required=False)
+    err, eunit = _col(series, ("error_v",), required=False)
+    fig = make_subplots(rows=2, cols=1, shared_xaxes=True, row_heights=[0.6, 0.4])
+    fig.add_trace(
+        go.Scatter(
+            x=vdd,
+            y=bias,
+            error_y={"type": "data", "array": u} if u.size else None,
+            mode="markers",
+            name="bias per supply step",
+            meta={"role": "points"},
+        ),
+        row=1,
+        col=1,
+    )
+    o = np.argsort(vdd)
+    if err.size:
+        fig.add_trace(
+            go.Scatter(
+                x=vdd[o],
+                y=(bias - err)[o],
+                mode="lines",
+                line={"dash": "dot"},
+                name="ratiometric: b(VBASE) V / VBASE",
+                meta={"role": "fit"},
+            ),
+            row=1,
+            col=1,
+        )
+        fig.add_trace(
+            go.Scatter(
+                x=vdd,
+                y=err,
+                error_y={"type": "data", "array": u} if u.size else None,
+                mode="markers",
+                name="ratiometric error",
+                meta={"role": "residuals"},
+            ),
+            row=2,
+            col=1,
+        )
+        lim = limit_in(limits, "4.4.13", eunit) if eunit else None
+        if lim is not None:
+            _hlimits(fig, lim, vdd, row=2)
+    r = _find(results, "bias_ratiometric_error")
+    if r is not None and r.value is not None:
+        _note(fig, plot_label(f"ratiometric error for bias = {number(r.value)} {r.unit}"))
+    _items(fig, ("4.4.13",))
+    fig.update_layout(template=TEMPLATE, title={"text": title})
+    fig.update_xaxes(title_text="supply voltage [V]", row=2, col=1)
+    fig.update_yaxes(title_text=f"bias [{bunit}]", row=1, col=1)
+    fig.update_yaxes(title_text=f"ratiometric error<br>[{eunit or bunit}]", row=2, col=1)
+    return _to_json(fig)
+
+
+# --- resolution, cross axis, scale factor stability (5.6, 5.2, 5.1.3.7) --------------------
+
+
+def resolution_figure(
+    series: Series,
+    results: Sequence[Result] = (),
+    limits: Sequence[Limit] = (),
+    *,
+    title: str = "Resolution",
+) -> Figure:
+    """The 5.6 steps: above, the output change of each applied increment (deg/s) against the
+    increment, with the ideal response, its 50 % threshold and the filtered (in-band) noise
+    the change must stand out of; below, the response ratio with its standard error against
+    the 50 % threshold (5.6.3). The resolution found and the 4.4.25 limit are vertical lines
+    on both panels."""
+    dx, _ = _col(series, ("increment_dps",))
+    dy, _ = _col(series, ("output_change_dps",))
+    resp, _ = _col(series, ("response",))
+    u_resp, _ = _col(series, ("response_u",), required=False)
+    noise, _ = _col(series, ("filtered_noise_dps",), required=False)
+    meta: Mapping[str, Any] = series.meta or {}
+    thr = float(meta.get("threshold") or 0.5)
+    size = np.abs(dx)
+    o = np.argsort(size)
+    fig = make_subplots(rows=2, cols=1, shared_xaxes=True, row_heights=[0.55, 0.45])
+    fig.add_trace(
+        go.Scatter(
+            x=size,
+            y=np.abs(dy),
+            mode="markers",
+            name="|output change| per step",
+            meta={"role": "points"},
+        ),
+        row=1,
+        col=1,
+    )
+    xs = size[o]
+    fig.add_trace(
+        go.Scatter(
+            x=xs,
+            y=xs,
+            mode="lines",
+            line={"dash": "dot"},
+            name="ideal response",
+            meta={"role": "ideal"},
+        ),
+        row=1,
+        col=1,
+    )
+    fig.add_trace(
+        go.Scatter(
+            x=xs,
+            y=thr * xs,
+            mode="lines",
+            line={"dash": "dash", "color": "gray"},
+            name=plot_label(f"{number(100 * thr)} % of the increment (5.6)"),
+            meta={"role": "threshold"},
+        ),
+        row=1,
+        col=1,
+    )
+    if noise.size and np.isfinite(noise).any():
+        fig.add_trace(
+            go.Scatter(
+                x=size[o],
+                y=noise[o],
+                mode="lines+markers",
+                line={"color": "orange"},
+                name="filtered noise rms (in-band noise threshold)",
+                meta={"role": "noise"},
+            ),
+            row=1,
+            col=1,
+        )
+    fig.add_trace(
+        go.Scatter(
+            x=size,
+            y=resp,
+            error_y={"type": "data", "array": u_resp} if u_resp.size else None,
+            mode="markers",
+            name="response = output change / increment",
+            meta={"role": "response"},
+        ),
+        row=2,
+        col=1,
+    )
+    fig.add_trace(
+        go.Scatter(
+            x=list(_xspan(size)),
+            y=[thr, thr],
+            mode="lines",
+            line={"dash": "dash", "color": "gray"},
+            name=plot_label(f"response threshold {number(thr)}"),
+            showlegend=False,
+            meta={"role": "threshold"},
+        ),
+        row=2,
+        col=1,
+    )
+    spans = (_yspan(np.abs(dy), size, noise), _yspan(resp, [thr, 0.0]))
+    res = _find(results, "resolution")
+    lim = limit_in(limits, "4.4.25", "deg/s")
+    for row, span in ((1, spans[0]), (2, spans[1])):
+        if res is not None and res.value is not None:
+            v = _in(res.value, res.unit, "deg/s")
+            if v is not None:
+                _vlimit(
+                    fig,
+                    v,
+                    span,
+                    f"resolution {number(v)} deg/s",
+                    role="value",
+                    item="4.4.25",
+                    color=VALUE_COLOR,
+                    row=row,
+                )
+        if lim is not None and lim.upper is not None:
+            _vlimit(
+                fig,
+                lim.upper,
+                span,
+                f"4.4.25 limit {lim.text}",
+                role="limit",
+                item="4.4.25",
+                row=row,
+            )
+    _items(fig, ("4.4.25",))
+    fig.update_layout(template=TEMPLATE, title={"text": title})
+    fig.update_xaxes(title_text="applied rate increment [deg/s]", row=2, col=1)
+    fig.update_yaxes(title_text="output change [deg/s]", row=1, col=1)
+    fig.update_yaxes(title_text="response<br>[(deg/s)/(deg/s)]", row=2, col=1)
+    return _to_json(fig)
+
+
+def cross_axis_figure(
+    series: Series,
+    results: Sequence[Result] = (),
+    limits: Sequence[Limit] = (),
+    *,
+    title: str = "Cross-axis sensitivity",
+) -> Figure:
+    """The output of the sensitive axis, as an equivalent rate (out - b) / a in deg/s, against
+    the rate applied about each cross axis (5.2), one series per mounting with the line of
+    its K (Kx, Ky in %), and the 4.4.9 limit as the two lines of slope +/- K_limit."""
+    code, _ = _col(series, ("axis_code",))
+    rate, _ = _col(series, ("rate_dps",))
+    equiv, _ = _col(series, ("rate_equiv_dps",))
+    fig = go.Figure()
+    xs = np.array(_xspan(rate))
+    for c, axis in ((0.0, "x"), (1.0, "y")):
+        sel = code == c
+        if not sel.any():
+            continue
+        fig.add_trace(
+            go.Scatter(
+                x=rate[sel],
+                y=equiv[sel],
+                mode="markers",
+                name=plot_label(f"rate about the {axis} axis"),
+                meta={"role": "points", "axis": axis},
+            )
+        )
+        k = _find(results, f"cross_axis_k{axis}")
+        if k is not None and k.value is not None:
+            kv = _in(k.value, k.unit, "%")
+            if kv is None:
+                continue
+            # the fit line through the mounting's points with the slope K / 100
+            c0 = float(np.nanmean(equiv[sel] - kv / 100.0 * rate[sel]))
+            uk = _u_in(k, "%")
+            fig.add_trace(
+                go.Scatter(
+                    x=xs,
+                    y=c0 + kv / 100.0 * xs,
+                    mode="lines",
+                    name=plot_label(f"K{axis} = {number(kv)}{_fmt_u(uk)} %"),
+                    meta={"role": "fit", "axis": axis, "item": "4.4.9"},
+                )
+            )
+    lim = limit_in(limits, "4.4.9", "%")
+    if lim is not None and lim.upper is not None:
+        for i, sign in enumerate((1.0, -1.0)):
+            fig.add_trace(
+                go.Scatter(
+                    x=xs,
+                    y=sign * lim.upper / 100.0 * xs,
+                    mode="lines",
+                    line={"dash": "dash", "color": LIMIT_COLOR},
+                    name=plot_label(f"4.4.9 limit K {lim.text}"),
+                    legendgroup="limit 4.4.9",
+                    showlegend=i == 0,
+                    meta={"role": "limit", "item": "4.4.9", "limit_id": lim.limit.limit_id},
+                )
+            )
+    kmax = _find(results, "cross_axis_max")
+    if kmax is not None and kmax.value is not None:
+        text = f"cross-axis sensitivity max(|Kx|, |Ky|) = {number(kmax.value)} {kmax.unit}"
+        if lim is not None:
+            text += f" (limit {lim.text})"
+        _note(fig, plot_label(text))
+    _items(fig, ("4.4.9",))
     return _finish(
         fig,
-        label_text(title or series.name),
-        xaxis=_axis(label_text(x_name), label_text(str(series.units.get(x_name, "")))),
-        yaxis=_axis(label_text(names[1]), label_text(y_unit)),
+        title,
+        xaxis=_axis("rate applied about the cross axis", "deg/s"),
+        yaxis=_axis("sensitive-axis output as rate (out - b) / a", "deg/s"),
+    )
+
+
+def rate_hold_figure(
+    series: Series,
+    results: Sequence[Result] = (),
+    limits: Sequence[Limit] = (),
+    *,
+    title: str = "Scale factor stability",
+) -> Figure:
+    """The scale factor stability of each held rate (5.1.3.7, rms deviation of the output in %
+    of full scale) with the 4.4.7 limit (a typical value only: drawn dotted, informational)."""
+    rate, _ = _col(series, ("rate_dps",))
+    stab, sunit = _col(series, ("stability_pct",))
+    fig = go.Figure()
+    fig.add_trace(
+        go.Scatter(
+            x=rate, y=stab, mode="markers", name="stability per held rate", meta={"role": "points"}
+        )
+    )
+    lim = limit_in(limits, "4.4.7", "%")
+    if lim is not None:
+        _hlimits(fig, lim, rate)
+    r = _find(results, "scale_factor_stability")
+    if r is not None and r.value is not None and stab.size and np.isfinite(stab).any():
+        j = int(np.nanargmax(stab))
+        uv = _u_in(r, "%")
+        _value_marker(
+            fig,
+            float(rate[j]),
+            float(stab[j]),
+            uv,
+            f"largest stability {number(float(stab[j]))}{_fmt_u(uv)} % of full scale",
+            item="4.4.7",
+        )
+    _items(fig, ("4.4.7",))
+    return _finish(
+        fig,
+        title,
+        xaxis=_axis("held rate", "deg/s"),
+        yaxis=_axis("scale factor stability", sunit or "% of full scale"),
     )
 
 

@@ -3,7 +3,9 @@
 The series stored with each analysis version (``result_series``) are turned back into
 :class:`~gyroqual.analysis.results.Series` and drawn by the builders of
 :mod:`gyroqual.domain.figures.builders` with the run's current results and the model's
-current datasheet limits (IEC 62047-20 clause 5 figures; limit lines on the Allan plot).
+current datasheet limits (IEC 62047-20 clause 5 figures): every figure that backs a verdict
+draws the item's limit in its own unit and marks the DUT's value. Each series of the engine
+has its purpose-built figure; a series without one is not drawn (there is no generic plot).
 """
 
 from __future__ import annotations
@@ -23,9 +25,14 @@ from gyroqual.domain.figures.builders import (
     allan_overlay_figure,
     bias_temperature_figure,
     bode_figure,
+    cross_axis_figure,
+    power_cycles_figure,
+    power_on_figure,
     psd_figure,
+    rate_hold_figure,
+    resolution_figure,
     scale_factor_figure,
-    series_figure,
+    supply_steps_figure,
     tilt_figure,
 )
 from gyroqual.domain.verdicts.judge import Limit
@@ -36,13 +43,20 @@ from gyroqual.persistence.repositories import runs as runs_repo
 
 Builder = Callable[[Series, Sequence[Result], Sequence[Limit]], Figure]
 
-_BUILDERS: dict[str, Builder] = {
+#: The figure of each series name the analysis modules store (one per run kind's series).
+BUILDERS: dict[str, Builder] = {
     "allan": lambda s, r, lim: allan_figure(s, r, lim),
     "psd": lambda s, r, lim: psd_figure(s, r),
-    "bode": lambda s, r, lim: bode_figure(s, r),
-    "sweep": lambda s, r, lim: scale_factor_figure(s, r),
-    "thermal_loop": lambda s, r, lim: bias_temperature_figure(s, r),
-    "tilt": lambda s, r, lim: tilt_figure(s, r),
+    "bode": lambda s, r, lim: bode_figure(s, r, lim),
+    "sweep": lambda s, r, lim: scale_factor_figure(s, r, lim),
+    "thermal_loop": lambda s, r, lim: bias_temperature_figure(s, r, lim),
+    "tilt": lambda s, r, lim: tilt_figure(s, r, lim),
+    "power_cycles": lambda s, r, lim: power_cycles_figure(s, r, lim),
+    "power_on": lambda s, r, lim: power_on_figure(s, r, lim),
+    "supply_steps": lambda s, r, lim: supply_steps_figure(s, r, lim),
+    "resolution": lambda s, r, lim: resolution_figure(s, r, lim),
+    "cross_axis": lambda s, r, lim: cross_axis_figure(s, r, lim),
+    "hold": lambda s, r, lim: rate_hold_figure(s, r, lim),
 }
 
 
@@ -83,8 +97,9 @@ def figures_for_run(*, session: Session, run_id: int) -> dict[str, Figure]:
     out: dict[str, Figure] = {}
     for row in results_repo.current_series(session, run_id=run_id):
         s = series_from_json(row.data)
-        build = _BUILDERS.get(row.name)
-        out[row.name] = build(s, results, limits) if build else series_figure(s)
+        build = BUILDERS.get(row.name)
+        if build is not None:
+            out[row.name] = build(s, results, limits)
     return out
 
 

@@ -179,3 +179,56 @@ def conversion_factor(from_unit: str, to_unit: str) -> float:
 def convert(value: float, from_unit: str, to_unit: str) -> float:
     """``value`` in ``from_unit`` expressed in ``to_unit`` (see :func:`conversion_factor`)."""
     return value * conversion_factor(from_unit, to_unit)
+
+
+#: Items whose rates a datasheet states in deg/h (bias, its drifts and repeatability, bias
+#: instability: IEC 62047-20 Table 4 lists them in deg/s, vendors quote them in deg/h; see
+#: docs/standard-notes.md section 10).
+_DEG_PER_HOUR_ITEMS = frozenset(
+    {"4.4.11", "4.4.12", "4.4.14", "4.4.15", "4.4.16", "4.4.17", "4.4.21"}
+)
+_DEG_PER_HOUR = {
+    "angular rate": "deg/h",
+    "rate per acceleration": "(deg/h)/g",
+    "rate per temperature": "(deg/h)/degC",
+}
+
+
+def datasheet_unit(unit: str, item_code: str | None = None) -> str:
+    """The unit a datasheet states ``item_code``'s values in: deg/h (and (deg/h)/g,
+    (deg/h)/degC) for the bias items, ``unit`` itself otherwise or when it is unknown."""
+    if item_code not in _DEG_PER_HOUR_ITEMS:
+        return unit
+    try:
+        return _DEG_PER_HOUR.get(unit_info(unit).dimension, unit)
+    except IncompatibleUnits:
+        return unit
+
+
+def number(x: float) -> str:
+    """A value as a datasheet prints it: four significant digits, no exponent for everyday
+    magnitudes (0.0035, 4, 262, 1.2e-05 only below 1e-4)."""
+    if x == 0 or not math.isfinite(x):
+        return f"{x:g}"
+    return f"{x:.4g}"
+
+
+def limit_text(
+    lower: float | None,
+    upper: float | None,
+    unit: str,
+    *,
+    magnitude: bool = False,
+    typ: float | None = None,
+) -> str:
+    """A limit in words, in ``unit``: "±4 deg/h" (symmetric or a magnitude bound), "≤ 0.002 %",
+    "≥ 262 Hz", "-10 to 250 deg/h", "typ 0.15 deg/sqrt(h)"."""
+    if upper is not None and (magnitude or (lower is not None and math.isclose(-lower, upper))):
+        return f"±{number(upper)} {unit}"
+    if lower is not None and upper is not None:
+        return f"{number(lower)} to {number(upper)} {unit}"
+    if upper is not None:
+        return f"≤ {number(upper)} {unit}"
+    if lower is not None:
+        return f"≥ {number(lower)} {unit}"
+    return f"typ {number(typ)} {unit}" if typ is not None else "no limit"

@@ -1,13 +1,14 @@
 /**
- * The DUT's plots: per family (Allan, PSD, Bode, scale factor, bias over temperature, tilt)
- * the first run's figure drawn, the other runs' (sweeps at other temperatures, say) behind a
- * disclosure that draws them when opened, so the page does not build twenty plots at once.
+ * The DUT's plots: per family (one per measurement of clause 5) the first run's figure drawn,
+ * the other runs' (sweeps at other temperatures, say) behind a disclosure that draws them when
+ * opened, so the page does not build twenty plots at once. The families of failing items come
+ * first, marked, with every figure that backs the failure drawn.
  */
 
 import { type ReactNode, useState } from "react";
 import { Link } from "react-router";
 import { Figure } from "../../charts/Figure";
-import { type DutFigure, FIGURE_FAMILIES, type FigureFamily } from "./dutFigures";
+import type { DutFigure, FigureFamily } from "./dutFigures";
 
 function LazyDetails({ summary, children }: { summary: string; children: () => ReactNode }) {
   const [open, setOpen] = useState(false);
@@ -31,35 +32,34 @@ function OneFigure({ f }: { f: DutFigure }) {
 }
 
 export function DutFigures({ families }: { families: FigureFamily[] }) {
-  const known = (f: FigureFamily) => FIGURE_FAMILIES.some((k) => k.series === f.series);
-  const main = families.filter(known);
-  const others = families.filter((f) => !known(f));
   return (
     <>
-      {main.map((fam) => (
-        <section key={fam.series} className="figure-family" aria-label={fam.title}>
-          <h3>{fam.title}</h3>
-          {fam.figures[0] && <OneFigure f={fam.figures[0]} />}
-          {fam.figures.length > 1 && (
-            <LazyDetails
-              summary={`${fam.figures.length - 1} more: ${fam.figures
-                .slice(1)
-                .map((f) => `run #${f.runId}`)
-                .join(", ")}`}
-            >
-              {() => fam.figures.slice(1).map((f) => <OneFigure key={f.key} f={f} />)}
-            </LazyDetails>
-          )}
-        </section>
-      ))}
-      {others.length > 0 && (
-        <section className="figure-family no-print" aria-label="Other measurement series">
-          <h3>Other measurement series</h3>
-          <LazyDetails summary={others.map((f) => `${f.title} (${f.figures.length})`).join(", ")}>
-            {() => others.flatMap((fam) => fam.figures.map((f) => <OneFigure key={f.key} f={f} />))}
-          </LazyDetails>
-        </section>
-      )}
+      {families.map((fam) => {
+        // a failing item's plots come first and are all drawn, the others behind a disclosure
+        const shown = fam.failing.length ? fam.figures.filter((f) => f.failing.length) : fam.figures.slice(0, 1);
+        const rest = fam.figures.filter((f) => !shown.includes(f));
+        return (
+          <section
+            key={fam.series}
+            className={fam.failing.length ? "figure-family figure-failing" : "figure-family"}
+            aria-label={fam.title}
+            data-series={fam.series}
+          >
+            <h3>
+              {fam.title}
+              {fam.failing.length > 0 && <span className="verdict-fail"> ✗ fails {fam.failing.join(", ")}</span>}
+            </h3>
+            {shown.map((f) => (
+              <OneFigure key={f.key} f={f} />
+            ))}
+            {rest.length > 0 && (
+              <LazyDetails summary={`${rest.length} more: ${rest.map((f) => `run #${f.runId}`).join(", ")}`}>
+                {() => rest.map((f) => <OneFigure key={f.key} f={f} />)}
+              </LazyDetails>
+            )}
+          </section>
+        );
+      })}
     </>
   );
 }

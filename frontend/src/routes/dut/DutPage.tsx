@@ -14,7 +14,7 @@ import { formatBytes, formatDate, MISSING } from "../../lib/format";
 import { CharacteristicsTable, DutVerdictSummary } from "./Characteristics";
 import { characteristicGroups } from "./characteristics";
 import { DutFigures } from "./DutFigures";
-import { figureFamilies } from "./dutFigures";
+import { failingOf, figureFamilies } from "./dutFigures";
 
 export function DutPage() {
   const rawId = useParams().dutId;
@@ -65,8 +65,9 @@ export function DutPage() {
   const families = useMemo(() => {
     if (!figures.data) return null;
     const byId = new Map((runs.data?.items ?? []).map((r) => [r.id, r.conditions as Record<string, unknown>]));
-    return figureFamilies(figures.data, (id) => byId.get(id));
-  }, [figures.data, runs.data]);
+    const failing = verdicts.data && results.data ? failingOf(verdicts.data.dut.items, results.data) : undefined;
+    return figureFamilies(figures.data, (id) => byId.get(id), failing);
+  }, [figures.data, runs.data, verdicts.data, results.data]);
   const charError = verdicts.error ?? results.error ?? catalogue.error ?? limits.error;
 
   if (!valid) return <ErrorBox message={`"${rawId}" is not a DUT id.`} />;

@@ -1,0 +1,70 @@
+// No request leaves the lab (README "No request leaves the lab"): every request the browser
+// makes, on every page, goes to the app's own origin. The listener is on the browser context,
+// so it records the requests of every test of the run (they all start after the suites are
+// registered), and the last test here opens each page itself, draws its plots and uses the
+// plot mode bar, then fails on any request to another origin. It also checks that no chart
+// offers plotly's "Share chart" / "Edit in Chart Studio" upload or a link out.
+
+export default function (h) {
+  const { test, openPage, shot, api, assert, base, context, stimLot } = h;
+  const own = new URL(base).origin;
+  const outside = []; // "<page url> -> <request url>"
+  let seen = 0;
+  context.on("request", (req) => {
+    seen += 1;
+    const url = req.url();
+    // data: and blob: URLs are made in the page (plotly's PNG download, inline images)
+    if (/^(data|blob|about):/.test(url)) return;
+    if (new URL(url).origin !== own) outside.push(`${req.frame()?.url() ?? "?"} -> ${url}`);
+  });
+
+  test("no request leaves the lab: every page and its plots talk to the app's origin only", async () => {
+    const dut = (await api("/duts?serial=N2612-04")).items[0];
+    const campaign = (await api("/campaigns")).items[0];
+    const plan = (await api("/plans")).items[0];
+    const run = (await api(`/runs?dut_id=${dut.id}`)).items[0];
+    const pages = [
+      "/lots",
+      `/lots/${stimLot.id}`,
+      "/campaigns",
+      `/campaigns/${campaign.id}`,
+      `/duts/${dut.id}`,
+      "/models",
+      `/models/${stimLot.model_id}`,
+      "/plans",
+      `/plans/${plan.id}`,
+      "/plans/new",
+      "/runs/upload",
+      `/runs/${run.id}`,
+      "/audit",
+      "/no-such-page",
+    ];
+    const before = seen;
+    for (const path of pages) {
+      const { page, errors } = await openPage(path);
+      await page.waitForLoadState("networkidle");
+      const plots = page.locator(".js-plotly-plot");
+      if ((await plots.count()) > 0) {
+        await plots.first().locator(".main-svg").first().waitFor({ timeout: 60_000 });
+        // the mode bar shows on hover: it must not offer any cloud feature or link out
+        await plots.first().hover();
+        const bar = plots.first().locator(".modebar");
+        const buttons = await bar.locator(".modebar-btn").evaluateAll((els) =>
+          els.map((e) => `${e.getAttribute("data-title") ?? ""} ${e.getAttribute("data-attr") ?? ""}`),
+        );
+        assert(buttons.length > 0, `${path}: the mode bar is drawn`);
+        for (const b of buttons) {
+          assert(!/cloud|chart studio|share|plotly/i.test(b), `${path}: mode bar button "${b}"`);
+        }
+        const links = await page.locator(".js-plotly-plot a[href]").evaluateAll((els) => els.map((e) => e.href));
+        assert(links.every((l) => l.startsWith(own)), `${path}: a plot links out: ${links.join(", ")}`);
+        if (path.startsWith("/duts/")) await shot(page, "99-same-origin-modebar", { fullPage: false });
+        await page.waitForLoadState("networkidle");
+      }
+      assert(!errors.length, `${path}: page errors: ${errors.join("; ")}`);
+      await page.close();
+    }
+    assert(seen > before + pages.length, `requests were recorded (${seen - before})`);
+    assert(!outside.length, `requests to another origin:\n  ${outside.join("\n  ")}`);
+  });
+}
