@@ -93,7 +93,7 @@ def test_allan_figure_log_log_with_fits_and_limits() -> None:
     text = _texts(fig)
     assert "N = 0.1 deg/sqrt(h)" in text
     # the slope-0 line is the Allan minimum, 0.3 deg/h, and says so; B = 0.3 / 0.664 beside it
-    assert "Allan min = 0.3 deg/h (this line); B = min / 0.664 = 0.4518 deg/h" in text
+    assert "Allan min = 0.3 deg/h (this line); B = 0.4518 deg/h (min / 0.664)" in text
     assert "K = 2 deg/h/sqrt(h)" in text
     # K is read at the right end of the curve: its label runs leftwards, inside the plot
     (k_label,) = (a for a in fig["layout"]["annotations"] if a["text"].startswith("K = "))

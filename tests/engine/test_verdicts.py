@@ -56,7 +56,61 @@ def test_bias_instability_limit_in_deg_per_s() -> None:
     v = judge_item(lim, BI_RESULTS)
     assert v.verdict == "pass"
     assert_allclose(v.value, 0.4 / 3600.0, rtol=1e-14)
-    assert "converted from 0.4 deg/h" in v.reason
+    # the reason is in the datasheet's language: deg/h for both the value and the limit
+    assert (
+        v.reason == "bias instability (raw Allan minimum) 0.4 deg/h is within the 0.5 deg/h limit"
+    )
+
+
+# --- reasons in words, in the datasheet's units ---------------------------------------
+
+
+def test_reason_linearity_in_words() -> None:
+    # the demo N2612-04 case: 35 ppm = 0.0035 % of full scale against the STIM300's 20 ppm
+    lim = Limit("4.4.6", "%", max=0.002, definition="pct_full_scale")
+    v = judge_item(lim, (_r("linearity_error_max", 0.0035, "%", item="4.4.6"),))
+    assert v.verdict == "fail"
+    assert v.reason == "linearity error 0.0035 % of full scale exceeds the 0.002 % limit"
+    v = judge_item(lim, (_r("linearity_error_max", 0.0012, "%", item="4.4.6"),))
+    assert v.reason == "linearity error 0.0012 % of full scale is within the 0.002 % limit"
+
+
+def test_reason_bias_items_in_deg_per_hour() -> None:
+    # STIM300 run-to-run 4 deg/h, stored as +/-4/3600 = 0.00111111 deg/s; measured +5 deg/h
+    lim = Limit("4.4.14", "deg/s", min=-4 / 3600, max=4 / 3600)
+    results = (
+        _r("bias_repeatability_min", -2 / 3600, "deg/s", item="4.4.14"),
+        _r("bias_repeatability_max", 5 / 3600, "deg/s", item="4.4.14"),
+    )
+    v = judge_item(lim, results)
+    assert v.verdict == "fail" and v.unit == "deg/s"  # the stored value keeps the limit's unit
+    assert v.reason.startswith(
+        "bias repeatability (largest deviation) 5 deg/h lies outside the ±4 deg/h limits"
+    )
+    assert "0.00111" not in v.reason and "[" not in v.reason and "_" not in v.reason
+    # g sensitivity 7 deg/h/g stored in (deg/s)/g
+    g = judge_item(
+        Limit("4.4.16", "(deg/s)/g", max=7 / 3600),
+        (_r("g_sensitivity", 3 / 3600, "(deg/s)/g", item="4.4.16"),),
+    )
+    assert g.reason == "linear g sensitivity 3 (deg/h)/g is within the 7 (deg/h)/g limit"
+
+
+def test_reason_minimum_guarded_and_not_measured_in_words() -> None:
+    lim = Limit("4.4.23", "Hz", min=262.0)
+    v = judge_item(lim, (_r("bandwidth_3db", 200.0, "Hz", item="4.4.23"),))
+    assert v.reason == "frequency band (-3 dB) 200 Hz is below the 262 Hz minimum"
+    v = judge_item(lim, (_r("bandwidth_3db", 300.0, "Hz", item="4.4.23"),))
+    assert v.reason == "frequency band (-3 dB) 300 Hz meets the 262 Hz minimum"
+    # guarded: 0.19 +/- 2 x 0.01 straddles 0.2 deg/sqrt(h)
+    arw = _r("arw", 0.19, "deg/sqrt(h)", item="4.4.20", uncertainty=0.01)
+    v = judge_item(Limit("4.4.20", "deg/sqrt(h)", max=0.2), (arw,), rule="guarded")
+    assert v.verdict == "inconclusive"
+    assert v.reason.startswith(
+        "angular random walk 0.19 +/- 0.02 deg/sqrt(h) (U) straddles the 0.2 deg/sqrt(h) limit"
+    )
+    v = judge_item(Limit("4.4.25", "deg/s", max=0.02), ())
+    assert v.reason == "not measured: no result of resolution"
 
 
 def test_alternative_readings_beyond_the_standard_are_not_judged() -> None:

@@ -515,7 +515,7 @@ def allan_figure(
     if level is not None and t.size:
         b_text = f"Allan min = {number(level)} {unit} (this line)"
         if b_val is not None:
-            b_text += f"; B = min / 0.664 = {number(b_val)} {unit}"
+            b_text += f"; B = {number(b_val)} {unit} (min / 0.664)"
         fig.add_trace(
             go.Scatter(
                 x=t,

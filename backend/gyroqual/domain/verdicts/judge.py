@@ -37,7 +37,14 @@ from typing import Literal
 
 from gyroqual.analysis.results import Result
 from gyroqual.domain.catalogue.items import IecItem, definitions, get_item
-from gyroqual.domain.verdicts.units import IncompatibleUnits, compatible, conversion_factor
+from gyroqual.domain.verdicts.units import (
+    IncompatibleUnits,
+    compatible,
+    conversion_factor,
+    datasheet_unit,
+    limit_text,
+    number,
+)
 
 VerdictValue = Literal["pass", "marginal", "fail", "inconclusive", "not_measured"]
 DecisionRule = Literal["simple", "guarded"]
@@ -218,35 +225,72 @@ def _band(bounds: Bounds, pct: float | None) -> float:
 
 
 def _fmt(x: float | None) -> str:
-    return "-inf" if x is None else f"{x:.6g}"
+    return "-inf" if x is None else number(x)
+
+
+@dataclass(frozen=True)
+class _Words:
+    """How a reason writes one judged quantity: its name, the unit its values are written in
+    (the datasheet's: deg/h for the bias items; "% of full scale" for linearity), the unit of
+    the limit, and the factor from the limit row's unit to them."""
+
+    what: str
+    unit: str
+    limit_unit: str
+    factor: float
+
+    def v(self, x: float) -> str:
+        return f"{number(x * self.factor)} {self.unit}"
+
+    def limit(self, bounds: Bounds) -> str:
+        """ "the 0.002 % limit", "the 262 Hz minimum", "the ±4 deg/h limits"."""
+        f, unit = self.factor, self.limit_unit
+        lo = None if bounds.lower is None else bounds.lower * f
+        hi = None if bounds.upper is None else bounds.upper * f
+        if hi is not None and (lo is None or bounds.magnitude):
+            return f"the {number(hi)} {unit} limit"
+        if hi is None and lo is not None:
+            return f"the {number(lo)} {unit} minimum"
+        return f"the {limit_text(lo, hi, unit)} limits"
 
 
 def _classify(
-    v: float, u_exp: float, bounds: Bounds, band: float, rule: DecisionRule
+    v: float, u_exp: float, bounds: Bounds, band: float, rule: DecisionRule, words: _Words
 ) -> tuple[VerdictValue, str]:
+    """The verdict and its reason in words ("linearity error 0.0035 % of full scale exceeds
+    the 0.002 % limit")."""
     lo, hi = bounds.lower, bounds.upper
-    rng = f"[{_fmt(lo)}, {'+inf' if hi is None else _fmt(hi)}]"
+    lim = words.limit(bounds)
+    what = f"{words.what} {words.v(v)}"
     if rule == "guarded":
+        what = f"{words.what} {number(v * words.factor)} +/- {words.v(u_exp)} (U)"
         outside = (lo is not None and v + u_exp < lo) or (hi is not None and v - u_exp > hi)
         inside = (lo is None or v - u_exp >= lo) and (hi is None or v + u_exp <= hi)
         if outside:
-            return "fail", f"{v:.6g} +/- U={u_exp:.3g} lies outside {rng}"
+            return "fail", f"{what} lies wholly outside {lim}"
         if not inside:
             return (
                 "inconclusive",
-                f"{v:.6g} +/- U={u_exp:.3g} straddles a limit of {rng}: guarded acceptance "
-                "(ISO 14253-1) can prove neither conformance nor non-conformance",
+                f"{what} straddles {lim}: guarded acceptance (ISO 14253-1) can prove neither "
+                "conformance nor non-conformance",
             )
     else:
-        if (lo is not None and v < lo) or (hi is not None and v > hi):
-            return "fail", f"{v:.6g} outside {rng}"
+        two_sided = lo is not None and hi is not None and not bounds.magnitude
+        if hi is not None and v > hi:
+            return "fail", f"{what} {'lies outside' if two_sided else 'exceeds'} {lim}"
+        if lo is not None and v < lo:
+            return "fail", f"{what} {'lies outside' if two_sided else 'is below'} {lim}"
     # inside: warning band measured inward from each stated limit
     in_band = band > 0 and (
         (lo is not None and v - u_exp < lo + band) or (hi is not None and v + u_exp > hi - band)
     )
+    verb = "meets" if hi is None else "is within"
     if in_band:
-        return "marginal", f"{v:.6g} inside {rng} but within the warning band ({band:.3g})"
-    return "pass", f"{v:.6g} inside {rng}"
+        return (
+            "marginal",
+            f"{what} {verb} {lim} but inside its warning band ({words.v(band)} from the limit)",
+        )
+    return "pass", f"{what} {verb} {lim}"
 
 
 #: Qualifiers of alternative readings beyond IEC 62047-20 (the IEEE 952 noise-model fit, the
@@ -343,6 +387,60 @@ def _margin(j: ItemVerdict) -> float:
     return m
 
 
+#: What a reason calls the quantity of an item, where the catalogue's item name is not it.
+_QUANTITY: dict[str, str] = {
+    "4.4.6": "linearity error",
+    "4.4.9": "cross-axis sensitivity",
+    "4.4.14": "bias repeatability",
+    "4.4.23": "frequency band",
+}
+#: Words for the result keys of items that have several (min and max, per axis, ...).
+_KEY_WORDS: dict[str, str] = {
+    "bias_repeatability_min": "(smallest deviation)",
+    "bias_repeatability_max": "(largest deviation)",
+    "bias_temp_sensitivity_min": "(smallest)",
+    "bias_temp_sensitivity_max": "(largest)",
+    "bias_temp_coefficient": "(temperature coefficient)",
+    "scale_factor_temp_variation_min": "(smallest)",
+    "scale_factor_temp_variation_max": "(largest)",
+    "scale_factor_temp_coefficient": "(temperature coefficient)",
+    "cross_axis_kx": "Kx",
+    "cross_axis_ky": "Ky",
+    "cross_axis_max": "max(|Kx|, |Ky|)",
+    "bias_instability": "(B = Allan minimum / 0.664)",
+    "bias_instability_allan_minimum": "(raw Allan minimum)",
+    "bandwidth_3db": "(-3 dB)",
+    "bandwidth_90deg": "(-90 deg)",
+    "noise_density": "(noise density)",
+    "g_sensitivity_parallel": "(parallel)",
+    "g_sensitivity_orthogonal": "(orthogonal)",
+}
+
+
+def quantity_name(key: str, item_code: str, qualifier: str | None = None) -> str:
+    """A judged result in words: the item's name and, where the item has several results,
+    which one ("bias repeatability (largest deviation)"; "linearity error")."""
+    item = get_item(item_code)
+    name = _QUANTITY.get(item_code) or (item.name if item else key.replace("_", " "))
+    name = name.split(" (")[0].split(" / ")[0]
+    extra = _KEY_WORDS.get(key, "")
+    text = f"{name} {extra}".strip()
+    return text + (f" at {qualifier}" if qualifier else "")
+
+
+def _same(a: str, b: str) -> bool:
+    try:
+        return conversion_factor(a, b) == 1.0
+    except IncompatibleUnits:
+        return False
+
+
+def _words(what: str, limit: Limit) -> _Words:
+    unit = datasheet_unit(limit.unit, limit.item_code)
+    shown = "% of full scale" if limit.item_code == "4.4.6" and limit.unit == "%" else unit
+    return _Words(what, shown, unit, conversion_factor(limit.unit, unit))
+
+
 def _judge_one(
     idx: int,
     r: Result,
@@ -367,7 +465,7 @@ def _judge_one(
         limit_version=limit.version,
         definition=limit.definition,
     )
-    label = r.key + (f" [{r.qualifier}]" if r.qualifier else "")
+    label = quantity_name(r.key, limit.item_code, r.qualifier)
     if r.status == "inconclusive" or r.value is None:
         return replace(base, reason=f"{label}: {r.reason or 'no value'}")
     try:
@@ -380,24 +478,27 @@ def _judge_one(
         )
     if bounds.magnitude:
         v = abs(v)
+    words = _words(label, limit)
+    if _same(r.unit, words.limit_unit):
+        note = ""  # written in the unit it was measured in: nothing was converted
     if bounds.informational:
+        typ = "" if limit.typ is None else f" (typ {words.v(limit.typ)})"
         return replace(
             base,
             verdict="pass",
             value=v,
-            reason=f"{label} = {v:.6g} {limit.unit}{note}; typical value only "
-            f"(typ {_fmt(limit.typ)}): the datasheet states no acceptance limit",
+            reason=f"{label} {words.v(v)}{note}: typical value only{typ}, the datasheet "
+            "states no acceptance limit",
         )
     u_exp, unote = _expanded(r, u) if rule == "guarded" else (0.0, "")
     band = _band(bounds, limit.warning_band_pct)
-    verdict, why = _classify(v, u_exp, bounds, band, rule)
-    shown = "|" + label + "|" if bounds.magnitude else label
+    verdict, why = _classify(v, u_exp, bounds, band, rule, words)
     return replace(
         base,
         verdict=verdict,
         value=v,
         expanded_uncertainty=u_exp if rule == "guarded" else None,
-        reason=f"{shown} = {why} {limit.unit}{note}{unote}",
+        reason=f"{why}{note}{unote}",
     )
 
 
@@ -440,7 +541,8 @@ def judge_item(
         return ItemVerdict(
             item=limit.item_code,
             verdict="not_measured",
-            reason=f"no result {' or '.join(keys)}"
+            reason="not measured: no result of "
+            + " or ".join(quantity_name(k, limit.item_code) for k in keys)
             + (f" (definition {limit.definition})" if limit.definition else ""),
             decision_rule=rule,
             unit=limit.unit,
