@@ -484,7 +484,7 @@ test("unknown page and unknown lot say so in words", async () => {
 // Suites of other pages (suites/*.mjs), registered after the tests above.
 const SUITES = join(HERE, "suites");
 const state = {}; // values one test leaves for a later one (by name)
-const harness = { test, openPage, shot, api, request, assert, base, context, work, lots, stimLot, state, accounts, signIn };
+const harness = { test, openPage, shot, api, request, assert, base, context, work, lots, stimLot, state, accounts, signIn, shotsDir: SHOTS };
 if (existsSync(SUITES)) {
   for (const f of readdirSync(SUITES).filter((n) => n.endsWith(".mjs")).sort()) {
     const mod = await import(pathToFileURL(join(SUITES, f)).href);

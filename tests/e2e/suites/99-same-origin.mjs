@@ -67,4 +67,56 @@ export default function (h) {
     assert(seen > before + pages.length, `requests were recorded (${seen - before})`);
     assert(!outside.length, `requests to another origin:\n  ${outside.join("\n  ")}`);
   });
+
+  // Every plot that backs a verdict draws its limit (docs/standard-notes.md
+  // section 10): the demo lot's N2612-04 fails 4.4.6 linearity, N2612-08 fails
+  // 4.4.14 bias repeatability, 4.4.17 drift after power on and 4.4.21 bias instability
+  // (backend/gyroqual/cli/demo_runs.py FAILING_ITEMS).
+  const LIMITED = {
+    sweep: "4.4.6 limit",
+    allan: "4.4.20 limit",
+    bode: "4.4.23 limit",
+    thermal_loop: "4.4.12 limit",
+    tilt: "4.4.16 limit",
+    cross_axis: "4.4.9 limit",
+    power_cycles: "4.4.14 limit",
+    power_on: "4.4.17 limit",
+    resolution: "4.4.25 limit",
+  };
+  for (const [serial, fails] of [
+    ["N2612-04", ["4.4.6"]],
+    ["N2612-08", ["4.4.14", "4.4.17", "4.4.21"]],
+  ]) {
+    test(`dut plots of ${serial}: failing items' plots first and open, every verdict's plot draws its limit`, async () => {
+      const dut = (await api(`/duts?serial=${serial}`)).items[0];
+      const verdicts = await api(`/duts/${dut.id}/verdicts`);
+      const failing = verdicts.dut.items.filter((i) => i.verdict === "fail").map((i) => i.item);
+      assert(JSON.stringify(failing.sort()) === JSON.stringify(fails), `${serial} fails ${failing} (demo truth)`);
+      const { page, errors } = await openPage(`/duts/${dut.id}`);
+      const families = page.locator("section.figure-family");
+      await families.first().waitFor();
+      assert((await page.getByText("Other measurement series").count()) === 0, "no generic plot section");
+      const order = await families.evaluateAll((els) => els.map((e) => [e.dataset.series, e.classList.contains("figure-failing")]));
+      // the failing families first, each marked with what fails
+      const firstOk = order.findIndex(([, f]) => !f);
+      assert(firstOk > 0 && order.slice(firstOk).every(([, f]) => !f), `failing first: ${JSON.stringify(order)}`);
+      for (const [series, isFailing] of order) {
+        const section = page.locator(`section.figure-family[data-series="${series}"]`);
+        const plot = section.locator(".js-plotly-plot").first();
+        await plot.locator(".main-svg").first().waitFor({ timeout: 60_000 });
+        const text = (await plot.locator("svg text").allTextContents()).join(" | ");
+        if (LIMITED[series]) assert(text.includes(LIMITED[series]), `${serial} ${series} draws "${LIMITED[series]}": ${text}`);
+        if (isFailing) {
+          const head = await section.locator("h3").innerText();
+          assert(fails.some((c) => head.includes(c)), `${series} heading names the failing item: ${head}`);
+        }
+        assert(!/\[-inf|\binf\]/.test(text), `${series}: no raw interval in the plot: ${text}`);
+        await section.scrollIntoViewIfNeeded();
+        await section.screenshot({ path: `${h.shotsDir}/99-plot-${serial}-${series}.png` });
+      }
+      assert((await page.getByText("Axis without a unit").count()) === 0, "every axis titled with its unit");
+      assert(!errors.length, `page errors: ${errors.join("; ")}`);
+      await page.close();
+    });
+  }
 }

@@ -279,15 +279,17 @@ def _vlimit(
     item: str,
     color: str = LIMIT_COLOR,
     row: int | None = None,
+    legend: bool = True,
 ) -> None:
-    """A vertical line at ``x`` from y[0] to y[1] as a trace (in the legend, and drawn by the
-    report's renderer like any trace)."""
+    """A vertical line at ``x`` from y[0] to y[1] as a trace (in the legend unless
+    ``legend`` is False, and drawn by the report's renderer like any trace)."""
     trace = go.Scatter(
         x=[x, x],
         y=list(y),
         mode="lines",
         line={"dash": "dash" if role == "limit" else "dot", "color": color},
         name=plot_label(text),
+        showlegend=legend,
         meta={"role": role, "item": item},
     )
     if row is None:
@@ -342,6 +344,14 @@ def _yspan(*arrays: np.ndarray | Sequence[float | None]) -> tuple[float, float]:
     lo, hi = float(fin.min()), float(fin.max())
     pad = 0.05 * (hi - lo or abs(hi) or 1.0)
     return (lo - pad, hi + pad)
+
+
+def _inconclusive_note(fig: go.Figure, results: Sequence[Result], key: str, what: str) -> None:
+    """When ``key`` has no ok result, the plot says why (the reason of the inconclusive one),
+    so an empty place where the value would be marked is not read as a pass."""
+    r = next((x for x in results if x.key == key and x.status != "ok"), None)
+    if r is not None:
+        _note(fig, plot_label(f"{what} inconclusive: {r.reason or 'no value'}"))
 
 
 def _items(fig: go.Figure, items: Sequence[str]) -> None:
@@ -1179,6 +1189,10 @@ def power_on_figure(
             role="limit",
             item="4.4.22",
         )
+    if drift is None:
+        _inconclusive_note(fig, results, "bias_drift_power_on", "drift after power on")
+    elif start is None:
+        _inconclusive_note(fig, results, "startup_time", "start-up time")
     _items(fig, ("4.4.17", "4.4.22"))
     return _finish(fig, title, xaxis=_axis("time since power on", "s"), yaxis=_axis("bias", unit))
 
@@ -1364,6 +1378,7 @@ def resolution_figure(
                     item="4.4.25",
                     color=VALUE_COLOR,
                     row=row,
+                    legend=row == 1,
                 )
         if lim is not None and lim.upper is not None:
             _vlimit(
@@ -1374,7 +1389,10 @@ def resolution_figure(
                 role="limit",
                 item="4.4.25",
                 row=row,
+                legend=row == 1,
             )
+    if res is None:
+        _inconclusive_note(fig, results, "resolution", "resolution")
     _items(fig, ("4.4.25",))
     fig.update_layout(template=TEMPLATE, title={"text": title})
     fig.update_xaxes(title_text="applied rate increment [deg/s]", row=2, col=1)

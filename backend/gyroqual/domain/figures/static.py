@@ -140,7 +140,8 @@ def _draw_trace(canvas: _Canvas, trace: Mapping[str, Any], color: Any) -> None:
     x, y = _xs(trace.get("x")), _numbers(trace.get("y"))
     if not x or not y:
         return
-    name = _literal(plain_text(trace.get("name")))
+    # a trace plotly keeps out of its legend (the second of a pair of limit lines) stays out
+    name = "" if trace.get("showlegend") is False else _literal(plain_text(trace.get("name")))
     line = trace.get("line") or {}
     marker = trace.get("marker") or {}
     c = _color(line.get("color")) or _color(marker.get("color")) or color
@@ -273,7 +274,7 @@ def render_png(
         if ref not in refs:
             refs.append(ref)
     # room below the plot for the x axis title and the legend (about 0.11 in a row)
-    n_legend = sum(1 for t in traces if t.get("name"))
+    n_legend = sum(1 for t in traces if t.get("name") and t.get("showlegend") is not False)
     ncol = 3 if n_legend > 6 else 2
     legend_in = 0.12 * math.ceil(n_legend / ncol) + 0.05 if n_legend else 0.0
     bottom = (0.45 + legend_in) / height_in

@@ -417,6 +417,14 @@ _KEY_WORDS: dict[str, str] = {
 }
 
 
+#: Words for result qualifiers ("" when the key's words already say it).
+_QUALIFIER_WORDS: dict[str, str] = {
+    "raw_minimum": "",
+    "model_fit": "(IEEE 952 noise-model fit)",
+    "tangent": "(tangent reading)",
+}
+
+
 def quantity_name(key: str, item_code: str, qualifier: str | None = None) -> str:
     """A judged result in words: the item's name and, where the item has several results,
     which one ("bias repeatability (largest deviation)"; "linearity error")."""
@@ -425,7 +433,9 @@ def quantity_name(key: str, item_code: str, qualifier: str | None = None) -> str
     name = name.split(" (")[0].split(" / ")[0]
     extra = _KEY_WORDS.get(key, "")
     text = f"{name} {extra}".strip()
-    return text + (f" at {qualifier}" if qualifier else "")
+    if not qualifier or (qualifier in _QUALIFIER_WORDS and not _QUALIFIER_WORDS[qualifier]):
+        return text
+    return f"{text} {_QUALIFIER_WORDS.get(qualifier) or 'at ' + qualifier.replace('_', ' ')}"
 
 
 def _same(a: str, b: str) -> bool:
