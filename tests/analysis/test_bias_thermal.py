@@ -330,3 +330,22 @@ def test_levels_from_the_record_when_the_conditions_state_none() -> None:
     assert_allclose(res.result("bias_hysteresis").value, 0.06, rtol=RTOL)
     assert_allclose(res.result("bias_temp_coefficient").value, 13.6 / 1200, rtol=RTOL)
     assert "measured plateau temperatures" in res.result("bias_hysteresis").inputs["levels_source"]
+
+
+def test_a_sensor_glitch_does_not_split_a_plateau() -> None:
+    # One sample 30 degC off in the steady part of the 45 degC plateau (samples 48..67,
+    # steady from 53; the glitch at t = 58 s, a thermocouple spike, its output the plateau's
+    # bias). Split there, the plateau's second piece (9 s) would be shorter than half the
+    # hold time and dropped. The glitch is one sample: the plateau stays one, its measured
+    # temperature leaves the spike out (mean within the tolerance of the median: 45 degC, not
+    # 45 + 30/15 = 47), and the 9 plateaus and the hand values of the first test hold.
+    t, y, temp = loop_record()
+    temp[58] += 30.0
+    res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=COND, device=Device())
+    assert all(r.status == "ok" for r in res.results), [r.reason for r in res.results]
+    loop = res.series["thermal_loop"]
+    assert_allclose(loop.columns["bias_dps"], BIASES, atol=1e-15)
+    assert_allclose(loop.columns["temp_degc"], LEVELS)
+    assert_allclose(res.result("bias_hysteresis").value, 0.06, rtol=RTOL)
+    assert_allclose(res.result("bias_temp_coefficient").value, 13.6 / 1200, rtol=RTOL)
+    assert res.result("bias_hysteresis").inputs["plateau_spans_s"][2] == [48.0, 67.0]

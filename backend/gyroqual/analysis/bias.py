@@ -1099,6 +1099,19 @@ def _thermal_tolerance(plan: _ThermalPlan | None, stated: float | None) -> float
     return tol
 
 
+def _held_temperature(steady: np.ndarray, tol: float) -> float:
+    """Measured temperature of a plateau: the mean of its steady samples within ``tol`` of
+    their median (a sensor glitch inside the plateau does not move it)."""
+    med = float(np.median(steady))
+    near = steady[np.abs(steady - med) <= tol]
+    return float(np.mean(near)) if near.size else med
+
+
+#: A gap of at most this many samples between two settled segments at one level is a glitch
+#: of the temperature sensor, not a visit elsewhere: the segments are one plateau.
+MAX_GLITCH_SAMPLES = 2
+
+
 def _settled_segments(
     channel: np.ndarray,
     *,
@@ -1113,7 +1126,8 @@ def _settled_segments(
     mean. Segments of fewer than 3 samples (a ramp of an instant step, a spike) are dropped;
     neighbours whose medians agree within ``band`` are merged only when every sample between
     them stays within ``tolerance`` of that level (the chamber never left it: two TBASE
-    plateaus either side of a leg are never one). Each is trimmed to its core
+    plateaus either side of a leg are never one) or there are at most
+    :data:`MAX_GLITCH_SAMPLES` of them (a sensor glitch, too short for a leg). Each is trimmed to its core
     (:func:`_trim_to_core`); a segment whose fitted linear trend moves more than ``band``
     over its length is a slow ramp, not a plateau; segments shorter than ``min_duration_s``
     (default a tenth of the longest) are dropped.
@@ -1133,11 +1147,11 @@ def _settled_segments(
     for lo, hi in (r for r in runs if r[1] - r[0] >= 3):
         if merged:
             plo, phi = merged[-1]
-            level = 0.5 * (float(np.median(channel[plo:phi])) + float(np.median(channel[lo:hi])))
-            gap = channel[phi:lo]
-            if abs(
-                float(np.median(channel[plo:phi])) - float(np.median(channel[lo:hi]))
-            ) <= band and (gap.size == 0 or float(np.max(np.abs(gap - level))) <= tolerance):
+            before, after = float(np.median(channel[plo:phi])), float(np.median(channel[lo:hi]))
+            gap = channel[phi:lo] - 0.5 * (before + after)
+            if abs(before - after) <= band and (
+                gap.size <= MAX_GLITCH_SAMPLES or float(np.max(np.abs(gap))) <= tolerance
+            ):
                 merged[-1] = (plo, hi)
                 continue
         merged.append((lo, hi))
@@ -1374,7 +1388,7 @@ def analyze_thermal(
         settled = int(np.searchsorted(t, t[start] + settle, side="left"))
         if stop - settled >= 1:
             found.append(Plateau(start, stop, settled, float(np.median(temp[start:stop]))))
-    measured = [float(np.mean(temp[p.steady])) for p in found]
+    measured = [_held_temperature(temp[p.steady], tol) for p in found]
     # The leg of each plateau: the direction it was approached from, over every settled
     # segment in time order (also those not used), a repeat of the same level keeps its leg.
     all_legs: list[int] = []
@@ -1392,6 +1406,9 @@ def analyze_thermal(
     earth = _earth(conditions)
     offset = earth.value_dps if earth is not None else 0.0
     rows = _pool_plateaus(_plateau_biases(plats, temp, y / divisor - offset, t), plats, y / divisor)
+    rows = [
+        replace(r, measured=measured[i]) for r, i in zip(rows, labelled.found_index, strict=True)
+    ]
     dt = _dt(t)
     base_hits = np.flatnonzero(np.isclose(levels, t_base)) if levels.size else np.empty(0, int)
     base_k = int(base_hits[0]) if base_hits.size else -1
