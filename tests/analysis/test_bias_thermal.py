@@ -349,3 +349,19 @@ def test_a_sensor_glitch_does_not_split_a_plateau() -> None:
     assert_allclose(res.result("bias_hysteresis").value, 0.06, rtol=RTOL)
     assert_allclose(res.result("bias_temp_coefficient").value, 13.6 / 1200, rtol=RTOL)
     assert res.result("bias_hysteresis").inputs["plateau_spans_s"][2] == [48.0, 67.0]
+
+
+def test_two_visits_of_one_level_pair_without_stated_levels() -> None:
+    # No levels stated; the 35 degC level is held at 34.94 degC going up and 35.06 degC going
+    # down (within the 1 degC tolerance of each other): one level (their mean, 35 degC), so
+    # its up/down pair still counts for 5.3.3.7 and the hysteresis is the hand value 0.06
+    # (at 15 degC); the 35 degC difference is |0.12 - 0.08| = 0.04.
+    held = tuple({1: 34.94, 3: 35.06}.get(i, lv) for i, lv in enumerate(LEVELS))
+    t, y, temp = loop_record(levels=held)
+    cond = Conditions(t_base_degc=25.0, settle_time_s=5.0, hold_time_s=20.0)
+    res = analyze_thermal(t_s=t, out=y, temp_degc=temp, conditions=cond, device=Device())
+    hy = res.result("bias_hysteresis")
+    assert hy.status == "ok"
+    assert_allclose(hy.value, 0.06, rtol=RTOL)
+    assert_allclose(hy.inputs["differences_dps"]["35"], 0.04, rtol=RTOL)
+    assert list(res.series["thermal_loop"].columns["level_degc"][[1, 3]]) == [35.0, 35.0]

@@ -1217,6 +1217,33 @@ class _Labelled:
     info: dict[str, Any]
 
 
+def _cluster_levels(measured: list[float], *, t_base: float, tol: float) -> list[float]:
+    """Levels of plateaus with no planned levels: their measured temperatures, grouped.
+
+    Sorted, a temperature more than ``tol`` above the previous one starts a new group; each
+    group's level is its mean (rounded to 0.01 degC), or ``t_base`` for the group with a
+    member within ``tol`` of it. Two visits of one level (44.94 and 45.06 degC) are so one
+    level, and pair for the hysteresis of 5.3.3.7.
+    """
+    if not measured:
+        return []
+    order = np.argsort(measured)
+    groups: list[list[int]] = [[int(order[0])]]
+    for i in order[1:]:
+        if measured[int(i)] - measured[groups[-1][-1]] > tol:
+            groups.append([])
+        groups[-1].append(int(i))
+    out = [0.0] * len(measured)
+    for g in groups:
+        vals = [measured[i] for i in g]
+        level = (
+            t_base if min(abs(v - t_base) for v in vals) <= tol else round(float(np.mean(vals)), 2)
+        )
+        for i in g:
+            out[i] = level
+    return out
+
+
 def _span(t: np.ndarray, p: Plateau) -> str:
     return f"t = {float(t[p.start]):g}..{float(t[p.stop - 1]):g} s"
 
@@ -1239,9 +1266,7 @@ def _label_plateaus(
     problems: list[str] = []
     label: list[float | None] = []
     if plan is None:
-        # No levels stated: the plateaus' own temperatures, those within tol of TBASE at it.
-        for m in measured:
-            label.append(t_base if abs(m - t_base) <= tol else round(m, 1))
+        label = list(_cluster_levels(measured, t_base=t_base, tol=tol))
         source = "measured plateau temperatures (the conditions state no levels)"
     elif plan.ordered:
         match = _align(measured, plan.levels, tol)
