@@ -1,5 +1,16 @@
 import { describe, expect, it } from "vitest";
-import { exponentOf, formatBytes, formatLimit, formatMeasured, formatNumber, formatQuantity, MISSING } from "./format";
+import {
+  datasheetUnit,
+  exponentOf,
+  formatBytes,
+  formatItemLimit,
+  formatItemQuantity,
+  formatLimit,
+  formatMeasured,
+  formatNumber,
+  formatQuantity,
+  MISSING,
+} from "./format";
 
 describe("formatMeasured: the value rounded to its uncertainty (GUM 7.2.6, two digits)", () => {
   it("keeps two significant digits of u and the value to the same place", () => {
@@ -76,5 +87,19 @@ describe("formatMeasured at large magnitudes", () => {
   it("shares the power of ten above 1e5", () => {
     // 2.345e6 ± 1.2e4: exponent 6, u = 0.012e6
     expect(formatMeasured(2.345e6, 1.234e4)).toBe("(2.345 ± 0.012)×10⁶");
+  });
+});
+
+describe("datasheet units: bias items in deg/h as a datasheet writes them", () => {
+  it("writes the STIM300's 4 deg/h run-to-run limit, stored as 4/3600 deg/s, as 4 deg/h", () => {
+    expect(formatItemLimit("4.4.14", { min: -4 / 3600, max: 4 / 3600 }, "deg/s")).toBe("-4 … 4 deg/h");
+    expect(formatItemLimit("4.4.16", { max: 7 / 3600 }, "(deg/s)/g")).toBe("≤ 7 (deg/h)/g");
+    // other items keep their unit: the 4.4.25 resolution limit is 0.02 deg/s
+    expect(formatItemLimit("4.4.25", { max: 0.02 }, "deg/s")).toBe("≤ 0.02 deg/s");
+    expect(datasheetUnit("4.4.6", "%")).toEqual({ unit: "%", factor: 1 });
+  });
+  it("writes a measured bias deviation of 5 deg/h (0.0013889 deg/s) with its uncertainty in deg/h", () => {
+    expect(formatItemQuantity("4.4.14", 5 / 3600, "deg/s", 0.5 / 3600)).toBe("5.00 ± 0.50 deg/h"); // two digits of u (GUM 7.2.6);
+    expect(formatItemQuantity("4.4.21", 2.113, "deg/h")).toBe("2.113 deg/h");
   });
 });

@@ -141,3 +141,48 @@ export function formatBytes(n: number): string {
   }
   return `${i === 0 ? v : v.toFixed(v < 10 ? 2 : 1)} ${units[i]}`;
 }
+
+/**
+ * Items whose rates a datasheet states in deg/h (bias, its variations, repeatability and
+ * drift, g sensitivity, bias instability): Table 4 gives deg/s, vendors quote deg/h
+ * (docs/standard-notes.md section 10; the verdict reasons use the same rule).
+ */
+const DEG_PER_HOUR_ITEMS = new Set(["4.4.11", "4.4.12", "4.4.14", "4.4.15", "4.4.16", "4.4.17", "4.4.21"]);
+const TO_DEG_PER_HOUR: Record<string, string> = {
+  "deg/s": "deg/h",
+  dps: "deg/h",
+  "(deg/s)/g": "(deg/h)/g",
+  "deg/s/g": "(deg/h)/g",
+  "(deg/s)/degC": "(deg/h)/degC",
+  "deg/s/degC": "(deg/h)/degC",
+};
+
+/** The unit a datasheet states `item`'s values in, and the factor from `unit` to it. */
+export function datasheetUnit(item: string, unit: string | null | undefined): { unit: string; factor: number } {
+  const u = unit ?? "";
+  const to = DEG_PER_HOUR_ITEMS.has(item) ? TO_DEG_PER_HOUR[u] : undefined;
+  return to ? { unit: to, factor: 3600 } : { unit: u, factor: 1 };
+}
+
+/** A value (± uncertainty) of `item` in the datasheet's unit: "5 deg/h", not "0.001389 deg/s". */
+export function formatItemQuantity(
+  item: string,
+  value: number | null | undefined,
+  unit: string | null | undefined,
+  uncertainty?: number | null,
+): string {
+  const d = datasheetUnit(item, unit);
+  const scale = (x: number | null | undefined) => (isNumber(x) ? x * d.factor : x);
+  return withUnit(formatMeasured(scale(value), scale(uncertainty)), d.unit || unit);
+}
+
+/** A limit row of `item` in the datasheet's unit: "-4 … 4 deg/h", not "-0.001111 … 0.001111 deg/s". */
+export function formatItemLimit(
+  item: string,
+  limit: { min?: number | null; typ?: number | null; max?: number | null },
+  unit: string,
+): string {
+  const d = datasheetUnit(item, unit);
+  const scale = (x: number | null | undefined) => (isNumber(x) ? x * d.factor : x);
+  return formatLimit({ min: scale(limit.min), typ: scale(limit.typ), max: scale(limit.max) }, d.unit);
+}

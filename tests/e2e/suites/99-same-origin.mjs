@@ -93,6 +93,16 @@ export default function (h) {
       const failing = verdicts.dut.items.filter((i) => i.verdict === "fail").map((i) => i.item);
       assert(JSON.stringify(failing.sort()) === JSON.stringify(fails), `${serial} fails ${failing} (demo truth)`);
       const { page, errors } = await openPage(`/duts/${dut.id}`);
+      // datasheet language: the failing items' limits and values in the datasheet's units
+      // and reasons in words (the STIM300's run-to-run 4 deg/h, stored as 4/3600 deg/s)
+      if (serial === "N2612-08") {
+        const row = await page.locator('tr[data-item="4.4.14"]').innerText();
+        assert(row.includes("-4 … 4 deg/h") && !row.includes("0.00111"), `4.4.14 in deg/h: ${row}`);
+        const why = await page.locator("section.dut-verdict").innerText();
+        assert(/bias repeatability \(largest deviation\) [\d.]+ deg\/h lies outside the ±4 deg\/h limits/.test(why), why);
+        assert(!/\[-?inf|_max|_min/.test(why), `no raw interval or result key in the reasons: ${why}`);
+        await shot(page, "99-dut-N2612-08-verdict", { fullPage: false });
+      }
       const families = page.locator("section.figure-family");
       await families.first().waitFor();
       assert((await page.getByText("Other measurement series").count()) === 0, "no generic plot section");

@@ -8,7 +8,7 @@ import { Fragment } from "react";
 import { Link } from "react-router";
 import type { Schemas } from "../../api/client";
 import { ColumnHeads } from "../../components/ColumnHeads";
-import { formatLimit, formatMeasured, formatNumber, MISSING, withUnit } from "../../lib/format";
+import { datasheetUnit, formatItemLimit, formatItemQuantity, MISSING } from "../../lib/format";
 import {
   type CharacteristicGroup,
   type CharacteristicRow,
@@ -87,7 +87,7 @@ function LimitCell({ row }: { row: CharacteristicRow }) {
   if (!l) return <td className="empty">{row.mandatory ? "missing (mandatory)" : MISSING}</td>;
   return (
     <td>
-      <span className="nowrap">{formatLimit(l, l.unit)}</span>
+      <span className="nowrap">{formatItemLimit(row.code, l, l.unit)}</span>
       <span className="sub">
         {" "}
         v{l.version} from {l.effective_from}
@@ -108,10 +108,10 @@ function ValueCell({ row }: { row: CharacteristicRow }) {
   if (!r) return <td className="num empty">{MISSING}</td>;
   return (
     <td className="num">
-      <span className="nowrap">{withUnit(formatMeasured(r.value, r.uncertainty), r.unit)}</span>
+      <span className="nowrap">{formatItemQuantity(row.code, r.value, r.unit, r.uncertainty)}</span>
       {r.qualifier && <span className="sub"> [{r.qualifier}]</span>}
-      {row.judged && (
-        <span className="sub"> judged as {withUnit(formatNumber(row.judged.value), row.judged.unit)}</span>
+      {row.judged && datasheetUnit(row.code, row.judged.unit).unit !== datasheetUnit(row.code, r.unit).unit && (
+        <span className="sub"> judged as {formatItemQuantity(row.code, row.judged.value, row.judged.unit)}</span>
       )}
       {r.status !== "ok" && r.reason && <span className="sub"> {r.reason}</span>}
     </td>

@@ -7,7 +7,7 @@
 
 import type { Schemas } from "../../api/client";
 import { type FigureJson, plotText } from "../../charts/figure";
-import { formatMeasured, formatNumber, MISSING, withUnit } from "../../lib/format";
+import { formatItemQuantity, formatNumber, MISSING, withUnit } from "../../lib/format";
 import { VERDICT_TEXT } from "../dut/characteristics";
 
 export type DutVerdicts = Schemas["LotDutVerdictsOut"];
@@ -99,7 +99,8 @@ const ABSENT: ReviewCell = {
 function cellOf(column: ItemColumn, v: ItemVerdict): ReviewCell {
   const mark = verdictMark(v.verdict);
   const cellClass = `rv rv-${v.verdict}`;
-  const value = v.value === null ? MISSING : withUnit(formatMeasured(v.value, v.uncertainty), v.unit ?? column.unit);
+  const value =
+    v.value === null ? MISSING : formatItemQuantity(column.code, v.value, v.unit ?? column.unit, v.uncertainty);
   const o = v.override;
   const why = o
     ? `: ${o.original_verdict} → ${o.verdict}, overridden by ${o.created_by_name}: ${o.reason}`

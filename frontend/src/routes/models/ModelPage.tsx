@@ -8,7 +8,7 @@ import { Link, useParams, useSearchParams } from "react-router";
 import { apiGet } from "../../api/client";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
-import { formatDate, formatLimit, MISSING } from "../../lib/format";
+import { formatDate, formatItemLimit, MISSING } from "../../lib/format";
 import { LimitHistory } from "./LimitHistory";
 import { limitRows, missingSummary } from "./limitsTable";
 
@@ -156,7 +156,7 @@ export function ModelPage() {
                     </td>
                     <td>
                       {r.limit ? (
-                        formatLimit(r.limit, r.limit.unit)
+                        formatItemLimit(r.limit.item_code, r.limit, r.limit.unit)
                       ) : r.missing ? (
                         <strong className="flag">⚠ missing (mandatory)</strong>
                       ) : (
