@@ -83,8 +83,18 @@ services:
       migrate: {condition: service_completed_successfully}
       redis: {condition: service_healthy}
 
-  # Sends gyroqual.requeue_runs every 5 minutes (runs a lost message or a dead worker left
-  # received, queued or analyzing); exactly one beat per deployment.
+  # The job queue's dispatcher (docs/jobs.md): sends queued jobs to the broker until it takes
+  # them, sends again those no task started, re-queues runs whose lease expired. The API
+  # processes run one too; several are safe.
+  dispatcher:
+    <<: *gyroqual-image
+    environment: *gyroqual-env
+    command: ["gyroqual", "dispatch"]
+    depends_on:
+      migrate: {condition: service_completed_successfully}
+
+  # Sends gyroqual.requeue_runs every 5 minutes (runs left without a job, runs whose lease
+  # expired); exactly one beat per deployment.
   beat:
     <<: *gyroqual-image
     environment: *gyroqual-env

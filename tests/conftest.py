@@ -102,10 +102,15 @@ def session(session_factory: sessionmaker[Session]) -> Iterator[Session]:
 
 @pytest.fixture
 def settings(db_url: str, tmp_path: Path) -> Settings:
-    # analyze_on_accept off: the client's sessions share one rolled-back connection that a
-    # background analysis thread must not use; engine tests call the analysis themselves.
+    # analyze_on_accept and the app's dispatcher off: the client's sessions share one
+    # rolled-back connection that a background thread must not use; engine tests call the
+    # analysis (or a Dispatcher on the test's connection) themselves.
     return Settings(
-        database_url=db_url, data_dir=tmp_path / "data", mode="embedded", analyze_on_accept=False
+        database_url=db_url,
+        data_dir=tmp_path / "data",
+        mode="embedded",
+        analyze_on_accept=False,
+        dispatch_in_app=False,
     )
 
 

@@ -45,6 +45,40 @@ class Settings(BaseSettings):
     analyze_on_accept: bool = Field(
         default=True, description="enqueue analyze_run for every accepted upload"
     )
+    lease_s: float = Field(
+        default=60.0,
+        gt=0,
+        description="an analysis's lease; a run analyzing past it (a killed worker) is queued again",
+    )
+    heartbeat_s: float = Field(
+        default=15.0, gt=0, description="how often a running analysis renews its lease"
+    )
+    sweep_every_s: float = Field(
+        default=30.0, gt=0, description="how often the dispatcher re-queues expired leases"
+    )
+    dispatch_poll_s: float = Field(
+        default=1.0, gt=0, description="how often the dispatcher looks for due jobs"
+    )
+    dispatch_retry_max_s: float = Field(
+        default=30.0, gt=0, description="longest wait between failed sends of a job"
+    )
+    job_resend_s: float = Field(
+        default=120.0,
+        gt=0,
+        description="a sent job no task started is sent again after this (doubling, at most 1 h)",
+    )
+    dispatch_in_app: bool = Field(
+        default=True, description="the API process runs a dispatcher thread"
+    )
+    task_retry_base_s: float = Field(
+        default=2.0, gt=0, description="first delay of a task retried after a database error"
+    )
+    task_retry_max_delay_s: float = Field(
+        default=120.0, gt=0, description="longest delay between two retries of a task"
+    )
+    task_retry_total_s: float = Field(
+        default=900.0, ge=0, description="a task retries database errors for this long in all"
+    )
     session_max_age_s: int = Field(
         default=8 * 3600, ge=60, description="a browser session expires this long after login"
     )

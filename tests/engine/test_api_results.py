@@ -19,6 +19,7 @@ from sqlalchemy.orm import Session, sessionmaker
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain import jobs
 from gyroqual.domain.actor import Actor, act_as
+from gyroqual.domain.queue import Dispatcher
 from gyroqual.persistence.models import (
     Campaign,
     DatasheetLimit,
@@ -79,17 +80,14 @@ def _upload(client: Any, tmp: Path, kind: str, serial: str, seed: int, **kw: Any
 
 
 @pytest.fixture
-def analyse_now(app: Any, settings: Settings, session_factory: sessionmaker[Session]) -> None:
-    """Re-analyses run at once after the request's commit, on the test's connection (the
-    app's own queue is a background thread on a connection of its own)."""
-    app.state.enqueue_analysis = lambda run_id: jobs.run_analysis(
-        run_id, settings=settings, factory=session_factory
-    )
+def analyse_now(settings: Settings, session_factory: sessionmaker[Session]) -> Any:
+    """``analyse_now()`` runs the queued jobs at once on the test's connection, as the
+    embedded dispatcher does on its own (docs/jobs.md)."""
+    return Dispatcher(settings, session_factory).drain
 
 
-@pytest.mark.usefixtures("analyse_now")
 def test_results_reanalysis_verdicts_matrix(
-    session: Session, client: Any, tmp_path: Path, monkeypatch: Any
+    session: Session, client: Any, tmp_path: Path, monkeypatch: Any, analyse_now: Any
 ) -> None:
     acting: list[Actor] = []  # who the re-analysis's unit of work acts as (audit trail)
     monkeypatch.setattr(jobs, "act_as", lambda ses, who: (acting.append(who), act_as(ses, who)))
@@ -102,6 +100,7 @@ def test_results_reanalysis_verdicts_matrix(
     assert client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "  "}).status_code == 422
     first = client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "first look"})
     assert first.status_code == 202, first.text
+    analyse_now()
     first_body = first.json()  # answered queued; the job ran after the commit (analyse_now)
     assert (first_body["id"], first_body["status"], first_body["reason"]) == (
         run,
@@ -112,6 +111,7 @@ def test_results_reanalysis_verdicts_matrix(
     assert client.get(f"{API}/runs/{run}").json()["status"] == "analyzed"
     assert [(a.kind, a.name) for a in acting] == [("user", "test-admin")]  # the client's user
     second = client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "new fixture"}).json()
+    analyse_now()
     assert second["supersedes_version"] == 1
     results = client.get(f"{API}/runs/{run}/results").json()
     assert (results["status"], results["progress"]) == ("analyzed", 1.0)
@@ -179,11 +179,13 @@ def test_results_reanalysis_verdicts_matrix(
 
 
 @pytest.mark.slow
-@pytest.mark.usefixtures("analyse_now")
-def test_lot_allan_overlay_route(session: Session, client: Any, tmp_path: Path) -> None:
+def test_lot_allan_overlay_route(
+    session: Session, client: Any, tmp_path: Path, analyse_now: Any
+) -> None:
     s = _setup(session, max_pct=5.0)
     run = _upload(client, tmp_path, "static", "API-2", 8, warmup_s=10.0, data_length_s=300.0)
     assert client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "x"}).status_code == 202
+    analyse_now()
     assert client.get(f"{API}/runs/{run}").json()["status"] == "analyzed"
     fig = client.get(f"{API}/lots/{s['lot'].id}/figures/allan").json()
     names = [t.get("name", "") for t in fig["data"]]

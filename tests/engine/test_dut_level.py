@@ -12,6 +12,7 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.analysis.results import Result, RunAnalysis
 from gyroqual.cli.simulate import write_run_csv
+from gyroqual.domain import lifecycle
 from gyroqual.domain.analysis.dut import (
     SweepPoint,
     compute_dut_service,
@@ -20,6 +21,7 @@ from gyroqual.domain.analysis.dut import (
 )
 from gyroqual.domain.analysis.judging import off_base
 from gyroqual.domain.analysis.service import _check_unique
+from gyroqual.domain.lifecycle import RunStatus
 from gyroqual.domain.runs.service import ingest_run
 from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Run
 from gyroqual.persistence.repositories import results as results_repo
@@ -262,11 +264,11 @@ def test_deferred_dut_step_gives_the_same_results_once(
     temps = (25.0, -40.0, 85.0)
     a_runs = [ingest("SN-DA", i, t) for i, t in enumerate(temps)]
     for run in a_runs:
-        run.status = "queued"  # what mark_queued does once the upload is committed
+        lifecycle.transition(run, RunStatus.QUEUED)  # what the upload does (analyze on accept)
     session.flush()
     a_out = []
     for run in a_runs:
-        run.status = "analyzing"  # what the task's start does
+        lifecycle.transition(run, RunStatus.ANALYZING)  # what the task's claim does
         session.flush()
         a_out.append(process_run(session=session, run_id=run.id, defer_dut=True))
     b_out = [
@@ -330,7 +332,8 @@ def test_a_failed_run_judges_the_dut_its_batch_left_to_it(
         )
         runs.append(run)
     a, b = runs
-    a.status, b.status = "analyzing", "queued"
+    lifecycle.transition(a, RunStatus.ANALYZING)
+    lifecycle.transition(b, RunStatus.QUEUED)
     session.flush()
     assert process_run(session=session, run_id=a.id, defer_dut=True).deferred
 

@@ -18,7 +18,7 @@ import pytest
 from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.cli import main
-from gyroqual.domain import jobs
+from gyroqual.domain.queue import Dispatcher
 from gyroqual.persistence.models import Dut, GyroModel, Lot
 from gyroqual.settings import Settings
 
@@ -61,15 +61,13 @@ def test_example_through_the_cli(kind: str, capsys: pytest.CaptureFixture[str]) 
 
 
 @pytest.fixture
-def analyse_now(app: Any, settings: Settings, session_factory: sessionmaker[Session]) -> None:
-    """Analyses run at once after the request's commit, on the test's connection."""
-    app.state.enqueue_analysis = lambda run_id: jobs.run_analysis(
-        run_id, settings=settings, factory=session_factory
-    )
+def analyse_now(settings: Settings, session_factory: sessionmaker[Session]) -> Any:
+    """``analyse_now()`` runs the queued jobs at once on the test's connection, as the
+    embedded dispatcher does on its own (docs/jobs.md)."""
+    return Dispatcher(settings, session_factory).drain
 
 
-@pytest.mark.usefixtures("analyse_now")
-def test_examples_through_the_api(session: Session, client: Any) -> None:
+def test_examples_through_the_api(session: Session, client: Any, analyse_now: Any) -> None:
     model = GyroModel(part_number="EX-1", manufacturer="Docs", iec_category=3, output_kind="dps")
     session.add(model)
     session.flush()
@@ -89,6 +87,7 @@ def test_examples_through_the_api(session: Session, client: Any) -> None:
         run = int(r.json()["id"])
         go = client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "docs example"})
         assert go.status_code == 202, go.text
+        analyse_now()
         body = client.get(f"{API}/runs/{run}/results").json()
         assert body["status"] == "analyzed", body
         _check(kind, body["results"])

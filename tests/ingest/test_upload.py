@@ -17,8 +17,7 @@ import pyarrow.parquet as pq
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from gyroqual.domain.runs import on_run_accepted
-from gyroqual.persistence.models import Run, RunEquipment
+from gyroqual.persistence.models import QueuedJob, Run, RunEquipment
 
 STATIC_CSV = b"# station bench-4\n# logger DL-2\nt,out,temp\n0.0,0.1,25.0\n0.001,-0.25,25.125\n0.002,0.3333333333333333,25.25\n"
 
@@ -231,16 +230,22 @@ def test_other_chamber_temperature_is_another_measurement_not_a_retest(
     assert (at_25["attempt"], at_85["attempt"], again_85["attempt"]) == (1, 1, 2)
 
 
-def test_after_commit_hook_gets_new_run_ids_only(bench: Any, upload: Any) -> None:
-    seen: list[int] = []
-    on_run_accepted.append(seen.append)
-    try:
-        first = upload(STATIC_CSV, meta_for(bench)).json()
-        upload(STATIC_CSV, meta_for(bench))  # 200: nothing new
-        upload(b"t,out\n0,1\n0,2\n", meta_for(bench))  # 422: nothing stored
-    finally:
-        on_run_accepted.remove(seen.append)
-    assert seen == [first["id"]]
+def test_a_new_run_and_its_analysis_job_commit_together(
+    bench: Any, upload: Any, client: Any, session: Session
+) -> None:
+    """docs/jobs.md: the upload's transaction holds the run and its job in the job queue; a
+    same-bytes re-upload and a refused file queue nothing."""
+    client.app.state.settings = client.app.state.settings.model_copy(
+        update={"analyze_on_accept": True}
+    )
+    first = upload(STATIC_CSV, meta_for(bench))
+    assert (first.status_code, first.json()["status"]) == (201, "queued")
+    assert upload(STATIC_CSV, meta_for(bench)).status_code == 200  # nothing new
+    assert upload(b"t,out\n0,1\n0,2\n", meta_for(bench)).status_code == 422  # nothing stored
+    queued = session.scalars(select(QueuedJob)).all()
+    assert [(j.kind, j.target_id, j.sends) for j in queued] == [
+        ("analyze_run", first.json()["id"], 0)
+    ]
 
 
 def test_list_runs_filters_and_pages(bench: Any, upload: Any, client: Any) -> None:

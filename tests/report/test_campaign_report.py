@@ -35,6 +35,7 @@ from gyroqual.cli.demo_runs import DESIGNS, STIM300_LOT, PlannedRun, seed_dut_ru
 from gyroqual.domain.campaigns.schemas import CampaignCreate
 from gyroqual.domain.campaigns.service import create_campaign
 from gyroqual.domain.catalogue.items import items_for_kind
+from gyroqual.domain.jobs import queued_jobs
 from gyroqual.domain.plans.schemas import MeasurementIn, PlanCreate
 from gyroqual.domain.plans.service import create_plan
 from gyroqual.domain.reports.bundle import raw_member, verify_bundle
@@ -296,14 +297,13 @@ def test_stored_campaign_report_and_bundle(
     two: TwoCampaigns,
     tmp_path: Path,
 ) -> None:
-    queued: list[int] = []
-    client.app.state.enqueue_report = queued.append
     r = client.post(f"/api/v1/campaigns/{two.b}/reports")
     assert r.status_code == 202, r.text
     body = r.json()
     assert body["campaign_id"] == two.b and body["lot_id"] == two.lot_id
     rid = body["id"]
-    assert queued == [rid]
+    with session_factory() as s:  # its job is in the queue, committed with the report
+        assert [(j.kind, j.target_id) for j in queued_jobs(s)] == [("generate_report", rid)]
     assert generate_report(rid, settings=settings, factory=session_factory) == "ready"
     st = client.get(f"/api/v1/reports/{rid}").json()
     first = {n: client.get(st[f"{n}_url"]).content for n in ("pdf", "json", "bundle")}

@@ -15,6 +15,7 @@ from typing import Any
 
 from sqlalchemy.orm import Session, sessionmaker
 
+from gyroqual.domain.jobs import queued_jobs
 from gyroqual.domain.reports.bundle import verify_bundle
 from gyroqual.domain.reports.stored import generate_report, report_dir
 from gyroqual.settings import Settings
@@ -30,19 +31,20 @@ def test_stored_report_lifecycle(
     stim_lot: int,  # noqa: F811
     tmp_path: Path,
 ) -> None:
-    queued: list[int] = []
-    client.app.state.enqueue_report = queued.append
     r = client.post(f"/api/v1/lots/{stim_lot}/reports")
     assert r.status_code == 202, r.text
     body = r.json()
     assert body["status"] == "queued" and body["pdf_url"] is None
     rid = body["id"]
-    assert queued == [rid]  # queued after the request's commit
+    with session_factory() as s:  # its job is in the queue, committed with the report
+        assert [(j.kind, j.target_id) for j in queued_jobs(s)] == [("generate_report", rid)]
     assert client.get(f"/api/v1/reports/{rid}").json()["status"] == "queued"
     early = client.get(f"/api/v1/reports/{rid}/report.pdf")
     assert early.status_code == 409 and early.json()["field"] == "report_id"
 
     assert generate_report(rid, settings=settings, factory=session_factory) == "ready"
+    with session_factory() as s:  # the task took its job
+        assert queued_jobs(s) == []
     st = client.get(f"/api/v1/reports/{rid}").json()
     assert st["status"] == "ready" and st["requested_by"] == "test-admin"
     first = {name: client.get(st[f"{name}_url"]).content for name in ("pdf", "json", "bundle")}
@@ -70,7 +72,6 @@ def test_stored_report_lifecycle(
     assert operator.post(f"/api/v1/lots/{stim_lot}/reports").status_code == 403
     assert operator.get(f"/api/v1/reports/{rid}").status_code == 200
     auditor = client_as("auditor")
-    auditor.app.state.enqueue_report = queued.append
     assert auditor.post(f"/api/v1/lots/{stim_lot}/reports").status_code == 202
 
 
@@ -81,7 +82,6 @@ def test_failed_generation_is_recorded(
     stim_lot: int,  # noqa: F811
 ) -> None:
     """A raw file missing from the store: the report ends failed with the message."""
-    client.app.state.enqueue_report = lambda _id: None
     rid = client.post(f"/api/v1/lots/{stim_lot}/reports").json()["id"]
     raw = Path(settings.data_dir) / "raw"
     for p in raw.rglob("*"):

@@ -27,7 +27,6 @@ from fastapi.testclient import TestClient
 from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.api.app import create_app
-from gyroqual.domain.jobs import install_enqueue
 from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.persistence.migrate import upgrade_head
 from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Lot
@@ -36,6 +35,23 @@ from gyroqual.settings import Settings
 
 REDIS = "redis://127.0.0.1:6379"
 CELERY = Path(sys.executable).with_name("celery")
+
+
+#: The job queue's timings in these tests (docs/jobs.md; the defaults are minutes): a killed
+#: worker's lease lapses in 3 s, the sweep looks every second, a job sent but never started
+#: is sent again after 3 s, a failed send is retried within a second, a task retries
+#: database errors every 0.5 .. 4 s for up to 5 minutes.
+FAST_QUEUE: dict[str, Any] = {
+    "lease_s": 3.0,
+    "heartbeat_s": 0.5,
+    "sweep_every_s": 1.0,
+    "dispatch_poll_s": 0.2,
+    "dispatch_retry_max_s": 1.0,
+    "job_resend_s": 3.0,
+    "task_retry_base_s": 0.5,
+    "task_retry_max_delay_s": 4.0,
+    "task_retry_total_s": 300.0,
+}
 
 
 PG_ADMIN_URL = os.environ.get(
@@ -77,19 +93,17 @@ def deploy_settings(pg_url: str, broker_url: str, tmp_path: Path) -> Settings:
         analyze_on_accept=True,
         task_time_limit_s=300,
         task_visibility_timeout_s=4,
+        **FAST_QUEUE,
     )
 
 
 @contextmanager
 def _client(settings: Settings, sign_in: Callable[..., Any]) -> Iterator[TestClient]:
-    """An API client on committed data, signed in as admin; analyse-on-upload off again
-    afterwards."""
-    try:
-        with TestClient(create_app(settings)) as c:
-            sign_in(c, "admin")
-            yield c
-    finally:
-        install_enqueue(settings.model_copy(update={"analyze_on_accept": False}))
+    """An API client on committed data, signed in as admin (its app's dispatcher runs while
+    the client is open)."""
+    with TestClient(create_app(settings)) as c:
+        sign_in(c, "admin")
+        yield c
 
 
 @pytest.fixture
@@ -169,6 +183,7 @@ class Workers:
             GYROQUAL_SECRET_KEY=self.settings.secret_key,
             GYROQUAL_TASK_TIME_LIMIT_S=str(self.settings.task_time_limit_s),
             GYROQUAL_TASK_VISIBILITY_TIMEOUT_S=str(self.settings.task_visibility_timeout_s),
+            **{f"GYROQUAL_{k.upper()}": str(getattr(self.settings, k)) for k in FAST_QUEUE},
         )
         n = len(self.procs)
         log = open(self.log_dir / f"worker{n}.log", "wb")  # noqa: SIM115 - closed with the process

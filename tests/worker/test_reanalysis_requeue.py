@@ -14,27 +14,45 @@ from pathlib import Path
 from typing import Any
 
 from fastapi.testclient import TestClient
-from sqlalchemy import update
+from sqlalchemy import delete, update
 from sqlalchemy.orm import Session, sessionmaker
 from tests.worker.test_worker import _results, _run, _status, _upload
 
 from gyroqual.cli import main as cli_main
-from gyroqual.domain import jobs
-from gyroqual.persistence.models import Run
+from gyroqual.domain import jobs, queue
+from gyroqual.persistence.models import JobKind, QueuedJob, Run
 from gyroqual.settings import Settings, get_settings
 
 API = "/api/v1"
 LIMITS = {"4.4.3": (-5.0, 5.0, "%")}
 
 
-def _age(factory: sessionmaker[Session], run_id: int, status: str, seconds: float) -> None:
-    """Put run ``run_id`` in ``status`` as if it had been left there ``seconds`` ago."""
+def _leave(
+    factory: sessionmaker[Session],
+    run_id: int,
+    status: str,
+    age_s: float,
+    *,
+    lease_s: float | None = None,
+    job: bool = False,
+) -> None:
+    """Put run ``run_id`` in ``status`` as if it had been left there ``age_s`` ago, with a
+    lease expiring in ``lease_s`` (negative: expired), with or without a queued job."""
+    now = datetime.now(UTC)
     with factory() as s:
         s.execute(
             update(Run)
             .where(Run.id == run_id)
-            .values(status=status, updated_at=datetime.now(UTC) - timedelta(seconds=seconds))
+            .values(
+                status=status,
+                updated_at=now - timedelta(seconds=age_s),
+                lease_token="t" * 32 if lease_s is not None else None,
+                lease_expires_at=now + timedelta(seconds=lease_s) if lease_s is not None else None,
+            )
         )
+        s.execute(delete(QueuedJob).where(QueuedJob.target_id == run_id))
+        if job:
+            queue.enqueue(s, JobKind.ANALYZE_RUN, run_id)
         s.commit()
 
 
@@ -80,7 +98,7 @@ def test_reanalysis_while_analysing_conflicts(
 ) -> None:
     _, serial = make_dut(LIMITS)
     run_id = _upload(deploy_client, tmp_path, "rate_sweep", serial, 22)  # no worker: queued
-    _age(factory, run_id, "analyzing", 0)
+    _leave(factory, run_id, "analyzing", 0.0, lease_s=60.0)  # being analysed
     r = deploy_client.post(f"{API}/runs/{run_id}/reanalyze", json={"reason": "again"})
     assert r.status_code == 409 and r.json()["field"] == "run_id"
     assert deploy_client.post(f"{API}/runs/{2**31 - 2}/reanalyze").status_code == 404
@@ -122,39 +140,53 @@ def test_long_static_run_reports_progress(
     assert inner == sorted(inner)  # never goes back
 
 
-def test_requeue_picks_what_was_left_by_age(
-    deploy_client: TestClient,
+def test_requeue_picks_what_was_left(
+    client_for: Callable[[Settings], Any],
     make_dut: Callable[..., tuple[int, str]],
     factory: sessionmaker[Session],
     deploy_settings: Settings,
     tmp_path: Path,
 ) -> None:
-    """Deployment ages (received 60 s, queued: the visibility timeout, 4 s here; analyzing:
-    the time limit, 300 s here): only runs older than them are sent again."""
+    """docs/jobs.md "Analyses that were left behind": runs left received or queued with no
+    job for over a minute, and runs whose lease expired, are queued again; a run whose job is
+    still in the queue, a fresh one, and one under a live lease (however old its row) are
+    not."""
+    quiet = deploy_settings.model_copy(update={"dispatch_in_app": False})
     _, serial = make_dut(LIMITS)
-    runs = [_upload(deploy_client, tmp_path, "rate_sweep", serial, 30 + i) for i in range(6)]
-    left = {
-        runs[0]: ("received", 120.0),  # an upload whose enqueue was lost
-        runs[1]: ("received", 5.0),  # just uploaded
-        runs[2]: ("queued", 10.0),  # its message lost (or redelivered by Redis soon)
-        runs[3]: ("queued", 1.0),
-        runs[4]: ("analyzing", 400.0),  # a dead worker
-        runs[5]: ("analyzing", 100.0),  # still within its time limit
-    }
-    for run_id, (status, age) in left.items():
-        _age(factory, run_id, status, age)
-    sent: list[int] = []
-    ids = jobs.requeue_runs(
-        factory=factory, enqueue=sent.append, ages_s=jobs.stale_ages(deploy_settings)
-    )
-    mine = [i for i in ids if i in left]
-    assert mine == sorted([runs[0], runs[2], runs[4]]) and set(mine) <= set(sent)
-    assert _status(factory, runs[4]) == "queued"  # queueable again
+    with client_for(quiet) as c:
+        runs = [_upload(c, tmp_path, "rate_sweep", serial, 30 + i) for i in range(6)]
+    _leave(factory, runs[0], "received", 120.0)  # uploaded while analyze_on_accept was off
+    _leave(factory, runs[1], "received", 5.0)  # just uploaded
+    _leave(factory, runs[2], "queued", 120.0)  # its job lost
+    _leave(factory, runs[3], "queued", 120.0, job=True)  # waiting in the queue
+    _leave(factory, runs[4], "analyzing", 400.0, lease_s=-1.0)  # a killed worker
+    _leave(factory, runs[5], "analyzing", 400.0, lease_s=60.0)  # a long analysis, alive
+    ids = jobs.requeue_runs(factory=factory)
+    assert [i for i in ids if i in runs] == [runs[0], runs[2], runs[4]]
+    assert [_status(factory, r) for r in runs] == [
+        "queued",
+        "received",
+        "queued",
+        "queued",
+        "queued",
+        "analyzing",
+    ]
+    with factory() as s:
+        queued = {j.target_id for j in jobs.queued_jobs(s)}
+    assert {runs[0], runs[2], runs[3], runs[4]} <= queued and runs[5] not in queued
+    # --all: whatever the age, still never the live lease
+    assert [i for i in jobs.requeue_runs(factory=factory, older_than_s=None) if i in runs] == [
+        runs[0],
+        runs[1],
+        runs[2],
+        runs[3],
+        runs[4],
+    ]
     assert _status(factory, runs[5]) == "analyzing"
 
 
 def test_cli_requeue_runs_on_a_real_worker(
-    deploy_client: TestClient,
+    client_for: Callable[[Settings], Any],
     workers: Any,
     make_dut: Callable[..., tuple[int, str]],
     factory: sessionmaker[Session],
@@ -164,15 +196,24 @@ def test_cli_requeue_runs_on_a_real_worker(
     monkeypatch: Any,
     capsys: Any,
 ) -> None:
-    """A run left queued whose message the broker lost: ``gyroqual requeue-runs --all``
-    sends it again and a worker analyses it."""
+    """A run left queued whose job was lost: ``gyroqual requeue-runs --all`` queues it again,
+    the app's dispatcher sends it and a worker takes it (reusing its current results)."""
     _, serial = make_dut(LIMITS)
-    run_id = _upload(deploy_client, tmp_path, "rate_sweep", serial, 40)
-    workers.start()
-    wait(lambda: _status(factory, run_id) == "analyzed", 120, "the first analysis")
-    with factory() as s:  # the run forgotten in queued, its results never stored
-        s.execute(update(Run).where(Run.id == run_id).values(status="queued"))
-        s.commit()
+    # no job sent twice here (a worker slow to start), which could take the run first
+    settings = deploy_settings.model_copy(update={"job_resend_s": 600.0})
+    workers.settings = settings
+    with client_for(settings) as client:
+        run_id = _upload(client, tmp_path, "rate_sweep", serial, 40)
+        workers.start()
+        wait(lambda: _status(factory, run_id) == "analyzed", 120, "the first analysis")
+        _leave(factory, run_id, "queued", 0.0)  # the run forgotten in queued, no job
+        _requeue_by_cli(run_id, deploy_settings, monkeypatch, capsys)
+        wait(lambda: _status(factory, run_id) == "analyzed", 120, "the re-queued run")
+    assert {r.version for r in _results(factory, run_id)} == {1}  # idempotent: no new version
+    assert _run(factory, run_id).analysis_starts == 2
+
+
+def _requeue_by_cli(run_id: int, deploy_settings: Settings, monkeypatch: Any, capsys: Any) -> None:
     for name, value in {
         "GYROQUAL_MODE": "deployment",
         "GYROQUAL_DATABASE_URL": deploy_settings.database_url,
@@ -186,8 +227,6 @@ def test_cli_requeue_runs_on_a_real_worker(
     finally:
         get_settings.cache_clear()
     assert str(run_id) in capsys.readouterr().out
-    wait(lambda: _status(factory, run_id) == "analyzed", 120, "the re-queued run")
-    assert {r.version for r in _results(factory, run_id)} == {1}  # idempotent: no new version
 
 
 def test_embedded_startup_analyses_runs_left_behind(
@@ -198,8 +237,8 @@ def test_embedded_startup_analyses_runs_left_behind(
     wait: Callable[..., Any],
     tmp_path: Path,
 ) -> None:
-    """Embedded mode: a run the last process left received (it crashed before analysing)
-    is analysed when the app starts again."""
+    """Embedded mode: a run the last process left received (uploaded with analyze-on-accept
+    off, so with no job) is analysed when the app starts again with it on."""
     quiet = Settings(
         mode="embedded", database_url=pg_url, data_dir=tmp_path / "data", analyze_on_accept=False
     )
@@ -209,5 +248,5 @@ def test_embedded_startup_analyses_runs_left_behind(
     assert _status(factory, run_id) == "received"
     with client_for(quiet.model_copy(update={"analyze_on_accept": True})):
         wait(lambda: _status(factory, run_id) == "analyzed", 120, "the start-up re-queue")
-        wait(lambda: not jobs.pending, 60, "the background analyses")
     assert _results(factory, run_id)
+    assert _run(factory, run_id).analysis_starts == 1

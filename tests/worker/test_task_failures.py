@@ -1,5 +1,5 @@
-"""Failures of ``gyroqual.analyze_run`` (a failure stores the error
-message and the traceback id; "Workers": retries with backoff on database errors).
+"""Failures of ``gyroqual.analyze_run``: a failure stores the error message and the
+traceback id; database errors are retried with backoff (docs/jobs.md).
 
 The task runs on an eager Celery app (the embedded mode's code path) against committed
 PostgreSQL rows.
@@ -17,12 +17,12 @@ from sqlalchemy.exc import OperationalError
 from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.cli.simulate import write_run_csv
+from gyroqual.domain import jobs
 from gyroqual.domain.runs.service import ingest_run
 from gyroqual.persistence.models import Run
 from gyroqual.settings import Settings
 from gyroqual.simulate.procedures import simulate
 from gyroqual.worker.app import create_celery
-from gyroqual.worker.tasks import MAX_RETRIES
 
 
 def _stored_sweep(
@@ -104,14 +104,22 @@ def test_unexpected_error_records_an_error_id(
 def test_database_errors_are_retried_then_reported(
     caplog: pytest.LogCaptureFixture,
 ) -> None:
-    # nothing listens on port 1: every connection fails with OperationalError
-    app = create_celery(
-        Settings(mode="embedded", database_url="postgresql+psycopg://postgres@127.0.0.1:1/x")
-    )
-    t = app.tasks["gyroqual.analyze_run"]
-    with caplog.at_level(logging.ERROR, logger="gyroqual.worker.tasks"):
+    """The default backoff (2 s doubling to 120 s) retries for 15 minutes in all: delays
+    2 + 4 + 8 + 16 + 32 + 64 = 126 s, then 120 s each: 126 + 7 x 120 = 966 s >= 900 s after
+    13 retries, so a 10-minute outage is outlasted; then the task gives up."""
+    settings = Settings(mode="embedded", database_url="postgresql+psycopg://postgres@127.0.0.1:1/x")
+    assert (settings.task_retry_base_s, settings.task_retry_max_delay_s) == (2.0, 120.0)
+    assert settings.task_retry_total_s == 900.0
+    delays = []
+    while (d := jobs.retry_delay_s(settings, len(delays))) is not None:
+        delays.append(d)
+    assert delays == [2.0, 4.0, 8.0, 16.0, 32.0, 64.0] + [120.0] * 7 and sum(delays) == 966.0
+    # nothing listens on port 1: every connection fails with OperationalError (an eager
+    # app runs its retries at once)
+    t = create_celery(settings).tasks["gyroqual.analyze_run"]
+    with caplog.at_level(logging.WARNING, logger="gyroqual.worker.tasks"):
         res = t.apply(args=(1,))
     assert res.state == "FAILURE" and isinstance(res.result, OperationalError)
-    assert t.max_retries == MAX_RETRIES == 5
-    assert t.retry_backoff == 2 and t.autoretry_for
+    retried = [r for r in caplog.records if "database error, retry" in r.getMessage()]
+    assert len(retried) == len(delays)
     assert any("giving up" in r.getMessage() for r in caplog.records)

@@ -21,7 +21,6 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain import jobs
-from gyroqual.domain.runs import on_run_accepted
 from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.persistence.migrate import upgrade_head
 from gyroqual.persistence.models import ResultRow, Run
@@ -43,6 +42,11 @@ def _upload(client: TestClient, tmp: Path, kind: str, serial: str, seed: int, **
     )
     assert r.status_code == 201, r.text
     return int(r.json()["id"])
+
+
+def _queued(factory: sessionmaker[Session]) -> list[Any]:
+    with factory() as s:
+        return jobs.queued_jobs(s)
 
 
 def _run(factory: sessionmaker[Session], run_id: int) -> Run:
@@ -168,11 +172,10 @@ def test_embedded_upload_is_analysed_in_the_background(
         with client_for(settings) as c:
             run_id = _upload(c, tmp_path, "rate_sweep", serial, 4)
             wait(lambda: _status(factory, run_id) == "analyzed", 120, "the in-process analysis")
-            wait(lambda: not jobs.pending, 10, "the job to finish")
+            wait(lambda: not _queued(factory), 10, "the job to leave the queue")
             v = c.get(f"{API}/duts/{dut_id}/verdicts").json()
             assert {i["item"]: i["verdict"] for i in v["dut"]["items"]}["4.4.3"] == "pass"
             assert c.get(f"{API}/runs/{run_id}/results").json()["results"]
+            assert _run(factory, run_id).analysis_starts == 1  # analysed once
     finally:
         engine.dispose()
-    # apps built in one process share one hook: a run is never analysed twice
-    assert on_run_accepted.count(jobs._on_run_accepted) == 1

@@ -17,10 +17,8 @@ def get_app_settings(request: Request) -> Settings:
 
 
 def get_session(request: Request) -> Iterator[Session]:
-    """The request owns the transaction: commit at the end, roll back on error.
-
-    Work to run after the commit (enqueueing jobs) is collected in
-    ``session.info["after_commit"]`` and run only once the commit succeeded. A GET, HEAD or
+    """The request owns the transaction: commit at the end, roll back on error. Jobs it
+    queues are rows of that transaction (:mod:`gyroqual.domain.queue`). A GET, HEAD or
     OPTIONS request only reads (on SQLite a deferred BEGIN that never takes the write lock,
     ``gyroqual.persistence.db.make_engine``); every other request's transactions take the
     write lock up front and wait for it.
@@ -30,16 +28,12 @@ def get_session(request: Request) -> Iterator[Session]:
         session: Session = read_session(factory)
     else:
         session = factory()
-    session.info["after_commit"] = []
     try:
         yield session
         session.commit()
     except BaseException:
         session.rollback()
         raise
-    else:
-        for job in session.info.pop("after_commit", []):
-            job()
     finally:
         session.close()
 
@@ -48,12 +42,12 @@ def release_connection(session: Session) -> None:
     """Commit what the request did so far (the credential check) and give the connection
     back to the pool, before a long wait that needs no database (an upload's body streaming
     in). The session's next statement starts a new transaction; objects stay loaded
-    (``expire_on_commit=False``); the after-commit jobs wait for the request's own commit.
+    (``expire_on_commit=False``); jobs queued after it commit with the request's own transaction.
     """
     session.commit()
 
 
 SettingsDep = Annotated[Settings, Depends(get_app_settings)]
-# scope="function": commit (and the after-commit jobs) before the response is sent, so a
+# scope="function": commit before the response is sent, so a
 # client that got 201 can read the row at once and a failed commit is answered as an error.
 SessionDep = Annotated[Session, Depends(get_session, scope="function")]

@@ -37,6 +37,7 @@ from sqlalchemy.orm import Session
 from gyroqual.cli.simulate import write_run_csv
 from gyroqual.domain.analysis.dut import process_run, settle_dut
 from gyroqual.domain.analysis.judging import measurement_key
+from gyroqual.domain.lifecycle import RunStatus
 from gyroqual.domain.plans.service import get_plan
 from gyroqual.domain.runs.measurement import measurement_key_of
 from gyroqual.domain.runs.service import ingest_run
@@ -383,7 +384,7 @@ def seed_dut_runs(
     params = unit_params(design, index, dut.serial_number)
     by_kind = {e.kind: e.id for e in equipment}
     stored, _ = runs_repo.list_runs(session, dut_id=dut.id, limit=100_000)
-    have = {measurement_key(r) for r in stored if r.status == "analyzed"}
+    have = {measurement_key(r) for r in stored if r.status == RunStatus.ANALYZED}
     missing = design.missing.get(dut.serial_number)
     planned_runs = [r for r in design.runs(plan_spec) if r.kind != missing]
     if len(have) >= len(planned_runs):  # seeded before: nothing to simulate
@@ -430,7 +431,7 @@ def seed_dut_runs(
     for run, kind in sorted(stored_now, key=lambda rk: (rk[1] != "rate_sweep", rk[0].id)):
         outcome = process_run(session=session, run_id=run.id, dut_step=False)
         out.created += 1
-        if outcome.run.status != "analyzed":
+        if outcome.run.status != RunStatus.ANALYZED:
             raise RuntimeError(
                 f"demo run {run.id} ({dut.serial_number} {kind}) ended "
                 f"{outcome.run.status}: {outcome.run.error}"

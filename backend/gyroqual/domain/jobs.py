@@ -1,5 +1,5 @@
-"""Analysis jobs: the body of the ``analyze_run`` task,
-the enqueueing of accepted uploads and re-analyses, and the re-queueing of stuck runs.
+"""Analysis jobs: the body of the ``analyze_run`` task, re-analysis requests, and the
+re-queueing of runs left behind (docs/jobs.md).
 
 :func:`run_analysis` analyses one run with
 :func:`gyroqual.domain.analysis.dut.process_run` (the run's clause 5 analysis, the DUT-level
@@ -7,70 +7,58 @@ results that depend on it, the DUT's verdicts; those two are left to a run of th
 still queued or being analysed, ``defer_dut``, so a DUT whose runs arrive in a batch is
 judged once; a run that ends failed outside it judges its DUT with
 :func:`settle_after_failure`). It logs its CPU seconds by phase (:mod:`gyroqual.domain.cpu`,
-read by benchmarks/bench_engine.py). The run row records the progress:
-``analyzing`` (progress 0, committed before the analysis starts), the fraction done while the
-analysis reads and computes (:func:`progress_writer`, committed in steps at most every
-:data:`PROGRESS_EVERY_S` from a connection of its own: the analysis reads in a read-only transaction first, then stores in one unit of
-work), then ``analyzed`` (progress 1) or ``failed`` with the error message and an error id
-that the log prints next to the traceback. It is idempotent (``process_run`` keeps one result
-set per run and algorithm version; the storing transaction commits whole or not at all), so
-at-least-once delivery is safe.
+read by benchmarks/bench_engine.py). It first claims the run's lease
+(:func:`gyroqual.domain.lifecycle.claim`, committed with ``analyzing``, progress 0, and the
+removal of the run's queued jobs); a run analysed already, failed, or analysed now under
+another live lease is left alone (a re-sent message). A heartbeat thread renews the lease
+every ``heartbeat_s`` while the analysis runs; the results are stored only while the lease
+is still this analysis's. The run row records the progress (:func:`progress_writer`,
+committed in steps at most every :data:`PROGRESS_EVERY_S` from a connection of its own: the
+analysis reads in a read-only transaction first, then stores in one unit of work), then
+``analyzed`` (progress 1) or ``failed`` with the error message and an error id that the log
+prints next to the traceback. The analysis is idempotent (``process_run`` keeps one result
+set per run and algorithm version; the storing transaction commits whole or not at all).
+
+Database errors are retried with exponential backoff (:func:`retry_delay_s`: from
+``task_retry_base_s`` doubling to ``task_retry_max_delay_s``, for ``task_retry_total_s`` in
+all, 15 minutes by default), under the same lease token, so a retry resumes its own lease.
 
 A re-analysis (:func:`request_reanalysis`, ``POST /runs/{id}/reanalyze``) is recorded on the
 run (``runs.reanalysis``: reason, the result version it supersedes, who asked: the analysis's
-unit of work acts as them, ``gyroqual.domain.actor``, for the audit trail) and queued after
-the commit; the task forces a new version only while the current one is still that version, so
-a redelivered message adds nothing, and a lost one is re-queued by :func:`requeue_runs` with
-the request still on the row.
+unit of work acts as them, ``gyroqual.domain.actor``, for the audit trail) and queued in the
+same transaction; the task forces a new version only while the current one is still that
+version, so a re-sent message adds nothing.
 
-:func:`requeue_runs` re-sends the runs left ``received`` or ``queued`` (a crashed server, a
-lost broker message) and those ``analyzing`` longer than a task may run (a dead worker): at
-app start-up in embedded mode (everything, the process just started), by
-``gyroqual requeue-runs`` and by the Celery beat task ``gyroqual.requeue_runs`` in
-deployment (only runs older than :func:`stale_ages`, so a run waiting in a long queue is not
-sent twice).
-
-:func:`install_enqueue` (called by ``create_app`` and the worker entry point) appends ONE hook
-to :data:`gyroqual.domain.runs.on_run_accepted` for the life of the process; each call only
-replaces the dispatcher it forwards to, so building several apps never analyses a run twice,
-and the last app built decides (tests build many). The hook runs after the upload's commit.
-
-- Deployment: the run is set ``queued`` and the task ``gyroqual.analyze_run`` sent to the
-  broker by name (the worker package defines it; the web process needs only a client).
-- Embedded: the same :func:`run_analysis` runs in-process on one background thread, so the
-  upload answers at once instead of after the analysis (a long static run takes seconds),
-  and analyses run one at a time (SQLite has one writer; the embedded demo is one small
-  machine). Database errors are retried with backoff, as the Celery task does.
+:func:`requeue_runs` (``gyroqual requeue-runs``, the Celery beat task
+``gyroqual.requeue_runs``) queues again the runs whose lease expired and the runs left
+``received`` or ``queued`` with no job in the queue; it never touches a run under a live
+lease.
 """
 
 from __future__ import annotations
 
 import logging
+import threading
 import time
 import uuid
-from collections.abc import Callable
-from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from datetime import UTC, datetime, timedelta
-from functools import lru_cache, partial
-from typing import TYPE_CHECKING, Any
+from functools import lru_cache
+from typing import TYPE_CHECKING
 
+from sqlalchemy import select
 from sqlalchemy.exc import DBAPIError
 from sqlalchemy.orm import Session, sessionmaker
 
 from gyroqual.analysis.results import Progress
+from gyroqual.domain import lifecycle, queue
 from gyroqual.domain.actor import SYSTEM, Actor, act_as, actor_of
 from gyroqual.domain.audit import because
 from gyroqual.domain.cpu import measuring, phase, summary
 from gyroqual.domain.errors import Conflict, NotFound
-from gyroqual.domain.runs import on_run_accepted
-from gyroqual.persistence.db import (
-    make_engine,
-    make_session_factory,
-    read_session,
-    unit_of_work,
-)
-from gyroqual.persistence.models import Run
+from gyroqual.domain.lifecycle import RunStatus
+from gyroqual.persistence.db import make_engine, make_session_factory, read_session, unit_of_work
+from gyroqual.persistence.models import JobKind, QueuedJob, Run
 from gyroqual.persistence.repositories import results as results_repo
 from gyroqual.persistence.repositories import runs as runs_repo
 from gyroqual.settings import Settings
@@ -80,13 +68,10 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
-TASK_NAME = "gyroqual.analyze_run"
-REPORT_TASK_NAME = "gyroqual.generate_report"
+TASK_NAME = queue.TASK_NAMES[JobKind.ANALYZE_RUN]
+REPORT_TASK_NAME = queue.TASK_NAMES[JobKind.GENERATE_REPORT]
 REQUEUE_TASK_NAME = "gyroqual.requeue_runs"
-ANALYSIS_QUEUE = "analysis"
-#: statuses from which an accepted run may be (re-)queued
-QUEUEABLE = ("received", "failed", "queued")
-EMBEDDED_RETRIES = 3
+ANALYSIS_QUEUE = queue.ANALYSIS_QUEUE
 #: Progress stored while the analysis reads and computes (storing and judging: the rest).
 COMPUTED = 0.9
 #: Smallest progress change worth a write (at most about 20 writes per analysis).
@@ -96,10 +81,10 @@ PROGRESS_STEP = 0.05
 #: write is a transaction of its own (a commit, a WAL flush) that a poller could not see
 #: before the run is analyzed anyway.
 PROGRESS_EVERY_S = 0.25
-#: A run still ``received`` this long after its upload lost its enqueue (deployment).
+#: A run ``received`` or ``queued`` with no queued job this long is taken as left behind.
 RECEIVED_STALE_S = 60.0
-
-Enqueue = Callable[[int], None]
+#: The outcome of a task that found nothing to do (analysed already, or under another lease).
+SKIPPED = "skipped"
 
 
 @lru_cache(maxsize=8)
@@ -108,27 +93,46 @@ def session_factory_for(database_url: str) -> sessionmaker[Session]:
     return make_session_factory(make_engine(database_url))
 
 
-def mark_queued(factory: sessionmaker[Session], run_id: int) -> bool:
-    """Set run ``run_id`` ``queued`` (from received or failed); False when it is missing or
-    already being analysed or analysed."""
+def retry_delay_s(settings: Settings, retries: int) -> float | None:
+    """Seconds before retry ``retries + 1`` of a task after a database error: from
+    ``task_retry_base_s`` doubling up to ``task_retry_max_delay_s``; None (give up) once
+    the delays so far add up to ``task_retry_total_s``."""
+
+    def delay(n: int) -> float:
+        return float(min(settings.task_retry_max_delay_s, settings.task_retry_base_s * 2.0**n))
+
+    waited = sum(delay(n) for n in range(retries))
+    return None if waited >= settings.task_retry_total_s else delay(retries)
+
+
+def mark_failed(
+    factory: sessionmaker[Session],
+    run_id: int,
+    message: str,
+    error_id: str,
+    *,
+    token: str | None = None,
+) -> bool:
+    """Record a failed analysis on the run row (shown by ``GET /runs/{id}``); nothing when
+    another analysis holds the run's lease now (``token``: this one's) or the run cannot
+    fail from its status. Whether it was recorded."""
     with unit_of_work(factory) as session:
-        run = runs_repo.get(session, run_id)
-        if run is None or run.status not in QUEUEABLE:
+        run = runs_repo.get(session, run_id, for_update=True)
+        if run is None:
             return False
-        run.status = "queued"
+        if (
+            token is not None
+            and not lifecycle.holds_lease(run, token)
+            and lifecycle.lease_is_live(run)
+        ):
+            return False
+        if RunStatus.FAILED not in lifecycle.TRANSITIONS[RunStatus(run.status)]:
+            return False
+        lifecycle.transition(run, RunStatus.FAILED)
+        run.error_message = message
+        run.error_id = error_id
         run.progress = None
         return True
-
-
-def mark_failed(factory: sessionmaker[Session], run_id: int, message: str, error_id: str) -> None:
-    """Record a failed analysis on the run row (shown by ``GET /runs/{id}``)."""
-    with unit_of_work(factory) as session:
-        run = runs_repo.get(session, run_id)
-        if run is not None:
-            run.status = "failed"
-            run.error_message = message
-            run.error_id = error_id
-            run.progress = None
 
 
 def settle_after_failure(factory: sessionmaker[Session], run_id: int, settings: Settings) -> None:
@@ -172,6 +176,43 @@ def progress_writer(factory: sessionmaker[Session], run_id: int) -> Progress:
     return write
 
 
+class _Heartbeat:
+    """Renews a lease every ``heartbeat_s`` from a thread of its own until stopped. Best
+    effort: a failed renewal is logged (the lease then lapses, and the sweep re-queues)."""
+
+    def __init__(
+        self, factory: sessionmaker[Session], run_id: int, token: str, settings: Settings
+    ) -> None:
+        self._factory, self._run_id, self._token = factory, run_id, token
+        self._settings = settings
+        self._stop = threading.Event()
+        self._thread = threading.Thread(
+            target=self._beat, name=f"gyroqual-lease-{run_id}", daemon=True
+        )
+
+    def __enter__(self) -> _Heartbeat:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        self._stop.set()
+        self._thread.join(self._settings.heartbeat_s + 30.0)
+
+    def _beat(self) -> None:
+        while not self._stop.wait(self._settings.heartbeat_s):
+            try:
+                with unit_of_work(self._factory) as session:
+                    held = lifecycle.heartbeat(
+                        session, self._run_id, token=self._token, lease_s=self._settings.lease_s
+                    )
+            except Exception:
+                log.warning("analyze_run %s: lease not renewed", self._run_id, exc_info=True)
+                continue
+            if not held:
+                log.warning("analyze_run %s: the lease is no longer this task's", self._run_id)
+                return
+
+
 @dataclass(frozen=True)
 class _Start:
     force: bool
@@ -188,23 +229,26 @@ def _actor_of_request(request: dict[str, object]) -> Actor:
     return Actor(who["kind"], who.get("id"), str(who.get("name", "")), who.get("role"))
 
 
-def _start(factory: sessionmaker[Session], run_id: int) -> _Start | None:
-    """Set the run ``analyzing`` (committed); None when there is no such run."""
+def _start(
+    factory: sessionmaker[Session], run_id: int, token: str, settings: Settings
+) -> _Start | str:
+    """Claim run ``run_id`` under lease ``token`` (committed, with the removal of its queued
+    jobs); the run's status instead when there is nothing to do (``missing``: no run)."""
     from gyroqual.domain.analysis.service import results_are_current  # see run_analysis
 
     with unit_of_work(factory) as session:
-        run = runs_repo.get(session, run_id)
+        queue.take(session, JobKind.ANALYZE_RUN, run_id)
+        run = runs_repo.get(session, run_id, for_update=True)
         if run is None:
-            return None
+            return "missing"
+        if not lifecycle.claim(session, run, token=token, lease_s=settings.lease_s):
+            return str(run.status)
         request = dict(run.reanalysis or {})
         force = bool(request) and results_repo.max_version(
             session, dut_id=run.dut_id, run_id=run.id
         ) <= int(request.get("after_version") or 0)
         if request and not force:  # honoured already (a redelivered message)
             run.reanalysis = None
-        run.status = "analyzing"
-        run.progress = 0.0
-        run.error_id = None
         reuse = not force and results_are_current(session, run_id=run.id)
         actor = _actor_of_request(request) if force else SYSTEM
         return _Start(force, request.get("reason") if force else None, reuse, actor)
@@ -222,9 +266,16 @@ def warm_up() -> None:
     overlapping_adev(np.random.default_rng(0).normal(size=4096), 0.01)
 
 
-def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Session]) -> str:
-    """Analyse run ``run_id``; its final status (``analyzed``, ``failed``, or ``missing`` when
-    there is no such run). See module doc.
+def run_analysis(
+    run_id: int,
+    *,
+    settings: Settings,
+    factory: sessionmaker[Session],
+    token: str | None = None,
+) -> str:
+    """Analyse run ``run_id`` under lease ``token`` (a new one when None); its final status
+    (``analyzed``, ``failed``, ``missing`` when there is no such run, else the status it was
+    left in: see module doc).
 
     Raises
     ------
@@ -232,66 +283,74 @@ def run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Sessi
         A database error, for the caller to retry (nothing of the analysis was committed).
     """
     with measuring() as seconds:
-        status = _run_analysis(run_id, settings=settings, factory=factory)
+        status = _run_analysis(
+            run_id, settings=settings, factory=factory, token=token or lifecycle.new_lease_token()
+        )
     log.info("analyze_run %s cpu: %s", run_id, summary(seconds))
     return status
 
 
-def _run_analysis(run_id: int, *, settings: Settings, factory: sessionmaker[Session]) -> str:
+def _run_analysis(
+    run_id: int, *, settings: Settings, factory: sessionmaker[Session], token: str
+) -> str:
     """:func:`run_analysis` (its CPU time measured by phase)."""
     # Imported here: the analysis core (scipy, numba) costs the web process some 200 MB of
-    # memory it does not need until a run is analysed.
+    # memory it does not need until a run is analysed (the web process's memory goal).
     from gyroqual.domain.analysis.dut import process_run
     from gyroqual.domain.analysis.service import prepare_analysis
 
     with phase("start"):
-        start = _start(factory, run_id)
-    if start is None:
-        log.warning("analyze_run: run %s not found", run_id)
-        return "missing"
+        start = _start(factory, run_id, token, settings)
+    if isinstance(start, str):
+        log.info("analyze_run %s: nothing to do (run %s)", run_id, start)
+        return start
     try:
-        prepared: PreparedAnalysis | None = None
-        if not start.reuse:  # read and compute in a read-only transaction, reporting progress
-            reader = read_session(factory)
-            try:
-                prepared = prepare_analysis(
-                    session=reader, run_id=run_id, progress=progress_writer(factory, run_id)
-                )
-            finally:
-                reader.rollback()
-                reader.close()
-        with phase("commit"), unit_of_work(factory) as session:
-            act_as(session, start.actor)
-            with phase("process"), because(session, start.reason):
-                outcome = process_run(
-                    session=session,
-                    run_id=run_id,
-                    rule=settings.decision_rule,
-                    force=start.force,
-                    reason=start.reason,
-                    prepared=prepared,
-                    defer_dut=True,
-                )
-                run = runs_repo.get(session, run_id)
-                if run is not None and start.force:
-                    run.reanalysis = None
+        with _Heartbeat(factory, run_id, token, settings):
+            prepared: PreparedAnalysis | None = None
+            if not start.reuse:  # read and compute in a read-only transaction
+                reader = read_session(factory)
+                try:
+                    prepared = prepare_analysis(
+                        session=reader, run_id=run_id, progress=progress_writer(factory, run_id)
+                    )
+                finally:
+                    reader.rollback()
+                    reader.close()
+            with phase("commit"), unit_of_work(factory) as session:
+                run = runs_repo.get(session, run_id, for_update=True)
+                if run is None or not lifecycle.holds_lease(run, token):
+                    log.warning("analyze_run %s: lease lost, results not stored", run_id)
+                    return str(run.status) if run is not None else "missing"
+                act_as(session, start.actor)
+                with phase("process"), because(session, start.reason):
+                    outcome = process_run(
+                        session=session,
+                        run_id=run_id,
+                        rule=settings.decision_rule,
+                        force=start.force,
+                        reason=start.reason,
+                        prepared=prepared,
+                        defer_dut=True,
+                    )
+                    if start.force:
+                        run.reanalysis = None
         if outcome.reanalysed:
             log.info(
                 "analyze_run %s re-analysed runs %s (a new measured scale factor)",
                 run_id,
                 ",".join(map(str, outcome.reanalysed)),
             )
-        if outcome.run.status == "failed":  # the analysis rejected the data: message on the row
+        if outcome.run.status == RunStatus.FAILED:  # the analysis rejected the data
             log.info("analyze_run %s failed: %s", run_id, outcome.run.error)
-        return outcome.run.status
+        return str(outcome.run.status)
     except DBAPIError:
         raise
     except Exception as exc:  # any other error ends the run failed, with a traceback id
         error_id = new_error_id()
         log.exception("analyze_run %s failed [error id %s]", run_id, error_id)
-        mark_failed(factory, run_id, f"{type(exc).__name__}: {exc}", error_id)
+        mark_failed(factory, run_id, f"{type(exc).__name__}: {exc}", error_id, token=token)
         settle_after_failure(factory, run_id, settings)
-        return "failed"
+        return str(RunStatus.FAILED)
 
 
 def request_reanalysis(
@@ -299,12 +358,11 @@ def request_reanalysis(
     session: Session,
     run_id: int,
     reason: str | None,
-    enqueue: Enqueue,
     now: datetime | None = None,
 ) -> tuple[Run, int]:
-    """Record a re-analysis of run ``run_id`` (a new result version supersedes the
-    current one) and queue it once ``session`` commits (``session.info["after_commit"]``).
-    The run and the result version the re-analysis supersedes (0: none yet).
+    """Record a re-analysis of run ``run_id`` (a new result version supersedes the current
+    one) and queue it in ``session``'s transaction. The run and the result version the
+    re-analysis supersedes (0: none yet).
 
     Raises
     ------
@@ -316,7 +374,7 @@ def request_reanalysis(
     run = runs_repo.get(session, run_id)
     if run is None:
         raise NotFound(f"run {run_id} not found", field="run_id")
-    if run.status == "analyzing":
+    if run.status == RunStatus.ANALYZING:
         raise Conflict(
             f"run {run_id} is being analysed; ask again once it is analyzed or failed",
             field="run_id",
@@ -329,159 +387,69 @@ def request_reanalysis(
         "requested_at": (now or datetime.now(UTC)).isoformat(),
         "requested_by": {"kind": who.kind, "id": who.id, "name": who.name, "role": who.role},
     }
-    run.status = "queued"
-    run.progress = None
-    session.flush()
-    session.info.setdefault("after_commit", []).append(partial(enqueue, run.id))
+    queue.enqueue_analysis(session, run, now=now)
     return run, current
-
-
-def stale_ages(settings: Settings) -> tuple[float, float, float]:
-    """Seconds after which a ``received``, ``queued`` and ``analyzing`` run is taken as lost
-    in deployment: a minute; the broker's redelivery (visibility) timeout; the task's hard
-    time limit (the worker would have killed it)."""
-    visibility = settings.task_visibility_timeout_s or settings.task_time_limit_s * 2
-    return RECEIVED_STALE_S, float(visibility), float(settings.task_time_limit_s)
 
 
 def requeue_runs(
     *,
     factory: sessionmaker[Session],
-    enqueue: Enqueue,
-    ages_s: tuple[float, float, float] | None = None,
+    older_than_s: float | None = RECEIVED_STALE_S,
     now: datetime | None = None,
 ) -> list[int]:
-    """Queue again the runs left ``received``, ``queued`` or ``analyzing`` (see module doc)
-    whose row changed more than ``ages_s`` (received, queued, analyzing) seconds ago; None:
-    every such run (embedded start-up). The ids sent, oldest first."""
+    """Queue again the runs whose analysis lease expired, and the runs ``received`` or
+    ``queued`` with no queued job whose row changed more than ``older_than_s`` seconds ago
+    (None: whatever their age; their queued jobs are also made due now). A run under a live
+    lease is never touched. The ids queued, in order."""
     at = now or datetime.now(UTC)
-    received_s, queued_s, analyzing_s = ages_s or (0.0, 0.0, 0.0)
-
-    def before(age_s: float) -> datetime | None:
-        return at - timedelta(seconds=age_s) if ages_s is not None else None
-
     with unit_of_work(factory) as session:
-        ids = runs_repo.ids_in_status(
-            session, statuses=["received"], updated_before=before(received_s)
+        ids = queue.requeue_expired(session, now=at)
+        before = at - timedelta(seconds=older_than_s) if older_than_s is not None else None
+        waiting = runs_repo.ids_in_status(
+            session, statuses=[RunStatus.RECEIVED, RunStatus.QUEUED], updated_before=before
         )
-        ids += runs_repo.ids_in_status(
-            session, statuses=["queued"], updated_before=before(queued_s)
-        )
-        stuck = runs_repo.ids_in_status(
-            session, statuses=["analyzing"], updated_before=before(analyzing_s)
-        )
-        for run_id in stuck:  # a dead worker's run: queueable again
-            run = runs_repo.get(session, run_id)
-            if run is not None:
-                run.status = "queued"
-                run.progress = None
-    ids = sorted(ids + stuck)
-    for run_id in ids:
+        for run_id in waiting:
+            has_job = queue.has_job(session, JobKind.ANALYZE_RUN, run_id)
+            if has_job and older_than_s is not None:
+                continue
+            run = runs_repo.get(session, run_id, for_update=True)
+            if run is None or run.status not in lifecycle.CLAIMABLE:
+                continue
+            queue.enqueue_analysis(session, run, now=at)
+            ids.append(run_id)
+    for run_id in sorted(ids):
         log.info("requeue: run %s", run_id)
-        enqueue(run_id)
-    return ids
+    return sorted(ids)
 
 
 def run_analysis_retrying(
     run_id: int, *, settings: Settings, factory: sessionmaker[Session]
 ) -> str:
     """:func:`run_analysis` with the task's retries on database errors (embedded mode)."""
-    for attempt in range(EMBEDDED_RETRIES + 1):
+    token = lifecycle.new_lease_token()
+    retries = 0
+    while True:
         try:
-            return run_analysis(run_id, settings=settings, factory=factory)
+            return run_analysis(run_id, settings=settings, factory=factory, token=token)
         except DBAPIError as exc:
-            if attempt == EMBEDDED_RETRIES:
+            delay = retry_delay_s(settings, retries)
+            if delay is None:
                 error_id = new_error_id()
                 log.exception("analyze_run %s: database error [error id %s]", run_id, error_id)
-                mark_failed(factory, run_id, f"database error: {exc.orig or exc}", error_id)
+                try:
+                    mark_failed(
+                        factory, run_id, f"database error: {exc.orig or exc}", error_id, token=token
+                    )
+                except DBAPIError:
+                    log.exception("analyze_run %s: could not record the failure", run_id)
+                    return str(RunStatus.ANALYZING)
                 settle_after_failure(factory, run_id, settings)
-                return "failed"
-            time.sleep(2.0**attempt)
-    raise AssertionError("unreachable")
+                return str(RunStatus.FAILED)
+            log.warning("analyze_run %s: database error, retry in %.1f s", run_id, delay)
+            time.sleep(delay)
+            retries += 1
 
 
-_dispatch: list[Enqueue] = []
-_executor: list[ThreadPoolExecutor] = []
-#: futures of the embedded analyses not finished yet, for callers that must wait
-pending: list[Future[str]] = []
-
-
-def _on_run_accepted(run_id: int) -> None:
-    for dispatch in _dispatch:
-        dispatch(run_id)
-
-
-def _embedded_executor() -> ThreadPoolExecutor:
-    if not _executor:
-        _executor.append(ThreadPoolExecutor(max_workers=1, thread_name_prefix="gyroqual-analysis"))
-    return _executor[0]
-
-
-def _submit_embedded(fn: Callable[..., str], *args: object, **kwargs: object) -> None:
-    """Run ``fn`` on the embedded background thread, tracked in :data:`pending`."""
-    fut = _embedded_executor().submit(fn, *args, **kwargs)
-    pending.append(fut)
-    fut.add_done_callback(lambda f: pending.remove(f) if f in pending else None)
-
-
-def _celery_client(settings: Settings) -> Any:
-    from celery import Celery
-
-    client = Celery("gyroqual-client", broker=settings.broker_url)
-    client.conf.update(task_serializer="json", accept_content=["json"])
-    return client
-
-
-def make_dispatcher(settings: Settings) -> Enqueue:
-    """The callable that queues run ``run_id`` for analysis under ``settings``."""
-    factory = session_factory_for(settings.database_url)
-    if settings.tasks_in_process:
-
-        def embedded(run_id: int) -> None:
-            if mark_queued(factory, run_id):
-                _submit_embedded(run_analysis_retrying, run_id, settings=settings, factory=factory)
-
-        return embedded
-
-    client = _celery_client(settings)
-
-    def deployment(run_id: int) -> None:
-        if mark_queued(factory, run_id):
-            client.send_task(TASK_NAME, args=[run_id], queue=ANALYSIS_QUEUE)
-
-    return deployment
-
-
-def make_report_dispatcher(settings: Settings) -> Enqueue:
-    """The callable that queues the generation of stored report ``report_id``:
-    the Celery task ``gyroqual.generate_report`` in deployment, else the embedded background
-    thread the analyses run on (one writer at a time)."""
-    from gyroqual.domain.reports.stored import generate_report
-
-    factory = session_factory_for(settings.database_url)
-    if settings.tasks_in_process:
-
-        def embedded(report_id: int) -> None:
-            _submit_embedded(generate_report, report_id, settings=settings, factory=factory)
-
-        return embedded
-
-    client = _celery_client(settings)
-
-    def deployment(report_id: int) -> None:
-        client.send_task(REPORT_TASK_NAME, args=[report_id], queue=ANALYSIS_QUEUE)
-
-    return deployment
-
-
-def install_enqueue(settings: Settings) -> Enqueue:
-    """Analyse every accepted run under ``settings`` from now on (nothing when
-    ``settings.analyze_on_accept`` is false); idempotent, see module doc. Returns the
-    dispatcher, for re-analyses and re-queued runs (queued whatever ``analyze_on_accept``)."""
-    if _on_run_accepted not in on_run_accepted:
-        on_run_accepted.append(_on_run_accepted)
-    _dispatch.clear()
-    dispatcher = make_dispatcher(settings)
-    if settings.analyze_on_accept:
-        _dispatch.append(dispatcher)
-    return dispatcher
+def queued_jobs(session: Session) -> list[QueuedJob]:
+    """Every job in the queue, oldest first."""
+    return list(session.scalars(select(QueuedJob).order_by(QueuedJob.id)).all())

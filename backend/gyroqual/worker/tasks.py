@@ -1,17 +1,20 @@
-"""Celery tasks: each translates a message into one domain call.
+"""Celery tasks (docs/jobs.md "Workers"): each translates a message into one domain call.
 
 ``analyze_run`` (task name ``gyroqual.analyze_run``) calls
 :func:`gyroqual.domain.jobs.run_analysis`, the same function the embedded mode runs
-in-process. Delivery is at least once (``acks_late``, a killed worker's message redelivered),
-which the idempotent analysis makes safe. Database errors (a restarted PostgreSQL, a locked
-SQLite file) are retried with exponential backoff; after the last retry the run ends
-``failed`` with the message and an error id. The hard time limit is the app's
-``task_time_limit`` (settings ``task_time_limit_s``); the soft one ends the run ``failed``.
+in-process. Delivery is at least once (``acks_late``, a killed worker's message redelivered,
+a job the broker lost sent again by the dispatcher); the run's lease makes a second message
+a no-op while the first analysis runs, and the idempotent analysis one after it. Database
+errors (a restarted PostgreSQL) are retried with exponential backoff for
+``task_retry_total_s`` in all (:func:`gyroqual.domain.jobs.retry_delay_s`), under the same
+lease; after that the run ends ``failed`` with the message and an error id. The hard time
+limit is the app's ``task_time_limit`` (settings ``task_time_limit_s``); the soft one ends
+the run ``failed``.
 
 ``requeue_runs`` (task name ``gyroqual.requeue_runs``, run by Celery beat every
-``REQUEUE_EVERY_S``) calls :func:`gyroqual.domain.jobs.requeue_runs` with the deployment's
-ages (:func:`gyroqual.domain.jobs.stale_ages`): runs a lost message or a dead worker left
-received, queued or analyzing are sent again.
+``REQUEUE_EVERY_S``) calls :func:`gyroqual.domain.jobs.requeue_runs`: runs whose lease
+expired, and runs left received or queued without a job, are queued again (the dispatcher's
+sweep does the first every ``sweep_every_s`` too).
 """
 
 from __future__ import annotations
@@ -21,15 +24,14 @@ from typing import Any
 
 from celery import Celery, Task, shared_task
 from celery.signals import worker_init, worker_process_init
-from sqlalchemy.exc import DBAPIError, OperationalError
+from sqlalchemy.exc import DBAPIError
 
-from gyroqual.domain import jobs
+from gyroqual.domain import jobs, lifecycle
 from gyroqual.settings import Settings, get_settings
 
 log = logging.getLogger(__name__)
 
 TASK_NAME = jobs.TASK_NAME
-MAX_RETRIES = 5
 #: How often Celery beat sends ``gyroqual.requeue_runs``.
 REQUEUE_EVERY_S = 300.0
 
@@ -52,63 +54,62 @@ def _engines_per_process(**_: Any) -> None:
     jobs.session_factory_for.cache_clear()
 
 
-@shared_task(
-    bind=True,
-    name=TASK_NAME,
-    autoretry_for=(OperationalError, DBAPIError),
-    retry_backoff=2,
-    retry_backoff_max=120,
-    retry_jitter=True,
-    max_retries=MAX_RETRIES,
-    acks_late=True,
-)
-def analyze_run(self: Task[Any, Any], run_id: int) -> str:
-    """Analyse run ``run_id``; its final status (see :func:`gyroqual.domain.jobs.run_analysis`)."""
+def _retry(task: Task[Any, Any], exc: Exception, settings: Settings, **kwargs: Any) -> Any:
+    """Retry ``task`` after the database error ``exc`` (:func:`jobs.retry_delay_s`), or
+    re-raise it once the retries used their total time."""
+    delay = jobs.retry_delay_s(settings, task.request.retries)
+    if delay is None:
+        raise exc
+    log.warning(
+        "%s: database error, retry %d in %.1f s", task.name, task.request.retries + 1, delay
+    )
+    return task.retry(args=[], kwargs=kwargs, exc=exc, countdown=delay, max_retries=None)
+
+
+@shared_task(bind=True, name=TASK_NAME, acks_late=True, max_retries=None)
+def analyze_run(self: Task[Any, Any], run_id: int, lease: str | None = None) -> str:
+    """Analyse run ``run_id``; its final status (see :func:`gyroqual.domain.jobs.run_analysis`).
+    ``lease``: the lease token of this task's first try, so a retry resumes its own lease."""
     settings = settings_of(self.app)
     factory = jobs.session_factory_for(settings.database_url)
+    token = lease or lifecycle.new_lease_token()
     try:
-        return jobs.run_analysis(run_id, settings=settings, factory=factory)
+        return jobs.run_analysis(run_id, settings=settings, factory=factory, token=token)
     except DBAPIError as exc:
-        if self.request.retries >= MAX_RETRIES:
+        if jobs.retry_delay_s(settings, self.request.retries) is None:
             error_id = jobs.new_error_id()
             log.exception(
                 "analyze_run %s: database error, giving up [error id %s]", run_id, error_id
             )
             try:
-                jobs.mark_failed(factory, run_id, f"database error: {exc.orig or exc}", error_id)
+                jobs.mark_failed(
+                    factory, run_id, f"database error: {exc.orig or exc}", error_id, token=token
+                )
             except DBAPIError:
                 log.exception("analyze_run %s: could not record the failure", run_id)
             else:
                 jobs.settle_after_failure(factory, run_id, settings)
-        raise
+            raise
+        return _retry(self, exc, settings, run_id=run_id, lease=token)  # type: ignore[no-any-return]
 
 
 @shared_task(bind=True, name=jobs.REQUEUE_TASK_NAME, ignore_result=True)
 def requeue_runs(self: Task[Any, Any]) -> list[int]:
-    """Send again the runs left received, queued or analyzing too long; their ids."""
+    """Queue again the runs whose lease expired or that were left without a job; their ids."""
     settings = settings_of(self.app)
-    return jobs.requeue_runs(
-        factory=jobs.session_factory_for(settings.database_url),
-        enqueue=jobs.make_dispatcher(settings),
-        ages_s=jobs.stale_ages(settings),
-    )
+    return jobs.requeue_runs(factory=jobs.session_factory_for(settings.database_url))
 
 
-@shared_task(
-    bind=True,
-    name=jobs.REPORT_TASK_NAME,
-    autoretry_for=(OperationalError, DBAPIError),
-    retry_backoff=2,
-    retry_backoff_max=120,
-    max_retries=MAX_RETRIES,
-    acks_late=True,
-)
+@shared_task(bind=True, name=jobs.REPORT_TASK_NAME, acks_late=True, max_retries=None)
 def generate_report(self: Task[Any, Any], report_id: int) -> str:
     """Generate and store report ``report_id``; its final status (see
     :func:`gyroqual.domain.reports.stored.generate_report`)."""
     from gyroqual.domain.reports.stored import generate_report as generate
 
     settings = settings_of(self.app)
-    return generate(
-        report_id, settings=settings, factory=jobs.session_factory_for(settings.database_url)
-    )
+    try:
+        return generate(
+            report_id, settings=settings, factory=jobs.session_factory_for(settings.database_url)
+        )
+    except DBAPIError as exc:
+        return _retry(self, exc, settings, report_id=report_id)  # type: ignore[no-any-return]

@@ -9,9 +9,9 @@ goal, ``tests/ingest/test_server_imports.py``).
 from __future__ import annotations
 
 import re
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
-from fastapi import APIRouter, Depends, Request, status
+from fastapi import APIRouter, status
 from fastapi.responses import Response
 from pydantic import BaseModel, ConfigDict
 
@@ -20,7 +20,6 @@ from gyroqual.api.deps import SessionDep, SettingsDep
 from gyroqual.api.downloads import attachment
 from gyroqual.api.paging import IdPath
 from gyroqual.domain.auth.roles import AUDITOR, ENGINEER, REVIEWER
-from gyroqual.domain.jobs import Enqueue
 from gyroqual.domain.reports.stored import get_report, request_report, stored_file
 from gyroqual.domain.timestamps import UtcDatetime
 
@@ -267,11 +266,6 @@ def _out(row: object) -> StoredReportOut:
     )
 
 
-def _enqueue_report(request: Request) -> Enqueue:
-    """The app's report queue (Celery in deployment, the background thread embedded)."""
-    return request.app.state.enqueue_report  # type: ignore[no-any-return]
-
-
 @router.post(
     "/lots/{lot_id}/reports",
     operation_id="create_lot_report",
@@ -281,14 +275,11 @@ def create_lot_report(
     session: SessionDep,
     settings: SettingsDep,
     lot_id: IdPath,
-    enqueue: Annotated[Enqueue, Depends(_enqueue_report)],
 ) -> StoredReportOut:
     """Queue the generation of the lot's report (202): poll ``GET /reports/{id}`` until it
     is ``ready``, then download the stored PDF, JSON and evidence bundle (the same bytes
     every time)."""
-    row = request_report(
-        session=session, lot_id=lot_id, rule=settings.decision_rule, enqueue=enqueue
-    )
+    row = request_report(session=session, lot_id=lot_id, rule=settings.decision_rule)
     return _out(row)
 
 
@@ -301,13 +292,10 @@ def create_campaign_report(
     session: SessionDep,
     settings: SettingsDep,
     campaign_id: IdPath,
-    enqueue: Annotated[Enqueue, Depends(_enqueue_report)],
 ) -> StoredReportOut:
     """Queue the generation of the campaign's report (202), stored like a lot's: poll
     ``GET /reports/{id}``, then download the same bytes every time."""
-    row = request_report(
-        session=session, campaign_id=campaign_id, rule=settings.decision_rule, enqueue=enqueue
-    )
+    row = request_report(session=session, campaign_id=campaign_id, rule=settings.decision_rule)
     return _out(row)
 
 

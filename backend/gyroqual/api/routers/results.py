@@ -5,9 +5,9 @@ re-analysis that adds a version, and a DUT's verdict with the limit version and 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Annotated, Any
+from typing import Any
 
-from fastapi import APIRouter, Depends, Query, Request, status
+from fastapi import APIRouter, Query, status
 from pydantic import BaseModel, Field
 from sqlalchemy import select
 
@@ -24,7 +24,7 @@ from gyroqual.domain.analysis.schemas import (
 from gyroqual.domain.audit import because
 from gyroqual.domain.auth.roles import OPERATOR
 from gyroqual.domain.errors import NotFound
-from gyroqual.domain.jobs import Enqueue, request_reanalysis
+from gyroqual.domain.jobs import request_reanalysis
 from gyroqual.domain.overrides.service import lapsed_by_item, list_overrides
 from gyroqual.domain.runs.schemas import RunOut
 from gyroqual.persistence.models import Dut, ResultRow
@@ -114,11 +114,6 @@ def get_run_results(
     return RunResultsOut(**_run_results(run, rows))
 
 
-def _enqueue(request: Request) -> Enqueue:
-    """The app's analysis queue (Celery in deployment, the background thread embedded)."""
-    return request.app.state.enqueue_analysis  # type: ignore[no-any-return]
-
-
 @router.post(
     "/runs/{run_id}/reanalyze",
     operation_id="reanalyze_run",
@@ -128,7 +123,6 @@ def _enqueue(request: Request) -> Enqueue:
 def reanalyze_run(
     session: SessionDep,
     run_id: IdPath,
-    enqueue: Annotated[Enqueue, Depends(_enqueue)],
     body: ReanalyzeIn | None = None,
 ) -> ReanalyzeOut:
     """Queue the run for analysis again (202): it moves queued, analyzing, analyzed (poll
@@ -137,9 +131,7 @@ def reanalyze_run(
     inputs (``reanalysis_reason``) and on the audit entries of the rows it writes."""
     reason = body.reason.strip() if body is not None and body.reason else None
     with because(session, reason):  # the request's audit entry (run queued) carries it too
-        run, current = request_reanalysis(
-            session=session, run_id=run_id, reason=reason, enqueue=enqueue
-        )
+        run, current = request_reanalysis(session=session, run_id=run_id, reason=reason)
     return ReanalyzeOut.model_validate(run).model_copy(
         update={
             "reason": reason,

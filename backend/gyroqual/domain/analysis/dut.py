@@ -45,6 +45,7 @@ from gyroqual.domain.analysis.service import (
 )
 from gyroqual.domain.cpu import phase
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.lifecycle import RunStatus
 from gyroqual.domain.runs.data import read_channel
 from gyroqual.domain.verdicts import DecisionRule, DutVerdict
 from gyroqual.persistence.models import ResultRow, Run
@@ -349,7 +350,7 @@ def _stale_conversions(session: Session, *, dut_id: int, exclude: int) -> list[R
     stale = []
     measured: dict[str, float | None] = {}  # by output unit: one lookup each, not one a run
     for run in runs:
-        if run.id == exclude or run.status != "analyzed" or run.output_unit == "dps":
+        if run.id == exclude or run.status != RunStatus.ANALYZED or run.output_unit == "dps":
             continue
         if run.scale_factor:  # the station stated the scale factor: it is used as given
             continue
@@ -442,7 +443,7 @@ def process_run(
     run = runs_repo.get(session, run_id)
     assert run is not None
     reanalysed: list[int] = []
-    if outcome.status == "analyzed" and run.kind == "rate_sweep":
+    if outcome.status == RunStatus.ANALYZED and run.kind == "rate_sweep":
         with phase("stale"):
             stale = _stale_conversions(session, dut_id=run.dut_id, exclude=run.id)
         for other in stale:
@@ -456,10 +457,10 @@ def process_run(
     # DUT-level inputs are rate sweeps and tilts; with deferral one of them may have been
     # stored by an earlier unit of work that left the DUT to this one
     rows = dut_rows(session, dut_id=run.dut_id)
-    compute = (outcome.status == "analyzed" and run.kind in DUT_LEVEL_KINDS) or (
+    compute = (outcome.status == RunStatus.ANALYZED and run.kind in DUT_LEVEL_KINDS) or (
         defer_dut
         and any(
-            r.kind in DUT_LEVEL_KINDS and r.status == "analyzed" and r.id != run.id
+            r.kind in DUT_LEVEL_KINDS and r.status == RunStatus.ANALYZED and r.id != run.id
             for r in rows.runs
         )
     )

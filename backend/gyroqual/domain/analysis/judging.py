@@ -25,6 +25,7 @@ from sqlalchemy.orm import Session
 from gyroqual.analysis.results import Result
 from gyroqual.domain.catalogue.items import get_item
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.lifecycle import RunStatus
 from gyroqual.domain.overrides.service import active_by_item, apply_overrides
 from gyroqual.domain.runs.measurement import MeasurementKey, measurement_key_of
 from gyroqual.domain.statistics import (
@@ -125,7 +126,7 @@ def chosen_runs(runs: Sequence[Run], attempts: Attempts = "latest") -> list[Run]
     """Per measurement (:func:`measurement_key`) the latest (or first) analysed attempt."""
     groups: dict[MeasurementKey, list[Run]] = {}
     for r in runs:
-        if r.status == "analyzed":
+        if r.status == RunStatus.ANALYZED:
             groups.setdefault(measurement_key(r), []).append(r)
     pick = max if attempts == "latest" else min
     return [pick(g, key=lambda r: (r.attempt, r.id)) for g in groups.values()]

@@ -25,6 +25,7 @@ from sqlalchemy.orm import Session
 from gyroqual.domain.analysis.judging import judge_dut_service, measurement_key
 from gyroqual.domain.catalogue.items import items_for_kind
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.lifecycle import RunStatus
 from gyroqual.domain.runs.measurement import MeasurementKey
 from gyroqual.domain.verdicts import DecisionRule, DutVerdict
 from gyroqual.persistence.models import Campaign, Run, VerdictRow
@@ -108,11 +109,11 @@ def _cell(
     base = MatrixCell(
         dut_id, pm_id, "pending", run_id=current[-1].id, attempts=tuple(r.id for r in mine)
     )
-    if "analyzing" in statuses:
+    if RunStatus.ANALYZING in statuses:
         return replace(base, state="analyzing")
-    if statuses & {"received", "queued"}:
+    if statuses & {RunStatus.RECEIVED, RunStatus.QUEUED}:
         return replace(base, state="uploaded")
-    failed = [r for r in current if r.status == "failed"]
+    failed = [r for r in current if r.status == RunStatus.FAILED]
     if failed:
         return replace(base, state="error", run_id=failed[-1].id, error=failed[-1].error_message)
     current_ids = {r.id for r in current}

@@ -24,9 +24,11 @@ from sqlalchemy.orm import Session
 from gyroqual.analysis.conditions import Device
 from gyroqual.analysis.procedures import ALGORITHM_VERSION, analyze_run
 from gyroqual.analysis.results import Progress, RunAnalysis, part, report
+from gyroqual.domain import lifecycle
 from gyroqual.domain.analysis.judging import chosen_runs, off_base
 from gyroqual.domain.cpu import phase
 from gyroqual.domain.errors import NotFound
+from gyroqual.domain.lifecycle import RunStatus
 from gyroqual.domain.runs.data import read_channels
 from gyroqual.domain.verdicts.units import IncompatibleUnits, convert
 from gyroqual.persistence.models import (
@@ -52,7 +54,7 @@ class AnalyzeOutcome:
     """What :func:`analyze_run_service` did."""
 
     run_id: int
-    status: Literal["analyzed", "failed"]
+    status: RunStatus
     version: int | None
     algorithm_version: str
     n_results: int
@@ -341,21 +343,22 @@ def analyze_run_service(
         No run ``run_id`` (or its DUT / model vanished).
     """
     run = _run(session, run_id)
+    if run.status != RunStatus.ANALYZING:  # a direct analysis (a task claimed it already)
+        lifecycle.transition(run, RunStatus.ANALYZING)
     current = results_repo.current_for_run(session, run_id=run.id)
     if current and not force and all(r.algorithm_version == ALGORITHM_VERSION for r in current):
-        run.status = "analyzed"
+        lifecycle.transition(run, RunStatus.ANALYZED)
         run.progress = 1.0
         return AnalyzeOutcome(
-            run.id, "analyzed", current[0].version, ALGORITHM_VERSION, len(current), True
+            run.id, RunStatus.ANALYZED, current[0].version, ALGORITHM_VERSION, len(current), True
         )
-    run.status = "analyzing"
     if prepared is None or prepared.run_id != run.id:
         prepared = prepare_analysis(session=session, run_id=run.id, progress=progress)
     if prepared.analysis is None:
         msg = prepared.error or "the analysis gave no result"
-        run.status = "failed"
+        lifecycle.transition(run, RunStatus.FAILED)
         run.error_message = msg
-        return AnalyzeOutcome(run.id, "failed", None, ALGORITHM_VERSION, 0, False, msg)
+        return AnalyzeOutcome(run.id, RunStatus.FAILED, None, ALGORITHM_VERSION, 0, False, msg)
     at = now or datetime.now(UTC)
     with phase("store"):
         version, rows = store_run_analysis(
@@ -366,12 +369,12 @@ def analyze_run_service(
             device=prepared.device,
             reason=reason,
         )
-        run.status = "analyzed"
+        lifecycle.transition(run, RunStatus.ANALYZED)
         run.error_message = None
         run.progress = 1.0
         session.flush()
     return AnalyzeOutcome(
-        run.id, "analyzed", version, prepared.analysis.algorithm_version, len(rows), False
+        run.id, RunStatus.ANALYZED, version, prepared.analysis.algorithm_version, len(rows), False
     )
 
 

@@ -92,7 +92,10 @@ audited(TestPlan)
 audited(PlanMeasurement)
 audited(Campaign)
 audited(ImportProfileRow)
-audited(Run, ignore=("progress", "updated_at"))
+audited(
+    Run,
+    ignore=("progress", "updated_at", "lease_token", "lease_expires_at", "analysis_starts"),
+)
 audited(RunEquipment)
 audited(ResultRow)
 audited(ResultSeriesRow, digest=("data",))

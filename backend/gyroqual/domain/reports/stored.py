@@ -1,8 +1,9 @@
-"""Stored qualification reports made by a worker task.
+"""Stored qualification reports made by a worker task (docs/jobs.md).
 
 :func:`request_report` adds a ``queued`` :class:`StoredReport` of a lot or a campaign and
-queues its generation once the request's transaction commits. :func:`generate_report` (the
-body of the Celery task ``gyroqual.generate_report``, or of the embedded background thread)
+queues its generation in the same transaction (:mod:`gyroqual.domain.queue`).
+:func:`generate_report` (the body of the Celery task ``gyroqual.generate_report``, or of the
+embedded dispatcher thread; it removes the report's queued job when it starts)
 renders the report once (:func:`~gyroqual.domain.reports.service.build_report`, the PDF, the
 JSON and the
 evidence bundle of :mod:`~gyroqual.domain.reports.bundle`), writes the three files under
@@ -18,20 +19,19 @@ import hashlib
 import io
 import json
 import logging
-from collections.abc import Callable
 from datetime import UTC, datetime
-from functools import partial
 from pathlib import Path
 from typing import Literal
 
 from sqlalchemy.orm import Session, sessionmaker
 
+from gyroqual.domain import queue
 from gyroqual.domain.actor import actor_of
 from gyroqual.domain.errors import Conflict, NotFound
 from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.domain.verdicts import DecisionRule
 from gyroqual.persistence.db import unit_of_work
-from gyroqual.persistence.models import StoredReport
+from gyroqual.persistence.models import JobKind, StoredReport
 from gyroqual.persistence.repositories import campaigns as campaigns_repo
 from gyroqual.settings import Settings
 
@@ -56,7 +56,6 @@ def request_report(
     lot_id: int | None = None,
     campaign_id: int | None = None,
     rule: DecisionRule,
-    enqueue: Callable[[int], None],
     now: datetime | None = None,
 ) -> StoredReport:
     """A new ``queued`` report of lot ``lot_id`` or of campaign ``campaign_id`` (give one),
@@ -86,7 +85,7 @@ def request_report(
     )
     session.add(row)
     session.flush()
-    session.info.setdefault("after_commit", []).append(partial(enqueue, row.id))
+    queue.enqueue(session, JobKind.GENERATE_REPORT, row.id, now=now)
     return row
 
 
@@ -137,6 +136,7 @@ def generate_report(report_id: int, *, settings: Settings, factory: sessionmaker
     """Generate and store report ``report_id`` (see module doc); its final status
     (``ready``, ``failed``, ``missing``)."""
     with unit_of_work(factory) as session:
+        queue.take(session, JobKind.GENERATE_REPORT, report_id)
         row = session.get(StoredReport, report_id)
         if row is None:
             return "missing"

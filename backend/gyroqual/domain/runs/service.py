@@ -3,7 +3,9 @@
 ``ingest_run`` validates the meta (DUT, kind, campaign, plan measurement, conditions,
 equipment, station, import profile), parses the file block by block with the one run-file
 parser, stores the channels as compressed float64 blocks, moves the original bytes into the
-content-addressed raw store, and registers the after-commit hooks of :data:`on_run_accepted`.
+content-addressed raw store, and queues the run's analysis in the same transaction
+(``settings.analyze_on_accept``; :mod:`gyroqual.domain.queue`; a re-upload of the same bytes
+queues nothing).
 On any error nothing is stored: the database work runs in a savepoint that is rolled back and
 the uploaded file is deleted. Services never commit; the caller owns the transaction.
 
@@ -39,7 +41,9 @@ from sqlalchemy import event
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
+from gyroqual.domain import queue
 from gyroqual.domain.errors import Conflict, Forbidden, InvalidInput, NotFound, PayloadTooLarge
+from gyroqual.domain.lifecycle import RunStatus
 from gyroqual.domain.runs.measurement import measurement_key_of
 from gyroqual.persistence.channels import BLOCK_VALUES, EncodedBlock, ParallelBlockWriter
 from gyroqual.persistence.models import (
@@ -65,10 +69,6 @@ from gyroqual.runfiles.profile import ImportProfile
 from gyroqual.settings import Settings
 
 log = logging.getLogger(__name__)
-
-#: Called with the run id of each newly accepted run, after the commit (the engine enqueues
-#: ``analyze_run`` here). A re-upload of the same bytes (200) calls nothing.
-on_run_accepted: list[Callable[[int], None]] = []
 
 #: Threads compressing channel blocks while the file is parsed, and blocks held at once.
 _ENCODE_THREADS = 2
@@ -502,7 +502,7 @@ def _ingest(
                 station_id=station.id if station else None,
                 attempt=attempt,
                 attempt_reason=meta.attempt_reason,
-                status="received",
+                status=RunStatus.RECEIVED,
                 sha256=sha,
                 filename=filename[:255],
                 format=reader.format,
@@ -571,9 +571,8 @@ def _ingest(
         return existing, False
     if _move_into_store(store, upload_path, digest):
         _delete_on_rollback(session, store, digest)
-    hooks = session.info.setdefault("after_commit", [])
-    for cb in on_run_accepted:
-        hooks.append(functools.partial(cb, run.id))
+    if settings.analyze_on_accept:  # its analysis job commits with it (docs/jobs.md)
+        queue.enqueue_analysis(session, run)
     return run, True
 
 

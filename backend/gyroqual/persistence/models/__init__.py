@@ -18,9 +18,10 @@ from gyroqual.persistence.models.gyro_model import IEC_CATEGORIES, OUTPUT_KINDS,
 from gyroqual.persistence.models.login_throttle import LoginThrottle
 from gyroqual.persistence.models.lot import Lot
 from gyroqual.persistence.models.plan_measurement import PlanMeasurement
+from gyroqual.persistence.models.queued_job import JobKind, QueuedJob
 from gyroqual.persistence.models.result import RESULT_STATUSES, ResultRow
 from gyroqual.persistence.models.result_series import ResultSeriesRow
-from gyroqual.persistence.models.run import RUN_FORMATS, RUN_STATUSES, Run
+from gyroqual.persistence.models.run import RUN_FORMATS, Run, RunStatus
 from gyroqual.persistence.models.run_channel import RunChannel
 from gyroqual.persistence.models.run_equipment import RunEquipment
 from gyroqual.persistence.models.run_import_profile import ImportProfileRow
@@ -47,7 +48,6 @@ __all__ = [
     "RESULT_STATUSES",
     "ROLES",
     "RUN_FORMATS",
-    "RUN_STATUSES",
     "SIGNATURE_MEANINGS",
     "TOKEN_SCOPES",
     "VERDICT_VALUES",
@@ -62,14 +62,17 @@ __all__ = [
     "Equipment",
     "GyroModel",
     "ImportProfileRow",
+    "JobKind",
     "LoginThrottle",
     "Lot",
     "PlanMeasurement",
+    "QueuedJob",
     "ResultRow",
     "ResultSeriesRow",
     "Run",
     "RunChannel",
     "RunEquipment",
+    "RunStatus",
     "SoftDeletable",
     "Station",
     "StationToken",

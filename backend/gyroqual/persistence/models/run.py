@@ -8,6 +8,7 @@ again (unique ``dut_id, kind, sha256``), never a duplicate.
 from __future__ import annotations
 
 from datetime import datetime
+from enum import StrEnum
 from typing import Any
 
 from sqlalchemy import (
@@ -28,7 +29,19 @@ from gyroqual.persistence.db import Base
 from gyroqual.persistence.models._types import JSONType
 from gyroqual.runfiles.kinds import RunKind
 
-RUN_STATUSES = ("received", "queued", "analyzing", "analyzed", "failed")
+
+class RunStatus(StrEnum):
+    """The status of a run's analysis; its transitions are owned by
+    :mod:`gyroqual.domain.lifecycle` (the values are the REST/JSON ones)."""
+
+    RECEIVED = "received"
+    QUEUED = "queued"
+    ANALYZING = "analyzing"
+    ANALYZED = "analyzed"
+    FAILED = "failed"
+
+
+_STATUSES_SQL = ", ".join(f"'{s.value}'" for s in RunStatus)
 RUN_FORMATS = ("csv", "csv.gz", "parquet")
 _KINDS_SQL = ", ".join(f"'{k.value}'" for k in RunKind)
 
@@ -42,9 +55,7 @@ class Run(Base):
     __table_args__ = (
         UniqueConstraint("dut_id", "kind", "sha256"),
         CheckConstraint(f"kind IN ({_KINDS_SQL})", name="kind"),
-        CheckConstraint(
-            "status IN ('received', 'queued', 'analyzing', 'analyzed', 'failed')", name="status"
-        ),
+        CheckConstraint(f"status IN ({_STATUSES_SQL})", name="status"),
         CheckConstraint("format IN ('csv', 'csv.gz', 'parquet')", name="format"),
         CheckConstraint("output_unit IN ('V', 'LSB', 'dps')", name="output_unit"),
         CheckConstraint("attempt >= 1", name="attempt"),
@@ -64,10 +75,18 @@ class Run(Base):
     )
     attempt: Mapped[int] = mapped_column(Integer, default=1)
     attempt_reason: Mapped[str | None] = mapped_column(Text, nullable=True)
-    status: Mapped[str] = mapped_column(String(16), default="received", index=True)
+    status: Mapped[str] = mapped_column(String(16), default=RunStatus.RECEIVED, index=True)
     error_message: Mapped[str | None] = mapped_column(Text, nullable=True)
     error_id: Mapped[str | None] = mapped_column(String(64), nullable=True)
     progress: Mapped[float | None] = mapped_column(Float, nullable=True)
+    #: the lease of the analysis running now (who holds it, until when; renewed by its
+    #: heartbeat): a run ``analyzing`` whose lease expired is queued again
+    lease_token: Mapped[str | None] = mapped_column(String(32), nullable=True)
+    lease_expires_at: Mapped[datetime | None] = mapped_column(
+        DateTime(timezone=True), nullable=True, index=True
+    )
+    #: analyses started on this run (each claim of the run by a task)
+    analysis_starts: Mapped[int] = mapped_column(Integer, default=0, server_default="0")
     #: a pending re-analysis: {"reason", "after_version", "requested_at"}; cleared when done
     reanalysis: Mapped[dict[str, Any] | None] = mapped_column(JSONType, nullable=True)
     sha256: Mapped[str] = mapped_column(String(64), index=True)

@@ -10,10 +10,13 @@ from sqlalchemy import func, insert, select, update
 from sqlalchemy.orm import Session
 
 from gyroqual.persistence.channels import EncodedBlock
-from gyroqual.persistence.models import ImportProfileRow, Run, RunChannel, RunEquipment
+from gyroqual.persistence.models import ImportProfileRow, Run, RunChannel, RunEquipment, RunStatus
 
 
-def get(session: Session, run_id: int) -> Run | None:
+def get(session: Session, run_id: int, *, for_update: bool = False) -> Run | None:
+    """Run ``run_id``; ``for_update``: its row locked until the transaction ends (read anew)."""
+    if for_update:
+        return session.get(Run, run_id, with_for_update=True, populate_existing=True)
     return session.get(Run, run_id)
 
 
@@ -253,7 +256,7 @@ def set_progress(session: Session, run_id: int, progress: float) -> bool:
     (one UPDATE, its own statement, so a progress writer never loads the row)."""
     stmt = (
         update(Run)
-        .where(Run.id == run_id, Run.status == "analyzing")
+        .where(Run.id == run_id, Run.status == RunStatus.ANALYZING)
         .values(progress=progress)
         .execution_options(synchronize_session=False)
     )
@@ -261,7 +264,7 @@ def set_progress(session: Session, run_id: int, progress: float) -> bool:
 
 
 #: statuses of a run whose analysis is still to come (queued, or being analysed now)
-PENDING = ("queued", "analyzing")
+PENDING = (RunStatus.QUEUED, RunStatus.ANALYZING)
 
 
 def pending_ids(session: Session, *, dut_id: int, exclude: int | None = None) -> list[int]:
