@@ -330,6 +330,7 @@ def _env(db_url: str, broker: str, data_dir: Path, worker_threads: str = "1") ->
         GYROQUAL_BROKER_URL=broker,
         GYROQUAL_DATA_DIR=str(data_dir),
         GYROQUAL_SECRET_KEY="bench-engine-secret",
+        GYROQUAL_AUDIT_KEY="bench-engine-audit-key",
         GYROQUAL_ANALYZE_ON_ACCEPT="true",
         GYROQUAL_TASK_TIME_LIMIT_S="1800",
         # one token uploads the whole lot as fast as it can: above the default 120 a minute

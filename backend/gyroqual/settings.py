@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import hashlib
+import hmac
 import os
 from functools import lru_cache
 from pathlib import Path
@@ -34,6 +36,11 @@ class Settings(BaseSettings):
         "uncompressed size); default: max_upload_bytes",
     )
     secret_key: str = Field(default="embedded-demo-not-secret", description="session signing")
+    audit_key: str | None = Field(
+        default=None,
+        description="HMAC-SHA256 key of the audit chain (kept out of the database); required "
+        "in deployment mode; embedded mode derives one from the secret key",
+    )
     decision_rule: Literal["simple", "guarded"] = Field(
         default="simple", description="ISO 14253-1 acceptance: simple or guarded"
     )
@@ -152,10 +159,21 @@ class Settings(BaseSettings):
     def tasks_in_process(self) -> bool:
         return self.mode == "embedded"
 
+    def audit_mac_key(self) -> bytes:
+        """The audit chain's MAC key: ``audit_key``, else (embedded demo) one derived from the
+        secret key, as the session signing uses it."""
+        if self.audit_key:
+            return self.audit_key.encode()
+        return hmac.new(self.secret_key.encode(), b"gyroqual audit chain", hashlib.sha256).digest()
+
     def check_safe(self) -> None:
         """Refuse unsafe settings outside the embedded demo."""
         if self.mode == "deployment" and self.secret_key == "embedded-demo-not-secret":
             raise RuntimeError("GYROQUAL_SECRET_KEY must be set in deployment mode")
+        if self.mode == "deployment" and not self.audit_key:
+            raise RuntimeError(
+                "GYROQUAL_AUDIT_KEY must be set in deployment mode (the audit chain's MAC key)"
+            )
 
 
 @lru_cache

@@ -94,6 +94,7 @@ def test_login_limit_is_shared_by_two_deployment_apps(
         broker_url=redis_url,
         data_dir=tmp_path / "data",
         secret_key="rate-limit-test-secret",
+        audit_key="rate-limit-test-audit-key",
         analyze_on_accept=False,
         login_rate_per_min=3,
     )

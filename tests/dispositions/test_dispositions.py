@@ -83,6 +83,34 @@ def test_reviewer_signs_a_lot_disposition(
     assert [x["id"] for x in listed] == [d["id"], one.json()["id"]]
 
 
+def test_each_signature_records_the_audit_chains_head(
+    client_as: Any, lot: dict[str, Any], session: Session
+) -> None:
+    """docs/deployment.md "Audit trail": a signature anchors the chain (entry count and last
+    hash as the signer's transaction saw them), so a later cut or re-chain is seen."""
+    from sqlalchemy import select
+
+    from gyroqual.domain.audit.service import verify_chain
+    from gyroqual.persistence.models import AuditAnchor, AuditEntry, DispositionSignature
+
+    reviewer = client_as("reviewer")
+    session.expire_all()
+    last = session.scalars(select(AuditEntry).order_by(AuditEntry.id.desc()).limit(1)).first()
+    r = _sign(reviewer, lot["lot_id"])
+    assert r.status_code == 201, r.text
+    session.expire_all()
+    sig_id = session.scalar(
+        select(DispositionSignature.id).where(DispositionSignature.disposition_id == r.json()["id"])
+    )
+    (anchor,) = session.scalars(
+        select(AuditAnchor).where(
+            AuditAnchor.kind == "disposition_signature", AuditAnchor.record_id == sig_id
+        )
+    ).all()
+    assert last is not None and (anchor.entries, anchor.head) == (last.id, last.hash)
+    assert verify_chain(session=session).ok
+
+
 def test_signing_needs_the_password_and_the_reviewer_role(
     client_as: Any, lot: dict[str, Any]
 ) -> None:

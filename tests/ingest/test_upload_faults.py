@@ -103,6 +103,7 @@ def test_database_down_answers_503_with_retry_after(tmp_path: Path) -> None:
         broker_url=f"redis://127.0.0.1:{_closed_port()}/0",
         data_dir=tmp_path / "data",
         secret_key=uuid.uuid4().hex,
+        audit_key=uuid.uuid4().hex,
     )
     with TestClient(create_app(settings, frontend_dist=None)) as c:
         assert c.get("/api/v1/health").status_code == 200  # the process is alive

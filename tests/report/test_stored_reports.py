@@ -59,6 +59,26 @@ def test_stored_report_lifecycle(
         assert client.get(st[f"{name}_url"]).content == first[name]
     (tmp_path / "b.zip").write_bytes(first["bundle"])
     assert verify_bundle(tmp_path / "b.zip").holds
+    # the report and its bundle record the audit chain's head (docs/deployment.md)
+    import zipfile
+
+    from sqlalchemy import select
+
+    from gyroqual.domain.reports.bundle import AUDIT_HEAD
+    from gyroqual.persistence.models import AuditAnchor, AuditEntry
+
+    with zipfile.ZipFile(tmp_path / "b.zip") as zf:
+        head = json.loads(zf.read(AUDIT_HEAD))
+        assert AUDIT_HEAD in zf.read("MANIFEST.sha256").decode()
+    with session_factory() as s:
+        (anchor,) = s.scalars(
+            select(AuditAnchor).where(
+                AuditAnchor.kind == "stored_report", AuditAnchor.record_id == rid
+            )
+        ).all()
+        entry = s.get(AuditEntry, head["entries"])
+        assert entry is not None and entry.hash == head["head"] == anchor.head
+        assert anchor.entries == head["entries"]
 
     # a stored file changed on disk is refused, not served
     (report_dir(settings, rid) / "report.pdf").write_bytes(b"%PDF-forged")

@@ -219,6 +219,7 @@ def _requeue_by_cli(run_id: int, deploy_settings: Settings, monkeypatch: Any, ca
         "GYROQUAL_DATABASE_URL": deploy_settings.database_url,
         "GYROQUAL_BROKER_URL": deploy_settings.broker_url,
         "GYROQUAL_SECRET_KEY": deploy_settings.secret_key,
+        "GYROQUAL_AUDIT_KEY": deploy_settings.audit_key or "",
     }.items():
         monkeypatch.setenv(name, value)
     get_settings.cache_clear()

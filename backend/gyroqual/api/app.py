@@ -68,7 +68,9 @@ def create_app(
     )
     app.state.settings = settings
     app.state.engine = make_engine(settings.database_url)
-    app.state.session_factory = make_session_factory(app.state.engine)
+    app.state.session_factory = make_session_factory(
+        app.state.engine, audit_key=settings.audit_mac_key()
+    )
     app.state.rate_limiter = make_rate_limiter(settings)
     app.state.upload_slots = UploadSlots(
         overall=settings.max_concurrent_uploads, per_key=settings.max_concurrent_uploads_per_token

@@ -1,24 +1,40 @@
-"""``gyroqual verify-audit``: recompute the audit trail's hash chain."""
+"""``gyroqual verify-audit``: recompute the audit trail's chain and check it against its
+anchors (the heads recorded by signatures and stored reports, and those of evidence bundles
+given with ``--bundle``)."""
 
 from __future__ import annotations
 
 import argparse
+import json
+import zipfile
 
-from gyroqual.domain.audit.service import verify_chain
+from gyroqual.domain.audit.service import Anchor, verify_chain
+from gyroqual.domain.reports.bundle import AUDIT_HEAD
 from gyroqual.persistence.db import make_engine, make_session_factory
 from gyroqual.settings import get_settings
 
 
+def _bundle_anchor(path: str) -> Anchor:
+    with zipfile.ZipFile(path) as zf:
+        head = json.loads(zf.read(AUDIT_HEAD))
+    return Anchor(int(head["entries"]), str(head["head"]), f"evidence bundle {path}")
+
+
 def _verify(args: argparse.Namespace) -> int:
-    url = args.database_url or get_settings().database_url
+    settings = get_settings()
+    url = args.database_url or settings.database_url
+    extra = [_bundle_anchor(p) for p in args.bundle or ()]
     engine = make_engine(url)
     try:
         with make_session_factory(engine)() as session:
-            check = verify_chain(session=session)
+            check = verify_chain(session=session, key=settings.audit_mac_key(), extra=extra)
     finally:
         engine.dispose()
     if check.ok:
-        print(f"verify-audit: {check.entries} entries, chain intact (last hash {check.last_hash})")
+        print(
+            f"verify-audit: {check.entries} entries, chain intact, {check.anchors} anchors hold "
+            f"(last hash {check.last_hash})"
+        )
         return 0
     print(
         f"verify-audit: chain broken at entry {check.broken_id}: {check.problem} "
@@ -30,7 +46,14 @@ def _verify(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
         "verify-audit",
-        help="recompute the audit trail's hash chain; exit 1 naming the first broken entry",
+        help="recompute the audit trail's chain (keyed: GYROQUAL_AUDIT_KEY) and check it "
+        "against its anchors; exit 1 naming the first broken entry",
     )
     p.add_argument("--database-url", default=None, help="default: GYROQUAL_DATABASE_URL")
+    p.add_argument(
+        "--bundle",
+        action="append",
+        metavar="ZIP",
+        help="an evidence bundle whose recorded chain head is checked too (repeatable)",
+    )
     p.set_defaults(func=_verify)

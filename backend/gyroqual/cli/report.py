@@ -18,6 +18,7 @@ import zipfile
 from pathlib import Path
 
 from gyroqual.cli import CliError
+from gyroqual.domain.audit.service import chain_head
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.reports.bundle import (
     ABS_TOLERANCE,
@@ -61,6 +62,7 @@ def _report(args: argparse.Namespace) -> int:
             )
             document = report_document(report)
             pdf = render_pdf(report, document=document)
+            audit_head = chain_head(session=session).as_json()
     finally:
         engine.dispose()
     if not args.output and not args.bundle:
@@ -76,7 +78,9 @@ def _report(args: argparse.Namespace) -> int:
             Path(args.json).write_text(json.dumps(document, indent=1), encoding="utf-8")
         if args.bundle:
             with open(args.bundle, "wb") as fh:
-                build_bundle(fh, document=document, pdf=pdf, store=raw_store(settings))
+                build_bundle(
+                    fh, document=document, pdf=pdf, store=raw_store(settings), audit_head=audit_head
+                )
             print(
                 f"{args.bundle}: evidence bundle of {report.scope.text}, report SHA-256 "
                 f"{document['sha256']}"

@@ -84,8 +84,13 @@ def _read_only_engine(engine: Engine) -> Engine:
     return engine.execution_options(**{READ_ONLY: True})
 
 
-def make_session_factory(engine: Engine) -> sessionmaker[Session]:
-    return sessionmaker(bind=engine, expire_on_commit=False, autoflush=False)
+def make_session_factory(
+    engine: Engine, *, audit_key: bytes | None = None
+) -> sessionmaker[Session]:
+    """Sessions on ``engine``; ``audit_key`` is the MAC key their audit entries are chained
+    with (``Session.info["audit_key"]``; None: the process's settings' key)."""
+    info = {"audit_key": audit_key} if audit_key else None
+    return sessionmaker(bind=engine, expire_on_commit=False, autoflush=False, info=info)
 
 
 def read_session(factory: sessionmaker[Session]) -> Session:

@@ -15,6 +15,7 @@ def create_celery(settings: Settings) -> Celery:
     # Registers the shared tasks on every app (the ``include`` below is read by workers only).
     from gyroqual.worker import tasks
 
+    settings.check_safe()  # a deployment worker without the audit key would chain unverifiably
     app = Celery("gyroqual", broker=settings.broker_url, include=["gyroqual.worker.tasks"])
     visibility_s = settings.task_visibility_timeout_s or settings.task_time_limit_s * 2
     app.conf.update(

@@ -85,9 +85,10 @@ def _csv(report: QualificationReport) -> Response:
     )
 
 
-def _bundle(report: QualificationReport, settings: SettingsDep) -> Response:
+def _bundle(report: QualificationReport, settings: SettingsDep, session: SessionDep) -> Response:
     import io
 
+    from gyroqual.domain.audit.service import chain_head
     from gyroqual.domain.reports.bundle import build_bundle
     from gyroqual.domain.reports.pdf import render_pdf
     from gyroqual.domain.reports.service import report_document
@@ -96,7 +97,11 @@ def _bundle(report: QualificationReport, settings: SettingsDep) -> Response:
     document = report_document(report)
     buf = io.BytesIO()
     build_bundle(
-        buf, document=document, pdf=render_pdf(report, document=document), store=raw_store(settings)
+        buf,
+        document=document,
+        pdf=render_pdf(report, document=document),
+        store=raw_store(settings),
+        audit_head=chain_head(session=session).as_json(),
     )
     return _attachment(buf.getvalue(), "application/zip", report, "evidence.zip")
 
@@ -171,7 +176,7 @@ def get_lot_report_bundle(session: SessionDep, settings: SettingsDep, lot_id: Id
     """The lot's evidence bundle (zip): ``report.pdf``, ``report.json``, ``report.csv``,
     every raw run file as uploaded and ``MANIFEST.sha256``; ``gyroqual verify-report``
     checks it offline."""
-    return _bundle(_build(session, settings, _lot(lot_id)), settings)
+    return _bundle(_build(session, settings, _lot(lot_id)), settings, session)
 
 
 @router.get("/campaigns/{campaign_id}/report.json", operation_id="get_campaign_report_json")
@@ -223,7 +228,7 @@ def get_campaign_report_bundle(
 ) -> Response:
     """The campaign's evidence bundle (zip), the campaign's raw run files only;
     ``gyroqual verify-report`` checks it offline."""
-    return _bundle(_build(session, settings, _campaign(campaign_id)), settings)
+    return _bundle(_build(session, settings, _campaign(campaign_id)), settings, session)
 
 
 class StoredReportOut(BaseModel):

@@ -5,6 +5,7 @@ entry's canonical JSON, so changing, removing or reordering an entry breaks ever
 from __future__ import annotations
 
 import hashlib
+import hmac
 import json
 import math
 from datetime import UTC, date, datetime
@@ -79,3 +80,34 @@ def entry_hash(prev_hash: str, entry: dict[str, Any]) -> str:
     body = {k: entry[k] for k in HASHED_FIELDS}
     body["at"] = utc_text(entry["at"])
     return hashlib.sha256((prev_hash + canonical_json(body)).encode()).hexdigest()
+
+
+UNKEYED = 1
+KEYED = 2
+
+#: ``Session.info`` key of the MAC key a session's entries are chained with (set by the
+#: app's session factory, :func:`gyroqual.persistence.db.make_session_factory`)
+SESSION_KEY = "audit_key"
+
+
+def default_key() -> bytes:
+    """The MAC key of this process's settings (``GYROQUAL_AUDIT_KEY``, or the embedded demo's
+    derived one): the key of sessions whose factory names none (the worker's)."""
+    from gyroqual.settings import get_settings
+
+    return get_settings().audit_mac_key()
+
+
+def key_of(info: dict[str, Any]) -> bytes:
+    """The MAC key of a session (its ``info``), else :func:`default_key`."""
+    key = info.get(SESSION_KEY)
+    return key if isinstance(key, bytes) and key else default_key()
+
+
+def entry_mac(key: bytes, prev_hash: str, entry: dict[str, Any]) -> str:
+    """HMAC-SHA256 under ``key`` of ``prev_hash`` followed by the canonical JSON of
+    ``entry``'s :data:`HASHED_FIELDS` (as :func:`entry_hash` hashes them)."""
+    body = {k: entry[k] for k in HASHED_FIELDS}
+    body["at"] = utc_text(entry["at"])
+    message = (prev_hash + canonical_json(body)).encode()
+    return hmac.new(key, message, hashlib.sha256).hexdigest()

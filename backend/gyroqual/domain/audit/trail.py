@@ -7,7 +7,8 @@
   classes (``supersede_rows``, ``add_equipment``): one SELECT of the matched rows before and
   one after, per statement.
 - ``before_commit`` (of the outermost transaction) flushes, takes the chain
-  (:func:`audit_repo.lock_chain_head`), hashes the pending entries in order and inserts them
+  (:func:`audit_repo.lock_chain_head`), MACs the pending entries in order under the audit key
+  (:func:`gyroqual.domain.audit.chain.entry_mac`) and inserts them
   in one executemany, in the same transaction as the changes. Entries of a rolled-back
   savepoint are dropped with it.
 
@@ -26,7 +27,7 @@ from sqlalchemy.orm import ORMExecuteState, Session, SessionTransaction
 from sqlalchemy.orm.state import InstanceState
 
 from gyroqual.domain.actor import actor_of
-from gyroqual.domain.audit.chain import digest_of, entry_hash, plain
+from gyroqual.domain.audit.chain import KEYED, digest_of, entry_mac, key_of, plain
 from gyroqual.domain.audit.registry import AUDITED, AuditedType
 from gyroqual.persistence.repositories import audit as audit_repo
 
@@ -233,6 +234,7 @@ def _before_commit(session: Session) -> None:
         return
     conn = session.connection()
     last_id, prev = audit_repo.lock_chain_head(conn)
+    key = key_of(session.info)
     rows = []
     for n, p in enumerate(pending, start=last_id + 1):
         row = {
@@ -248,8 +250,9 @@ def _before_commit(session: Session) -> None:
             "after": p.after,
             "reason": p.reason,
             "prev_hash": prev,
+            "chain_version": KEYED,
         }
-        row["hash"] = prev = entry_hash(prev, row)
+        row["hash"] = prev = entry_mac(key, prev, row)
         rows.append(row)
     audit_repo.append(conn, rows)
 

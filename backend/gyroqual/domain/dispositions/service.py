@@ -28,6 +28,7 @@ from typing import Literal
 
 from sqlalchemy.orm import Session
 
+from gyroqual.domain.audit.service import record_anchor
 from gyroqual.domain.auth.passwords import verify_password
 from gyroqual.domain.errors import Conflict, Forbidden, InvalidInput, NotFound
 from gyroqual.domain.lots.lookup import existing_lot
@@ -144,17 +145,17 @@ def _check_signer(user: User, password: str, authors: Iterable[int]) -> None:
 def _sign(
     session: Session, d: Disposition, user: User, meaning: Meaning, sha256: str, at: datetime
 ) -> None:
-    dispositions_repo.add(
-        session,
-        DispositionSignature(
-            disposition_id=d.id,
-            user_id=user.id,
-            signer_name=user.full_name or user.username,
-            meaning=meaning,
-            results_sha256=sha256,
-            signed_at=at,
-        ),
+    signature = DispositionSignature(
+        disposition_id=d.id,
+        user_id=user.id,
+        signer_name=user.full_name or user.username,
+        meaning=meaning,
+        results_sha256=sha256,
+        signed_at=at,
     )
+    dispositions_repo.add(session, signature)
+    # the audit chain's head as the signer saw it: a later cut or re-chain is seen against it
+    record_anchor(session=session, kind="disposition_signature", record_id=signature.id)
 
 
 def _view(session: Session, d: Disposition, current: str | None = None) -> DispositionView:

@@ -31,6 +31,9 @@ from gyroqual.domain.csv_cells import number_cell, text_cell
 from gyroqual.persistence.rawstore import RawStore
 
 MANIFEST = "MANIFEST.sha256"
+#: The audit chain's head when the bundle was made (``{"entries": n, "head": hash}``):
+#: ``gyroqual verify-audit --bundle`` checks the trail still holds it.
+AUDIT_HEAD = "audit-head.json"
 #: A recomputed number holds when |a - b| <= REL_TOLERANCE * max(|a|, |b|) + ABS_TOLERANCE.
 REL_TOLERANCE = 1e-9
 ABS_TOLERANCE = 1e-12
@@ -121,9 +124,12 @@ def build_bundle(
     document: Mapping[str, Any],
     pdf: bytes,
     store: RawStore,
+    audit_head: Mapping[str, Any] | None = None,
 ) -> None:
     """Write the evidence bundle of ``document`` (its PDF ``pdf``) to ``out`` (see module
-    doc); raw files stream from ``store`` in 1 MiB chunks.
+    doc); raw files stream from ``store`` in 1 MiB chunks. ``audit_head`` (the audit chain's
+    head, :func:`gyroqual.domain.audit.service.chain_head`) is written as
+    :data:`AUDIT_HEAD`, listed in the manifest like every member.
 
     Raises
     ------
@@ -132,11 +138,14 @@ def build_bundle(
     """
     sums: list[tuple[str, str]] = []
     with zipfile.ZipFile(out, "w") as zf:
-        for name, data in (
+        members = [
             ("report.pdf", pdf),
             ("report.json", json.dumps(document, indent=1).encode("utf-8")),
             ("report.csv", report_csv(document)),
-        ):
+        ]
+        if audit_head is not None:
+            members.append((AUDIT_HEAD, json.dumps(dict(audit_head), sort_keys=True).encode()))
+        for name, data in members:
             _member(zf, name, data)
             sums.append((hashlib.sha256(data).hexdigest(), name))
         for run in document["runs"]:

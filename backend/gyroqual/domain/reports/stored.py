@@ -104,6 +104,7 @@ def get_report(*, session: Session, report_id: int) -> StoredReport:
 
 
 def _render(session: Session, settings: Settings, row: StoredReport) -> dict[str, bytes]:
+    from gyroqual.domain.audit.service import record_anchor
     from gyroqual.domain.reports.bundle import build_bundle
     from gyroqual.domain.reports.pdf import render_pdf
     from gyroqual.domain.reports.service import (
@@ -122,8 +123,12 @@ def _render(session: Session, settings: Settings, row: StoredReport) -> dict[str
     )
     document = report_document(report)
     pdf = render_pdf(report, document=document)
+    # the audit chain's head, recorded with the report and in its bundle (verify-audit)
+    head = record_anchor(session=session, kind="stored_report", record_id=row.id)
     buf = io.BytesIO()
-    build_bundle(buf, document=document, pdf=pdf, store=raw_store(settings))
+    build_bundle(
+        buf, document=document, pdf=pdf, store=raw_store(settings), audit_head=head.as_json()
+    )
     return {
         "report.pdf": pdf,
         "report.json": json.dumps(document, indent=1).encode("utf-8"),

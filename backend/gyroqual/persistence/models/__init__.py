@@ -2,6 +2,7 @@
 
 from gyroqual.persistence.db import Base
 from gyroqual.persistence.models._soft_delete import SoftDeletable
+from gyroqual.persistence.models.audit_anchor import ANCHOR_KINDS, AuditAnchor
 from gyroqual.persistence.models.audit_entry import AUDIT_ACTIONS, GENESIS_HASH, AuditEntry
 from gyroqual.persistence.models.auth_session import AuthSession
 from gyroqual.persistence.models.campaign import CAMPAIGN_STATUSES, Campaign
@@ -34,6 +35,7 @@ from gyroqual.persistence.models.verdict import DECISION_RULES, VERDICT_VALUES, 
 from gyroqual.persistence.models.verdict_override import OVERRIDE_VERDICTS, VerdictOverride
 
 __all__ = [
+    "ANCHOR_KINDS",
     "AUDIT_ACTIONS",
     "CAMPAIGN_STATUSES",
     "DECISION_RULES",
@@ -51,6 +53,7 @@ __all__ = [
     "SIGNATURE_MEANINGS",
     "TOKEN_SCOPES",
     "VERDICT_VALUES",
+    "AuditAnchor",
     "AuditEntry",
     "AuthSession",
     "Base",

@@ -3,9 +3,12 @@
 One row per create, update, (soft) delete of an audited record, written in the same
 transaction as the change by :mod:`gyroqual.domain.audit`. ``id`` is the entry's place in
 the chain (assigned by the writer under the chain lock, so two writers cannot fork it);
-``hash`` is SHA-256 of ``prev_hash`` followed by the entry's canonical JSON, so a changed
-or removed entry breaks the chain (``gyroqual verify-audit``). Triggers refuse UPDATE and
-DELETE on the table (migration 0012_audit).
+``hash`` covers ``prev_hash`` followed by the entry's canonical JSON, by the rule of its
+``chain_version`` (:mod:`gyroqual.domain.audit.chain`: 1 unkeyed SHA-256, 2 HMAC-SHA256
+under the audit key), so a changed or removed entry breaks the chain (``gyroqual
+verify-audit``). Triggers refuse UPDATE and DELETE on the table (migration 0012_audit), and
+on SQLite an INSERT of an id or hash that exists (``INSERT OR REPLACE``, an UPSERT; migration
+0016_audit_mac).
 
 ``before`` / ``after`` are JSON text (not JSONB), so they read back exactly as hashed.
 """
@@ -15,7 +18,17 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any
 
-from sqlalchemy import JSON, BigInteger, CheckConstraint, DateTime, Index, Integer, String, Text
+from sqlalchemy import (
+    JSON,
+    BigInteger,
+    CheckConstraint,
+    DateTime,
+    Index,
+    Integer,
+    SmallInteger,
+    String,
+    Text,
+)
 from sqlalchemy.orm import Mapped, mapped_column
 
 from gyroqual.persistence.db import Base
@@ -52,3 +65,5 @@ class AuditEntry(Base):
     reason: Mapped[str | None] = mapped_column(Text, nullable=True)
     prev_hash: Mapped[str] = mapped_column(String(64))
     hash: Mapped[str] = mapped_column(String(64), unique=True)
+    chain_version: Mapped[int] = mapped_column(SmallInteger, default=2, server_default="1")
+    """The rule of ``hash``: 1 unkeyed SHA-256 (entries before migration 0016), 2 keyed."""

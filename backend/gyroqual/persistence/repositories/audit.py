@@ -10,7 +10,7 @@ from sqlalchemy import Row, Select, insert, select, text
 from sqlalchemy.engine import Connection
 from sqlalchemy.orm import Session
 
-from gyroqual.persistence.models import GENESIS_HASH, AuditEntry
+from gyroqual.persistence.models import GENESIS_HASH, AuditAnchor, AuditEntry
 from gyroqual.persistence.repositories._paging import page
 
 #: pg_advisory_xact_lock key of the chain ("audit" in ASCII): one writer extends it at a time
@@ -31,6 +31,25 @@ def lock_chain_head(conn: Connection) -> tuple[int, str]:
         select(AuditEntry.id, AuditEntry.hash).order_by(AuditEntry.id.desc()).limit(1)
     ).first()
     return (0, GENESIS_HASH) if head is None else (int(head[0]), str(head[1]))
+
+
+def head(session: Session) -> tuple[int, str]:
+    """The last committed entry's (id, hash), without taking the chain; ``(0, GENESIS_HASH)``
+    on an empty trail."""
+    row = session.execute(
+        select(AuditEntry.id, AuditEntry.hash).order_by(AuditEntry.id.desc()).limit(1)
+    ).first()
+    return (0, GENESIS_HASH) if row is None else (int(row[0]), str(row[1]))
+
+
+def add_anchor(session: Session, anchor: AuditAnchor) -> None:
+    session.add(anchor)
+    session.flush()
+
+
+def anchors(session: Session) -> Sequence[AuditAnchor]:
+    """Every anchor, oldest first."""
+    return session.scalars(select(AuditAnchor).order_by(AuditAnchor.id)).all()
 
 
 def append(conn: Connection, rows: Sequence[dict[str, Any]]) -> None:
