@@ -213,6 +213,7 @@ def main(argv: list[str] | None = None) -> None:
             GYROQUAL_BROKER_URL=broker,
             GYROQUAL_DATA_DIR=str(tmp / "data"),
             GYROQUAL_SECRET_KEY=uuid.uuid4().hex,
+            GYROQUAL_AUDIT_KEY=uuid.uuid4().hex,  # one key for both API processes and workers
             GYROQUAL_ANALYZE_ON_ACCEPT="true",
             GYROQUAL_WORKER_THREADS="1",
             GYROQUAL_LOGIN_RATE_PER_MIN="1000",
