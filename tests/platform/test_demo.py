@@ -24,6 +24,7 @@ from sqlalchemy.orm import Session
 from gyroqual.cli import main
 from gyroqual.cli.demo import INSTRUMENTS, MODELS, seed_demo, seed_runs
 from gyroqual.cli.demo_runs import (
+    DEVIATING_DUT,
     FAILING_ITEMS,
     INCOMPLETE_DUT,
     MISSING_ITEMS,
@@ -150,6 +151,17 @@ def _check_lot(session: Session, lot: Lot) -> None:
     assert verdicts and {v.superseded_at for v in verdicts} == {None}
     report = lot_report(session=session, lot_id=lot.id)
     assert "superseded_results" not in {d.code for d in report.deviations}
+    # the demo plans state the bench's own procedure: only the designed deviation is flagged
+    # (DEVIATING_DUT's static run: 30 s warm-up where the plan says 60 s)
+    deviated = {
+        (r.dut_id, r.kind, f["condition"], f["planned"], f["recorded"])
+        for r in runs
+        for f in r.equipment_flags or []
+        if f["code"] == "condition_deviation"
+    }
+    assert deviated == {(duts[DEVIATING_DUT].id, "static", "warmup_time_s", 60.0, 30.0)}
+    flag = next(d for d in report.deviations if d.code == "condition_deviations")
+    assert flag.duts == (DEVIATING_DUT,)
     assert all(r.superseded_by is None for d in report.duts for r in d.results)
 
 

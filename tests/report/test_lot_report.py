@@ -41,8 +41,8 @@ def _runs(plan: list[dict[str, Any]]) -> list[PlannedRun]:
     base = every[0]
     hot = next(r for r in every if r.ordinal == 1)
     static = PlannedRun(
-        5, "static", {"warmup_s": 10.0, "data_length_s": 600.0, "sample_rate_hz": 20.0}
-    )
+        5, "static", {"warmup_s": 60.0, "data_length_s": 600.0, "sample_rate_hz": 20.0}
+    )  # the plan's 60 s warm-up; 10 min of the planned 4 h: a deviation from the plan
     return [base, hot, static]
 
 
@@ -104,7 +104,8 @@ def test_report_content_and_hash(session: Session, stim_lot: int) -> None:
     assert len(rep.runs) == 6 and all(len(r.sha256) == 64 for r in rep.runs)
     chamber = next(e for e in rep.equipment if e.kind == "thermal_chamber")
     assert chamber.past_due_on_report_date and len(chamber.past_due_run_ids) == 2
-    assert {r.run_id for r in rep.runs if r.flags} == set(chamber.past_due_run_ids)
+    past_due = {r.run_id for r in rep.runs if any("equipment_past_due" in f for f in r.flags)}
+    assert past_due == set(chamber.past_due_run_ids)
     flags = {d.code: d for d in rep.deviations}
     assert set(flags["equipment_past_due"].run_ids) == set(chamber.past_due_run_ids)
     assert flags["equipment_past_due"].duts == SEEDED
@@ -289,3 +290,46 @@ def test_superseded_flag_only_for_a_reanalysis_or_a_retest(
     (dut03,) = [d for d in rep.duts if d.serial_number == "N2612-03"]
     assert {r.superseded_by for r in dut03.results if r.run_id == base} == {"re-analysis"}
     assert {r.superseded_by for r in dut03.results if r.run_id is None} == {"re-analysis"}
+
+
+def test_condition_deviation_in_the_report(session: Session, settings: Settings) -> None:
+    """ISO/IEC 17025 7.8.2.1: a run recorded with a 30 s warm-up where its plan measurement
+    states 60 s (short by 30 s, more than the 1 % tolerance) is listed in the report's
+    deviations with both values and flagged with its run. (Both static runs of this short
+    fixture record 600 s of the planned 14400 s: that deviates too.)"""
+    seeded = seed_demo(session=session, models=[STIM300])
+    (m,) = seeded.models
+    design = replace(
+        DESIGNS[STIM300_LOT], runs=_runs, run_options={"N2612-03": {"static": {"warmup_s": 30.0}}}
+    )
+    for index, dut in enumerate(sorted(m.duts, key=lambda d: d.serial_number), 1):
+        if dut.serial_number in SEEDED:
+            seed_dut_runs(
+                session=session,
+                settings=settings,
+                design=design,
+                dut=dut,
+                index=index,
+                plan_id=m.plan_id,
+                plan_spec=list(STIM300.measurements),
+                campaign_code=m.campaign.code,
+                equipment=seeded.equipment,
+            )
+    rep = lot_report(session=session, lot_id=m.lot.id)
+    (static,) = [r for r in rep.runs if r.dut == "N2612-03" and r.kind == "static"]
+    got = {d.condition: (d.planned, d.recorded, d.unit) for d in static.condition_deviations}
+    assert got == {"warmup_time_s": (60.0, 30.0, "s"), "data_length_s": (14400.0, 600.0, "s")}
+    assert any(f.startswith("condition_deviation: warm-up time") for f in static.flags)
+    (other,) = [r for r in rep.runs if r.dut == "N2612-04" and r.kind == "static"]
+    assert [d.condition for d in other.condition_deviations] == ["data_length_s"]
+    deviated = [r for r in rep.runs if r.condition_deviations]
+    assert deviated == [static, other]  # the sweeps are as planned
+    flag = next(d for d in rep.deviations if d.code == "condition_deviations")
+    assert flag.duts == SEEDED and flag.run_ids == (static.run_id, other.run_id)
+    assert "ISO/IEC 17025 7.8.2.1" in flag.text
+    assert "warm-up time planned 60 s, recorded 30 s" in flag.text
+    # the PDF prints it among its deviations
+    from gyroqual.domain.reports.pdf import render_pdf
+
+    text = _pdf_text(render_pdf(rep, document=report_document(rep)))
+    assert "planned 60 s, recorded 30 s" in " ".join(text.split())

@@ -12,7 +12,9 @@ It creates, through the same domain services the REST API uses:
 - a station with five instruments, one of them (the thermal chamber) past its calibration
   due date (Annex A);
 - per model a test plan with the measurements of the category's mandatory items and their
-  Tables 5-8 conditions, and a campaign applying it to the model's lot;
+  Tables 5-8 conditions, and a campaign applying it to the model's lot. The conditions are
+  the virtual bench's own, shortened procedure (1 min warm-up, 2 min thermal holds, the
+  bench's latitude), so a run recorded as planned raises no deviation from the plan;
 - every run of each DUT's plan, simulated on the virtual test bench, uploaded through the
   upload service and analysed (:func:`seed_runs`): in the STIM300 lot two DUTs fail
   distinct items and one misses a mandatory run. Mandatory items the datasheets leave out,
@@ -196,9 +198,9 @@ BMI088 = DemoModel(
             "label": "nominal bias (5.3.4.1)",
             "conditions": {
                 "t_base_degc": 25.0,
-                "warmup_time_s": 300.0,
+                "warmup_time_s": 60.0,
                 "data_length_s": 600.0,
-                "latitude_deg": 48.14,
+                "latitude_deg": 48.1,
                 "input_axis": "up",
             },
         },
@@ -347,9 +349,9 @@ ADIS16470 = DemoModel(
             "label": "nominal bias (5.3.4.1)",
             "conditions": {
                 "t_base_degc": 25.0,
-                "warmup_time_s": 600.0,
-                "data_length_s": 1800.0,
-                "latitude_deg": 48.14,
+                "warmup_time_s": 60.0,
+                "data_length_s": 600.0,
+                "latitude_deg": 48.1,
                 "input_axis": "up",
             },
         },
@@ -583,13 +585,13 @@ STIM300 = DemoModel(
         },
         {
             "kind": "static",
-            "label": "bias and noise: 2 h static after warm-up (5.3.4.1, 5.4.5)",
+            "label": "bias and noise: 4 h static after a 1 min warm-up (5.3.4.1, 5.4.5)",
             "conditions": {
                 "t_base_degc": 25.0,
                 "ambient_temp_degc": 25.0,
-                "warmup_time_s": 1800.0,
-                "data_length_s": 7200.0,
-                "latitude_deg": 59.41,
+                "warmup_time_s": 60.0,
+                "data_length_s": 14400.0,
+                "latitude_deg": 48.1,
                 "input_axis": "up",
                 "humidity_pct": 40.0,
             },
@@ -610,7 +612,7 @@ STIM300 = DemoModel(
             "conditions": {
                 "t_base_degc": 25.0,
                 "reference_time_s": 10.0,
-                "data_length_s": 900.0,
+                "data_length_s": 300.0,
                 # 0.1 deg/s: the band must hold the raw 100 Hz samples (noise 0.012 deg/s rms)
                 "reference_output_band_dps": 0.1,
             },
@@ -621,8 +623,8 @@ STIM300 = DemoModel(
             "conditions": {
                 "t_base_degc": 25.0,
                 "temp_step_degc": 20.0,
-                "hold_time_s": 1800.0,
-                "temp_ramp_degc_per_min": 1.0,
+                "hold_time_s": 120.0,
+                "temp_ramp_degc_per_min": 5.0,
             },
         },
         {
@@ -630,7 +632,7 @@ STIM300 = DemoModel(
             "label": "linear g sensitivity, input axis parallel to gravity (5.3.4.5)",
             "conditions": {
                 "t_base_degc": 25.0,
-                "tilt_step_deg": 15.0,
+                "tilt_step_deg": 30.0,
                 "hold_time_s": 60.0,
                 "gravity_orientation": "parallel",
             },
@@ -640,7 +642,7 @@ STIM300 = DemoModel(
             "label": "linear g sensitivity, input axis orthogonal to gravity (5.3.4.5)",
             "conditions": {
                 "t_base_degc": 25.0,
-                "tilt_step_deg": 15.0,
+                "tilt_step_deg": 30.0,
                 "hold_time_s": 60.0,
                 "gravity_orientation": "orthogonal",
             },

@@ -17,10 +17,12 @@ Designed outcomes of the STIM300 lot (by simulator parameters, never by editing 
   minimum of its static run (5.4.5.3) is beyond the 4.4.21 limit: it fails 4.4.21 only;
 - :data:`INCOMPLETE_DUT` lacks the resolution run (5.6.4): 4.4.25, mandatory for
   category 3, is not measured, so the DUT is incomplete;
-- the other nine pass.
+- the other nine pass; of them :data:`DEVIATING_DUT`'s static run was recorded after a
+  shorter warm-up than its plan measurement states (:data:`RUN_OPTIONS`): the run is
+  flagged as a deviation from the plan (ISO/IEC 17025 7.8.2.1), its verdicts unchanged.
 
-Runs are shortened against the plan (hold times, static record at 20 Hz) so the whole seed
-takes about a minute; the stored conditions are the simulated ones.
+The demo plans state the bench's shortened procedure (static record at 20 Hz, short holds)
+so the whole seed takes about a minute; the stored conditions are the simulated ones.
 """
 
 from __future__ import annotations
@@ -120,6 +122,10 @@ FAILING_ITEMS: dict[str, tuple[str, ...]] = {
     UNSTABLE_DUT: ("4.4.14", "4.4.17", "4.4.21"),
 }
 MISSING_RUN: dict[str, str] = {INCOMPLETE_DUT: "resolution"}
+DEVIATING_DUT = "N2612-05"
+#: Simulator options that differ from the plan for one DUT's run of a kind: a designed
+#: deviation from the plan (30 s warm-up where the plan says 60 s).
+RUN_OPTIONS: dict[str, dict[str, dict[str, Any]]] = {DEVIATING_DUT: {"static": {"warmup_s": 30.0}}}
 MISSING_ITEMS: dict[str, tuple[str, ...]] = {INCOMPLETE_DUT: ("4.4.25",)}
 
 #: The defects, applied to the drawn unit.
@@ -244,6 +250,9 @@ class LotDesign:
     defects: dict[str, dict[str, Any]]
     missing: dict[str, str]
     seed: int
+    run_options: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
+    """serial -> run kind -> simulator options replacing the planned run's (a designed
+    deviation from the plan)."""
 
 
 #: A BMI088-like consumer gyro (Bosch BST-BMI088-DS001-14) at the +/-2000 deg/s range,
@@ -327,7 +336,14 @@ def small_lot_runs(plan: list[dict[str, Any]]) -> list[PlannedRun]:
 
 DESIGNS: dict[str, LotDesign] = {
     STIM300_LOT: LotDesign(
-        STIM300_LOT, STIM300_NOMINAL, STIM300_SPREAD, stim300_runs, DEFECTS, MISSING_RUN, 2612
+        STIM300_LOT,
+        STIM300_NOMINAL,
+        STIM300_SPREAD,
+        stim300_runs,
+        DEFECTS,
+        MISSING_RUN,
+        2612,
+        RUN_OPTIONS,
     ),
     "BMI088-L2611": LotDesign(
         "BMI088-L2611", BMI088_NOMINAL, SMALL_LOT_SPREAD, small_lot_runs, {}, {}, 2611
@@ -398,12 +414,12 @@ def seed_dut_runs(
             pm = pms[planned.ordinal]
             assert pm.kind == planned.kind, (pm.kind, planned.kind)
             seed = design.seed * 10_000 + index * 100 + j
-            sim = simulate(
-                planned.kind,
-                seed=seed,
-                params=params,
-                dut=dut.serial_number,
+            options = {
                 **planned.options,
+                **design.run_options.get(dut.serial_number, {}).get(planned.kind, {}),
+            }
+            sim = simulate(
+                planned.kind, seed=seed, params=params, dut=dut.serial_number, **options
             )
             meta = _station_meta(sim, planned.conditions)
             key = measurement_key_of(planned.kind, pm.id, meta["conditions"])

@@ -64,6 +64,7 @@ from gyroqual.domain.figures.builders import Figure, item_distribution_figure
 from gyroqual.domain.figures.service import figures_for_run, lot_allan_overlay
 from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.domain.overrides.service import list_overrides
+from gyroqual.domain.plans.deviations import CODE as DEVIATION_CODE
 from gyroqual.domain.runs.service import profile_from_row
 from gyroqual.domain.statistics import ItemStatistics
 from gyroqual.domain.verdicts import DecisionRule
@@ -240,6 +241,18 @@ class ReportEquipment:
 
 
 @dataclass(frozen=True)
+class ReportConditionDeviation:
+    """One recorded condition of a run outside its plan's tolerance (``domain.plans.deviations``)."""
+
+    condition: str
+    label: str
+    planned: Any
+    recorded: Any
+    unit: str
+    tolerance: str
+
+
+@dataclass(frozen=True)
 class ReportRun:
     run_id: int
     dut: str
@@ -256,6 +269,9 @@ class ReportRun:
     equipment_ids: tuple[int, ...]
     flags: tuple[str, ...]
     used_for_verdict: bool
+    condition_deviations: tuple[ReportConditionDeviation, ...] = ()
+    """Recorded conditions outside the plan measurement's tolerances (ISO/IEC 17025
+    7.8.2.1), both values kept."""
     analysis_input: Mapping[str, Any] | None = None
     """What the analysis of the raw file takes (``kind``, ``conditions``, ``device``,
     ``profile``): ``gyroqual verify-report`` recomputes the run's results from it offline."""
@@ -717,10 +733,18 @@ def _runs_and_equipment(
                 used.setdefault(link.equipment_id, []).append(run.id)
                 if link.past_due:
                     past_due.setdefault(link.equipment_id, []).append(run.id)
-            flags = tuple(
-                f"{f.get('code', 'flag')}: {f.get('kind', '')} s/n {f.get('serial_number', '')}"
-                f" (calibration due {f.get('calibration_due_on')})"
+            flags = tuple(_flag_text(f) for f in (run.equipment_flags or []))
+            deviated = tuple(
+                ReportConditionDeviation(
+                    condition=str(f.get("condition")),
+                    label=str(f.get("label") or f.get("condition")),
+                    planned=f.get("planned"),
+                    recorded=f.get("recorded"),
+                    unit=str(f.get("unit") or ""),
+                    tolerance=str(f.get("tolerance") or ""),
+                )
                 for f in (run.equipment_flags or [])
+                if f.get("code") == DEVIATION_CODE
             )
             runs.append(
                 ReportRun(
@@ -739,6 +763,7 @@ def _runs_and_equipment(
                     equipment_ids=tuple(link.equipment_id for link in links),
                     flags=flags,
                     used_for_verdict=run.id in rec.chosen,
+                    condition_deviations=deviated,
                     analysis_input=analysis_input(session, run=run, dut=rec.dut),
                 )
             )
@@ -937,6 +962,26 @@ def _other_campaigns(
     ]
 
 
+def _flag_text(f: Mapping[str, Any]) -> str:
+    """One run flag as the report prints it."""
+    if f.get("code") == DEVIATION_CODE:
+        return f"{DEVIATION_CODE}: {f.get('message', f.get('condition'))}"
+    return (
+        f"{f.get('code', 'flag')}: {f.get('kind', '')} s/n {f.get('serial_number', '')}"
+        f" (calibration due {f.get('calibration_due_on')})"
+    )
+
+
+def _value_text(v: Any, unit: str) -> str:
+    if v is None:
+        return "not recorded"
+    if isinstance(v, list | tuple):
+        text = "[" + ", ".join(f"{x:g}" if isinstance(x, float) else str(x) for x in v) + "]"
+    else:
+        text = f"{v:g}" if isinstance(v, float) else str(v)
+    return f"{text} {unit}".strip()
+
+
 def _fmt_ids(ids: Sequence[int]) -> str:
     return ", ".join(str(i) for i in ids) or "-"
 
@@ -979,6 +1024,27 @@ def deviations(
                     e.past_due_run_ids,
                 )
             )
+    deviated = [r for r in runs if r.condition_deviations]
+    if deviated:
+        out.append(
+            ReportDeviation(
+                "condition_deviations",
+                f"{len(deviated)} runs were recorded under conditions outside their plan "
+                "measurement's tolerances (ISO/IEC 17025 7.8.2.1; accepted, analysed and "
+                "flagged): "
+                + "; ".join(
+                    f"run {r.run_id} ({r.dut} {r.kind}): "
+                    + ", ".join(
+                        f"{d.label} planned {_value_text(d.planned, d.unit)}, recorded "
+                        f"{_value_text(d.recorded, d.unit)} (tolerance: {d.tolerance})"
+                        for d in r.condition_deviations
+                    )
+                    for r in deviated
+                ),
+                tuple(sorted({r.dut for r in deviated})),
+                tuple(r.run_id for r in deviated),
+            )
+        )
     retests = [r for r in runs if not r.used_for_verdict]
     if retests:
         out.append(

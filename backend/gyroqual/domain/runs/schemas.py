@@ -12,7 +12,10 @@ from gyroqual.runfiles.profile import ImportProfile
 
 
 class RunOut(BaseModel):
-    """A run as stored. ``flags`` lists what was accepted but flagged (equipment past due)."""
+    """A run as stored. ``flags`` lists what was accepted but flagged: equipment past its
+    calibration due date (``code`` ``equipment_past_due``) and recorded conditions outside
+    the plan measurement's tolerances (``condition_deviation``: ``condition``, ``planned``,
+    ``recorded``, ``unit``, ``tolerance``, ``message``)."""
 
     model_config = ConfigDict(from_attributes=True)
     id: int

@@ -44,6 +44,7 @@ from sqlalchemy.orm import Session
 from gyroqual.domain import queue
 from gyroqual.domain.errors import Conflict, Forbidden, InvalidInput, NotFound, PayloadTooLarge
 from gyroqual.domain.lifecycle import RunStatus
+from gyroqual.domain.plans.deviations import condition_deviations
 from gyroqual.domain.runs.measurement import measurement_key_of
 from gyroqual.persistence.channels import BLOCK_VALUES, EncodedBlock, ParallelBlockWriter
 from gyroqual.persistence.models import (
@@ -471,6 +472,12 @@ def _ingest(
         conditions = conditions_adapter.dump_python(meta.conditions, mode="json", exclude_none=True)
     today = datetime.now(UTC).date()
     flags = equipment_flags(equipment, today)
+    if pm is not None and pm.conditions and "conditions" in raw_meta:
+        # ISO/IEC 17025 7.8.2.1: recorded conditions outside the plan's tolerances are
+        # flagged on the run (accepted; both values kept), see domain/plans/deviations.py
+        flags += [
+            d.as_flag() for d in condition_deviations(planned=pm.conditions, recorded=conditions)
+        ]
     key = measurement_key_of(meta.kind.value, pm.id if pm else None, conditions)
     earlier = runs_repo.same_measurement_runs(
         session, dut_id=dut.id, kind=meta.kind.value, plan_measurement_id=pm.id if pm else None
