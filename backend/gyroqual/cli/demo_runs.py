@@ -418,9 +418,7 @@ def seed_dut_runs(
                 **planned.options,
                 **design.run_options.get(dut.serial_number, {}).get(planned.kind, {}),
             }
-            sim = simulate(
-                planned.kind, seed=seed, params=params, dut=dut.serial_number, **options
-            )
+            sim = simulate(planned.kind, seed=seed, params=params, dut=dut.serial_number, **options)
             meta = _station_meta(sim, planned.conditions)
             key = measurement_key_of(planned.kind, pm.id, meta["conditions"])
             if key in have:
