@@ -1264,7 +1264,9 @@ export interface paths {
         };
         /**
          * Download Run File
-         * @description The original file, byte-identical, under its uploaded name.
+         * @description The original file, byte-identical, under its uploaded name (sanitised: its last path
+         *     component, no control characters or quotes; RFC 6266 ``filename*`` plus an ASCII
+         *     ``filename``).
          */
         get: operations["download_run_file"];
         put?: never;
@@ -3153,7 +3155,10 @@ export interface components {
         RunKind: "rate_sweep" | "rate_hold" | "cross_axis" | "static" | "power_cycles" | "power_on" | "thermal" | "supply_steps" | "tilt" | "frequency_response" | "resolution";
         /**
          * RunOut
-         * @description A run as stored. ``flags`` lists what was accepted but flagged (equipment past due).
+         * @description A run as stored. ``flags`` lists what was accepted but flagged: equipment past its
+         *     calibration due date (``code`` ``equipment_past_due``) and recorded conditions outside
+         *     the plan measurement's tolerances (``condition_deviation``: ``condition``, ``planned``,
+         *     ``recorded``, ``unit``, ``tolerance``, ``message``).
          */
         RunOut: {
             /** Id */

@@ -1,7 +1,8 @@
 /**
  * A DUT: its facts, its verdict with the reasons, the characteristics of Table 4 (limit,
  * value ± uncertainty, verdict, clause, result version, source runs), the plots of the runs
- * the verdict uses, and every run recorded for it (attempts included).
+ * the verdict uses, the runs recorded outside their plan's conditions (ISO/IEC 17025 7.8.2.1)
+ * and every run recorded for it (attempts included).
  */
 
 import { useMemo } from "react";
@@ -10,6 +11,8 @@ import { apiGet, fetchAllPages } from "../../api/client";
 import { RUN_KINDS } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
+import { PlanDeviations } from "../../components/PlanDeviations";
+import { conditionDeviations } from "../../lib/deviations";
 import { formatBytes, formatDate, MISSING } from "../../lib/format";
 import { CharacteristicsTable, DutVerdictSummary } from "./Characteristics";
 import { characteristicGroups } from "./characteristics";
@@ -137,6 +140,9 @@ export function DutPage() {
       )}
       {families && families.length > 0 && <DutFigures families={families} />}
 
+      <h2 id="deviations-title">Deviations from the plan</h2>
+      {runs.data && <PlanDeviations runs={runs.data.items} titleId="deviations-title" />}
+
       <h2 id="runs-title">Runs</h2>
       <p className="no-print">
         <Link to={`/runs/upload?dut=${encodeURIComponent(d?.serial_number ?? "")}`}>Upload a run for this DUT</Link>
@@ -177,6 +183,7 @@ export function DutPage() {
                   <td>
                     <span className={`state state-${r.status}`}>{r.status}</span>
                     {r.error_message ? <span className="flag"> {r.error_message}</span> : null}
+                    {conditionDeviations(r).length > 0 ? <span className="flag"> ⚠ deviates from the plan</span> : null}
                   </td>
                   <td>
                     {r.filename} <span className="sub">{formatBytes(r.size_bytes)}</span>

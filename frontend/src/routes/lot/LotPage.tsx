@@ -1,5 +1,6 @@
 /** Lot: the lot's facts, its review (disposition, verdicts by DUT and item, statistics, item
- * distribution, Allan curves), its campaigns and its DUTs with their runs. */
+ * distribution, Allan curves, runs that deviate from the plan), its campaigns and its DUTs
+ * with their runs. */
 
 import { Link, useParams } from "react-router";
 import { apiGet, fetchAllPages } from "../../api/client";
@@ -8,6 +9,7 @@ import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { ReportLinks } from "../../components/ReportLinks";
 import { formatDate, MISSING } from "../../lib/format";
 import { DutRunsTable } from "./DutRunsTable";
+import { LotDeviations } from "./LotDeviations";
 import { LotReview } from "./LotReview";
 import { LotSignoff } from "./LotSignoff";
 
@@ -80,6 +82,7 @@ export function LotPage() {
       )}
 
       {l && <LotReview lotId={lotId} />}
+      {l && campaigns.data && <LotDeviations lotId={lotId} campaignIds={campaignIds} />}
 
       <h2>Campaigns</h2>
       {campaigns.error && <ErrorBox message={campaigns.error} onRetry={campaigns.reload} />}
