@@ -43,8 +43,10 @@ export default function (h) {
     const limits = await api(`/models/${dut.model_id}/limits`);
     const limit = limits.limits.find((l) => l.item_code === "4.4.6");
     assert(text.includes(`≤ ${limit.max} ${limit.unit}`), `limit ≤ ${limit.max} ${limit.unit} shown: ${text}`);
-    const value = String(Number(item.value.toPrecision(4))); // four significant digits, no uncertainty
-    assert(text.includes(`${value} ${item.unit}`), `value ${value} ${item.unit} shown: ${text}`);
+    // the value with its standard uncertainty (4.4.6 carries one: the step means' noise through
+    // (8)(9)), rounded to the uncertainty's digits: three significant digits here
+    const value = String(Number(item.value.toPrecision(3)));
+    assert(new RegExp(`${value}\\d* ± [\\d.]+ ${item.unit}`).test(text), `value ${value} ± u ${item.unit} shown: ${text}`);
     assert(text.includes("5.1.3.6"), "the clause of the method is shown");
     // the result's run is linked, and the Runs table of the existing contract is still there
     const results = await api(`/duts/${dut.id}/results?all_versions=true`);
