@@ -11,8 +11,32 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        /** Health */
+        /**
+         * Health
+         * @description The process is alive (it says nothing of the database: see ``/ready``).
+         */
         get: operations["health"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/ready": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Ready
+         * @description Whether requests can be served: the database, the broker (deployment) and free
+         *     space in the data directory; 503 problem+json naming what is wrong when not.
+         */
+        get: operations["ready"];
         put?: never;
         post?: never;
         delete?: never;
@@ -3638,6 +3662,33 @@ export interface operations {
             };
         };
     };
+    ready: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": unknown;
+                };
+            };
+            /** @description not ready: the failing checks say what is wrong */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+        };
+    };
     get_lot_summary: {
         parameters: {
             query?: never;
@@ -4145,6 +4196,7 @@ export interface operations {
     list_limit_definitions: {
         parameters: {
             query?: {
+                /** @description IEC item */
                 item_code?: string | null;
             };
             header?: never;
@@ -5274,6 +5326,7 @@ export interface operations {
             header?: never;
             path: {
                 model_id: number;
+                /** @description IEC item, e.g. 4.4.21 */
                 item_code: string;
             };
             cookie?: never;
@@ -5306,6 +5359,7 @@ export interface operations {
             header?: never;
             path: {
                 model_id: number;
+                /** @description IEC item, e.g. 4.4.21 */
                 item_code: string;
             };
             cookie?: never;
@@ -6220,10 +6274,8 @@ export interface operations {
     list_runs: {
         parameters: {
             query?: {
-                /** @description DUT id */
                 dut?: number | null;
                 kind?: components["schemas"]["RunKind"] | null;
-                /** @description campaign id */
                 campaign?: number | null;
                 /** @description received, queued, analyzing, analyzed or failed */
                 status?: string | null;
@@ -6302,6 +6354,13 @@ export interface operations {
                 };
                 content?: never;
             };
+            /** @description the body stalled (no bytes for upload_stall_timeout_s) */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
             /** @description the file is larger than max_upload_bytes */
             413: {
                 headers: {
@@ -6316,8 +6375,22 @@ export interface operations {
                 };
                 content?: never;
             };
-            /** @description too many uploads a minute from this client or token */
+            /** @description too many uploads a minute, or at once, from this client or token (Retry-After) */
             429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description the database is unavailable, or this process receives max_concurrent_uploads already (Retry-After) */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description the server's storage is full; nothing was stored */
+            507: {
                 headers: {
                     [name: string]: unknown;
                 };
