@@ -1352,6 +1352,13 @@ def arw_resolution(curve: AllanCurve, fit: NoiseModelFit | None) -> Resolution:
             f"ARW (5.4.5.2) ({format_duration(curve.record_s)} recorded)",
         )
     needed = float(dense[j]) * curve.record_s / float(curve.tau_s[-1])
+    if needed <= curve.record_s:
+        return Resolution(
+            False,
+            "no -1/2 region (white rate noise) over a factor 2 in tau: the fitted model's "
+            "region is narrower than that on this tau grid, so a longer record does not "
+            f"resolve ARW (5.4.5.2) ({format_duration(curve.record_s)} recorded)",
+        )
     return Resolution(
         False,
         "-1/2 region not resolved (5.4.5.2): " + _needed_text(needed, False, curve.record_s),
@@ -1363,9 +1370,11 @@ def bias_instability_resolution(curve: AllanCurve, fit: NoiseModelFit | None) ->
     """The minimum of 5.4.5.3 is resolved when the curve turns up, or flattens within its
     confidence interval, before the longest tau with enough averages (EDF >= 10).
 
-    With the fitted IEEE 952 model (smooth where the estimates scatter): at that longest tau
-    the model is within the relative interval half-width of the lowest point of its own
-    minimum. Without a fit, on the data: the lowest such point is not the longest one, or
+    Turns up: a later such point's interval lies wholly above the lowest point's. Flattens,
+    with the fitted IEEE 952 model (smooth where the estimates scatter): at that longest tau
+    the model, with flicker B and random walk K at their 2-sd lower bounds (the latest
+    minimum the fit allows), is within the relative interval half-width of the lowest point
+    of its own minimum. Without a fit, on the data: the lowest such point is not the longest one, or
     the point a factor 2 shorter lies inside the lowest point's interval. Unresolved: the
     record length at which the model gets there (the longest usable tau scales with the
     record), estimated by :func:`_scan_needed`.
@@ -1402,6 +1411,10 @@ def bias_instability_resolution(curve: AllanCurve, fit: NoiseModelFit | None) ->
             f"longest tau with EDF >= {MIN_EDF_FOR_MINIMUM:g} ({tau_u:.4g} s); the record is "
             f"too short ({rec} recorded)",
         )
+    # the curve turns up: a later point whose interval lies wholly above the lowest one's
+    later = usable[k + 1 :]
+    if later.size and np.any(curve.lower[later] > curve.upper[i_min]):
+        return Resolution(True)
     dense = _dense_taus(curve)
 
     def flat_from(coef: np.ndarray) -> float | None:
