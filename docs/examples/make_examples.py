@@ -2,7 +2,12 @@
 
 A plain numpy model of a rate gyro (scale factor 1.0 output deg/s per deg/s with a small
 offset, white noise), driven the way each procedure of IEC 62047-20 clause 5 is run, cut
-short so each file stays below 50 KB. Seeded: re-running writes identical files.
+short so each file stays below 50 KB, and carrying in its meta the device facts its results
+need (aTYP, measurement range, nominal bias), so that every result of every example is `ok`.
+The static record is the exception in length: 4 h at 1 Hz (5.4.5.2 asks for at least 1 h),
+with the four IEEE 952 noise terms the simulator makes (quantisation, white, flicker, random
+walk) strong enough that this record resolves each of them. Seeded: re-running writes
+identical files.
 
     python docs/examples/make_examples.py
 """
@@ -13,6 +18,13 @@ import json
 from pathlib import Path
 
 import numpy as np
+
+from gyroqual.simulate.model import (
+    angle_quantization_noise,
+    flicker_noise,
+    random_walk_noise,
+    white_noise,
+)
 
 HERE = Path(__file__).resolve().parent
 RNG = np.random.default_rng(62047)
@@ -52,7 +64,7 @@ def write_meta(name: str, kind: str, conditions: dict[str, object], **extra: obj
 def main() -> None:
     fs = 10.0
     # 5.1.4.1 rate sweep: CCW to CW steps, 20 samples each
-    rates = [-100.0, -50.0, -10.0, 0.0, 10.0, 50.0, 100.0]
+    rates = [-100.0, -50.0, -20.0, -10.0, -5.0, 0.0, 5.0, 10.0, 20.0, 50.0, 100.0]  # n = 5
     t, rate = steps(rates, 20, fs)
     out = BIAS_DPS + 1.001 * rate + 2e-6 * rate**2 + noise(len(t))
     write_csv(
@@ -62,7 +74,10 @@ def main() -> None:
         "rate_sweep (5.1.4.1): stepped rates CCW to CW, 2 s per step at 10 Hz",
     )
     write_meta(
-        "rate_sweep", "rate_sweep", {"rates_dps": rates, "settle_time_s": 0.5, "t_base_degc": 25.0}
+        "rate_sweep",
+        "rate_sweep",
+        {"rates_dps": rates, "settle_time_s": 0.5, "t_base_degc": 25.0},
+        device={"nominal_scale_factor": 1.0},  # aTYP (4.4.2) of (3) and (17)
     )
 
     # 5.1.4.2 rate hold: two held rates
@@ -75,7 +90,10 @@ def main() -> None:
         "rate_hold (5.1.4.2): held rates for scale factor stability",
     )
     write_meta(
-        "rate_hold", "rate_hold", {"stability_sample_interval_s": 1.0, "stability_samples": 20}
+        "rate_hold",
+        "rate_hold",
+        {"stability_sample_interval_s": 1.0, "stability_samples": 20},
+        device={"measurement_range_dps": 300.0},  # FullScale of (10) without a sweep
     )
 
     # 5.2.5 cross axis: rates about x then y, output of the z input axis
@@ -90,21 +108,36 @@ def main() -> None:
     )
     write_meta("cross_axis", "cross_axis", {"settle_time_s": 0.5}, scale_factor=1.0)
 
-    # 5.3.4.1 / 5.4.5 static: zero rate, 100 s at 10 Hz
-    n = 1000
-    t = np.arange(n) / fs
-    out = BIAS_DPS + noise(n)
-    temp = 25.0 + 0.01 * RNG.standard_normal(n)
+    # 5.3.4.1 / 5.4.5 static: zero rate, 4 h at 1 Hz with the IEEE 952 noise terms
+    # Q = 0.0014 deg, N = 0.003 deg/sqrt(s) (0.18 deg/sqrt(h)), B = 6e-4 deg/s (2.2 deg/h),
+    # K = 1e-4 (deg/s)/sqrt(s) (21.6 deg/h/sqrt(h)); its own generator, so the other examples
+    # do not depend on its length
+    n = 14_400
+    t = np.arange(n, dtype=float)
+    rng = np.random.default_rng(1)
+    out = (
+        BIAS_DPS
+        + white_noise(n, 1.0, 0.003, rng)
+        + flicker_noise(n, 1.0, 6e-4, rng)
+        + random_walk_noise(n, 1.0, 1e-4, rng)
+        + angle_quantization_noise(n, 1.0, 0.0014, rng)
+    )
     write_csv(
         "static",
-        {"t": t, "out": out, "temp": temp},
-        {"t": ".1f", "temp": ".3f"},
-        "static (5.3.4.1, 5.4.5): zero input rate, bias and noise",
+        {"t": t, "out": out},
+        {"t": ".0f", "out": ".5f"},
+        "static (5.3.4.1, 5.4.5): zero input rate, bias and noise, 4 h at 1 Hz",
     )
     write_meta(
         "static",
         "static",
-        {"data_length_s": 100.0, "latitude_deg": 48.1, "input_axis": "up", "azimuth_deg": 0.0},
+        {
+            "data_length_s": float(n),
+            "latitude_deg": 48.1,
+            "input_axis": "up",
+            "azimuth_deg": 0.0,
+        },
+        device={"nominal_bias": BIAS_DPS},  # Out,typ (4.4.10) of (25), in the output unit
     )
 
     # 5.3.4.2 power cycles: 5 cycles of 10 s on, 4 s off
@@ -159,17 +192,24 @@ def main() -> None:
     )
 
     # 5.3.4.4 f supply steps
+    # analogue (V) output, as 4.4.13 is for: a ratiometric zero-rate output of VDD / 2 plus a
+    # ratiometric error of 4 mV/V, scale factor 6.7 mV/(deg/s)
     volts = [3.0, 3.3, 3.6]
     t, vdd = steps(volts, 200, fs)
-    out = BIAS_DPS + 0.01 * (vdd - 3.3) + noise(len(t))
+    a_v = 0.0067
+    out = vdd / 2.0 + 0.004 * (vdd - 3.3) + a_v * (BIAS_DPS + noise(len(t)))
     write_csv(
         "supply_steps",
         {"t": t, "out": out, "vdd": vdd},
-        {"t": ".1f", "vdd": ".3f"},
-        "supply_steps (5.3.4.4 f): bias over supply voltage steps",
+        {"t": ".1f", "out": ".7f", "vdd": ".3f"},
+        "supply_steps (5.3.4.4 f): bias over supply voltage steps, analogue output in V",
     )
     write_meta(
-        "supply_steps", "supply_steps", {"v_base_v": 3.3, "voltages_v": volts, "settle_time_s": 1.0}
+        "supply_steps",
+        "supply_steps",
+        {"v_base_v": 3.3, "voltages_v": volts, "settle_time_s": 1.0},
+        output_unit="V",
+        scale_factor=a_v,
     )
 
     # 5.3.4.5 tilt: 0..360 deg in 45 deg steps
@@ -188,20 +228,25 @@ def main() -> None:
         {"tilt_step_deg": 45.0, "gravity_orientation": "orthogonal", "settle_time_s": 0.5},
     )
 
-    # 5.5.5 frequency response: stepped sine against a reference rate sensor
-    fs_fr = 500.0
-    freqs = [1.0, 10.0, 50.0]
+    # 5.5.5 frequency response: stepped sine against a reference rate sensor; a second-order
+    # response (natural frequency 80 Hz, damping 0.4: gain peak +2.7 dB at 66 Hz, -90 deg at
+    # 80 Hz, -3 dB at 110 Hz), 8 whole periods per step (5.5.4 asks for at least 4; 8 lets
+    # the steady-state check compare two halves of 4)
+    fs_fr = 1000.0
+    freqs = [10.0, 20.0, 40.0, 60.0, 66.0, 80.0, 100.0, 120.0, 150.0, 200.0]
+    fn, zeta = 80.0, 0.4
     parts_t, parts_ref, parts_out = [], [], []
     t0 = 0.0
     for f in freqs:
-        m = 200
+        m = round(8 * fs_fr / f)
         tt = t0 + np.arange(m) / fs_fr
         ref = 10.0 * np.sin(2 * np.pi * f * tt)
-        gain = 1.0 / np.sqrt(1 + (f / 100.0) ** 2)
-        phase = -np.arctan(f / 100.0)
+        h = 1.0 / complex(1.0 - (f / fn) ** 2, 2.0 * zeta * f / fn)
         parts_t.append(tt)
         parts_ref.append(ref)
-        parts_out.append(BIAS_DPS + gain * 10.0 * np.sin(2 * np.pi * f * tt + phase) + noise(m))
+        parts_out.append(
+            BIAS_DPS + abs(h) * 10.0 * np.sin(2 * np.pi * f * tt + np.angle(h)) + noise(m)
+        )
         t0 = tt[-1] + 1 / fs_fr
     write_csv(
         "frequency_response",
@@ -210,7 +255,7 @@ def main() -> None:
             "out": np.concatenate(parts_out),
             "ref": np.concatenate(parts_ref),
         },
-        {"t": ".3f"},
+        {"t": ".3f", "out": ".3f", "ref": ".3f"},
         "frequency_response (5.5.5): stepped sine, output vs reference sensor",
     )
     write_meta(
@@ -220,9 +265,11 @@ def main() -> None:
     )
 
     # 5.6.4 resolution: small rate increments
+    # a quieter bench (white noise 0.005 deg/s) and 25 s per step: the response to the
+    # 0.01 deg/s step lies many standard errors from the 50 % threshold, so it is decided
     incs = [0.0, 0.01, 0.02, 0.05, 0.1, 0.2]
-    t, rate = steps(incs, 100, fs)
-    out = BIAS_DPS + rate + noise(len(t))
+    t, rate = steps(incs, 250, fs)
+    out = BIAS_DPS + rate + 0.25 * noise(len(t))
     write_csv(
         "resolution",
         {"t": t, "out": out, "rate": rate},

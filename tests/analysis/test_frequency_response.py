@@ -465,3 +465,31 @@ def test_bad_input_names_the_parameter() -> None:
     jitter["t_s"][100:] += 0.0005  # one interval of 1.5 ms among 1 ms ones
     with pytest.raises(ValueError, match=r"uniformly sampled for a chirp.*sample 100 "):
         analyze_frequency_response(**jitter, conditions=Conditions(excitation="chirp"), device=LSB)
+
+
+def test_a_planned_step_too_short_where_the_crossing_lies_is_inconclusive() -> None:
+    """5.5.4 asks for at least 4 periods per step. The 28.6 Hz step below lasts 2 periods, so
+    it is dropped; the -3 dB crossing (29.0 Hz, ``truth``) then lies between the 24 and 35 Hz
+    steps with that planned frequency unmeasured: inconclusive, naming it, never an
+    interpolation across the gap. The gain peak (18.1 Hz) has its neighbours: still ok."""
+    freqs = (0.5, 2.0, 5.0, 10.0, 15.0, 17.6, 18.2, 18.8, 20.5, 24.0, 28.6, 35.0)
+    lengths = [round((2.0 / f if f == 28.6 else max(3.0, 12 / f)) * FS_HZ) for f in freqs]
+    f_inst = np.concatenate([np.full(n, f) for n, f in zip(lengths, freqs, strict=True)])
+    ref_true = AMPLITUDE_DPS * np.sin(2 * np.pi * np.cumsum(f_inst) / FS_HZ)
+    b, a = gyro_filter()
+    rng = np.random.default_rng(5)
+    w = signal.lfilter(b, a, ref_true) + OUT_NOISE_DPS * rng.standard_normal(ref_true.size)
+    res = analyze_frequency_response(
+        t_s=np.arange(ref_true.size) / FS_HZ,
+        out=BIAS_LSB + A_LSB * w,
+        ref_dps=ref_true + REF_NOISE_DPS * rng.standard_normal(ref_true.size),
+        conditions=Conditions(frequencies_hz=freqs, settle_time_s=0.5),
+        device=LSB,
+    )
+    r = results(res)
+    assert truth(0.5)["bandwidth_3db"] == pytest.approx(29.0, abs=0.05)
+    bw = r["bandwidth_3db"]
+    assert bw.status == "inconclusive" and bw.value is None
+    assert "28.6 Hz have fewer than 4 whole periods (5.5.4)" in (bw.reason or "")
+    assert "between the steps at 24 and 35 Hz" in (bw.reason or "")
+    assert r["gain_peak"].status == "ok" and r["bandwidth_90deg"].status == "ok"

@@ -17,7 +17,9 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
 @pytest.mark.parametrize("kind", [k.value for k in RunKind])
 def test_example_parses_as_its_kind(kind: str) -> None:
     path = EXAMPLES / f"{kind}.csv"
-    assert path.stat().st_size < 50_000
+    # small files; the static record holds 4 h at 1 Hz (5.4.5.2 asks for at least 1 h, and
+    # its noise readings need the hours: docs/standard-notes.md section 5.1)
+    assert path.stat().st_size < (200_000 if kind == "static" else 50_000)
     run = parse_run_file(path, kind=kind)
     assert set(KINDS[RunKind(kind)].required) <= set(run.columns)
     assert run.n_rows >= 100

@@ -326,6 +326,30 @@ def find_frequency_steps(
     return tuple(steps), record
 
 
+def _short_steps_text(record: Mapping[str, Any]) -> str:
+    """ "; too short (5.5.4: at least 4 whole periods): 1 Hz (0 periods), ..." or ""."""
+    parts = [
+        f"{r['f_hz']:.3g} Hz ({r['periods']} whole periods)"
+        for r in record.get("steps_rejected", ())
+    ]
+    seen = [float(r["f_hz"]) for r in record.get("steps_rejected", ())]
+    parts += [
+        f"{f:g} Hz (planned, not found)"
+        for f in record.get("frequencies_missing_hz", ())
+        if not any(abs(float(f) - g) <= 0.01 * float(f) for g in seen)
+    ]
+    if not parts:
+        return ""
+    return f"; steps with fewer than {MIN_PERIODS} whole periods (5.5.4): " + ", ".join(parts)
+
+
+def _missing_between(bode_inputs: Mapping[str, Any], f_lo: float, f_hi: float) -> list[float]:
+    """Planned frequencies (``frequencies_hz``) strictly between f_lo and f_hi that have no
+    step of at least 4 whole periods (5.5.4): the curve was not measured there."""
+    missing = bode_inputs.get("frequencies_missing_hz") or ()
+    return [float(f) for f in missing if f_lo < float(f) < f_hi]
+
+
 def stepped_sine_bode(
     t_s: np.ndarray,
     out_dps: np.ndarray,
@@ -344,9 +368,10 @@ def stepped_sine_bode(
         t_s, ref_dps, frequencies_hz=frequencies_hz, settle_time_s=settle_time_s
     )
     if len(steps) < 2:
+        short = _short_steps_text(record)
         return (
             f"{len(steps)} frequency step(s) of at least {MIN_PERIODS} periods found in ref "
-            f"({record['cycles_found']} cycles); a Bode needs at least 2"
+            f"({record['cycles_found']} cycles); a Bode needs at least 2" + short
         )
     f = np.empty(len(steps))
     g = np.empty(len(steps), dtype=complex)
@@ -801,6 +826,16 @@ def bode_results(bode: BodePoints, common: Mapping[str, Any]) -> tuple[Result, .
             continue
         assert c.bracket is not None
         i0, i1 = c.bracket
+        gap = _missing_between(bode.inputs, float(f[i0]), float(f[i1]))
+        if gap:
+            reason = (
+                f"the {level:g} {unit} crossing lies between the steps at {f[i0]:g} and "
+                f"{f[i1]:g} Hz, where the planned step(s) at "
+                + ", ".join(f"{g:g}" for g in gap)
+                + f" Hz have fewer than {MIN_PERIODS} whole periods (5.5.4): not measured there"
+            )
+            out.append(_inconclusive(key, "4.4.23", "Hz", inputs, reason))
+            continue
         inputs["uncertainty_noise_hz"] = c.u_noise_hz
         inputs["uncertainty_interpolation_hz"] = c.u_interpolation_hz
         inputs["bracket"] = [{"f_hz": float(f[i]), what: float(y[i])} for i in (i0, i1)]
@@ -837,6 +872,17 @@ def bode_results(bode: BodePoints, common: Mapping[str, Any]) -> tuple[Result, .
                 f"no local maximum of gain: it is largest at the lowest frequency {f[0]:g} Hz",
             )
         )
+        return tuple(out)
+    gap = _missing_between(bode.inputs, float(f[i_pk - 1]), float(f[i_pk + 1]))
+    if gap:
+        reason = (
+            f"the gain peak lies between the steps at {f[i_pk - 1]:g} and {f[i_pk + 1]:g} Hz, "
+            "where the planned step(s) at "
+            + ", ".join(f"{g:g}" for g in gap)
+            + f" Hz have fewer than {MIN_PERIODS} whole periods (5.5.4): not measured there"
+        )
+        out.append(_inconclusive("gain_peak", "4.4.24", "dB", inputs, reason))
+        out.append(_inconclusive("gain_peak_frequency", "4.4.24", "Hz", inputs, reason))
         return tuple(out)
     win = peak_window(gdb, i_pk)
     pk = parabola_peak(f[win], gdb[win], bode.gain_u_db[win], i_pk - int(win.start))
