@@ -3,7 +3,7 @@
 A signed disposition (each signature), a stored report (and its evidence bundle, which
 carries the same head in ``audit-head.json``) records how many entries the chain had and
 the last one's ``hash`` when it was made; ``kind = 'switch'`` is the head at the change to the
-keyed chain (migration 0016_audit_mac: entries up to ``entries`` are unkeyed). ``gyroqual
+keyed chain (migration 0017_audit_mac: entries up to ``entries`` are unkeyed). ``gyroqual
 verify-audit`` checks the chain against every anchor, so cutting off its last entries, or
 re-chaining them, is seen as long as one anchor lies after the cut. Append-only like the
 trail (triggers refuse UPDATE, DELETE, TRUNCATE, and on SQLite an INSERT of an existing id).

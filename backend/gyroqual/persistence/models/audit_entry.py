@@ -8,7 +8,7 @@ the chain (assigned by the writer under the chain lock, so two writers cannot fo
 under the audit key), so a changed or removed entry breaks the chain (``gyroqual
 verify-audit``). Triggers refuse UPDATE and DELETE on the table (migration 0012_audit), and
 on SQLite an INSERT of an id or hash that exists (``INSERT OR REPLACE``, an UPSERT; migration
-0016_audit_mac).
+0017_audit_mac).
 
 ``before`` / ``after`` are JSON text (not JSONB), so they read back exactly as hashed.
 """
@@ -66,4 +66,4 @@ class AuditEntry(Base):
     prev_hash: Mapped[str] = mapped_column(String(64))
     hash: Mapped[str] = mapped_column(String(64), unique=True)
     chain_version: Mapped[int] = mapped_column(SmallInteger, default=2, server_default="1")
-    """The rule of ``hash``: 1 unkeyed SHA-256 (entries before migration 0016), 2 keyed."""
+    """The rule of ``hash``: 1 unkeyed SHA-256 (entries before migration 0017), 2 keyed."""

@@ -10,8 +10,8 @@ it with the unkeyed rule and every later one keyed (an unkeyed entry after it is
 exists is refused on both tables: ``INSERT OR REPLACE`` deletes the old row without firing
 DELETE triggers, and an UPSERT would rewrite it.
 
-Revision ID: 0016_audit_mac
-Revises: 0015_verdict_overrides
+Revision ID: 0017_audit_mac
+Revises: 0016_job_queue
 Create Date: 2026-12-20 03:40:00
 """
 
@@ -21,8 +21,8 @@ from datetime import UTC, datetime
 import sqlalchemy as sa
 from alembic import op
 
-revision: str = "0016_audit_mac"
-down_revision: str | None = "0015_verdict_overrides"
+revision: str = "0017_audit_mac"
+down_revision: str | None = "0016_job_queue"
 branch_labels: str | Sequence[str] | None = None
 depends_on: str | Sequence[str] | None = None
 
