@@ -4,6 +4,7 @@ import { useEffect, useRef } from "react";
 import { Link, Navigate, NavLink, Route, Routes, useLocation } from "react-router";
 import { SessionProvider, useMe } from "./auth/session";
 import { Loading } from "./components/ErrorBox";
+import { followHeading } from "./lib/title";
 import { AuditPage } from "./routes/audit/AuditPage";
 import { CampaignPage } from "./routes/campaign/CampaignPage";
 import { CampaignsPage } from "./routes/campaign/CampaignsPage";
@@ -40,6 +41,15 @@ function FocusOnNavigate() {
     }
     document.getElementById("main")?.focus({ preventScroll: true });
   }, [pathname]);
+  return null;
+}
+
+/** The tab title follows the page's heading (src/lib/title.ts). */
+function TitleFromHeading() {
+  useEffect(() => {
+    const main = document.getElementById("main");
+    return main ? followHeading(main) : undefined;
+  }, []);
   return null;
 }
 
@@ -107,6 +117,7 @@ function Layout() {
         <UserMenu />
       </header>
       <FocusOnNavigate />
+      <TitleFromHeading />
       <main id="main" tabIndex={-1}>
         {onLogin ? (
           <LoginPage />

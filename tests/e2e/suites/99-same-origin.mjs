@@ -18,7 +18,7 @@ export default function (h) {
     if (new URL(url).origin !== own) outside.push(`${req.frame()?.url() ?? "?"} -> ${url}`);
   });
 
-  test("no request leaves the lab: every page and its plots talk to the app's origin only", async () => {
+  test("no request leaves the lab: every page and its plots talk to the app's origin only; every page has its own title", async () => {
     const dut = (await api("/duts?serial=N2612-04")).items[0];
     const campaign = (await api("/campaigns")).items[0];
     const plan = (await api("/plans")).items[0];
@@ -40,9 +40,14 @@ export default function (h) {
       "/no-such-page",
     ];
     const before = seen;
+    const titles = new Map();
     for (const path of pages) {
       const { page, errors } = await openPage(path);
       await page.waitForLoadState("networkidle");
+      // every page has its own title: its heading, then the app's name
+      const heading = (await page.locator("main h1").first().innerText()).replace(/\s+/g, " ").trim();
+      await page.waitForFunction((t) => document.title === t, `${heading} · gyroqual`);
+      titles.set(path, await page.title());
       const plots = page.locator(".js-plotly-plot");
       if ((await plots.count()) > 0) {
         await plots.first().locator(".main-svg").first().waitFor({ timeout: 60_000 });
@@ -64,6 +69,8 @@ export default function (h) {
       assert(!errors.length, `${path}: page errors: ${errors.join("; ")}`);
       await page.close();
     }
+    const distinct = new Set(titles.values());
+    assert(distinct.size === pages.length, `one title per page: ${JSON.stringify([...titles])}`);
     assert(seen > before + pages.length, `requests were recorded (${seen - before})`);
     assert(!outside.length, `requests to another origin:\n  ${outside.join("\n  ")}`);
   });
