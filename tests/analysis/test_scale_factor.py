@@ -70,6 +70,9 @@ def check_hand_sweep(res: dict[str, Result]) -> None:
 def test_points_file_by_hand() -> None:
     out = analyze_rate_sweep(rate_dps=X, out=Y, conditions=Conditions(), device=LSB)
     check_hand_sweep(by_key(out.results))
+    # two steps each side: stated, below the n >= 5 that 5.1.3.1 prefers
+    sf = by_key(out.results)["scale_factor"].inputs
+    assert (sf["steps_cw"], sf["steps_ccw"], sf["steps_as_5_1_3_1"]) == (2, 2, False)
     s = out.series["sweep"]
     assert_allclose(
         s.columns["linearity_error_pct"], np.array([1, 0, -1, -2, 2]) / 405 * 100, atol=1e-12

@@ -36,6 +36,8 @@ MIN_SWEEP_POINTS = 3
 #: Minimum number of points on one side (CW: x > 0, CCW: x < 0) for a line with its own
 #: intercept (5.1.3.8): two points fix a line, so no fewer.
 MIN_SIDE_POINTS = 2
+#: 5.1.3.1: n rate steps each side of rest, "preferably n >= 5".
+PREFERRED_SIDE_STEPS = 5
 
 Layout = Literal["series", "points"]
 
@@ -327,10 +329,15 @@ def fit_sweep(points: SweepPoints, *, conditions: Conditions, device: Device) ->
     x, y = points.rate_dps, points.out_mean
     n_pts = int(x.size)
     a_typ = device.nominal_scale_factor
+    n_cw, n_ccw = int(np.unique(x[x > 0]).size), int(np.unique(x[x < 0]).size)
     common: dict[str, Any] = {
         **points.inputs,
         "n_points": n_pts,
         "rates_dps": _jsonable(x),
+        "steps_cw": n_cw,
+        "steps_ccw": n_ccw,
+        # 5.1.3.1: n steps each side, preferably n >= 5 (a recommendation: stated, not judged)
+        "steps_as_5_1_3_1": n_cw >= PREFERRED_SIDE_STEPS and n_ccw >= PREFERRED_SIDE_STEPS,
         "t_base_degc": conditions.t_base_degc,
         "v_base_v": points.inputs.get("v_base_v", conditions.v_base_v),
     }
