@@ -59,6 +59,39 @@ def test_every_integer_parameter_is_bounded_to_the_database_range(client: TestCl
     assert unbounded == []
 
 
+def _unbounded_integers(
+    doc: dict[str, Any], schema: dict[str, Any], where: str, seen: set[str]
+) -> list[str]:
+    if "$ref" in schema:
+        name = schema["$ref"].rsplit("/", 1)[1]
+        if name in seen:
+            return []
+        seen.add(name)
+    schema = _resolve(doc, schema)
+    found = []
+    if schema.get("type") == "integer" and "enum" not in schema and "maximum" not in schema:
+        found.append(where)
+    for key in ("anyOf", "oneOf", "allOf"):
+        for sub in schema.get(key, []):
+            found += _unbounded_integers(doc, sub, where, seen)
+    for name, sub in schema.get("properties", {}).items():
+        found += _unbounded_integers(doc, sub, f"{where}.{name}", seen)
+    if isinstance(schema.get("items"), dict):
+        found += _unbounded_integers(doc, schema["items"], f"{where}[]", seen)
+    return found
+
+
+def test_every_integer_of_a_request_body_is_bounded(client: TestClient) -> None:
+    # an unbounded integer reaches PostgreSQL and fails there ("integer out of range": 500)
+    doc = _openapi(client)
+    unbounded = []
+    for method, path, op in _operations(doc):
+        for media in op.get("requestBody", {}).get("content", {}).values():
+            if "schema" in media:
+                unbounded += _unbounded_integers(doc, media["schema"], f"{method} {path}", set())
+    assert unbounded == []
+
+
 def _path_with(path: str, value: str) -> str:
     out = path
     for part in path.split("/"):
@@ -212,3 +245,10 @@ def test_a_nul_byte_in_a_static_path_is_404(
             r = c.get(url)
             assert r.status_code == 404, (url, r.status_code)
             assert _has_security_headers(r)
+
+
+def test_a_disposition_naming_a_dut_past_the_range_is_422(client: TestClient) -> None:
+    body = {"decision": "accept", "reason": "r", "meaning": "approved", "password": "p"}
+    r = client.post("/api/v1/lots/1/dispositions", json={**body, "dut_id": 2**63})
+    assert r.status_code == 422, r.text
+    assert r.json()["field"] == "body.dut_id"

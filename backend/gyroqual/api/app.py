@@ -14,6 +14,7 @@ from sqlalchemy.exc import SQLAlchemyError
 
 from gyroqual import __version__
 from gyroqual.api.access import DEFAULT_ACCESS, PUBLIC, check_every_route_declares_access
+from gyroqual.api.openapi import install_openapi
 from gyroqual.api.problems import DATABASE_RETRY_AFTER_S, install_problem_handlers, problem
 from gyroqual.api.ratelimit import make_rate_limiter
 from gyroqual.api.security import install_security_headers
@@ -113,6 +114,7 @@ def create_app(
         api.include_router(router)
     app.include_router(api)
     check_every_route_declares_access(app.routes)
+    install_openapi(app)
     if frontend_dist is not None and frontend_dist.is_dir():
         mount_frontend(app, frontend_dist)
     return app

@@ -14,6 +14,7 @@ from gyroqual.domain.auth.roles import REVIEWER
 from gyroqual.domain.dispositions import service
 from gyroqual.domain.inputs import InputModel
 from gyroqual.domain.timestamps import UtcDatetime
+from gyroqual.limits import DbId
 
 router = APIRouter(tags=["dispositions"], dependencies=[router_access(write=REVIEWER)])
 
@@ -24,7 +25,7 @@ class SignatureIn(InputModel):
 
 
 class DispositionCreate(SignatureIn):
-    dut_id: int | None = Field(default=None, description="one DUT of the lot; none: the lot")
+    dut_id: DbId | None = Field(default=None, description="one DUT of the lot; none: the lot")
     decision: Literal["accept", "reject"]
     reason: str = Field(min_length=1, max_length=4000)
 
