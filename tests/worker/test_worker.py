@@ -101,8 +101,10 @@ def test_killed_worker_task_runs_again_once(
     wait: Callable[..., Any],
     tmp_path: Path,
 ) -> None:
-    """SIGKILL the worker while it analyses; a second worker gets the unacknowledged task
-    after the visibility timeout (4 s here) and the run ends analyzed with one result set."""
+    """SIGKILL the whole worker while it analyses: Redis redelivers the unacknowledged task
+    after the visibility timeout (4 s here), or the sweep queues the run again once its lease
+    lapsed (3 s here, docs/jobs.md); a second worker analyses it and the run ends analyzed
+    with one result set."""
     _, serial = make_dut({"4.4.3": (-5.0, 5.0, "%")})
     # a long static record (1 h at 100 Hz): its analysis lasts long enough to be caught
     run_id = _upload(
@@ -121,6 +123,7 @@ def test_killed_worker_task_runs_again_once(
     rows = _results(factory, run_id)
     assert rows and {r.version for r in rows} == {1} and all(r.superseded_at is None for r in rows)
     assert len({(r.key, r.qualifier) for r in rows}) == len(rows)
+    assert run.analysis_starts == 2 and run.lease_token is None  # the killed one, then one more
 
 
 def test_task_twice_leaves_one_result_set(
