@@ -597,3 +597,61 @@ def test_the_documented_app_role_may_only_insert_and_select_audit_rows(chain_url
             conn.execute(text(f"DROP OWNED BY {role}"))
             conn.execute(text(f"DROP ROLE {role}"))
         owner.dispose()
+
+
+def test_a_chain_from_before_the_keyed_rule_verifies_across_the_switch(
+    trail_url: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Migration 0017_audit_mac on a trail written with the unkeyed rule: the old entries
+    keep it (chain_version 1) up to the head recorded at the switch, new entries are keyed;
+    verify-audit holds; a rewrite of an old entry re-chained with the unkeyed function up to
+    the switch is caught where the keyed chain begins (its MAC covers the last old hash)."""
+    from alembic import command
+
+    from gyroqual.persistence.migrate import alembic_config
+
+    command.downgrade(alembic_config(trail_url), "0016_job_queue")
+    engine = make_engine(trail_url)
+    prev, old = "0" * 64, []
+    for n in range(1, 4):  # what the writer stored before: SHA-256 links, no key
+        row = {
+            "id": n,
+            "at": datetime(2026, 12, 1, 12, n, tzinfo=UTC),
+            "actor_kind": "system",
+            "actor_id": None,
+            "actor_name": "system",
+            "record_type": "lots",
+            "record_id": str(n),
+            "action": "create",
+            "before": None,
+            "after": {"lot_code": f"OLD-{n}"},
+            "reason": None,
+            "prev_hash": prev,
+        }
+        row["hash"] = prev = entry_hash(prev, row)
+        old.append(row)
+    from sqlalchemy import JSON, DateTime, column, table
+
+    before_0017 = table(  # the table as it was: no chain_version
+        "audit_entries",
+        *(column(k) for k in old[0] if k not in ("at", "before", "after")),
+        column("at", DateTime(timezone=True)),
+        column("before", JSON),
+        column("after", JSON),
+    )
+    with engine.begin() as conn:
+        conn.execute(before_0017.insert(), old)
+    engine.dispose()
+    upgrade_head(trail_url)
+    _commit_models(trail_url, 2, "new")
+    code, out = _verify(trail_url, capsys)
+    assert code == 0 and "5 entries, chain intact" in out, out
+    engine = make_engine(trail_url)
+    with Session(engine) as s:
+        assert [e.chain_version for e in _entries(s)] == [1, 1, 1, KEYED, KEYED]
+    engine.dispose()
+
+    _rechain(trail_url, 2, entry_hash, 1, {"actor_name": "someone else"})  # rewrites 2..5
+    code, out = _verify(trail_url, capsys)
+    assert code == 1
+    assert "chain broken at entry 3: the unkeyed entries before the keyed chain were changed" in out
