@@ -7,7 +7,9 @@ README "Settings" and "Deployment")."""
 from __future__ import annotations
 
 import contextlib
+import errno
 import socket
+import sqlite3
 import subprocess
 import uuid
 from collections.abc import Iterator
@@ -16,10 +18,12 @@ from typing import Any
 
 import pytest
 from fastapi.testclient import TestClient
+from sqlalchemy import exc as sa_exc
 
 from gyroqual.api.app import create_app
+from gyroqual.api.problems import infrastructure_problem
 from gyroqual.api.uploads import UploadSlots
-from gyroqual.domain.errors import TooManyRequests, Unavailable
+from gyroqual.domain.errors import InsufficientStorage, TooManyRequests, Unavailable
 from gyroqual.settings import Settings
 
 #: Size of the small file system the full-disk test mounts (tmpfs ``size=``).
@@ -146,3 +150,21 @@ def test_upload_slots_cap_per_key_and_overall() -> None:
     # every slot is given back, refused ones included
     with slots.hold("token:1"), slots.hold("token:1"), slots.hold("token:3"):
         pass
+
+
+def test_which_failures_are_the_infrastructures() -> None:
+    def sqlite_error(message: str) -> sa_exc.OperationalError:
+        return sa_exc.OperationalError("INSERT ...", {}, sqlite3.OperationalError(message))
+
+    # a lock held past the busy timeout, a database file that cannot be opened: try again
+    for message in ("database is locked", "unable to open database file"):
+        assert isinstance(infrastructure_problem(sqlite_error(message)), Unavailable)
+    # a full disk, for SQLite and for a file written by the raw store: nothing stored
+    assert isinstance(
+        infrastructure_problem(sqlite_error("database or disk is full")), InsufficientStorage
+    )
+    full = OSError(errno.ENOSPC, "No space left on device")
+    assert isinstance(infrastructure_problem(full), InsufficientStorage)
+    # bugs stay 500: a missing table, a missing file
+    assert infrastructure_problem(sqlite_error("no such table: runs")) is None
+    assert infrastructure_problem(FileNotFoundError(errno.ENOENT, "gone")) is None

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from fastapi import APIRouter, FastAPI, HTTPException
 from fastapi.responses import FileResponse, JSONResponse
+from pydantic import BaseModel, Field
 from sqlalchemy.exc import SQLAlchemyError
 
 from gyroqual import __version__
@@ -91,7 +92,13 @@ def create_app(
         "/ready",
         operation_id="ready",
         dependencies=[PUBLIC],
-        responses={503: {"description": "not ready: the failing checks say what is wrong"}},
+        response_model=ReadyOut,
+        responses={
+            503: {
+                "description": "not ready: problem+json whose detail and checks say what is "
+                "wrong (Retry-After)"
+            }
+        },
     )
     def ready() -> JSONResponse:
         """Whether requests can be served: the database, the broker (deployment) and free
@@ -128,6 +135,19 @@ def _requeue_left_behind(settings: Settings) -> None:
         requeue_runs(factory=session_factory_for(settings.database_url), older_than_s=None)
     except SQLAlchemyError:
         log.warning("start-up: runs left behind not re-queued (database unavailable)")
+
+
+class CheckOut(BaseModel):
+    name: str = Field(description="database, broker (deployment) or disk")
+    ok: bool
+    detail: str = Field(description="what answered, or what is wrong")
+    elapsed_ms: float
+
+
+class ReadyOut(BaseModel):
+    status: str = Field(description="ready")
+    version: str
+    checks: list[CheckOut]
 
 
 def mount_frontend(app: FastAPI, dist: Path) -> None:

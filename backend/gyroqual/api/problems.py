@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import errno
 import logging
+import sqlite3
 from typing import Any
 
 from fastapi import FastAPI, Request
@@ -50,6 +51,29 @@ def _disk_full(exc: BaseException) -> bool:
     return False
 
 
+#: SQLite's operational errors that mean "not now" (its other operational errors, such as
+#: "no such table", are bugs and stay 500).
+_SQLITE_UNAVAILABLE = (
+    "database is locked",
+    "database table is locked",
+    "unable to open",
+    "disk i/o",
+)
+
+
+def _database_unavailable(exc: BaseException) -> bool:
+    """The database cannot be reached, refused, timed out, or stayed locked."""
+    if isinstance(exc, sa_exc.TimeoutError):  # no pooled connection came free in time
+        return True
+    if isinstance(exc, sa_exc.DBAPIError) and exc.connection_invalidated:
+        return True
+    if not isinstance(exc, sa_exc.OperationalError):
+        return False
+    if isinstance(exc.orig, sqlite3.Error):
+        return any(m in str(exc.orig).lower() for m in _SQLITE_UNAVAILABLE)
+    return True  # PostgreSQL (psycopg): OperationalError is the connection's, SQL errors are not
+
+
 def infrastructure_problem(exc: BaseException) -> DomainError | None:
     """The clear answer of an infrastructure failure, or None for a genuine bug.
 
@@ -61,9 +85,7 @@ def infrastructure_problem(exc: BaseException) -> DomainError | None:
         return InsufficientStorage(
             "the server's storage is full: nothing was stored; try again once space is freed",
         )
-    if isinstance(exc, sa_exc.OperationalError | sa_exc.TimeoutError) or (
-        isinstance(exc, sa_exc.DBAPIError) and exc.connection_invalidated
-    ):
+    if _database_unavailable(exc):
         return Unavailable(
             "the database is unavailable or busy: nothing was changed; try again",
             retry_after_s=DATABASE_RETRY_AFTER_S,

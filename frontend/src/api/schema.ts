@@ -1644,6 +1644,23 @@ export interface components {
             /** Max */
             max: number;
         };
+        /** CheckOut */
+        CheckOut: {
+            /**
+             * Name
+             * @description database, broker (deployment) or disk
+             */
+            name: string;
+            /** Ok */
+            ok: boolean;
+            /**
+             * Detail
+             * @description what answered, or what is wrong
+             */
+            detail: string;
+            /** Elapsed Ms */
+            elapsed_ms: number;
+        };
         /**
          * DeleteIn
          * @description The body of a DELETE: why the record is deleted (required).
@@ -2919,6 +2936,18 @@ export interface components {
             /** Updated At */
             updated_at: string | null;
         };
+        /** ReadyOut */
+        ReadyOut: {
+            /**
+             * Status
+             * @description ready
+             */
+            status: string;
+            /** Version */
+            version: string;
+            /** Checks */
+            checks: components["schemas"]["CheckOut"][];
+        };
         /** ReanalyzeIn */
         ReanalyzeIn: {
             /**
@@ -3679,10 +3708,10 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": unknown;
+                    "application/json": components["schemas"]["ReadyOut"];
                 };
             };
-            /** @description not ready: the failing checks say what is wrong */
+            /** @description not ready: problem+json whose detail and checks say what is wrong (Retry-After) */
             503: {
                 headers: {
                     [name: string]: unknown;
