@@ -75,6 +75,11 @@ export default function (h) {
       await page.goto(`${base}/lots/${stimLot.id}`);
       const form = page.getByRole("form", { name: "Sign a disposition of the lot" });
       await form.waitFor();
+      // the signed-disposition state stands at the top of the lot page, in words
+      const top = page.getByRole("status", { name: "Signed disposition" });
+      await top.waitFor();
+      const before = await top.innerText();
+      assert(/Not dispositioned|signed|awaiting signature|stale/.test(before), `disposition state at the top: ${before}`);
       await form.getByLabel("Decision").selectOption("reject");
       await form.getByLabel("Reason").fill("N2612-04 fails 4.4.6 linearity");
       await form.getByLabel("Password").fill("not the password");
@@ -88,6 +93,11 @@ export default function (h) {
       await table.waitFor();
       const row = await table.locator("tbody tr").first().innerText();
       assert(/reject/.test(row) && /signed/.test(row) && /approved/.test(row), `signed row: ${row}`);
+      await top.getByRole("heading", { name: "✓ Lot rejected: signed" }).waitFor();
+      const after = await top.innerText();
+      assert(after.includes("N2612-04 fails 4.4.6 linearity") && /\(approved, \d{4}-\d\d-\d\d\)/.test(after), after);
+      await page.evaluate(() => window.scrollTo(0, 0));
+      await shot(page, "60-lot-signed-top", { fullPage: false });
       await table.scrollIntoViewIfNeeded();
       await shot(page, "60-lot-signed", { fullPage: false });
       await page.close();

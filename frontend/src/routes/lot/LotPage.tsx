@@ -9,6 +9,7 @@ import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { ReportLinks } from "../../components/ReportLinks";
 import { formatDate, MISSING } from "../../lib/format";
 import { DutRunsTable } from "./DutRunsTable";
+import { dispositionState } from "./dispositionState";
 import { LotDeviations } from "./LotDeviations";
 import { LotReview } from "./LotReview";
 import { LotSignoff } from "./LotSignoff";
@@ -28,14 +29,33 @@ export function LotPage() {
     apiGet("/api/v1/models/{model_id}", { path: { model_id: lot.data!.model_id }, signal }),
   );
 
+  const dispositions = useLoad(valid ? `dispositions:top:${lotId}` : null, (signal) =>
+    apiGet("/api/v1/lots/{lot_id}/dispositions", { path: { lot_id: lotId }, signal }),
+  );
+
   if (!valid) return <ErrorBox message={`"${rawId}" is not a lot id.`} />;
   const l = lot.data;
+  const signed = dispositions.data ? dispositionState(dispositions.data) : null;
   return (
     <section aria-labelledby="lot-title">
       <p className="crumbs">
         <Link to="/lots">Lots</Link> ›
       </p>
       <h1 id="lot-title">Lot {l ? l.lot_code : lotId}</h1>
+      {signed && (
+        <section
+          className={`lot-disposition lot-disposition-${signed.state}${signed.decision === "reject" ? " lot-disposition-reject" : ""}`}
+          aria-label="Signed disposition"
+          role="status"
+        >
+          <h2>
+            {signed.state === "signed" ? "✓" : "!"} {signed.headline}
+          </h2>
+          <p>
+            {signed.detail} <a href="#lot-signoff">Dispositions</a>
+          </p>
+        </section>
+      )}
       <ReportLinks scope="lot" id={lotId} code={l?.lot_code} />
       {lot.error && <ErrorBox message={lot.error} onRetry={lot.reload} />}
       {lot.loading && !l && <Loading what="the lot" />}
@@ -112,7 +132,7 @@ export function LotPage() {
       )}
 
       {valid && <DutRunsTable lotId={lotId} campaignIds={campaignIds} />}
-      <LotSignoff lotId={lotId} />
+      <LotSignoff lotId={lotId} onChanged={dispositions.reload} />
     </section>
   );
 }

@@ -13,7 +13,7 @@ import { formatDate } from "../../lib/format";
 type Decision = "accept" | "reject";
 type Meaning = "approved" | "reviewed";
 
-export function LotSignoff({ lotId }: { lotId: number }) {
+export function LotSignoff({ lotId, onChanged }: { lotId: number; onChanged?: () => void }) {
   const ids = useId();
   const list = useLoad(`dispositions:${lotId}`, (signal) =>
     apiGet("/api/v1/lots/{lot_id}/dispositions", { path: { lot_id: lotId }, signal }),
@@ -37,6 +37,7 @@ export function LotSignoff({ lotId }: { lotId: number }) {
       );
       setReason("");
       list.reload();
+      onChanged?.();
     } catch (err) {
       setError(`Not signed: ${errorText(err)}`);
     } finally {
@@ -47,7 +48,7 @@ export function LotSignoff({ lotId }: { lotId: number }) {
 
   const rows = list.data ?? [];
   return (
-    <section aria-labelledby={`${ids}-title`} className="signoff">
+    <section aria-labelledby={`${ids}-title`} className="signoff" id="lot-signoff">
       <h2 id={`${ids}-title`}>Dispositions</h2>
       {list.error && <ErrorBox message={list.error} onRetry={list.reload} />}
       {list.data && rows.length === 0 && <p className="empty">No disposition signed yet.</p>}
