@@ -93,7 +93,7 @@ export default function (h) {
       await table.waitFor();
       const row = await table.locator("tbody tr").first().innerText();
       assert(/reject/.test(row) && /signed/.test(row) && /approved/.test(row), `signed row: ${row}`);
-      await top.getByRole("heading", { name: "✓ Lot rejected: signed" }).waitFor();
+      await top.getByRole("heading", { name: "✗ Lot rejected: signed" }).waitFor();
       const after = await top.innerText();
       assert(after.includes("N2612-04 fails 4.4.6 linearity") && /\(approved, \d{4}-\d\d-\d\d\)/.test(after), after);
       await page.evaluate(() => window.scrollTo(0, 0));

@@ -49,7 +49,7 @@ export function LotPage() {
           role="status"
         >
           <h2>
-            {signed.state === "signed" ? "✓" : "!"} {signed.headline}
+            {signed.state !== "signed" ? "!" : signed.decision === "reject" ? "✗" : "✓"} {signed.headline}
           </h2>
           <p>
             {signed.detail} <a href="#lot-signoff">Dispositions</a>
