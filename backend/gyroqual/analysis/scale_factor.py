@@ -233,7 +233,8 @@ def sweep_points(
     plateaus = find_plateaus(rate, t_s=t, settle_time_s=settle, min_samples=1)
     means = np.array([y[p.steady].mean() for p in plateaus])
     stds = np.array([y[p.steady].std(ddof=1) if p.n_steady > 1 else np.nan for p in plateaus])
-    us = np.array([_mean_u(y[p.steady])[1] or np.nan for p in plateaus], dtype=float)
+    step_u = [_mean_u(y[p.steady])[1] for p in plateaus]
+    us = np.array([np.nan if u is None else u for u in step_u], dtype=float)
     return SweepPoints(
         rate_dps=np.array([p.level for p in plateaus]),
         out_mean=means,
