@@ -15,21 +15,20 @@ import math
 import sys
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
-from pydantic import ValidationError
-
-from gyroqual.analysis.conditions import TauGridName
-from gyroqual.analysis.procedures import analyze_run
-from gyroqual.analysis.results import Result, RunAnalysis
 from gyroqual.cli import CliError
-from gyroqual.runfiles.meta import RunMeta
-from gyroqual.runfiles.parser import RunFileError, parse_run_file
+
+if TYPE_CHECKING:  # imported where used: ``analyze --help`` loads no analysis code
+    from gyroqual.analysis.conditions import TauGridName
+    from gyroqual.analysis.results import Result, RunAnalysis
+    from gyroqual.runfiles.meta import RunMeta
 
 
 def _plain(value: Any) -> Any:
     """JSON-ready copy: numpy scalars and arrays to Python, NaN and infinities to None."""
+    import numpy as np
+
     if isinstance(value, dict):
         return {str(k): _plain(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
@@ -77,6 +76,10 @@ def analysis_json(analysis: RunAnalysis) -> dict[str, Any]:
 
 def load_meta(path: str | Path) -> RunMeta:
     """RunMeta from a JSON file; CliError naming the file and the first bad field."""
+    from pydantic import ValidationError
+
+    from gyroqual.runfiles.meta import RunMeta
+
     try:
         text = Path(path).read_text(encoding="utf-8")
     except OSError as exc:
@@ -98,6 +101,9 @@ def run_analyze(
     ``tau_grid`` (``--tau-grid``) replaces ``meta.conditions.tau_grid`` (the Allan series'
     taus of a static run: ``octave``, ``decade`` or ``octave+decade``).
     """
+    from gyroqual.analysis.procedures import analyze_run
+    from gyroqual.runfiles.parser import RunFileError, parse_run_file
+
     meta = load_meta(meta_path)
     conditions = meta.conditions
     if tau_grid is not None:
