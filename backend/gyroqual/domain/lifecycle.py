@@ -28,6 +28,7 @@ from gyroqual.persistence.models import Run, RunStatus
 
 __all__ = [
     "CLAIMABLE",
+    "STATUS_CHOICES",
     "TRANSITIONS",
     "IllegalTransition",
     "RunStatus",
@@ -51,6 +52,8 @@ TRANSITIONS: dict[RunStatus, frozenset[RunStatus]] = {
     S.ANALYZED: frozenset({S.QUEUED, S.ANALYZING}),
     S.FAILED: frozenset({S.QUEUED, S.ANALYZING, S.FAILED}),
 }
+#: The statuses in words, for the API's descriptions ("received, queued, ... or failed").
+STATUS_CHOICES = ", ".join(s.value for s in list(S)[:-1]) + f" or {list(S)[-1].value}"
 #: Statuses a task may claim a run from (and ``analyzing`` with no live lease).
 CLAIMABLE = (S.RECEIVED, S.QUEUED)
 

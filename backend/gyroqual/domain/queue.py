@@ -16,10 +16,11 @@ A :class:`Dispatcher` takes the due rows and
 - embedded: runs it on the dispatcher's own thread (one analysis at a time: SQLite has one
   writer).
 
-The task deletes its job's rows when it starts (:func:`take`), whatever it then finds, so a
-re-sent message finds no row and, through the run's lease (:mod:`gyroqual.domain.lifecycle`),
-no second analysis. Every ``sweep_every_s`` the dispatcher also re-queues the runs whose
-lease expired (a killed worker).
+An analysis task deletes its job's rows when it starts (:func:`take`), whatever it then
+finds, so a re-sent message finds no row and, through the run's lease
+(:mod:`gyroqual.domain.lifecycle`), no second analysis; a report task deletes its job once
+the report is ready or failed. Every ``sweep_every_s`` the dispatcher also re-queues the
+runs whose lease expired (a killed worker).
 """
 
 from __future__ import annotations

@@ -25,6 +25,7 @@ from gyroqual.domain.audit import because
 from gyroqual.domain.auth.roles import OPERATOR
 from gyroqual.domain.errors import NotFound
 from gyroqual.domain.jobs import request_reanalysis
+from gyroqual.domain.lifecycle import STATUS_CHOICES
 from gyroqual.domain.overrides.service import lapsed_by_item, list_overrides
 from gyroqual.domain.runs.schemas import RunOut
 from gyroqual.persistence.models import Dut, ResultRow
@@ -37,7 +38,7 @@ router = APIRouter(tags=["results"], dependencies=[router_access(write=OPERATOR)
 
 class RunResultsOut(BaseModel):
     run_id: int
-    status: str = Field(description="received, queued, analyzing, analyzed or failed")
+    status: str = Field(description=STATUS_CHOICES)
     progress: float | None
     error_message: str | None
     error_id: str | None

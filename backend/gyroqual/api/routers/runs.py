@@ -39,6 +39,7 @@ from gyroqual.api.ratelimit import rate_limited
 from gyroqual.api.uploads import UploadSlots
 from gyroqual.domain.auth.roles import OPERATOR
 from gyroqual.domain.errors import InvalidInput, PayloadTooLarge, RequestTimeout
+from gyroqual.domain.lifecycle import STATUS_CHOICES, RunStatus
 from gyroqual.domain.pagination import Page
 from gyroqual.domain.runs import data as data_service
 from gyroqual.domain.runs import service
@@ -368,8 +369,8 @@ def list_runs(
         default=None,
         alias="status",
         max_length=16,
-        pattern="^(received|queued|analyzing|analyzed|failed)$",
-        description="received, queued, analyzing, analyzed or failed",
+        pattern=f"^({'|'.join(RunStatus)})$",
+        description=STATUS_CHOICES,
     ),
 ) -> Page[RunOut]:
     rows, total = runs_repo.list_runs(

@@ -3,7 +3,8 @@
 :func:`request_report` adds a ``queued`` :class:`StoredReport` of a lot or a campaign and
 queues its generation in the same transaction (:mod:`gyroqual.domain.queue`).
 :func:`generate_report` (the body of the Celery task ``gyroqual.generate_report``, or of the
-embedded dispatcher thread; it removes the report's queued job when it starts)
+embedded dispatcher thread; it removes the report's queued job once the report is ready or
+failed, so a report whose worker was killed is generated again when the job is re-sent)
 renders the report once (:func:`~gyroqual.domain.reports.service.build_report`, the PDF, the
 JSON and the
 evidence bundle of :mod:`~gyroqual.domain.reports.bundle`), writes the three files under
@@ -141,12 +142,10 @@ def generate_report(report_id: int, *, settings: Settings, factory: sessionmaker
     """Generate and store report ``report_id`` (see module doc); its final status
     (``ready``, ``failed``, ``missing``)."""
     with unit_of_work(factory) as session:
-        queue.take(session, JobKind.GENERATE_REPORT, report_id)
         row = session.get(StoredReport, report_id)
-        if row is None:
-            return "missing"
-        if row.status == "ready":
-            return "ready"
+        if row is None or row.status == "ready":  # nothing to do: its job is done
+            queue.take(session, JobKind.GENERATE_REPORT, report_id)
+            return "missing" if row is None else "ready"
         row.status = "generating"
     try:
         with unit_of_work(factory) as session:
@@ -163,6 +162,7 @@ def generate_report(report_id: int, *, settings: Settings, factory: sessionmaker
             row.generated_at = datetime.now(UTC)
             row.status = "ready"
             row.error_message = None
+            queue.take(session, JobKind.GENERATE_REPORT, report_id)
         return "ready"
     except Exception as exc:  # any failure ends the report failed, with its message
         log.exception("generate_report %s failed", report_id)
@@ -170,6 +170,7 @@ def generate_report(report_id: int, *, settings: Settings, factory: sessionmaker
             row = get_report(session=session, report_id=report_id)
             row.status = "failed"
             row.error_message = f"{type(exc).__name__}: {exc}"
+            queue.take(session, JobKind.GENERATE_REPORT, report_id)
         return "failed"
 
 

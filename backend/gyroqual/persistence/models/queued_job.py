@@ -2,9 +2,9 @@
 
 A job (analyse a run, generate a stored report) is a row written in the same transaction as
 the run or report it is for; a dispatcher sends it to the broker (or runs it in-process in
-the embedded mode) and retries until the broker took it. The task deletes the row when it
-starts; a row sent but never started (a broker that lost its queue) is sent again at
-``due_at``.
+the embedded mode) and retries until the broker took it. The task deletes the row (an
+analysis when it starts, a report once done); a row sent but never done (a broker that lost
+its queue) is sent again at ``due_at``.
 """
 
 from __future__ import annotations
