@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from datetime import date
 from pathlib import Path
@@ -154,6 +155,29 @@ def test_process_runs_over_temperature(
     assert rows["scale_factor_temp_variation_max"].value == pytest.approx(1.3, abs=0.02)
     assert rows["scale_factor_temp_coefficient"].value == pytest.approx(-0.02, abs=0.0005)
     assert len(rows["scale_factor_temp_coefficient"].inputs["sources"]) == 3
+    # 4.4.4 carries the sweeps' step-noise slope uncertainties through (4): each source
+    # sweep's scale_factor states its slope_u_step_noise, and the variation at T (not the
+    # aBASE sweep) has u^2 = (100 / aBASE)^2 (u(aT)^2 + (aT / aBASE)^2 u(aBASE)^2)
+    sweeps = {
+        r.run_id: r
+        for r in results_repo.current_for_dut(session, dut_id=dut.id)
+        if r.key == "scale_factor" and r.run_id is not None
+    }
+    base, *others = [sweeps[o.run.run_id] for o in outcomes]
+    u0 = base.inputs["slope_u_step_noise"]
+    for side in ("min", "max"):
+        r = rows[f"scale_factor_temp_variation_{side}"]
+        assert r.uncertainty is not None and r.uncertainty > 0, side
+        assert (
+            r.inputs["coverage_factor_k"] == 2.0 and "step noise" in r.inputs["uncertainty_method"]
+        )
+        expected = [
+            100.0
+            / abs(base.value)
+            * math.hypot(s.inputs["slope_u_step_noise"], s.value / base.value * u0)
+            for s in others
+        ]
+        assert min(abs(r.uncertainty - e) for e in expected) <= 1e-12 * r.uncertainty, side
     version = rows["scale_factor_temp_coefficient"].version
     # idempotent: unchanged sources add no version
     compute_dut_service(session=session, dut_id=dut.id)
