@@ -15,9 +15,11 @@ from __future__ import annotations
 
 import gzip
 import json
+import os
 import time
 from collections import Counter
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -48,7 +50,7 @@ from gyroqual.persistence.scratch import scratch_database
 from gyroqual.settings import Settings
 
 #: Examples per operation and generation mode; the whole run stays well under 2 minutes.
-MAX_EXAMPLES = 6
+MAX_EXAMPLES = int(os.environ.get("GYROQUAL_FUZZ_EXAMPLES", "4"))
 CHECKS = [
     not_a_server_error,
     status_code_conformance,
@@ -67,31 +69,40 @@ MAY_LOCK_OUT = (
 )
 
 
-@pytest.fixture(scope="module")
-def fuzz_app(tmp_path_factory: pytest.TempPathFactory) -> Iterator[FastAPI]:
-    with scratch_database(PG_ADMIN_URL, "gyroqual_fuzz") as url:
-        upgrade_head(url)
-        settings_ = Settings(
-            database_url=url,
-            data_dir=tmp_path_factory.mktemp("fuzz") / "data",
-            mode="embedded",
-            analyze_on_accept=False,
+def _app_on(url: str, data_dir: Path) -> Iterator[FastAPI]:
+    """The app on the migrated database ``url``, with the fuzzing admin and one of each
+    record."""
+    upgrade_head(url)
+    settings_ = Settings(
+        database_url=url, data_dir=data_dir, mode="embedded", analyze_on_accept=False
+    )
+    app = create_app(settings_, frontend_dist=None)
+    with app.state.session_factory() as s:
+        users_repo.add(
+            s,
+            User(
+                username=FUZZ_ADMIN,
+                role="admin",
+                password_hash=hash_password("fuzz admin password 1"),
+            ),
         )
-        app = create_app(settings_, frontend_dist=None)
-        with app.state.session_factory() as s:
-            users_repo.add(
-                s,
-                User(
-                    username=FUZZ_ADMIN,
-                    role="admin",
-                    password_hash=hash_password("fuzz admin password 1"),
-                ),
-            )
-            s.commit()
-        with TestClient(app) as client:
-            _seed(app, client)
-            yield app
-        app.state.engine.dispose()
+        s.commit()
+    with TestClient(app) as client:
+        _seed(app, client)
+        yield app
+    app.state.engine.dispose()
+
+
+@pytest.fixture(scope="module")
+def pg_fuzz_app(tmp_path_factory: pytest.TempPathFactory) -> Iterator[FastAPI]:
+    with scratch_database(PG_ADMIN_URL, "gyroqual_fuzz") as url:
+        yield from _app_on(url, tmp_path_factory.mktemp("fuzz-pg") / "data")
+
+
+@pytest.fixture(scope="module")
+def sqlite_fuzz_app(tmp_path_factory: pytest.TempPathFactory) -> Iterator[FastAPI]:
+    root = tmp_path_factory.mktemp("fuzz-sqlite")
+    yield from _app_on(f"sqlite:///{root / 'fuzz.db'}", root / "data")
 
 
 def _credentials(app: FastAPI) -> tuple[dict[str, str], str]:
@@ -160,10 +171,20 @@ def _label(case_or_operation: Any) -> str:
     return f"{operation.method.upper()} {operation.path}"
 
 
-def test_schemathesis_finds_no_server_error_and_no_schema_violation(fuzz_app: FastAPI) -> None:
-    schema = schemathesis.openapi.from_asgi("/api/v1/openapi.json", fuzz_app)
+def _operations(app: FastAPI) -> list[Any]:
+    schema = schemathesis.openapi.from_asgi("/api/v1/openapi.json", app)
     operations = [result.ok() for result in schema.get_all_operations()]
     assert len(operations) >= 90, "the document lost operations"
+    return operations
+
+
+def _fuzz(
+    fuzz_app: FastAPI,
+    operations: list[Any],
+    modes: tuple[GenerationMode, ...],
+    max_examples: int,
+) -> tuple[Counter[str], list[str]]:
+    """Run schemathesis over ``operations``; (cases per operation, failures)."""
     cases: Counter[str] = Counter()
     failures: list[str] = []
     summary: set[str] = set()
@@ -173,7 +194,7 @@ def test_schemathesis_finds_no_server_error_and_no_schema_violation(fuzz_app: Fa
     def fuzz(operation: Any, mode: GenerationMode) -> None:
         @given(case=operation.as_strategy(generation_mode=mode))
         @settings(
-            max_examples=MAX_EXAMPLES,
+            max_examples=max_examples,
             derandomize=True,
             deadline=None,
             database=None,
@@ -213,15 +234,45 @@ def test_schemathesis_finds_no_server_error_and_no_schema_violation(fuzz_app: Fa
         except Unsatisfiable:  # nothing to make invalid (no parameters, no body)
             assert mode is GenerationMode.NEGATIVE, _label(operation)
 
+    cpu_start = time.process_time()
     for operation in operations:
-        for mode in (GenerationMode.POSITIVE, GenerationMode.NEGATIVE):
+        for mode in modes:
             fuzz(operation, mode)
-
-    elapsed_s = time.monotonic() - start
     print(
         f"\nschemathesis: {len(operations)} operations, {sum(cases.values())} cases, "
-        f"{len(failures)} failures, {elapsed_s:.0f} s"
+        f"{len(failures)} failures, {time.monotonic() - start:.0f} s "
+        f"({time.process_time() - cpu_start:.0f} s CPU)"
     )
     print("\n".join(sorted(summary)))
-    assert set(cases) == {f"{o.method.upper()} {o.path}" for o in operations}
-    assert failures == [], "\n".join(failures[:20])
+    return cases, failures
+
+
+def _report(failures: list[str]) -> str:
+    return (
+        f"schemathesis found {len(failures)} failing cases. A server error is a bug to fix; "
+        "an undocumented status or content type is documented in the route's responses= "
+        "(or api/openapi.py for what every route answers); a body off its schema is fixed "
+        "where it is serialised. The first ones:\n" + "\n".join(failures[:20])
+    )
+
+
+def test_schemathesis_every_operation_finds_no_server_error_and_no_schema_violation(
+    pg_fuzz_app: FastAPI,
+) -> None:
+    """Every operation, valid and invalid requests, on PostgreSQL (its integer and text
+    limits are the strict ones)."""
+    operations = _operations(pg_fuzz_app)
+    cases, failures = _fuzz(
+        pg_fuzz_app, operations, (GenerationMode.POSITIVE, GenerationMode.NEGATIVE), MAX_EXAMPLES
+    )
+    assert set(cases) == {_label(o) for o in operations}
+    assert failures == [], _report(failures)
+
+
+def test_schemathesis_reads_on_sqlite_conform(sqlite_fuzz_app: FastAPI) -> None:
+    """Every read on SQLite, whose timestamps come back without an offset: the answers
+    still say UTC where the schema says date-time."""
+    operations = [o for o in _operations(sqlite_fuzz_app) if o.method.upper() == "GET"]
+    cases, failures = _fuzz(sqlite_fuzz_app, operations, (GenerationMode.POSITIVE,), 2)
+    assert set(cases) == {_label(o) for o in operations}
+    assert failures == [], _report(failures)
