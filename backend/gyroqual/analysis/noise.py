@@ -13,7 +13,10 @@ read four ways:
 - beyond the standard, a weighted least-squares fit of the IEEE 952 C model
   ``sigma^2 = 3 Q^2/tau^2 + N^2/tau + (2 ln 2/pi) B^2 + K^2 tau/3 + R^2 tau^2/2``;
 - the power spectral density (Welch), in-band noise, noise density and broadband noise
-  (5.4.5.1).
+  (5.4.5.1);
+- whether the record resolves each reading (ARW a -1/2 region, bias instability a resolved
+  minimum, rate random walk a +1/2 region; docs/standard-notes.md section 5.1): a reading it
+  does not resolve is inconclusive with the reason and the record length that would.
 
 Phase convention (the one of allantools and Stable32 for frequency data): the mean is removed
 and the rate integrated with a leading zero, ``x[0] = 0, x[k] = dt * sum_{i<k} (y[i] - mean)``.
@@ -1202,6 +1205,9 @@ ARW_SLOPE_TOLERANCE = 0.05
 RRW_SLOPE_TOLERANCE = 0.15
 #: Span (ratio of taus) a slope region must cover to count as a region, not a passing point.
 REGION_SPAN = 2.0
+#: Span (ratio of taus) over which the curve must stay inside the minimum's interval to
+#: count as flat (5.4.5.3).
+FLAT_SPAN = 4.0
 #: Longest record an estimate of the needed length looks at, in records of the given one.
 _NEEDED_HORIZON = 1e4
 
@@ -1370,10 +1376,11 @@ def bias_instability_resolution(curve: AllanCurve, fit: NoiseModelFit | None) ->
     """The minimum of 5.4.5.3 is resolved when the curve turns up, or flattens within its
     confidence interval, before the longest tau with enough averages (EDF >= 10).
 
-    Turns up: a later such point's interval lies wholly above the lowest point's. Flattens,
-    with the fitted IEEE 952 model (smooth where the estimates scatter): at that longest tau
-    the model, with flicker B and random walk K at their 2-sd lower bounds (the latest
-    minimum the fit allows), is within the relative interval half-width of the lowest point
+    Turns up: a later such point lies above the lowest point's interval. Flattens:
+    every such point over the last factor 4 in tau lies below the lowest point's upper
+    bound; or, with the fitted IEEE 952 model (smooth where the estimates scatter), at that
+    longest tau the model with flicker B and random walk K at their 2-sd lower bounds (the
+    latest minimum the fit allows) is within the lowest point's relative interval half-width
     of its own minimum. Without a fit, on the data: the lowest such point is not the longest one, or
     the point a factor 2 shorter lies inside the lowest point's interval. Unresolved: the
     record length at which the model gets there (the longest usable tau scales with the
@@ -1411,9 +1418,18 @@ def bias_instability_resolution(curve: AllanCurve, fit: NoiseModelFit | None) ->
             f"longest tau with EDF >= {MIN_EDF_FOR_MINIMUM:g} ({tau_u:.4g} s); the record is "
             f"too short ({rec} recorded)",
         )
-    # the curve turns up: a later point whose interval lies wholly above the lowest one's
+    upper_min = float(curve.upper[i_min])
+    if not math.isfinite(upper_min):
+        upper_min = float(curve.adev[i_min]) * (1.0 + half)
+    # the curve turns up: a later point above the lowest point's interval
     later = usable[k + 1 :]
-    if later.size and np.any(curve.lower[later] > curve.upper[i_min]):
+    if later.size and np.any(curve.adev[later] > upper_min):
+        return Resolution(True)
+    # the curve flattens within the lowest point's interval: every usable point over the last
+    # factor 4 in tau lies below its upper bound (over a factor 2 an interval of 10 degrees of
+    # freedom, +27 %, would still pass a curve falling with slope -0.3)
+    last = usable[curve.tau_s[usable] >= tau_u / FLAT_SPAN * (1 - 1e-9)]
+    if last.size >= 2 and np.all(curve.adev[last] <= upper_min):
         return Resolution(True)
     dense = _dense_taus(curve)
 
@@ -1758,8 +1774,11 @@ def analyze_noise(
     instability and its raw minimum) and, beyond the standard, the IEEE 952 C model fit
     (quantisation noise, rate random walk, and fitted ARW / bias instability under the
     qualifier ``"model_fit"``) and the tangent reading of K (qualifier ``"tangent"``).
-    Series ``"allan"`` (tau_s, adev_dps, lower_dps, upper_dps, edf) and ``"psd"`` (f_hz,
-    psd_dps2_per_hz). ``progress`` (optional) is called with the fraction done (0..1): per
+    Series ``"allan"`` (tau_s, adev_dps, lower_dps, upper_dps, edf; on the grid ``taus``,
+    default ``"octave+decade"``) and ``"psd"`` (f_hz, psd_dps2_per_hz). ARW, bias
+    instability and rate random walk readings the record does not resolve are inconclusive
+    (:func:`arw_resolution`, :func:`bias_instability_resolution`,
+    :func:`rate_random_walk_resolution`; not for a reading on a stated tau range). ``progress`` (optional) is called with the fraction done (0..1): per
     block of taus of the Allan curve, after the model fit, after the PSD.
 
     Raises
