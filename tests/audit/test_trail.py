@@ -452,6 +452,10 @@ def test_a_replace_rewrite_is_detected_at_its_entry(
     _trail(trail_url)
     code, out = _verify(trail_url, capsys)
     assert code == 0 and "8 entries, chain intact, 2 anchors hold" in out, out
+    assert "after the last anchor" not in out  # the anchor after entry 8 covers them all
+    _commit_models(trail_url, 1, "late")
+    out = _verify(trail_url, capsys)[1]
+    assert "entries 9 to 9 are after the last anchor: a cut there would not be seen" in out
     sqlite = trail_url.startswith("sqlite")
     replace = (
         f"INSERT OR REPLACE INTO audit_entries ({_COLUMNS}) SELECT "

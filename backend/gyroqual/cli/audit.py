@@ -35,6 +35,12 @@ def _verify(args: argparse.Namespace) -> int:
             f"verify-audit: {check.entries} entries, chain intact, {check.anchors} anchors hold "
             f"(last hash {check.last_hash})"
         )
+        if check.anchored_to < check.entries:
+            print(
+                f"verify-audit: entries {check.anchored_to + 1} to {check.entries} are after the "
+                "last anchor: a cut there would not be seen until a signature, a stored report "
+                "or a bundle records the head"
+            )
         return 0
     print(
         f"verify-audit: chain broken at entry {check.broken_id}: {check.problem} "

@@ -148,6 +148,8 @@ class ChainCheck:
     broken_id: int | None = None
     problem: str | None = None
     anchors: int = 0
+    anchored_to: int = 0
+    """The last entry an anchor covers: a cut after it would not be seen."""
 
     @property
     def ok(self) -> bool:
@@ -267,4 +269,4 @@ def verify_chain(
                 len(anchors),
             )
         held = a.entries
-    return ChainCheck(n, prev, anchors=len(anchors))
+    return ChainCheck(n, prev, anchors=len(anchors), anchored_to=held)
