@@ -18,6 +18,7 @@ import shutil
 import signal
 import socket
 import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator
@@ -271,6 +272,43 @@ def test_broker_restarted_empty(
         _assert_analysed_once(factory, runs, lambda n: n == 1)
     finally:
         workers.stop_all()
+
+
+def test_dispatch_process_beside_the_workers(
+    deploy_settings: Settings,
+    client_for: Callable[[Settings], Any],
+    workers: Workers,
+    make_dut: Callable[..., tuple[int, str]],
+    factory: sessionmaker[Session],
+    tmp_path: Path,
+) -> None:
+    """``gyroqual dispatch`` (what ``make serve`` and docker-compose run beside the workers)
+    sends the jobs of an API that runs no dispatcher of its own, and stops on SIGTERM."""
+    quiet = deploy_settings.model_copy(update={"dispatch_in_app": False})
+    env = dict(
+        os.environ,
+        GYROQUAL_MODE="deployment",
+        GYROQUAL_DATABASE_URL=quiet.database_url,
+        GYROQUAL_BROKER_URL=quiet.broker_url,
+        GYROQUAL_SECRET_KEY=quiet.secret_key,
+        GYROQUAL_DISPATCH_POLL_S="0.2",
+    )
+    gyroqual = Path(sys.executable).with_name("gyroqual")
+    _, serial = make_dut(LIMITS)
+    with client_for(quiet) as c:
+        run_id = _upload(c, tmp_path, "rate_sweep", serial, 93)
+    workers.start()
+    time.sleep(1.0)
+    assert _status(factory, run_id) == "queued"  # nobody sent it yet
+    log = (tmp_path / "dispatch.log").open("wb")
+    proc = subprocess.Popen([str(gyroqual), "dispatch"], env=env, stdout=log, stderr=log)
+    try:
+        wait_until(lambda: _settled(factory, [run_id]), 120, "the run")
+        _assert_analysed_once(factory, [run_id], lambda n: n == 1)
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=15) == 0
+        log.close()
 
 
 @pytest.mark.parametrize("outage_s", [20.0, 100.0])
