@@ -9,7 +9,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
@@ -43,6 +43,11 @@ class Settings(BaseSettings):
     )
     decision_rule: Literal["simple", "guarded"] = Field(
         default="simple", description="ISO 14253-1 acceptance: simple or guarded"
+    )
+    condition_tolerances: dict[str, float] = Field(
+        default_factory=dict,
+        description="run conditions against the plan (ISO/IEC 17025 7.8.2.1): condition -> the "
+        "allowed difference in its unit, replacing the default tolerance (docs/run-files.md)",
     )
     task_time_limit_s: int = Field(default=3600, description="hard time limit per analysis task")
     task_visibility_timeout_s: int | None = Field(
@@ -165,6 +170,14 @@ class Settings(BaseSettings):
         if self.audit_key:
             return self.audit_key.encode()
         return hmac.new(self.secret_key.encode(), b"gyroqual audit chain", hashlib.sha256).digest()
+
+    @field_validator("condition_tolerances")
+    @classmethod
+    def _known_conditions(cls, value: dict[str, float]) -> dict[str, float]:
+        from gyroqual.domain.plans.deviations import tolerances_from
+
+        tolerances_from(value)  # raises ValueError naming an unknown condition or bad width
+        return value
 
     def check_safe(self) -> None:
         """Refuse unsafe settings outside the embedded demo."""

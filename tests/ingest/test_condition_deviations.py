@@ -10,11 +10,16 @@ short by at most 1 %, i.e. 3564 s; latitude: +/- 0.01 deg).
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import pytest
+from pydantic import ValidationError
+from sqlalchemy.orm import Session
 
 from gyroqual.domain.plans.deviations import condition_deviations
+from gyroqual.domain.runs.service import ingest_run
+from gyroqual.settings import Settings
 
 STATIC_CSV = b"t,out,temp\n0.0,0.1,25.0\n0.001,-0.25,25.125\n0.002,0.3333333333333333,25.25\n"
 
@@ -103,3 +108,32 @@ def test_run_without_own_conditions_takes_the_plans_and_has_no_deviation(
 def test_tolerances(planned: dict[str, Any], recorded: dict[str, Any], deviates: list[str]) -> None:
     found = condition_deviations(planned=planned, recorded=recorded)
     assert [d.condition for d in found] == deviates
+
+
+def test_laboratory_tolerances_replace_the_defaults(
+    bench: Any, session: Session, settings: Settings, tmp_path: Path
+) -> None:
+    """GYROQUAL_CONDITION_TOLERANCES: ``data_length_s`` 2000 s lets a 1800 s record of the
+    planned 3600 s pass (short by 1800 s <= 2000 s); the latitude keeps its default 0.01 deg."""
+    lab = settings.model_copy(update={"condition_tolerances": {"data_length_s": 2000.0}})
+    path = tmp_path / "run.csv"
+    path.write_bytes(STATIC_CSV)
+    run, _ = ingest_run(
+        session=session,
+        settings=lab,
+        upload_path=path,
+        filename=path.name,
+        meta=_meta(bench, {"data_length_s": 1800.0, "latitude_deg": 48.5}),
+    )
+    flags = [f for f in run.equipment_flags if f["code"] == "condition_deviation"]
+    assert [f["condition"] for f in flags] == ["latitude_deg"]
+
+
+def test_laboratory_tolerances_are_checked() -> None:
+    with pytest.raises(ValidationError, match="'warmup_s' is not a compared condition"):
+        Settings(condition_tolerances={"warmup_s": 10.0})
+    with pytest.raises(ValidationError, match="must be a number >= 0"):
+        Settings(condition_tolerances={"warmup_time_s": -1.0})
+    assert Settings(condition_tolerances={"warmup_time_s": 60.0}).condition_tolerances == {
+        "warmup_time_s": 60.0
+    }

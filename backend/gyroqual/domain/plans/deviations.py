@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 Rule = Literal["at_least", "at_most", "within", "same"]
@@ -103,6 +103,26 @@ TOLERANCES: dict[str, Tolerance] = {
     # 5.4.6 environment
     "nominal_supply_v": Tolerance("within", "V", rel=0.01, label="supply voltage"),
 }
+
+
+def tolerances_from(overrides: Mapping[str, float]) -> dict[str, Tolerance]:
+    """:data:`TOLERANCES` with the laboratory's own widths (``GYROQUAL_CONDITION_TOLERANCES``):
+    condition name -> the allowed difference in the condition's unit (absolute, replacing the
+    default's absolute and relative parts; the rule stays). Raises ValueError naming an
+    unknown condition or a negative or non-finite width."""
+    out = dict(TOLERANCES)
+    for name, width in overrides.items():
+        if name not in TOLERANCES:
+            raise ValueError(
+                f"condition_tolerances: {name!r} is not a compared condition "
+                f"(one of {', '.join(sorted(TOLERANCES))})"
+            )
+        w = _number(width)
+        if w is None or w < 0:
+            raise ValueError(f"condition_tolerances: {name!r} must be a number >= 0, got {width!r}")
+        out[name] = replace(TOLERANCES[name], abs=w, rel=0.0)
+    return out
+
 
 #: A multi-level measurement's list (planned) and the single level each of its runs records.
 LEVELS: dict[str, str] = {

@@ -44,7 +44,7 @@ from sqlalchemy.orm import Session
 from gyroqual.domain import queue
 from gyroqual.domain.errors import Conflict, Forbidden, InvalidInput, NotFound, PayloadTooLarge
 from gyroqual.domain.lifecycle import RunStatus
-from gyroqual.domain.plans.deviations import condition_deviations
+from gyroqual.domain.plans.deviations import condition_deviations, tolerances_from
 from gyroqual.domain.runs.measurement import measurement_key_of
 from gyroqual.persistence.channels import BLOCK_VALUES, EncodedBlock, ParallelBlockWriter
 from gyroqual.persistence.models import (
@@ -476,7 +476,12 @@ def _ingest(
         # ISO/IEC 17025 7.8.2.1: recorded conditions outside the plan's tolerances are
         # flagged on the run (accepted; both values kept), see domain/plans/deviations.py
         flags += [
-            d.as_flag() for d in condition_deviations(planned=pm.conditions, recorded=conditions)
+            d.as_flag()
+            for d in condition_deviations(
+                planned=pm.conditions,
+                recorded=conditions,
+                tolerances=tolerances_from(settings.condition_tolerances),
+            )
         ]
     key = measurement_key_of(meta.kind.value, pm.id if pm else None, conditions)
     earlier = runs_repo.same_measurement_runs(
