@@ -10,10 +10,11 @@ import argparse
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
-from gyroqual.cli import COMMANDS, build_parser
+from gyroqual.cli import COMMANDS, build_parser, main
 
 #: Packages that ``gyroqual analyze --help`` must not load: the web stack, the database, the
 #: task queue, the report and figure libraries, and the analysis core's own dependencies.
@@ -44,12 +45,11 @@ try:
     main(sys.argv[1:])
 except SystemExit:
     pass
-mods = sorted({m.split(".")[0] for m in sys.modules})
-print(json.dumps(mods), file=sys.stderr)
+print(json.dumps(sorted(sys.modules)), file=sys.stderr)
 """
 
 
-def _loaded_packages(*argv: str) -> set[str]:
+def _loaded_modules(*argv: str) -> set[str]:
     proc = subprocess.run(
         [sys.executable, "-c", _PROBE, *argv],
         capture_output=True,
@@ -57,8 +57,11 @@ def _loaded_packages(*argv: str) -> set[str]:
         timeout=60,
         check=True,
     )
-    assert "usage: gyroqual" in proc.stdout
     return set(json.loads(proc.stderr.strip().splitlines()[-1]))
+
+
+def _loaded_packages(*argv: str) -> set[str]:
+    return {m.split(".")[0] for m in _loaded_modules(*argv)}
 
 
 @pytest.mark.parametrize("argv", [("analyze", "--help"), ("simulate", "--help")])
@@ -87,3 +90,28 @@ def test_command_table_matches_what_the_modules_register() -> None:
         alone = build_parser(command)
         sub = next(a for a in alone._actions if isinstance(a, argparse._SubParsersAction))
         assert command in sub.choices
+
+
+def test_analyze_of_a_static_run_loads_only_what_it_uses(tmp_path: Path) -> None:
+    """A static run needs the parser, bias and noise (scipy.optimize and scipy.special): not
+    scipy.stats (the chi-squared quantile comes from scipy.special) nor scipy.signal (only the
+    frequency response uses it), and nothing of the web stack."""
+    out = tmp_path / "static"
+    argv = ["simulate", "static", "--seed", "5", "--out", str(out)]
+    assert main([*argv, "--option", "warmup_s=60", "--option", "data_length_s=600"]) == 0
+    loaded = _loaded_modules("analyze", str(out / "run.csv"), "--meta", str(out / "meta.json"))
+    assert {"gyroqual.analysis.noise", "gyroqual.analysis.bias"} <= loaded
+    unused = {
+        "scipy.stats",
+        "scipy.signal",
+        "gyroqual.analysis.frequency_response",
+        "fastapi",
+        "starlette",
+        "sqlalchemy",
+        "celery",
+        "redis",
+        "matplotlib",
+        "reportlab",
+        "plotly",
+    }
+    assert not loaded & unused, sorted(loaded & unused)

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
-from scipy import optimize, special, stats
+from scipy import optimize, special
 
 from gyroqual.analysis import _allan_kernel as _k
 from gyroqual.analysis.results import Progress, Result, Series, Unit, part, report
@@ -290,8 +290,10 @@ def chi2_interval(
     nu = np.asarray(edf, dtype=float)
     ok = np.isfinite(nu) & (nu > 0)
     nu_safe = np.where(ok, nu, 1.0)
-    hi_q = stats.chi2.ppf(0.5 + confidence / 2.0, nu_safe)
-    lo_q = stats.chi2.ppf(0.5 - confidence / 2.0, nu_safe)
+    # the chi-squared quantile as scipy.stats.chi2.ppf computes it (2 gammaincinv(nu/2, q)),
+    # bit for bit, without importing scipy.stats (most of the analysis core's start-up time)
+    hi_q = 2.0 * special.gammaincinv(nu_safe / 2.0, 0.5 + confidence / 2.0)
+    lo_q = 2.0 * special.gammaincinv(nu_safe / 2.0, 0.5 - confidence / 2.0)
     lower = np.where(ok, dev * np.sqrt(nu_safe / hi_q), np.nan)
     upper = np.where(ok, dev * np.sqrt(nu_safe / lo_q), np.nan)
     return lower, upper

@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from gyroqual.analysis import bias, cross_axis, frequency_response, noise, resolution, scale_factor
+from gyroqual.analysis import bias, cross_axis, noise, resolution, scale_factor
 from gyroqual.analysis.conditions import Conditions, Device
 from gyroqual.analysis.results import Progress, Result, RunAnalysis, Series, part, report
 
@@ -206,9 +206,7 @@ def _dispatch(
         "thermal": timed(bias.analyze_thermal, "temp_degc", "temp"),
         "supply_steps": timed(bias.analyze_supply_steps, "vdd_v", "vdd"),
         "tilt": timed(bias.analyze_tilt, "tilt_deg", "tilt"),
-        "frequency_response": timed(
-            frequency_response.analyze_frequency_response, "ref_dps", "ref"
-        ),
+        "frequency_response": timed(_frequency_response, "ref_dps", "ref"),
         "resolution": rated(resolution.analyze_resolution),
     }
     if kind == "static":
@@ -216,6 +214,14 @@ def _dispatch(
         return _static(ch, t, conditions, device, progress)
     family = calls[kind]()
     return list(family.results), dict(family.series)
+
+
+def _frequency_response(**kwargs: Any) -> Any:
+    """frequency_response.analyze_frequency_response, imported on first use (scipy.signal is
+    the slowest import of the analysis core and only this kind needs it)."""
+    from gyroqual.analysis import frequency_response
+
+    return frequency_response.analyze_frequency_response(**kwargs)
 
 
 def analyze_run(
