@@ -66,6 +66,11 @@ class Seeded:
         with self.factory() as s:
             return int(s.scalar(select(func.count(Run.id))) or 0)
 
+    def error_of(self, run_id: int) -> str | None:
+        with self.factory() as s:
+            run = s.get(Run, run_id)
+            return None if run is None else f"{run.status}: {run.error_message}"
+
     def statuses(self) -> dict[int, str]:
         with self.factory() as s:
             return {r.id: r.status for r in s.scalars(select(Run)).all()}

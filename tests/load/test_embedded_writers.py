@@ -101,7 +101,8 @@ def test_eight_writers_twenty_writes_no_error(
         )
         statuses = seeded.statuses()
         assert set(statuses) == set(accepted)
-        assert Counter(statuses.values()) == {"analyzed": len(accepted)}, log[-3000:]
+        failed_runs = {i: seeded.error_of(i) for i, st in statuses.items() if st != "analyzed"}
+        assert failed_runs == {}, log[-3000:]
         admin = signed_in(base, "admin", TEST_PASSWORD)
         wait_for(
             lambda: all(

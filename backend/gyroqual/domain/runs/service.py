@@ -484,12 +484,19 @@ def _ingest(
             )
         ]
     key = measurement_key_of(meta.kind.value, pm.id if pm else None, conditions)
-    earlier = runs_repo.same_measurement_runs(
-        session, dut_id=dut.id, kind=meta.kind.value, plan_measurement_id=pm.id if pm else None
-    )
-    attempt = 1 + sum(
-        1 for r in earlier if measurement_key_of(r.kind, r.plan_measurement_id, r.conditions) == key
-    )
+
+    def next_attempt() -> int:
+        """1 + the runs of this measurement so far, counted in the writing transaction (on
+        SQLite it holds the write lock, so two uploads at once never count the same)."""
+        earlier = runs_repo.same_measurement_runs(
+            session, dut_id=dut.id, kind=meta.kind.value, plan_measurement_id=pm.id if pm else None
+        )
+        return 1 + sum(
+            1
+            for r in earlier
+            if measurement_key_of(r.kind, r.plan_measurement_id, r.conditions) == key
+        )
+
     store = raw_store(settings)
     run: Run | None = None
 
@@ -512,7 +519,7 @@ def _ingest(
                 campaign_id=campaign.id if campaign else None,
                 plan_measurement_id=pm.id if pm else None,
                 station_id=station.id if station else None,
-                attempt=attempt,
+                attempt=next_attempt(),
                 attempt_reason=meta.attempt_reason,
                 status=RunStatus.RECEIVED,
                 sha256=sha,
