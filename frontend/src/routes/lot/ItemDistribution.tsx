@@ -3,6 +3,7 @@
 
 import { useMemo } from "react";
 import { Figure } from "../../charts/Figure";
+import { datasheetUnit } from "../../lib/format";
 import { type DutVerdicts, distributionFigure, type ItemColumn, type LotSummary } from "./lotReview";
 
 export function ItemDistribution({
@@ -33,7 +34,7 @@ export function ItemDistribution({
             {columns.map((c) => (
               <option key={c.code} value={c.code}>
                 {c.code} {c.name}
-                {c.unit ? ` [${c.unit}]` : ""}
+                {c.unit ? ` [${datasheetUnit(c.code, c.unit).unit}]` : ""}
               </option>
             ))}
           </select>

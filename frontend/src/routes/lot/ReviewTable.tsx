@@ -2,6 +2,7 @@
 
 import { useEffect } from "react";
 import { Link } from "react-router";
+import { datasheetUnit } from "../../lib/format";
 import { type ReviewTable, verdictMark } from "./lotReview";
 
 /** performance.measure name of "verdicts arrived -> table on screen" (read by the e2e suite). */
@@ -43,7 +44,7 @@ export function ReviewTableView({
                   {c.code}
                   {c.mandatory ? <span className="sub"> M</span> : null}
                 </button>
-                <span className="col-unit">{c.unit ? `[${c.unit}]` : ""}</span>
+                <span className="col-unit">{c.unit ? `[${datasheetUnit(c.code, c.unit).unit}]` : ""}</span>
               </th>
             ))}
           </tr>

@@ -171,6 +171,29 @@ describe("distributionFigure", () => {
   });
 });
 
+describe("distributionFigure in the datasheet's units", () => {
+  // the STIM300's 4.4.14 run-to-run limit +/-4 deg/h is stored as +/-4/3600 deg/s; two DUTs
+  // deviate by 2 and 6 deg/h (0.000556 and 0.001667 deg/s)
+  const duts = [
+    dut(1, "N-01", "pass", [iv("4.4.14", "pass", 2 / 3600, "deg/s")]),
+    dut(2, "N-02", "fail", [iv("4.4.14", "fail", 6 / 3600, "deg/s")]),
+  ];
+  const s = stats("4.4.14", "deg/s", { mean: 4 / 3600, lower: -4 / 3600, upper: 4 / 3600 });
+  const summary = { items: { "4.4.14": s } };
+  const table = buildReviewTable(duts, summary, new Map([["4.4.14", "bias repeatability"]]));
+  const fig = distributionFigure(table.columns.find((c) => c.code === "4.4.14")!, duts, s);
+  it("plots the values, the limit lines and the mean in deg/h, the unit in the axis title", () => {
+    expect(fig.data[0]?.x).toEqual([2, 6].map((x) => expect.closeTo(x, 12)));
+    const layout = fig.layout as Record<string, unknown>;
+    const shapes = layout.shapes as { x0: number; line: { color: string } }[];
+    expect(shapes.map((l) => l.x0)).toEqual([-4, 4, 4].map((x) => expect.closeTo(x, 12)));
+    expect(shapes[0]?.line.color).toBe("#cf222e"); // the limits drawn in red
+    const notes = (layout.annotations as { text: string }[]).map((a) => a.text);
+    expect(notes).toEqual(["lower limit -4 deg/h", "upper limit 4 deg/h", "mean 4 deg/h"]);
+    expect((layout.xaxis as { title: { text: string } }).title.text).toBe("4.4.14 bias repeatability [deg/h]");
+  });
+});
+
 describe("Allan overlay", () => {
   const served = {
     data: [

@@ -7,7 +7,7 @@
 
 import type { Schemas } from "../../api/client";
 import { type FigureJson, plotText } from "../../charts/figure";
-import { formatItemQuantity, formatNumber, MISSING, withUnit } from "../../lib/format";
+import { datasheetUnit, formatItemQuantity, formatNumber, MISSING, withUnit } from "../../lib/format";
 import { VERDICT_TEXT } from "../dut/characteristics";
 
 export type DutVerdicts = Schemas["LotDutVerdictsOut"];
@@ -169,7 +169,11 @@ function statRows(
   serials: ReadonlyMap<number, string>,
 ): StatRow[] {
   const st = (c: ItemColumn) => summary.items[c.code];
-  const q = (c: ItemColumn, v: number | null | undefined) => withUnit(formatNumber(v), st(c)?.unit || c.unit);
+  // in the datasheet's unit, as the cells (deg/h for the bias items)
+  const q = (c: ItemColumn, v: number | null | undefined) => {
+    const d = datasheetUnit(c.code, st(c)?.unit || c.unit);
+    return withUnit(formatNumber(typeof v === "number" ? v * d.factor : v), d.unit);
+  };
   return [
     {
       label: "n",
@@ -224,11 +228,16 @@ export function distributionFigure(
   duts: readonly DutVerdicts[],
   stats: ItemStatistics | undefined,
 ): FigureJson {
+  // in the datasheet's unit (deg/h for the bias items), as the verdict table writes them
+  const shown = datasheetUnit(column.code, stats?.unit || column.unit);
+  const f = shown.factor;
   const points = duts.flatMap((d) => {
     const v = d.items.find((i) => i.item === column.code);
-    return v && v.value !== null && !d.golden ? [{ serial: d.serial_number, value: v.value, verdict: v.verdict }] : [];
+    return v && v.value !== null && !d.golden
+      ? [{ serial: d.serial_number, value: v.value * f, verdict: v.verdict }]
+      : [];
   });
-  const unit = stats?.unit || column.unit;
+  const unit = shown.unit;
   const data: Record<string, unknown>[] = [
     {
       type: "histogram",
@@ -270,11 +279,11 @@ export function distributionFigure(
     annotations.push({ xref: "x", yref: "paper", x, y: 1, yanchor: "bottom", text, showarrow: false, font: { color } });
   };
   if (stats?.lower !== null && stats?.lower !== undefined)
-    vline(stats.lower, `lower limit ${formatNumber(stats.lower)} ${unit}`, "#cf222e", "dash");
+    vline(stats.lower * f, `lower limit ${formatNumber(stats.lower * f)} ${unit}`, "#cf222e", "dash");
   if (stats?.upper !== null && stats?.upper !== undefined)
-    vline(stats.upper, `upper limit ${formatNumber(stats.upper)} ${unit}`, "#cf222e", "dash");
+    vline(stats.upper * f, `upper limit ${formatNumber(stats.upper * f)} ${unit}`, "#cf222e", "dash");
   if (stats?.mean !== null && stats?.mean !== undefined)
-    vline(stats.mean, `mean ${formatNumber(stats.mean)} ${unit}`, "#57606a", "dot");
+    vline(stats.mean * f, `mean ${formatNumber(stats.mean * f)} ${unit}`, "#57606a", "dot");
   const title = `${column.code}${column.name ? ` ${column.name}` : ""}`;
   return {
     data,
