@@ -118,3 +118,19 @@ def test_memory_limiter_window_restarts() -> None:
     assert [limiter.hit("upload", "addr:x", 2) for _ in range(3)] == [None, None, 61]
     now[0] = 60.0
     assert limiter.hit("upload", "addr:x", 2) is None
+
+
+def test_redis_down_falls_back_to_process_counts_without_waiting() -> None:
+    """Redis unreachable (a closed loopback port): the limit still holds, on this process's
+    counts, and after the first failure no hit tries Redis again for REDIS_RETRY_S."""
+    import socket
+    import time
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]  # closed again when the block ends: nothing listens there
+    limiter = RedisRateLimiter(f"redis://127.0.0.1:{port}/0")
+    t0 = time.monotonic()
+    got = [limiter.hit("login", "addr:10.0.0.9", 3) for _ in range(5)]
+    assert got[:3] == [None] * 3 and all(isinstance(w, int) and w > 0 for w in got[3:])
+    assert time.monotonic() - t0 < 2.0  # one refused connection, not five

@@ -8,8 +8,8 @@ counts against the client address).
 
 The counts are shared by every API process: in Redis in deployment mode (``rate_limit_url``,
 default the broker's URL), in process memory in embedded mode (one process). If Redis cannot
-be reached the process falls back to its own counts (each process then limits on its own)
-and logs it; login also locks a user name after repeated failures in the database
+be reached the process falls back to its own counts for :data:`REDIS_RETRY_S` (each process
+then limits on its own; no request waits on Redis meanwhile) and logs it; login also locks a user name after repeated failures in the database
 (:mod:`gyroqual.domain.auth.service`), which holds across processes either way.
 """
 
@@ -33,6 +33,8 @@ Bucket = Literal["login", "upload"]
 WINDOW_S = 60.0
 #: Redis key prefix of the windows: ``<prefix><bucket>:<key>:<window number>``
 REDIS_PREFIX = "gyroqual:ratelimit:"
+#: After Redis failed, this long on the process's own counts before Redis is tried again
+REDIS_RETRY_S = 5.0
 
 
 class RateLimiter(Protocol):
@@ -69,12 +71,15 @@ class RedisRateLimiter:
     def __init__(self, url: str, clock: Callable[[], float] = time.time) -> None:
         import redis
 
-        self._redis = redis.Redis.from_url(url, socket_timeout=2.0, socket_connect_timeout=2.0)
+        self._redis = redis.Redis.from_url(url, socket_timeout=1.0, socket_connect_timeout=1.0)
         self._clock = clock
         self._fallback = MemoryRateLimiter()
+        self._retry_at = 0.0  # after a failure, process memory until then (no wait per request)
 
     def hit(self, bucket: str, key: str, limit: int) -> int | None:
         now = self._clock()
+        if time.monotonic() < self._retry_at:
+            return self._fallback.hit(bucket, key, limit)
         window = int(now // WINDOW_S)
         name = f"{REDIS_PREFIX}{bucket}:{key}:{window}"
         try:
@@ -83,7 +88,12 @@ class RedisRateLimiter:
             pipe.expire(name, int(WINDOW_S) + 1, nx=True)
             n = int(pipe.execute()[0])
         except Exception as exc:  # Redis down: this process's own counts, said in the log
-            log.warning("rate limit counts in process memory: Redis unreachable (%s)", exc)
+            self._retry_at = time.monotonic() + REDIS_RETRY_S
+            log.warning(
+                "rate limit counts in process memory for %.0f s: Redis unreachable (%s)",
+                REDIS_RETRY_S,
+                exc,
+            )
             return self._fallback.hit(bucket, key, limit)
         if n > limit:
             return int(WINDOW_S - (now - window * WINDOW_S)) + 1
