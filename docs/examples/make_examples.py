@@ -9,7 +9,7 @@ with the four IEEE 952 noise terms the simulator makes (quantisation, white, fli
 walk) strong enough that this record resolves each of them. Seeded: re-running writes
 identical files.
 
-    python docs/examples/make_examples.py
+    .venv/bin/python docs/examples/make_examples.py   (gyroqual installed: its noise generators)
 """
 
 from __future__ import annotations
