@@ -394,6 +394,8 @@ def seed_dut_runs(
     equipment: list[Equipment],
 ) -> DutSeed:
     """Simulate, ingest and analyse the runs of one DUT; runs already stored are skipped."""
+    # analysed here and now: nothing for the job queue (docs/jobs.md)
+    quiet = settings.model_copy(update={"analyze_on_accept": False})
     out = DutSeed(dut.serial_number)
     view = get_plan(session=session, plan_id=plan_id)
     pms = sorted(view.plan.measurements, key=lambda m: m.ordinal)
@@ -433,7 +435,7 @@ def seed_dut_runs(
             path = Path(tmp) / f"{dut.serial_number}_{j:02d}_{planned.kind}.csv"
             write_run_csv(sim, path)
             run, created = ingest_run(
-                session=session, settings=settings, upload_path=path, filename=path.name, meta=meta
+                session=session, settings=quiet, upload_path=path, filename=path.name, meta=meta
             )
             if not created:
                 out.existed += 1
