@@ -256,6 +256,7 @@ def _report(failures: list[str]) -> str:
     )
 
 
+@pytest.mark.postgres
 def test_schemathesis_every_operation_finds_no_server_error_and_no_schema_violation(
     pg_fuzz_app: FastAPI,
 ) -> None:
