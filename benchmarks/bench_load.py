@@ -33,7 +33,10 @@ POST /runs                    204       0    1771    4648    8020
 619 requests, 0 errors; accepted 204 = stored 204 = analysed 204 (the last analysed 48 s
 after the load ended). Read p95 2151 ms: the 500 ms goal is not met on the loaded machine
 (the ten logins at once are Argon2id hashes, about a CPU second each, queued behind the
-uploads' parsing); a quiet-machine pass is still to be measured.
+uploads' parsing); a quiet-machine pass is still to be measured. Again at 04:15 with the job
+queue's outbox landed (load average 6.7): 583 requests, 0 errors, accepted 230 = stored 230
+= analysed 230 (42 s after the load), read p95 2771 ms (GET /lots p95 3467 ms, GET /runs
+1162 ms), upload p50 1465 ms, p95 3508 ms.
 """
 
 from __future__ import annotations
