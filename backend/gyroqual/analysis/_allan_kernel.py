@@ -2,7 +2,9 @@
 
 Private to :mod:`gyroqual.analysis.noise`. Each kernel is a numba ``@njit`` function compiled
 once and cached on disk (``cache=True``), with ``fastmath=False`` so that no operation is
-reordered: the sums are reproducible bit for bit and their rounding is the one stated here.
+reordered, except the block sum of the overlapping estimator
+(:func:`_squared_second_difference_block`), whose additions may be regrouped into SIMD lanes
+(reassociation only): every sum is deterministic and its rounding is the one stated here.
 
 The phase (integrated rate) is kept in the rate's own unit times samples (``sum (y - mean)``
 without the factor ``dt``): the factor cancels in every ratio, so leaving it out saves one
@@ -84,54 +86,46 @@ def _second_difference_sum(x: np.ndarray, m: int, stride: int) -> tuple[float, i
     return total + comp, n_terms
 
 
+@njit(cache=True, fastmath={"reassoc"}, nogil=True)
+def _squared_second_difference_block(
+    x: np.ndarray, start: int, m: int, size: int
+) -> float:  # pragma: no cover - compiled
+    """Sum of (x[j+2m] - 2 x[j+m] + x[j])^2 for j = start .. start + size - 1.
+
+    The only kernel compiled with reassociation allowed (``fastmath={"reassoc"}``, none of
+    the other fast-math flags: no contraction into FMA, NaN and infinities kept): each term
+    is computed exactly as written, and only the order in which the ``size`` terms of this
+    block are added is left to the compiler, which sums them in SIMD lanes. The block's
+    rounding error stays of the order of (size / lanes) * eps relative, as for interleaved
+    accumulators; the sum is deterministic for one compiled kernel.
+    """
+    s = 0.0
+    for j in range(start, start + size):
+        d = x[j + 2 * m] - 2.0 * x[j + m] + x[j]
+        s += d * d
+    return s
+
+
 @njit(cache=True, fastmath=False, nogil=True)
 def _second_difference_sum_contiguous(x: np.ndarray, m: int) -> tuple[float, int]:
     """As :func:`_second_difference_sum` with stride 1 (the overlapping estimator).
 
-    Per block of ``_BLOCK`` terms: the squared second differences go into a small buffer
-    (a plain element-wise loop the compiler turns into SIMD code), then eight interleaved
-    accumulators add them (no reassociation needed, so ``fastmath=False`` holds), then the
-    block sum joins the total with Neumaier's compensation.
+    One fused pass: per block of ``_BLOCK`` terms the squared second differences are summed
+    in SIMD lanes (:func:`_squared_second_difference_block`), then the block sum joins the
+    total with Neumaier's compensation. About one ``x.sum()`` per tau on this kind of
+    machine (the memory-bandwidth floor); the deviations agree with an interleaved scalar
+    sum to within a few eps relative.
     """
     p = x.size
     if p <= 2 * m:
         return 0.0, 0
     n_terms = p - 2 * m
-    buf = np.empty(_BLOCK, dtype=np.float64)
     total = 0.0
     comp = 0.0
     start = 0
     while start < n_terms:
         size = min(_BLOCK, n_terms - start)
-        a = x[start + 2 * m : start + 2 * m + size]
-        b = x[start + m : start + m + size]
-        c = x[start : start + size]
-        for k in range(size):
-            d = a[k] - 2.0 * b[k] + c[k]
-            buf[k] = d * d
-        s0 = 0.0
-        s1 = 0.0
-        s2 = 0.0
-        s3 = 0.0
-        s4 = 0.0
-        s5 = 0.0
-        s6 = 0.0
-        s7 = 0.0
-        q = 0
-        while q + 8 <= size:
-            s0 += buf[q]
-            s1 += buf[q + 1]
-            s2 += buf[q + 2]
-            s3 += buf[q + 3]
-            s4 += buf[q + 4]
-            s5 += buf[q + 5]
-            s6 += buf[q + 6]
-            s7 += buf[q + 7]
-            q += 8
-        while q < size:
-            s0 += buf[q]
-            q += 1
-        block = ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
+        block = _squared_second_difference_block(x, start, m, size)
         t = total + block
         if abs(total) >= abs(block):
             comp += (total - t) + block
