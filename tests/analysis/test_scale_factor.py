@@ -233,6 +233,14 @@ def test_stability_of_alternating_sequence() -> None:
     assert_allclose(r.uncertainty, 0.25 / np.sqrt(30), rtol=RTOL)
     assert r.inputs["full_scale_source"] == "sweep run 7"
     assert_allclose(res.series["hold"].columns["stability_pct"], [0.25], rtol=RTOL)
+    # the samples over time for the figure: the 16 held samples as deviations +/-1 LSB from
+    # their mean, +/-0.25 % of the 400 LSB full scale, whose rms is the stability
+    trace = res.series["hold_trace"].columns
+    assert_allclose(trace["out_dev"], np.tile([1.0, -1.0], 8), rtol=RTOL)
+    assert_allclose(trace["deviation_pct"], np.tile([0.25, -0.25], 8), rtol=RTOL)
+    assert_allclose(np.sqrt(np.mean(trace["deviation_pct"] ** 2)), r.value, rtol=RTOL)
+    assert_allclose(trace["t_s"], t[8:], rtol=RTOL)
+    assert set(trace["rate_dps"]) == {100.0}
 
 
 def test_stability_with_interval_r_and_samples_s() -> None:

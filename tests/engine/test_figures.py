@@ -492,3 +492,27 @@ def test_every_series_of_the_engine_has_its_purpose_built_figure() -> None:
     for path in Path(analysis.__file__).parent.glob("*.py"):
         names |= set(re.findall(r"Series\(\s*(?:name=)?\"(\w+)\"", path.read_text()))
     assert len(names) >= 12 and names <= set(BUILDERS), names - set(BUILDERS)
+
+
+def test_rate_hold_trace_figure_output_over_time_with_the_stability_band() -> None:
+    from gyroqual.domain.figures import rate_hold_trace_figure
+
+    t = np.arange(10.0)
+    dev = np.array([1.0, -1.0] * 5) * 0.002  # rms 0.002 % of full scale
+    series = Series(
+        "hold_trace",
+        {"t_s": t, "rate_dps": np.full(10, 100.0), "out_dev": dev, "deviation_pct": dev},
+        {"t_s": "s", "rate_dps": "deg/s", "out_dev": "deg/s", "deviation_pct": "% of full scale"},
+    )
+    results = [
+        Result("scale_factor_stability", "4.4.7", "5.1.3.7", 0.002, "%", inputs={"rate_dps": 100.0})
+    ]
+    fig = rate_hold_trace_figure(series, results, [Limit("4.4.7", "%", typ=0.005)])
+    assert fig["layout"]["xaxis"]["title"]["text"] == "time [s]"
+    assert "% of full scale" in fig["layout"]["yaxis"]["title"]["text"]
+    assert _trace(fig, "samples")["y"] == pytest.approx(dev)
+    band = [t for t in fig["data"] if t["meta"]["role"] == "value"]
+    assert sorted(b["y"][0] for b in band) == pytest.approx([-0.002, 0.002])
+    typ = [t for t in fig["data"] if t["meta"]["role"] == "limit"]
+    assert sorted(t["y"][0] for t in typ) == pytest.approx([-0.005, 0.005])
+    assert all(t["line"]["dash"] == "dot" for t in typ)  # typical only: informational

@@ -19,6 +19,7 @@ ratiometric device's raw output is normalised to VBASE first, (18)(19). The modu
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -619,6 +620,9 @@ def analyze_rate_sweep(
 
 # --------------------------------------------------------------------------- 5.1.4.2 hold
 
+#: The largest number of y_ij samples the ``hold_trace`` series keeps (decimated beyond).
+MAX_TRACE_POINTS = 2000
+
 
 def _device_full_scale(device: Device) -> tuple[float | None, str]:
     """FullScale from the device: 2 * measurement range * scale factor (output units)."""
@@ -669,7 +673,9 @@ def analyze_rate_hold(
     -------
     MethodAnalysis with one ``scale_factor_stability`` result per held rate (qualifier
     ``"x=100 deg/s"``; uncertainty delta / sqrt(2 (s - 1)), the standard error of an rms
-    from s independent samples) and the ``hold`` series.
+    from s independent samples), the ``hold`` series (one row per held rate) and the
+    ``hold_trace`` series (the samples y_ij over time as deviations from their hold's mean,
+    in output units and in % of FullScale; at most ``MAX_TRACE_POINTS``).
 
     Raises
     ------
@@ -722,13 +728,19 @@ def analyze_rate_hold(
         return MethodAnalysis((res,))
     results: list[Result] = []
     rows: list[tuple[float, float, float, float, int]] = []
+    trace: list[np.ndarray] = []
     seen: dict[str, int] = {}
     for p in plateaus:
         seg = y[p.steady]
         nblk = seg.size // k
         yij = seg[: nblk * k].reshape(nblk, k).mean(axis=1)
+        tij = t[p.steady][: nblk * k].reshape(nblk, k).mean(axis=1)
         if s is not None:
-            yij = yij[:s]
+            yij, tij = yij[:s], tij[:s]
+        if yij.size:
+            dev = yij - yij.mean()
+            pct = dev / fs * 100.0 if fs else np.full(dev.size, np.nan)
+            trace.append(np.column_stack([tij, np.full(dev.size, p.level), dev, pct]))
         qual = f"x={p.level:g} deg/s"
         seen[qual] = seen.get(qual, 0) + 1
         if seen[qual] > 1:
@@ -800,7 +812,27 @@ def analyze_rate_hold(
         },
         meta={"full_scale": fs, "full_scale_source": fs_src},
     )
-    return MethodAnalysis(tuple(results), {"hold": series})
+    # the samples y_ij over time, as deviations from their hold's mean (the stability is their
+    # rms), at most MAX_TRACE_POINTS of them for the figure
+    tr = np.concatenate(trace) if trace else np.zeros((0, 4))
+    tr = tr[:: max(1, math.ceil(tr.shape[0] / MAX_TRACE_POINTS))]
+    hold_trace = Series(
+        name="hold_trace",
+        columns={
+            "t_s": tr[:, 0],
+            "rate_dps": tr[:, 1],
+            "out_dev": tr[:, 2],
+            "deviation_pct": tr[:, 3],
+        },
+        units={
+            "t_s": "s",
+            "rate_dps": "deg/s",
+            "out_dev": out_unit,
+            "deviation_pct": "% of full scale",
+        },
+        meta={"samples": "y_ij - mean_i of each held rate (5.1.3.7 (10))"},
+    )
+    return MethodAnalysis(tuple(results), {"hold": series, "hold_trace": hold_trace})
 
 
 # --------------------------------------------------------------------------- multi-run

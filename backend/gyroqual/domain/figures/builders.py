@@ -1559,3 +1559,73 @@ def item_distribution_figure(
         xaxis=_axis("DUT", ""),
         yaxis=_axis(item, unit),
     )
+
+
+def rate_hold_trace_figure(
+    series: Series,
+    results: Sequence[Result] = (),
+    limits: Sequence[Limit] = (),
+    *,
+    title: str = "Output over time at the held rates",
+) -> Figure:
+    """The samples y_ij of each held rate over time, as deviations from their hold's mean in %
+    of full scale (5.1.3.7 (10)), with each hold's stability (their rms, +/- delta_i) as its
+    band and the 4.4.7 limit (a typical value only: dotted, informational; a stated max red)."""
+    t, _ = _col(series, ("t_s",))
+    level, _ = _col(series, ("rate_dps",))
+    dev, dunit = _col(series, ("deviation_pct",))
+    fig = go.Figure()
+    by_rate = {
+        float(r.inputs.get("rate_dps")): r
+        for r in results
+        if r.key == "scale_factor_stability"
+        and r.status == "ok"
+        and r.value is not None
+        and isinstance((r.inputs or {}).get("rate_dps"), int | float)
+    }
+    for i, x in enumerate(dict.fromkeys(float(v) for v in level if np.isfinite(v))):
+        sel = level == x
+        fig.add_trace(
+            go.Scatter(
+                x=t[sel],
+                y=dev[sel],
+                mode="lines",
+                name=plot_label(f"held at {number(x)} deg/s"),
+                meta={"role": "samples", "rate_dps": x},
+            )
+        )
+        r = by_rate.get(x)
+        if r is not None and r.value is not None:
+            x0, x1 = _xspan(t[sel])
+            for j, sign in enumerate((1.0, -1.0)):
+                fig.add_trace(
+                    go.Scatter(
+                        x=[x0, x1],
+                        y=[sign * r.value, sign * r.value],
+                        mode="lines",
+                        line={"dash": "dot", "color": VALUE_COLOR},
+                        name=plot_label(f"stability at {number(x)} deg/s ±{number(r.value)} %"),
+                        legendgroup=f"stability {i}",
+                        showlegend=j == 0,
+                        meta={"role": "value", "item": "4.4.7", "rate_dps": x},
+                    )
+                )
+    lim = limit_in(limits, "4.4.7", "%")
+    if lim is not None and t.size:
+        bound = lim.upper if lim.upper is not None else lim.typ
+        if bound is not None:
+            band = DrawnLimit(lim.limit, -bound, bound, None, "%", f"±{number(bound)} %")
+            if lim.upper is None:  # typical only: informational, dotted grey
+                band = DrawnLimit(lim.limit, None, None, bound, "%", f"typ {number(bound)} %")
+                _hlimits(fig, band, t, name=f"4.4.7 typical {number(bound)} % (informational)")
+                band = DrawnLimit(lim.limit, None, None, -bound, "%", band.text)
+                _hlimits(fig, band, t, name=f"4.4.7 typical {number(bound)} % (informational)")
+            else:
+                _hlimits(fig, band, t)
+    _items(fig, ("4.4.7",))
+    return _finish(
+        fig,
+        title,
+        xaxis=_axis("time", "s"),
+        yaxis=_axis("deviation from the hold's mean", dunit or "% of full scale"),
+    )

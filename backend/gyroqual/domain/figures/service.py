@@ -30,6 +30,7 @@ from gyroqual.domain.figures.builders import (
     power_on_figure,
     psd_figure,
     rate_hold_figure,
+    rate_hold_trace_figure,
     resolution_figure,
     scale_factor_figure,
     supply_steps_figure,
@@ -57,6 +58,7 @@ BUILDERS: dict[str, Builder] = {
     "resolution": lambda s, r, lim: resolution_figure(s, r, lim),
     "cross_axis": lambda s, r, lim: cross_axis_figure(s, r, lim),
     "hold": lambda s, r, lim: rate_hold_figure(s, r, lim),
+    "hold_trace": lambda s, r, lim: rate_hold_trace_figure(s, r, lim),
 }
 
 

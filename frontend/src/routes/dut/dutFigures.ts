@@ -22,6 +22,7 @@ export const FIGURE_FAMILIES: { series: string; title: string }[] = [
   { series: "power_on", title: "Bias drift after power on and start-up time (5.3.3.5, 5.3.3.9)" },
   { series: "supply_steps", title: "Bias over supply voltage (5.3.3.3)" },
   { series: "resolution", title: "Resolution: the rate steps against the threshold (5.6)" },
+  { series: "hold_trace", title: "Output over time at the held rates, with the stability band (5.1.3.7)" },
   { series: "hold", title: "Scale factor stability at held rates (5.1.3.7)" },
 ];
 
