@@ -41,8 +41,12 @@ from gyroqual.analysis import bias, cross_axis, noise, resolution, scale_factor
 from gyroqual.analysis.conditions import Conditions, Device
 from gyroqual.analysis.results import Progress, Result, RunAnalysis, Series, part, report
 
-#: Version of the analysis algorithms as a whole; stored with every result set.
-ALGORITHM_VERSION = "1.0"
+#: Version of the analysis algorithms as a whole; stored with every result set. Raised
+#: whenever a change can move a stored number or status (1.1: thermal plateaus from the
+#: recorded temperature, cross-axis per-mounting bias, the octave+decade Allan tau grid,
+#: noise readings the record does not resolve are inconclusive, uncertainties of the
+#: judged items that had none).
+ALGORITHM_VERSION = "1.1"
 
 #: The run kinds, named after the standard's procedures (the run-file contract).
 RUN_KINDS: tuple[str, ...] = (
