@@ -166,9 +166,15 @@ class Settings(BaseSettings):
 
     def audit_mac_key(self) -> bytes:
         """The audit chain's MAC key: ``audit_key``, else (embedded demo) one derived from the
-        secret key, as the session signing uses it."""
+        secret key, as the session signing uses it. In deployment mode there is no default: a
+        process without ``GYROQUAL_AUDIT_KEY`` (a dispatcher, a CLI command) refuses to write or
+        verify entries rather than chain them under a key no other process has."""
         if self.audit_key:
             return self.audit_key.encode()
+        if self.mode == "deployment":
+            raise RuntimeError(
+                "GYROQUAL_AUDIT_KEY must be set in deployment mode (the audit chain's MAC key)"
+            )
         return hmac.new(self.secret_key.encode(), b"gyroqual audit chain", hashlib.sha256).digest()
 
     @field_validator("condition_tolerances")

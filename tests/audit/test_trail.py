@@ -546,6 +546,8 @@ def test_deployment_refuses_to_start_without_the_audit_key(tmp_path: Any) -> Non
         create_app(settings)
     with pytest.raises(RuntimeError, match="GYROQUAL_AUDIT_KEY must be set"):
         create_celery(settings)
+    with pytest.raises(RuntimeError, match="GYROQUAL_AUDIT_KEY must be set"):
+        settings.audit_mac_key()  # nor does any other process chain under a derived key
     keyed = settings.model_copy(update={"audit_key": "k"})
     assert keyed.audit_mac_key() == b"k"
     # the embedded demo derives its key from the secret key: never the secret key itself

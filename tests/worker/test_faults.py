@@ -291,6 +291,7 @@ def test_dispatch_process_beside_the_workers(
         GYROQUAL_DATABASE_URL=quiet.database_url,
         GYROQUAL_BROKER_URL=quiet.broker_url,
         GYROQUAL_SECRET_KEY=quiet.secret_key,
+        GYROQUAL_AUDIT_KEY=quiet.audit_key or "",
         GYROQUAL_DISPATCH_POLL_S="0.2",
     )
     gyroqual = Path(sys.executable).with_name("gyroqual")

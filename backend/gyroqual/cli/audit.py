@@ -8,6 +8,7 @@ import argparse
 import json
 import zipfile
 
+from gyroqual.cli import CliError
 from gyroqual.domain.audit.service import Anchor, verify_chain
 from gyroqual.domain.reports.bundle import AUDIT_HEAD
 from gyroqual.persistence.db import make_engine, make_session_factory
@@ -22,12 +23,16 @@ def _bundle_anchor(path: str) -> Anchor:
 
 def _verify(args: argparse.Namespace) -> int:
     settings = get_settings()
+    try:
+        key = settings.audit_mac_key()
+    except RuntimeError as exc:  # deployment without GYROQUAL_AUDIT_KEY
+        raise CliError(str(exc)) from None
     url = args.database_url or settings.database_url
     extra = [_bundle_anchor(p) for p in args.bundle or ()]
     engine = make_engine(url)
     try:
         with make_session_factory(engine)() as session:
-            check = verify_chain(session=session, key=settings.audit_mac_key(), extra=extra)
+            check = verify_chain(session=session, key=key, extra=extra)
     finally:
         engine.dispose()
     if check.ok:
