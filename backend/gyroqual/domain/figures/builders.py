@@ -1576,7 +1576,7 @@ def rate_hold_trace_figure(
     dev, dunit = _col(series, ("deviation_pct",))
     fig = go.Figure()
     by_rate = {
-        float(r.inputs.get("rate_dps")): r
+        float(r.inputs["rate_dps"]): r
         for r in results
         if r.key == "scale_factor_stability"
         and r.status == "ok"
