@@ -244,12 +244,17 @@ def _hlimits(
     around: float = 0.0,
     name: str | None = None,
     row: int | None = None,
+    informational: bool = False,
 ) -> None:
     """The limit's bounds (offset by ``around``) as dashed red lines across ``x``; a typ-only
-    row as a dotted grey line (informational: the datasheet guarantees nothing)."""
+    row (or ``informational``) as dotted grey lines (the datasheet guarantees nothing)."""
     x0, x1 = _xspan(x)
     levels = [b for b in (drawn.lower, drawn.upper) if b is not None]
-    style = {"dash": "dash", "color": LIMIT_COLOR}
+    style = (
+        {"dash": "dot", "color": "gray"}
+        if informational
+        else {"dash": "dash", "color": LIMIT_COLOR}
+    )
     if not levels and drawn.typ is not None:
         levels, style = [drawn.typ], {"dash": "dot", "color": "gray"}
     for i, level in enumerate(levels):
@@ -1615,13 +1620,14 @@ def rate_hold_trace_figure(
         bound = lim.upper if lim.upper is not None else lim.typ
         if bound is not None:
             band = DrawnLimit(lim.limit, -bound, bound, None, "%", f"±{number(bound)} %")
-            if lim.upper is None:  # typical only: informational, dotted grey
-                band = DrawnLimit(lim.limit, None, None, bound, "%", f"typ {number(bound)} %")
-                _hlimits(fig, band, t, name=f"4.4.7 typical {number(bound)} % (informational)")
-                band = DrawnLimit(lim.limit, None, None, -bound, "%", band.text)
-                _hlimits(fig, band, t, name=f"4.4.7 typical {number(bound)} % (informational)")
-            else:
-                _hlimits(fig, band, t)
+            typical = lim.upper is None  # typical only: informational, dotted grey
+            _hlimits(
+                fig,
+                band,
+                t,
+                name=f"4.4.7 typical ±{number(bound)} % (informational)" if typical else None,
+                informational=typical,
+            )
     _items(fig, ("4.4.7",))
     return _finish(
         fig,
