@@ -88,9 +88,9 @@ def _second_difference_sum(x: np.ndarray, m: int, stride: int) -> tuple[float, i
 
 @njit(cache=True, fastmath={"reassoc"}, nogil=True)
 def _squared_second_difference_block(
-    x: np.ndarray, start: int, m: int, size: int
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, size: int
 ) -> float:  # pragma: no cover - compiled
-    """Sum of (x[j+2m] - 2 x[j+m] + x[j])^2 for j = start .. start + size - 1.
+    """Sum of (a[q] - 2 b[q] + c[q])^2 for q < size (a, b, c: the phase from j + 2m, j + m, j).
 
     The only kernel compiled with reassociation allowed (``fastmath={"reassoc"}``, none of
     the other fast-math flags: no contraction into FMA, NaN and infinities kept): each term
@@ -99,9 +99,11 @@ def _squared_second_difference_block(
     rounding error stays of the order of (size / lanes) * eps relative, as for interleaved
     accumulators; the sum is deterministic for one compiled kernel.
     """
+    # views and an index from 0 (not x[j + m] from an offset): numba then knows no index is
+    # negative and emits no wrap-around select, so the loop vectorises
     s = 0.0
-    for j in range(start, start + size):
-        d = x[j + 2 * m] - 2.0 * x[j + m] + x[j]
+    for q in range(size):
+        d = a[q] - 2.0 * b[q] + c[q]
         s += d * d
     return s
 
@@ -125,7 +127,9 @@ def _second_difference_sum_contiguous(x: np.ndarray, m: int) -> tuple[float, int
     start = 0
     while start < n_terms:
         size = min(_BLOCK, n_terms - start)
-        block = _squared_second_difference_block(x, start, m, size)
+        block = _squared_second_difference_block(
+            x[start + 2 * m :], x[start + m :], x[start:], size
+        )
         t = total + block
         if abs(total) >= abs(block):
             comp += (total - t) + block
