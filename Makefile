@@ -17,11 +17,14 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
-lint: $(STAMP)
+# Last: docs/access.md, frontend/src/api/schema.ts and the README settings table are what the
+# code generates (`gyroqual generated` rewrites them).
+lint: $(STAMP) frontend/node_modules/.package-lock.json
 	$(BIN)/ruff check backend tests benchmarks
 	$(BIN)/ruff format --check backend tests benchmarks
 	$(BIN)/lint-imports
 	$(BIN)/mypy
+	$(BIN)/gyroqual generated --check
 
 test: lint
 	$(BIN)/python -m pytest $(PYTEST_ARGS)

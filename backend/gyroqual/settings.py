@@ -20,129 +20,232 @@ class Settings(BaseSettings):
 
     mode: Literal["embedded", "deployment"] = Field(
         default="embedded",
-        description="embedded: SQLite under var/, tasks in-process; deployment: PostgreSQL, Celery",
+        description=(
+            "`embedded`: SQLite under `var/`, tasks run in-process; `deployment`: PostgreSQL and "
+            "Celery workers"
+        ),
     )
     database_url: str = Field(
         default="sqlite:///var/gyroqual.db",
-        description="SQLAlchemy URL; postgresql+psycopg://... in deployment",
+        description="SQLAlchemy URL; `postgresql+psycopg://user@host:5432/gyroqual` in deployment",
     )
-    broker_url: str = Field(default="redis://127.0.0.1:6379/0", description="Celery broker")
-    data_dir: Path = Field(default=Path("var/data"), description="raw run files (by SHA-256)")
-    max_upload_bytes: int = Field(default=2 * 1024**3, description="upload size limit")
+    broker_url: str = Field(
+        default="redis://127.0.0.1:6379/0", description="Celery broker (deployment)"
+    )
+    data_dir: Path = Field(
+        default=Path("var/data"), description="raw run files, stored verbatim by SHA-256"
+    )
+    max_upload_bytes: int = Field(
+        default=2 * 1024**3,
+        description="upload size limit; a larger file is refused with 413",
+        json_schema_extra={"default_doc": "`2147483648` (2 GiB)"},
+    )
     max_decompressed_bytes: int | None = Field(
         default=None,
         ge=1,
-        description="limit on a run file's data decompressed (gzip bytes, Parquet pages' "
-        "uncompressed size); default: max_upload_bytes",
+        description=(
+            "limit on a run file's data once decompressed (gzip bytes; Parquet pages' "
+            "uncompressed size and the decoded values); reading stops there with 413 and nothing "
+            'stored (docs/run-files.md "Size limits")'
+        ),
+        json_schema_extra={"default_doc": "the upload limit"},
     )
-    secret_key: str = Field(default="embedded-demo-not-secret", description="session signing")
+    secret_key: str = Field(
+        default="embedded-demo-not-secret",
+        description=(
+            "session signing key; must be set in deployment mode (the app refuses to start "
+            "otherwise)"
+        ),
+    )
     audit_key: str | None = Field(
         default=None,
-        description="HMAC-SHA256 key of the audit chain (kept out of the database); required "
-        "in deployment mode; embedded mode derives one from the secret key",
+        description=(
+            "HMAC-SHA256 key of the audit chain, never stored in the database; must be set in "
+            "deployment mode (API and worker refuse to start otherwise), the same for every "
+            "process; see `docs/deployment.md`"
+        ),
+        json_schema_extra={"default_doc": "derived from the secret key (embedded only)"},
     )
     decision_rule: Literal["simple", "guarded"] = Field(
-        default="simple", description="ISO 14253-1 acceptance: simple or guarded"
+        default="simple",
+        description=(
+            "ISO 14253-1 acceptance: `simple` (value within limits) or `guarded` (value +/- "
+            "expanded uncertainty within limits)"
+        ),
     )
     condition_tolerances: dict[str, float] = Field(
         default_factory=dict,
-        description="run conditions against the plan (ISO/IEC 17025 7.8.2.1): condition -> the "
-        "allowed difference in its unit, replacing the default tolerance (docs/run-files.md)",
+        description=(
+            'JSON object, condition -> allowed difference in its unit (e.g. `{"warmup_time_s": '
+            '60, "ambient_temp_degc": 2}`): a run recorded further from its plan measurement\'s '
+            "condition is flagged as a deviation (ISO/IEC 17025 7.8.2.1); an unknown condition "
+            "refuses to start"
+        ),
+        json_schema_extra={"default_doc": "the defaults of `docs/run-files.md`"},
     )
-    task_time_limit_s: int = Field(default=3600, description="hard time limit per analysis task")
+    task_time_limit_s: int = Field(
+        default=3600, description="hard time limit of one analysis task, in seconds"
+    )
     task_visibility_timeout_s: int | None = Field(
         default=None,
-        description="Redis redelivery of an unacknowledged task (default: 2x the time limit)",
+        description="seconds after which Redis redelivers a task a killed worker did not acknowledge",
+        json_schema_extra={"default_doc": "twice the time limit"},
+    )
+    worker_threads: int = Field(
+        default=1,
+        ge=0,
+        description=(
+            "BLAS/OpenMP threads of each Celery worker process (`OMP_NUM_THREADS`, "
+            "`OPENBLAS_NUM_THREADS`, `MKL_NUM_THREADS` unless set); one worker process per core "
+            "analyses faster than workers sharing cores through thread pools; `0`: the libraries' "
+            "defaults"
+        ),
     )
     analyze_on_accept: bool = Field(
-        default=True, description="enqueue analyze_run for every accepted upload"
+        default=True,
+        description=(
+            "every accepted upload is queued for `analyze_run` (embedded: on a background thread "
+            "in the web process)"
+        ),
     )
     lease_s: float = Field(
         default=60.0,
         gt=0,
-        description="an analysis's lease; a run analyzing past it (a killed worker) is queued again",
+        description=(
+            "a running analysis's lease; a run `analyzing` past it (a killed worker) is queued "
+            "again"
+        ),
     )
     heartbeat_s: float = Field(
         default=15.0, gt=0, description="how often a running analysis renews its lease"
     )
     sweep_every_s: float = Field(
-        default=30.0, gt=0, description="how often the dispatcher re-queues expired leases"
+        default=30.0,
+        gt=0,
+        description="how often the dispatcher queues again the runs whose lease expired",
     )
     dispatch_poll_s: float = Field(
-        default=1.0, gt=0, description="how often the dispatcher looks for due jobs"
+        default=1.0,
+        gt=0,
+        description=(
+            "how often the dispatcher looks for due jobs (at once after a commit of its own "
+            "process)"
+        ),
     )
     dispatch_retry_max_s: float = Field(
-        default=30.0, gt=0, description="longest wait between failed sends of a job"
+        default=30.0,
+        gt=0,
+        description="longest wait between two sends the broker refused (from 0.5 s, doubling)",
     )
     job_resend_s: float = Field(
         default=120.0,
         gt=0,
-        description="a sent job no task started is sent again after this (doubling, at most 1 h)",
+        description=(
+            "a job sent but not started by a task is sent again after this (doubling with each "
+            "send, at most 1 h)"
+        ),
     )
     dispatch_in_app: bool = Field(
-        default=True, description="the API process runs a dispatcher thread"
+        default=True,
+        description="the API process runs a dispatcher thread (embedded: the thread that runs the jobs)",
     )
     task_retry_base_s: float = Field(
-        default=2.0, gt=0, description="first delay of a task retried after a database error"
+        default=2.0,
+        gt=0,
+        description="first delay of a task retried after a database error (doubling)",
     )
     task_retry_max_delay_s: float = Field(
         default=120.0, gt=0, description="longest delay between two retries of a task"
     )
     task_retry_total_s: float = Field(
-        default=900.0, ge=0, description="a task retries database errors for this long in all"
+        default=900.0,
+        ge=0,
+        description="a task retries database errors this long in all, then the run ends `failed`",
     )
     session_max_age_s: int = Field(
-        default=8 * 3600, ge=60, description="a browser session expires this long after login"
+        default=8 * 3600,
+        ge=60,
+        description="a browser session expires this long after login",
+        json_schema_extra={"default_doc": "`28800` (8 h)"},
     )
     cookie_secure: bool = Field(
         default=False,
-        description="mark the session cookies Secure (set it when served over TLS; requests "
-        "that arrive over https get Secure cookies anyway)",
+        description=(
+            "mark the session cookies `Secure`; set it when served over TLS (requests that arrive "
+            "over https get Secure cookies anyway)"
+        ),
     )
     login_max_failures: int = Field(
-        default=5, ge=1, description="failed logins in a row before an account is locked"
+        default=5, ge=1, description="failed logins in a row before the user name is locked"
     )
     login_lockout_s: int = Field(
-        default=60, ge=1, description="first lockout; doubles with each further failure"
+        default=60,
+        ge=1,
+        description="the first lockout, doubled with each further failure (at most a day)",
     )
     login_rate_per_min: int = Field(
-        default=10, ge=1, description="login attempts per minute from one client address"
+        default=10,
+        ge=1,
+        description="login attempts a minute from one client address (429 past it)",
     )
     rate_limit_url: str | None = Field(
         default=None,
-        description="Redis URL of the rate-limit counts shared by the API processes in "
-        "deployment mode (default: broker_url); embedded mode counts in process memory",
+        description=(
+            "Redis holding the rate-limit counts, shared by every API process (deployment mode); "
+            "embedded mode counts in process memory. Limits key on what is verified: the client "
+            "address on login (an `Authorization` header there is ignored), a station token's id "
+            "only once it is validated"
+        ),
+        json_schema_extra={"default_doc": "`GYROQUAL_BROKER_URL`"},
     )
     upload_rate_per_min: int = Field(
         default=120,
         ge=1,
-        description="run uploads per minute from one client address or validated token",
+        description=(
+            "run uploads a minute from one client address or validated station token (429 past it)"
+        ),
     )
     upload_stall_timeout_s: float = Field(
         default=30.0,
         gt=0,
-        description="an upload whose body sends no bytes this long is answered 408",
+        description=(
+            "an upload whose body sends no bytes this long is answered 408 and its temp file "
+            "removed"
+        ),
     )
     max_concurrent_uploads: int = Field(
-        default=64, ge=1, description="uploads one API process receives at once (503 past it)"
+        default=64,
+        ge=1,
+        description="uploads one API process receives at once (503 with `Retry-After` past it)",
     )
     max_concurrent_uploads_per_token: int = Field(
         default=8,
         ge=1,
-        description="uploads of one station token or client received at once (429 past it)",
+        description=(
+            "uploads of one station token (or signed-in user) one API process receives at once "
+            "(429 with `Retry-After` past it)"
+        ),
     )
     ready_min_free_bytes: int = Field(
         default=100 * 1024**2,
         ge=0,
-        description="GET /ready fails when the data directory has less free space",
+        description="`GET /api/v1/ready` answers 503 when the data directory has less free space",
+        json_schema_extra={"default_doc": "`104857600` (100 MiB)"},
     )
     api_workers: int = Field(
         default=0,
         ge=0,
-        description="API processes of make serve and docker-compose (0: one per core)",
+        description=(
+            "API processes of `make serve` and docker-compose (`0`: one per core); embedded mode "
+            "(`make demo`) is one process"
+        ),
     )
     disposition_signatures: Literal[1, 2] = Field(
-        default=1, description="signatures a lot or DUT disposition needs to be signed (1 or 2)"
+        default=1,
+        description=(
+            "signatures a lot or DUT disposition needs (1, or 2 for a second reviewer's); see "
+            '"Lot disposition"'
+        ),
     )
 
     @property

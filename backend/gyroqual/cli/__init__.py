@@ -21,6 +21,7 @@ COMMANDS: dict[str, str] = {
     "analyze": "analyze",
     "create-user": "accounts",
     "dispatch": "requeue",
+    "generated": "generated",
     "migrate": "db",
     "report": "report",
     "requeue-runs": "requeue",
