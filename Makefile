@@ -33,7 +33,7 @@ test: lint
 # Browser frontend (frontend/, Node 20): npm ci when the lock file is newer than node_modules,
 # build when a source changed; FastAPI serves frontend/dist at /.
 FE := frontend
-FE_SOURCES := $(shell find $(FE)/src -type f 2>/dev/null) $(FE)/index.html $(FE)/vite.config.ts $(FE)/tsconfig.json
+FE_SOURCES := $(shell find $(FE)/src -type f 2>/dev/null) $(FE)/index.html $(FE)/vite.config.ts $(FE)/tsconfig.json $(FE)/scripts/precompress.mjs
 
 $(FE)/node_modules/.package-lock.json: $(FE)/package-lock.json $(FE)/package.json
 	cd $(FE) && npm ci --no-audit --no-fund --loglevel=error

@@ -3,18 +3,20 @@
 from __future__ import annotations
 
 import logging
+import mimetypes
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from dataclasses import asdict
 from pathlib import Path
 
-from fastapi import APIRouter, FastAPI, HTTPException
+from fastapi import APIRouter, FastAPI, HTTPException, Request
 from fastapi.responses import FileResponse, JSONResponse
 from pydantic import BaseModel, Field
 from sqlalchemy.exc import SQLAlchemyError
 
 from gyroqual import __version__
 from gyroqual.api.access import DEFAULT_ACCESS, PUBLIC, check_every_route_declares_access
+from gyroqual.api.compression import install_compression
 from gyroqual.api.openapi import install_openapi
 from gyroqual.api.problems import DATABASE_RETRY_AFTER_S, install_problem_handlers, problem
 from gyroqual.api.ratelimit import make_rate_limiter
@@ -79,6 +81,7 @@ def create_app(
     )
     install_problem_handlers(app)
     install_security_headers(app)
+    install_compression(app)
 
     # Every route needs a signed-in user unless it says otherwise (gyroqual.api.access).
     api = APIRouter(prefix=API_PREFIX, dependencies=[DEFAULT_ACCESS])
@@ -153,14 +156,15 @@ class ReadyOut(BaseModel):
 def mount_frontend(app: FastAPI, dist: Path) -> None:
     """Serve the single-page app in ``dist`` at /, after every other route.
 
-    A file of the bundle is sent as is (hashed assets cached for good); any other path outside
-    /api gets ``index.html``, so a deep link such as /lots/3 survives a reload.
+    A file of the bundle is sent as is or precompressed (hashed assets cached for good); any
+    other path outside /api gets ``index.html``, so a deep link such as /lots/3 survives a
+    reload.
     """
     root = dist.resolve()
     index = root / "index.html"
 
     @app.get("/{path:path}", include_in_schema=False)
-    def spa(path: str) -> FileResponse:
+    def spa(path: str, request: Request) -> FileResponse:
         if path == "api" or path.startswith("api/") or "\x00" in path:
             # a NUL byte names no file (the OS refuses it): not found, not a server error
             raise HTTPException(status_code=404, detail="Not Found")
@@ -169,8 +173,21 @@ def mount_frontend(app: FastAPI, dist: Path) -> None:
             cache = (
                 "public, max-age=31536000, immutable" if path.startswith("assets/") else "no-cache"
             )
-            return FileResponse(target, headers={"Cache-Control": cache})
-        return FileResponse(index, headers={"Cache-Control": "no-cache"})
+            return _bundle_file(target, request, cache)
+        return _bundle_file(index, request, "no-cache")
+
+
+def _bundle_file(target: Path, request: Request, cache: str) -> FileResponse:
+    """``target`` as is, or its precompressed twin ``<name>.gz`` (written by the build,
+    frontend/vite.config.ts) with ``Content-Encoding: gzip`` when the client accepts gzip.
+    The twin is its own file, so its ETag differs from the plain file's."""
+    headers = {"Cache-Control": cache, "Vary": "Accept-Encoding"}
+    twin = target.with_name(target.name + ".gz")
+    if "gzip" in request.headers.get("accept-encoding", "") and twin.is_file():
+        media_type = mimetypes.guess_type(target.name)[0] or "application/octet-stream"
+        headers["Content-Encoding"] = "gzip"
+        return FileResponse(twin, media_type=media_type, headers=headers)
+    return FileResponse(target, headers=headers)
 
 
 def _routers() -> list[APIRouter]:
