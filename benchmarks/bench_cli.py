@@ -8,6 +8,14 @@ so the ratio to it and the CPU seconds say more than the wall time.
 Goals: ``gyroqual analyze --help`` <= 0.5 s; ``gyroqual analyze`` of a 4 h, 100 Hz static run
 (simulated here: 10 min warm-up + 3 h 50 min of data, 1.44e6 rows) <= 2 s wall.
 Environment: ``BENCH_CLI_STATIC_S`` (default 14400) shortens the static record.
+
+Measured 2026-12-20 on this 2-core machine, load average 4.8 (other engineers' work), best of
+3: bare interpreter 0.012 s; ``analyze --help`` 0.096 s wall / 0.055 CPU s, 14 MiB (was 5.4 s
+and 389 MB: the whole web stack); ``gyroqual --help`` (every command's module) 4.1 s / 3.8
+CPU s; ``analyze`` of the 4 h static run (65 MB CSV) 5.9 s wall / 2.4 CPU s, 369 MiB: the
+2 s goal is not met. Its CPU goes to imports (scipy.optimize and scipy.special, numba,
+polars, numpy: about 1.3 CPU s), numba's loading of the cached kernels on first call, the
+parse (about 0.45 CPU s) and the analysis itself (about 0.4 CPU s).
 """
 
 from __future__ import annotations
