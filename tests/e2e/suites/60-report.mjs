@@ -80,15 +80,30 @@ export default function (h) {
       await top.waitFor();
       const before = await top.innerText();
       assert(/Not dispositioned|signed|awaiting signature|stale/.test(before), `disposition state at the top: ${before}`);
+      // no decision and no meaning are preselected: the signer chooses each
+      assert((await form.getByLabel("Decision").inputValue()) === "", "no default decision");
+      assert((await form.getByLabel("Meaning").inputValue()) === "", "no default meaning");
       await form.getByLabel("Decision").selectOption("reject");
+      await form.getByLabel("Meaning").selectOption("approved");
       await form.getByLabel("Reason").fill("N2612-04 fails 4.4.6 linearity");
       await form.getByLabel("Password").fill("not the password");
-      await form.getByRole("button", { name: "Sign" }).click();
+      await form.getByRole("button", { name: "Sign…" }).click();
+      // a confirmation summarises what is signed before anything is sent
+      const confirm = page.getByRole("region", { name: "Confirm the signature" });
+      await confirm.waitFor();
+      const summary = await confirm.innerText();
+      // the seeded lot: 12 DUTs, 9 pass, 2 fail, 1 incomplete (backend/gyroqual/cli/demo_runs.py)
+      assert(/the lot/.test(summary) && /reject/.test(summary) && /approved/.test(summary)
+        && summary.includes("N2612-04 fails 4.4.6 linearity")
+        && /12 DUTs: 9 pass, 2 fail, 1 incomplete/.test(summary), `confirmation summary: ${summary}`);
+      await shot(page, "60-lot-sign-confirm", { fullPage: false });
+      await confirm.getByRole("button", { name: "Confirm and sign" }).click();
       const refused = page.getByRole("alert").filter({ hasText: "Not signed" });
       await refused.waitFor();
       assert(/password/.test(await refused.innerText()), `refusal names the password: ${await refused.innerText()}`);
       await form.getByLabel("Password").fill(accounts.reviewer.password);
-      await form.getByRole("button", { name: "Sign" }).click();
+      await form.getByRole("button", { name: "Sign…" }).click();
+      await confirm.getByRole("button", { name: "Confirm and sign" }).click();
       const table = page.getByRole("table", { name: "Dispositions" });
       await table.waitFor();
       const row = await table.locator("tbody tr").first().innerText();
@@ -108,5 +123,27 @@ export default function (h) {
     const doc = await res.json();
     const d = doc.dispositions.find((x) => x.reason === "N2612-04 fails 4.4.6 linearity");
     assert(d && d.state === "signed" && d.signatures.length === 1, `report disposition ${JSON.stringify(d)}`);
+  });
+
+  test("auditor and operator are not offered the sign form; the lot page says why in words", async () => {
+    for (const role of ["auditor", "operator"]) {
+      const { context: ctx } = await signIn(role);
+      try {
+        const page = await ctx.newPage();
+        await page.goto(`${base}/lots/${stimLot.id}`);
+        const why = page.getByLabel("Signing");
+        await why.waitFor();
+        const text = await why.innerText();
+        assert(text.includes(`Your role (${role}) may not sign lot dispositions`) && /reviewers/.test(text), `${role}: ${text}`);
+        assert((await page.getByRole("form", { name: "Sign a disposition of the lot" }).count()) === 0, `${role} sees no sign form`);
+        if (role === "auditor") {
+          await why.scrollIntoViewIfNeeded();
+          await shot(page, "60-lot-sign-auditor", { fullPage: false });
+        }
+        await page.close();
+      } finally {
+        await ctx.close();
+      }
+    }
   });
 }

@@ -1,44 +1,91 @@
 /**
- * The lot's sign-off: its dispositions, and a form a reviewer signs with the
- * password again (accept or reject, reason, meaning).
+ * The lot's sign-off: its dispositions, and a form a reviewer signs with the password again
+ * (of the lot or of one DUT, accept or reject, meaning, reason). Nothing is preselected: the
+ * signer chooses the decision and the meaning, then confirms a summary of what is signed (what,
+ * decision, meaning, reason and the results it covers) before it is sent. A role that may not
+ * sign (docs/access.md) is not offered the form, only a sentence that says so.
  */
 
 import { type FormEvent, useId, useState } from "react";
-import { apiGet, apiPost } from "../../api/client";
+import { apiGet, apiPost, fetchAllPages } from "../../api/client";
 import { errorText } from "../../api/problem";
 import { useLoad } from "../../api/useApi";
+import { may, whyNot } from "../../auth/roles";
+import { useMe } from "../../auth/session";
 import { ErrorBox } from "../../components/ErrorBox";
 import { formatDate } from "../../lib/format";
 
 type Decision = "accept" | "reject";
 type Meaning = "approved" | "reviewed";
 
+const MEANING_TEXT: Record<Meaning, string> = {
+  approved: "approved: the signer releases the decision",
+  reviewed: "reviewed: the signer has checked it (a further approval may be required)",
+};
+
 export function LotSignoff({ lotId, onChanged }: { lotId: number; onChanged?: () => void }) {
   const ids = useId();
+  const { role } = useMe();
+  const canSign = may(role, "sign lot dispositions");
   const list = useLoad(`dispositions:${lotId}`, (signal) =>
     apiGet("/api/v1/lots/{lot_id}/dispositions", { path: { lot_id: lotId }, signal }),
   );
-  const [decision, setDecision] = useState<Decision>("accept");
-  const [meaning, setMeaning] = useState<Meaning>("approved");
+  const summary = useLoad(canSign ? `summary:${lotId}` : null, (signal) =>
+    apiGet("/api/v1/lots/{lot_id}/summary", { path: { lot_id: lotId }, signal }),
+  );
+  const duts = useLoad(canSign ? `duts:${lotId}` : null, (signal) =>
+    fetchAllPages("/api/v1/lots/{lot_id}/duts", { path: { lot_id: lotId }, signal }),
+  );
+  const [of, setOf] = useState<string>("lot");
+  const [decision, setDecision] = useState<Decision | "">("");
+  const [meaning, setMeaning] = useState<Meaning | "">("");
   const [reason, setReason] = useState("");
   const [password, setPassword] = useState("");
+  const [confirming, setConfirming] = useState(false);
   const [busy, setBusy] = useState(false);
   const [error, setError] = useState<string | null>(null);
 
-  async function submit(e: FormEvent) {
+  const dutList = duts.data?.items ?? [];
+  const dutId = of === "lot" ? null : Number(of);
+  const dut = dutId === null ? undefined : dutList.find((d) => d.id === dutId);
+  const s = summary.data;
+  const what = dutId === null ? "the lot" : `DUT ${dut?.serial_number ?? dutId}`;
+  const covers =
+    dutId !== null
+      ? `the results of DUT ${dut?.serial_number ?? dutId} as they stand now (its verdicts by item on its page)`
+      : s
+        ? `the verdicts of ${s.n_duts} DUTs: ${s.n_pass} pass, ${s.n_fail} fail, ${s.n_incomplete} incomplete` +
+          `${s.n_golden ? ` (${s.n_golden} golden excluded)` : ""}; ${s.decision_rule} acceptance (ISO 14253-1)`
+        : "the lot's results as they stand now";
+
+  function review(e: FormEvent) {
     e.preventDefault();
+    setError(null);
+    if (!decision || !meaning) {
+      setError(`Not signed: choose ${!decision ? "a decision" : "a meaning"} first.`);
+      return;
+    }
+    setConfirming(true);
+  }
+
+  async function sign() {
+    if (!decision || !meaning) return;
     setBusy(true);
     setError(null);
     try {
       await apiPost(
         "/api/v1/lots/{lot_id}/dispositions",
-        { decision, reason, meaning, password, dut_id: null },
+        { decision, reason, meaning, password, dut_id: dutId },
         { path: { lot_id: lotId } },
       );
       setReason("");
+      setDecision("");
+      setMeaning("");
+      setConfirming(false);
       list.reload();
       onChanged?.();
     } catch (err) {
+      setConfirming(false);
       setError(`Not signed: ${errorText(err)}`);
     } finally {
       setPassword("");
@@ -75,9 +122,9 @@ export function LotSignoff({ lotId, onChanged }: { lotId: number; onChanged?: ()
                     of {d.required_signatures})
                   </td>
                   <td>
-                    {d.signatures.map((s) => (
-                      <div key={`${d.id}-${s.user_id}`}>
-                        {s.signer_name} ({s.meaning}), {formatDate(s.signed_at)}
+                    {d.signatures.map((sig) => (
+                      <div key={`${d.id}-${sig.user_id}`}>
+                        {sig.signer_name} ({sig.meaning}), {formatDate(sig.signed_at)}
                       </div>
                     ))}
                   </td>
@@ -87,39 +134,124 @@ export function LotSignoff({ lotId, onChanged }: { lotId: number; onChanged?: ()
           </table>
         </div>
       )}
-      <form className="reanalyze no-print" onSubmit={submit} aria-label="Sign a disposition of the lot">
-        <label>
-          Decision{" "}
-          <select value={decision} onChange={(e) => setDecision(e.target.value as Decision)}>
-            <option value="accept">accept</option>
-            <option value="reject">reject</option>
-          </select>
-        </label>
-        <label>
-          Meaning{" "}
-          <select value={meaning} onChange={(e) => setMeaning(e.target.value as Meaning)}>
-            <option value="approved">approved</option>
-            <option value="reviewed">reviewed</option>
-          </select>
-        </label>
-        <label>
-          Reason{" "}
-          <input type="text" value={reason} maxLength={4000} required onChange={(e) => setReason(e.target.value)} />
-        </label>
-        <label>
-          Password{" "}
-          <input
-            type="password"
-            value={password}
-            autoComplete="current-password"
-            required
-            onChange={(e) => setPassword(e.target.value)}
-          />
-        </label>
-        <button type="submit" disabled={busy}>
-          Sign
-        </button>
-      </form>
+      {!canSign ? (
+        role && (
+          <p className="sub no-print" role="note" aria-label="Signing">
+            {whyNot(role, "sign lot dispositions")}
+          </p>
+        )
+      ) : (
+        <form className="reanalyze no-print" onSubmit={review} aria-label="Sign a disposition of the lot">
+          <label>
+            Of{" "}
+            <select
+              value={of}
+              disabled={confirming}
+              onChange={(e) => {
+                setOf(e.target.value);
+                setConfirming(false);
+              }}
+            >
+              <option value="lot">the lot</option>
+              {dutList.map((d) => (
+                <option key={d.id} value={String(d.id)}>
+                  DUT {d.serial_number}
+                </option>
+              ))}
+            </select>
+          </label>
+          <label>
+            Decision{" "}
+            <select
+              value={decision}
+              required
+              disabled={confirming}
+              onChange={(e) => setDecision(e.target.value as Decision | "")}
+            >
+              <option value="" disabled>
+                choose…
+              </option>
+              <option value="accept">accept</option>
+              <option value="reject">reject</option>
+            </select>
+          </label>
+          <label>
+            Meaning{" "}
+            <select
+              value={meaning}
+              required
+              disabled={confirming}
+              onChange={(e) => setMeaning(e.target.value as Meaning | "")}
+            >
+              <option value="" disabled>
+                choose…
+              </option>
+              <option value="approved">approved</option>
+              <option value="reviewed">reviewed</option>
+            </select>
+          </label>
+          <label>
+            Reason{" "}
+            <input
+              type="text"
+              value={reason}
+              maxLength={4000}
+              required
+              disabled={confirming}
+              onChange={(e) => setReason(e.target.value)}
+            />
+          </label>
+          <label>
+            Password{" "}
+            <input
+              type="password"
+              value={password}
+              autoComplete="current-password"
+              required
+              disabled={confirming}
+              onChange={(e) => setPassword(e.target.value)}
+            />
+          </label>
+          {!confirming && (
+            <button type="submit" disabled={busy}>
+              Sign…
+            </button>
+          )}
+        </form>
+      )}
+      {canSign && confirming && decision && meaning && (
+        <section className="confirm no-print" aria-label="Confirm the signature">
+          <p>You are about to sign, with your password, this electronic signature:</p>
+          <dl className="facts">
+            <div>
+              <dt>Of</dt>
+              <dd>{what}</dd>
+            </div>
+            <div>
+              <dt>Decision</dt>
+              <dd>{decision === "accept" ? "accept (release)" : "reject"}</dd>
+            </div>
+            <div>
+              <dt>Meaning</dt>
+              <dd>{MEANING_TEXT[meaning]}</dd>
+            </div>
+            <div>
+              <dt>Reason</dt>
+              <dd>{reason}</dd>
+            </div>
+            <div>
+              <dt>Covers</dt>
+              <dd>{covers}</dd>
+            </div>
+          </dl>
+          <button type="button" onClick={sign} disabled={busy}>
+            Confirm and sign
+          </button>{" "}
+          <button type="button" onClick={() => setConfirming(false)} disabled={busy}>
+            Back
+          </button>
+        </section>
+      )}
       {error && <ErrorBox message={error} />}
     </section>
   );
