@@ -100,6 +100,7 @@ def test_matrix_states(session: Session, settings: Settings, tmp_path: Path) -> 
     assert m.dut_ids == (a1.id, a2.id, g1.id) and m.plan_measurement_ids == (sweep.id, static.id)
     c = m.cell(a1.id, sweep.id)
     assert (c.state, c.run_id, c.items) == ("fail", r1, ("4.4.3",))
+    assert c.failed == ("4.4.3",)  # the cell names the item it fails on
     assert c.result_ids and len(c.verdict_ids) == 1
     assert m.cell(a1.id, static.id).state == "pending"
     assert m.cell(a2.id, sweep.id).state == "uploaded"
@@ -107,6 +108,7 @@ def test_matrix_states(session: Session, settings: Settings, tmp_path: Path) -> 
     assert err.state == "error" and "settle_time_s" in (err.error or "")
     out = CampaignMatrixOut.model_validate(m)
     assert [c.state for c in out.cells if c.dut_id == a1.id] == ["fail", "pending"]
+    assert [c.failed for c in out.cells if c.dut_id == a1.id] == [["4.4.3"], []]
     with pytest.raises(NotFound):
         campaign_matrix(session=session, campaign_id=10**9)
 
@@ -140,7 +142,7 @@ def test_matrix_cell_of_a_multi_level_measurement(
     process_run(session=session, run_id=hot.id)
     c = cell()
     # both levels analysed: the TBASE level's failing 4.4.3 stays in the cell
-    assert (c.state, c.items) == ("fail", ("4.4.3",))
+    assert (c.state, c.items, c.failed) == ("fail", ("4.4.3",), ("4.4.3",))
     r1_results = {r.id for r in results_repo.current_for_run(session, run_id=r1)}
     assert r1_results <= set(c.result_ids)
     # the TBASE level analysed again and failing in analysis: the cell says error, with it
@@ -374,10 +376,11 @@ def test_matrix_route_etag_304(
         for c in after.json()["cells"]
         if c["dut_id"] == duts[0].id and c["plan_measurement_id"] == sweep.id
     )
-    assert (cell["state"], cell["run_id"], cell["run_url"]) == (
+    assert (cell["state"], cell["run_id"], cell["run_url"], cell["failed"]) == (
         "uploaded",
         r1,
         f"/api/v1/runs/{r1}",
+        [],
     )
     missing = client.get("/api/v1/campaigns/999999/matrix", headers={"If-None-Match": etag})
     assert missing.status_code == 404

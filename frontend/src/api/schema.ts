@@ -2484,6 +2484,11 @@ export interface components {
              * @description items of the cell whose effective verdict is a reviewer's override
              */
             overridden?: string[];
+            /**
+             * Failed
+             * @description items of the cell whose effective verdict is fail (IEC 62047-20 Table 4 codes): what a fail cell fails on
+             */
+            failed?: string[];
             /** Run Url */
             run_url: string | null;
             /** Results Url */

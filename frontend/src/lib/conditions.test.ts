@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { conditionLabel, conditionRows, conditionUnit, conditionValue } from "./conditions";
+import { conditionLabel, conditionRows, conditionUnit, conditionValue, measurementHeading } from "./conditions";
 import { sortRows } from "./sort";
 
 describe("conditions: labels and units from the field names", () => {
@@ -50,5 +50,28 @@ describe("sortRows", () => {
   it("puts absent values last in both directions", () => {
     expect(sortRows(rows, (r) => r.n, "asc").map((r) => r.n)).toEqual([1, 3, 12, null]);
     expect(sortRows(rows, (r) => r.n, "desc").map((r) => r.n)).toEqual([12, 3, 1, null]);
+  });
+});
+
+describe("conditions: a plan measurement's heading names its levels (Table 5)", () => {
+  // the demo plan's measurements (backend/gyroqual/cli/demo.py)
+  it("names the temperatures T1 … T5, the supplies V1 … V3, else TBASE", () => {
+    const t = measurementHeading("rate_sweep", { t_base_degc: 25, temperatures_degc: [-40, -10, 25, 55, 85] });
+    expect(t).toBe(`rate sweep at T1 … T5 = ${conditionValue("temperatures_degc", [-40, -10, 25, 55, 85])}`);
+    expect(t).toMatch(/^rate sweep at T1 … T5 = [-−]40, [-−]10, 25, 55, 85 degC$/);
+    expect(measurementHeading("rate_sweep", { t_base_degc: 25, temperatures_degc: [-40] })).toMatch(
+      /^rate sweep at T1 = [-−]40 degC$/,
+    );
+    expect(measurementHeading("rate_sweep", { t_base_degc: 25, voltages_v: [4.5, 5, 5.5] })).toBe(
+      "rate sweep at V1 … V3 = 4.5, 5, 5.5 V",
+    );
+    expect(measurementHeading("static", { t_base_degc: 25, data_length_s: 14400 })).toBe("static at TBASE = 25 degC");
+    expect(measurementHeading("tilt", { t_base_degc: 25, gravity_orientation: "parallel" })).toBe(
+      "tilt, input axis parallel to gravity, at TBASE = 25 degC",
+    );
+    expect(measurementHeading("frequency_response", { excitation: "stepped_sine" })).toBe("frequency response");
+    expect(measurementHeading("tilt", { gravity_orientation: "orthogonal" })).toBe(
+      "tilt, input axis orthogonal to gravity",
+    );
   });
 });

@@ -121,3 +121,29 @@ export function conditionRows(
       value: conditionValue(field, conditions[field]),
     }));
 }
+
+/** The levels of a plan measurement in the standard's terms (Table 5: T1 … Tm+1 temperatures,
+ * V1 … Vp+1 supplies; otherwise the reference temperature TBASE), for headings such as
+ * "rate sweep at T1 … T5 = -40, -10, 25, 55, 85 degC". "" when the conditions name none. */
+export function levelText(conditions: Record<string, unknown>): string {
+  const levels = (field: string, symbol: string): string | null => {
+    const v = conditions[field];
+    if (!Array.isArray(v) || v.length === 0) return null;
+    const names = v.length === 1 ? `${symbol}1` : `${symbol}1 … ${symbol}${v.length}`;
+    return `${names} = ${conditionValue(field, v)}`;
+  };
+  const level = levels("temperatures_degc", "T") ?? levels("voltages_v", "V");
+  if (level) return level;
+  if (typeof conditions.t_base_degc === "number")
+    return `TBASE = ${conditionValue("t_base_degc", conditions.t_base_degc)}`;
+  return "";
+}
+
+/** A plan measurement's heading: its kind in words, the tilt set-up (5.3.4.5) and its level
+ * ("rate sweep at TBASE = 25 degC", "tilt, input axis parallel to gravity, at TBASE = 25 degC"). */
+export function measurementHeading(kind: string, conditions: Record<string, unknown>): string {
+  const orientation = conditions.gravity_orientation;
+  const setup = typeof orientation === "string" && orientation ? `, input axis ${orientation} to gravity,` : "";
+  const at = levelText(conditions);
+  return `${kind.replace(/_/g, " ")}${setup}${at ? ` at ${at}` : ""}`.replace(/,$/, "");
+}

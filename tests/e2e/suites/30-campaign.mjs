@@ -102,6 +102,28 @@ export default function (h) {
     // a cell with a run opens the run
     const failing = row("N2612-04").locator('td[data-state="fail"] a').first();
     assert(/^\/runs\/\d+$/.test(await failing.getAttribute("href")), "a failing cell links its run");
+    // the columns are labelled by their condition (the demo plan, backend/gyroqual/cli/demo.py):
+    // the sweep at TBASE = 25 degC, the sweep over T1 ... T5 = -40 ... 85 degC, V1 ... V3
+    const heads = await table.locator("thead th").allInnerTexts();
+    assert(heads.some((h) => /rate sweep at TBASE = 25 degC/.test(h)), `a TBASE column: ${heads.join(" | ")}`);
+    assert(heads.some((h) => /rate sweep at T1 … T5 = [-−]40, [-−]10, 25, 55, 85 degC/.test(h)), `a T1 … T5 column: ${heads.join(" | ")}`);
+    assert(heads.some((h) => /rate sweep at V1 … V3 = 4\.5, 5, 5\.5 V/.test(h)), `a V1 … V3 column: ${heads.join(" | ")}`);
+    assert(heads.some((h) => /tilt, input axis parallel to gravity, at TBASE = 25 degC/.test(h)), `the tilt set-up: ${heads.join(" | ")}`);
+    // a failed cell names the failing item(s) as the API lists them: N2612-04 fails 4.4.6 linearity
+    const failedCells = m.cells.filter((c) => c.state === "fail");
+    assert(failedCells.every((c) => c.failed.length > 0), "every failed cell of the API names its failing items");
+    const linearity = row("N2612-04").locator('td[data-state="fail"]', { hasText: "4.4.6" });
+    assert((await linearity.count()) === 1, "N2612-04's failed cell names 4.4.6");
+    const cellText = await linearity.innerText();
+    assert(/4\.4\.6\s+\S/.test(cellText), `the item's name under its code: ${cellText}`);
+    const dut08 = (await api("/duts?serial=N2612-08")).items[0];
+    const n08 = failedCells.filter((c) => c.dut_id === dut08.id).flatMap((c) => c.failed);
+    for (const code of ["4.4.14", "4.4.17", "4.4.21"]) {
+      assert(n08.includes(code), `N2612-08 fails ${code}: ${n08}`);
+      assert((await row("N2612-08").locator('td[data-state="fail"]', { hasText: code }).count()) === 1, `N2612-08's cell names ${code}`);
+    }
+    await linearity.scrollIntoViewIfNeeded();
+    await shot(page, "40-campaign-failed-cell", { fullPage: false });
     await page.getByText(/● Live: checked/).waitFor();
     await shot(page, "40-campaign");
     assert(!errors.length, `page errors: ${errors.join("; ")}`);

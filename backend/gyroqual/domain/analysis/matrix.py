@@ -5,7 +5,7 @@
 ``error`` (the analysis failed) and, extending the issue's list, ``inconclusive`` (analysed,
 nothing failed, but an item the measurement produces could not be decided), with the run
 (the latest upload; of the failed one for ``error``), every attempt and the ids of the
-current results and verdicts behind the cell. A measurement of several levels (Table 5
+current results and verdicts behind the cell, and the items whose effective verdict fails. A measurement of several levels (Table 5
 temperatures or supplies, the tilt set-ups) is judged on each level's latest attempt
 (``measurement_key``): one level analysing makes the cell ``analyzing``, one waiting makes
 it ``uploaded``, one failed analysis ``error``. The items of a cell are the catalogue items its run kind measures
@@ -65,6 +65,8 @@ class MatrixCell:
     error: str | None = None
     overridden: tuple[str, ...] = ()
     """Items of the cell whose effective verdict is a reviewer's active override."""
+    failed: tuple[str, ...] = ()
+    """Items of the cell whose effective verdict is fail (what makes a ``fail`` cell fail)."""
 
 
 @dataclass(frozen=True)
@@ -139,6 +141,7 @@ def _cell(
         verdict_ids=tuple(v.id for v in judged),
         items=tuple(sorted({v.item for v in judged})),
         overridden=tuple(sorted({v.item for v in judged if v.id in overrides})),
+        failed=tuple(sorted({v.item for v in judged if overrides.get(v.id, v.verdict) == "fail"})),
     )
 
 

@@ -154,6 +154,11 @@ class MatrixCellOut(BaseModel):
         default_factory=list,
         description="items of the cell whose effective verdict is a reviewer's override",
     )
+    failed: list[str] = Field(
+        default_factory=list,
+        description="items of the cell whose effective verdict is fail (IEC 62047-20 Table 4 "
+        "codes): what a fail cell fails on",
+    )
 
 
 class CampaignMatrixOut(BaseModel):

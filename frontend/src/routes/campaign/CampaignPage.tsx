@@ -12,6 +12,7 @@ import { RUN_KINDS } from "../../api/runs";
 import { useLoad } from "../../api/useApi";
 import { ErrorBox, Loading } from "../../components/ErrorBox";
 import { ReportLinks } from "../../components/ReportLinks";
+import { measurementHeading } from "../../lib/conditions";
 import { formatDate } from "../../lib/format";
 import {
   CELL_STATES,
@@ -56,6 +57,13 @@ export function CampaignPage() {
   const cells = useMemo(() => indexCells(m?.cells ?? []), [m]);
   const counts = useMemo(() => stateCounts(m?.cells ?? []), [m]);
   const dutById = useMemo(() => new Map((duts.data?.items ?? []).map((d) => [d.id, d])), [duts.data]);
+  const catalogue = useLoad("catalogue:table4", (signal) =>
+    apiGet("/api/v1/catalogue/items", { query: { table: 4 }, signal }),
+  );
+  const itemNames = useMemo(
+    () => new Map((catalogue.data ?? []).map((i) => [i.code, i.name] as const)),
+    [catalogue.data],
+  );
   const pmById = useMemo(() => new Map((plan.data?.measurements ?? []).map((p) => [p.id, p])), [plan.data]);
 
   // A link to one cell (/campaigns/3#cell-41-39) scrolls it into view once the grid is there.
@@ -168,7 +176,7 @@ export function CampaignPage() {
                   const kind = RUN_KINDS.find((k) => k.kind === pm?.kind);
                   return (
                     <th key={id} scope="col" title={pm?.label || kind?.title}>
-                      {pm ? `${pm.ordinal}. ${pm.kind.replace(/_/g, " ")}` : `#${id}`}
+                      {pm ? `${pm.ordinal}. ${measurementHeading(pm.kind, pm.conditions)}` : `#${id}`}
                       {kind && <span className="sub clause">{kind.clause}</span>}
                     </th>
                   );
@@ -199,7 +207,8 @@ export function CampaignPage() {
                           key={pmId}
                           cell={cell}
                           serial={serial}
-                          measurement={pm ? `${pm.ordinal}. ${pm.label || pm.kind}` : `#${pmId}`}
+                          measurement={pm ? `${pm.ordinal}. ${measurementHeading(pm.kind, pm.conditions)}` : `#${pmId}`}
+                          itemName={(code) => itemNames.get(code)}
                           href={cellHref(cell, { campaignId, serial, kind: pm?.kind ?? "" })}
                           targeted={target === cellId(dutId, pmId)}
                         />
@@ -238,12 +247,14 @@ function MatrixCellView({
   measurement,
   href,
   targeted,
+  itemName,
 }: {
   cell: MatrixCell;
   serial: string;
   measurement: string;
   href: string;
   targeted: boolean;
+  itemName: (code: string) => string | undefined;
 }) {
   const s = cellState(cell.state);
   const info = STATE_INFO[s];
@@ -252,7 +263,10 @@ function MatrixCellView({
       ? "upload a run"
       : `latest run #${cell.run_id}${cell.attempts.length > 1 ? ` of ${cell.attempts.length}` : ""}`;
   const overridden = cell.overridden ?? [];
+  const failed = s === "fail" ? (cell.failed ?? []) : [];
+  const failedText = failed.map((code) => `${code} ${itemName(code) ?? ""}`.trim()).join(", ");
   const detail = [
+    failed.length ? `fails ${failedText}` : "",
     info.meaning,
     cell.items.length ? `items ${cell.items.join(", ")}` : "",
     overridden.length ? `verdict overridden by a reviewer: ${overridden.join(", ")} (see the DUT page)` : "",
@@ -269,9 +283,20 @@ function MatrixCellView({
     >
       <Link
         to={href}
-        aria-label={`${serial}, ${measurement}: ${info.label}${overridden.length ? " (overridden)" : ""} — ${what}`}
+        aria-label={`${serial}, ${measurement}: ${info.label}${failed.length ? ` (${failedText})` : ""}${overridden.length ? " (overridden)" : ""} — ${what}`}
       >
         <span aria-hidden="true">{info.mark}</span> {info.label}
+        {failed.length > 0 && (
+          <span className="failed-items" data-testid="failed-items">
+            {" "}
+            {failed.map((code) => (
+              <span key={code} className="failed-item" title={itemName(code)}>
+                {code}
+                {itemName(code) && <span className="item-name"> {itemName(code)}</span>}
+              </span>
+            ))}
+          </span>
+        )}
         {cell.attempts.length > 1 && <span className="sub"> ({cell.attempts.length} runs)</span>}
         {overridden.length > 0 && (
           <span className="override-icon">
