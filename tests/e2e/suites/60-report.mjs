@@ -96,6 +96,8 @@ export default function (h) {
       assert(/the lot/.test(summary) && /reject/.test(summary) && /approved/.test(summary)
         && summary.includes("N2612-04 fails 4.4.6 linearity")
         && /12 DUTs: 9 pass, 2 fail, 1 incomplete/.test(summary), `confirmation summary: ${summary}`);
+      await page.evaluate(() => window.scrollTo(0, document.body.scrollHeight));
+      await confirm.scrollIntoViewIfNeeded();
       await shot(page, "60-lot-sign-confirm", { fullPage: false });
       await confirm.getByRole("button", { name: "Confirm and sign" }).click();
       const refused = page.getByRole("alert").filter({ hasText: "Not signed" });
@@ -137,6 +139,7 @@ export default function (h) {
         assert(text.includes(`Your role (${role}) may not sign lot dispositions`) && /reviewers/.test(text), `${role}: ${text}`);
         assert((await page.getByRole("form", { name: "Sign a disposition of the lot" }).count()) === 0, `${role} sees no sign form`);
         if (role === "auditor") {
+          await page.evaluate(() => window.scrollTo(0, document.body.scrollHeight));
           await why.scrollIntoViewIfNeeded();
           await shot(page, "60-lot-sign-auditor", { fullPage: false });
         }
