@@ -39,6 +39,7 @@ import numpy as np
 
 from gyroqual.analysis import bias, cross_axis, noise, resolution, scale_factor
 from gyroqual.analysis.conditions import Conditions, Device
+from gyroqual.analysis.kinds import KINDS
 from gyroqual.analysis.results import Progress, Result, RunAnalysis, Series, part, report
 
 #: Version of the analysis algorithms as a whole; stored with every result set. Raised
@@ -48,41 +49,22 @@ from gyroqual.analysis.results import Progress, Result, RunAnalysis, Series, par
 #: judged items that had none).
 ALGORITHM_VERSION = "1.1"
 
-#: The run kinds, named after the standard's procedures (the run-file contract).
-RUN_KINDS: tuple[str, ...] = (
-    "rate_sweep",
-    "rate_hold",
-    "cross_axis",
-    "static",
-    "power_cycles",
-    "power_on",
-    "thermal",
-    "supply_steps",
-    "tilt",
-    "frequency_response",
-    "resolution",
-)
+#: The run kinds, named after the standard's procedures (the run-file contract), in the
+#: order of the registry :data:`gyroqual.analysis.kinds.KINDS`.
+RUN_KINDS: tuple[str, ...] = tuple(kind.value for kind in KINDS)
 
-#: Channels each kind cannot do without (``t`` may be replaced by ``sample_rate_hz``).
+#: Channels each kind cannot do without: the registry's required columns but ``t``, which
+#: ``conditions.sample_rate_hz`` may replace (:data:`NEEDS_TIME`).
 REQUIRED: dict[str, tuple[str, ...]] = {
-    "rate_sweep": ("out", "rate"),
-    "rate_hold": ("out", "rate"),
-    "cross_axis": ("out", "rate", "axis"),
-    "static": ("out",),
-    "power_cycles": ("out", "power"),
-    "power_on": ("out",),
-    "thermal": ("out", "temp"),
-    "supply_steps": ("out", "vdd"),
-    "tilt": ("out", "tilt"),
-    "frequency_response": ("out", "ref"),
-    "resolution": ("out", "rate"),
+    kind.value: tuple(c for c in spec.required if c != "t") for kind, spec in KINDS.items()
 }
 #: Share of a static run's analysis time taken by its bias family (5.3.4.1), the rest being
 #: the noise family (5.4.5); measured on 1 h at 200 Hz. Only the progress reports use it.
 STATIC_BIAS_SHARE = 0.5
 
-#: Kinds whose analysis needs a time axis (``t``, or ``conditions.sample_rate_hz``).
-NEEDS_TIME = frozenset(REQUIRED) - {"rate_sweep", "cross_axis"}
+#: Kinds whose analysis needs a time axis: those whose files require ``t`` (which
+#: ``conditions.sample_rate_hz`` may replace here).
+NEEDS_TIME = frozenset(kind.value for kind, spec in KINDS.items() if "t" in spec.required)
 
 
 def _channel(channels: Mapping[str, np.ndarray], name: str, kind: str) -> np.ndarray:

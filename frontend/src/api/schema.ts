@@ -325,6 +325,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/catalogue/run-kinds": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Run Kinds
+         * @description The run kinds (clause 5 procedures) with the columns a run file of each must and may
+         *     hold (docs/run-files.md): the registry the parser and the analysis read.
+         */
+        get: operations["list_run_kinds"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/lots/{lot_id}/dispositions": {
         parameters: {
             query?: never;
@@ -3206,6 +3227,31 @@ export interface components {
          * @enum {string}
          */
         RunKind: "rate_sweep" | "rate_hold" | "cross_axis" | "static" | "power_cycles" | "power_on" | "thermal" | "supply_steps" | "tilt" | "frequency_response" | "resolution";
+        /** RunKindColumnOut */
+        RunKindColumnOut: {
+            /** Name */
+            name: string;
+            /** Unit */
+            unit: string;
+            /** Description */
+            description: string;
+        };
+        /**
+         * RunKindOut
+         * @description A run kind of the registry (:mod:`gyroqual.analysis.kinds`), as docs/run-files.md has it.
+         */
+        RunKindOut: {
+            /** Kind */
+            kind: string;
+            /** Clause */
+            clause: string;
+            /** Title */
+            title: string;
+            /** Required */
+            required: components["schemas"]["RunKindColumnOut"][];
+            /** Optional */
+            optional: components["schemas"]["RunKindColumnOut"][];
+        };
         /**
          * RunOut
          * @description A run as stored. ``flags`` lists what was accepted but flagged: equipment past its
@@ -4654,6 +4700,44 @@ export interface operations {
             };
             /** @description bad input; names the field (and file, row, column for a run file) */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    list_run_kinds: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RunKindOut"][];
+                };
+            };
+            /** @description not signed in, the session ended, or a bad station token */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description the role or the token may not do this, or the CSRF header is missing or wrong */
+            403: {
                 headers: {
                     [name: string]: unknown;
                 };

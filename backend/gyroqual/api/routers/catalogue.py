@@ -1,4 +1,4 @@
-"""``/catalogue``: the IEC 62047-20 item catalogue (Tables 2-4) and limit definitions."""
+"""``/catalogue``: the IEC 62047-20 item catalogue (Tables 2-4), limit definitions and run kinds."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ from fastapi import APIRouter, Query
 
 from gyroqual.api.access import router_access
 from gyroqual.domain.catalogue import definitions, items, mandatory_items
-from gyroqual.domain.catalogue.schemas import CatalogueItemOut, LimitDefinitionOut
+from gyroqual.domain.catalogue.schemas import CatalogueItemOut, LimitDefinitionOut, RunKindOut
+from gyroqual.runfiles.kinds import KINDS
 
 router = APIRouter(prefix="/catalogue", tags=["catalogue"], dependencies=[router_access(write=())])
 
@@ -32,3 +33,10 @@ def list_limit_definitions(
     item_code: str | None = Query(default=None, max_length=16, description="IEC item"),
 ) -> list[LimitDefinitionOut]:
     return [LimitDefinitionOut.of(d) for d in definitions(item_code)]
+
+
+@router.get("/run-kinds", operation_id="list_run_kinds")
+def list_run_kinds() -> list[RunKindOut]:
+    """The run kinds (clause 5 procedures) with the columns a run file of each must and may
+    hold (docs/run-files.md): the registry the parser and the analysis read."""
+    return [RunKindOut.of(spec) for spec in KINDS.values()]

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pydantic import BaseModel
 
 from gyroqual.domain.catalogue.items import IecItem, LimitDefinition
+from gyroqual.runfiles.kinds import COLUMNS, KindSpec
 
 
 class CatalogueItemOut(BaseModel):
@@ -74,4 +75,36 @@ class LimitDefinitionOut(BaseModel):
             result_keys=list(d.result_keys),
             unit=d.unit,
             description=d.description,
+        )
+
+
+class RunKindColumnOut(BaseModel):
+    name: str
+    unit: str
+    description: str
+
+
+class RunKindOut(BaseModel):
+    """A run kind of the registry (:mod:`gyroqual.analysis.kinds`), as docs/run-files.md has it."""
+
+    kind: str
+    clause: str
+    title: str
+    required: list[RunKindColumnOut]
+    optional: list[RunKindColumnOut]
+
+    @classmethod
+    def of(cls, spec: KindSpec) -> RunKindOut:
+        def cols(names: tuple[str, ...]) -> list[RunKindColumnOut]:
+            return [
+                RunKindColumnOut(name=n, unit=COLUMNS[n].unit, description=COLUMNS[n].description)
+                for n in names
+            ]
+
+        return cls(
+            kind=spec.kind.value,
+            clause=spec.clause,
+            title=spec.title,
+            required=cols(spec.required),
+            optional=cols(spec.optional),
         )
