@@ -10,7 +10,9 @@ import { errorText } from "../api/problem";
 import { ErrorBox } from "../components/ErrorBox";
 import { axesWithoutUnits, type FigureJson, isFigureJson, prepareFigure, printRanges, screenRanges } from "./figure";
 
-type PlotlyModule = typeof import("plotly.js-dist-min");
+// The cartesian dist: every trace type the charts draw (scatter from the API's figures,
+// histogram in the lot review's distributions) at a third of the full dist's size.
+type PlotlyModule = typeof import("plotly.js-cartesian-dist-min");
 /** Width a plot is redrawn at for printing (CSS px inside the margins of an A4 page). */
 export const PRINT_WIDTH_PX = 680;
 /** Printed: page width, the legend under the plot so the plot keeps the width. */
@@ -40,7 +42,7 @@ function screenLayout(layout: Record<string, unknown>): Record<string, unknown> 
 }
 let plotly: Promise<PlotlyModule> | null = null;
 function loadPlotly(): Promise<PlotlyModule> {
-  plotly ??= import("plotly.js-dist-min").then(
+  plotly ??= import("plotly.js-cartesian-dist-min").then(
     (m) => ((m as unknown as { default?: PlotlyModule }).default ?? m) as PlotlyModule,
   );
   return plotly;
