@@ -38,10 +38,10 @@ def _allan_series(n_dsqh: float = N_DSQH) -> Series:
         {
             "tau_s": TAU,
             "adev_dps": adev,
-            "adev_lower_dps": 0.9 * adev,
-            "adev_upper_dps": 1.1 * adev,
+            "lower_dps": 0.9 * adev,
+            "upper_dps": 1.1 * adev,
         },
-        {"tau_s": "s", "adev_dps": "deg/s", "adev_lower_dps": "deg/s", "adev_upper_dps": "deg/s"},
+        {"tau_s": "s", "adev_dps": "deg/s", "lower_dps": "deg/s", "upper_dps": "deg/s"},
     )
 
 
@@ -122,6 +122,34 @@ def test_allan_missing_column_names_it() -> None:
     s = Series("allan", {"tau_s": TAU}, {"tau_s": "s"})
     with pytest.raises(ValueError, match="adev_dps"):
         allan_figure(s)
+    # one spelling per column, the analysis's: another name is not guessed at
+    s = Series("allan", {"tau_s": TAU, "sigma_dps": TAU}, {"tau_s": "s", "sigma_dps": "deg/s"})
+    with pytest.raises(ValueError, match="adev_dps"):
+        allan_figure(s)
+
+
+def test_allan_figure_of_the_analysis_series_draws_its_confidence_band() -> None:
+    """The series a static run's analysis stores (5.4.5.1) is drawn with its interval."""
+    from gyroqual.analysis.conditions import Conditions, Device
+    from gyroqual.analysis.procedures import analyze_run
+
+    rng = np.random.default_rng(7)
+    t = np.arange(20_000) * 0.01  # 200 s at 100 Hz of white rate noise
+    run = analyze_run(
+        "static",
+        {"t": t, "out": rng.normal(0.0, 0.01, t.size)},
+        conditions=Conditions(),
+        device=Device(),
+    )
+    allan = run.series["allan"]
+    fig = allan_figure(allan)
+    band = _trace(fig, "confidence_band")
+    n = len(allan.columns["tau_s"])
+    # the band runs along the upper bound and back along the lower one, in deg/h
+    assert_allclose(band["y"][:n], np.asarray(allan.columns["upper_dps"]) * 3600.0, rtol=1e-12)
+    assert_allclose(
+        band["y"][n:], np.asarray(allan.columns["lower_dps"])[::-1] * 3600.0, rtol=1e-12
+    )
 
 
 def test_allan_overlay_of_a_lot() -> None:

@@ -68,10 +68,12 @@ BI_FACTOR = math.sqrt(2.0 * math.log(2.0) / math.pi)
 
 Figure = dict[str, Any]
 
-_TAU = ("tau_s", "tau")
-_ADEV = ("adev_dps", "adev", "adev_deg_s", "sigma_dps")
-_LOWER = ("adev_lower_dps", "lower_dps", "adev_lo_dps", "lower", "adev_lower", "ci_lower_dps")
-_UPPER = ("adev_upper_dps", "upper_dps", "adev_hi_dps", "upper", "adev_upper", "ci_upper_dps")
+#: The columns of the analysis's ``allan`` series (5.4.5.1, :func:`gyroqual.analysis.noise`
+#: ``allan_series``), one spelling each: the analysis's.
+_TAU = ("tau_s",)
+_ADEV = ("adev_dps",)
+_LOWER = ("lower_dps",)
+_UPPER = ("upper_dps",)
 
 
 def _plain(obj: Any) -> Any:
