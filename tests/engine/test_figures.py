@@ -330,8 +330,8 @@ def test_psd_figure() -> None:
     psd = np.full_like(f, 1e-6)
     series = Series(
         "psd",
-        {"f_hz": f, "psd": psd},
-        {"f_hz": "Hz", "psd": "(deg/s)^2/Hz"},
+        {"f_hz": f, "psd_dps2_per_hz": psd},  # the analysis's column (5.4.5.1)
+        {"f_hz": "Hz", "psd_dps2_per_hz": "(deg/s)^2/Hz"},
         meta={"band_hz": 50.0},
     )
     results = [Result("in_band_noise", "4.4.18", "5.4.5.1", math.sqrt(1e-6 * 50), "deg/s")]

@@ -632,9 +632,9 @@ def bode_figure(
     4.4.23 limit frequency as a red line on the gain panel, the 4.4.24 gain-peak limit as a
     red level.
     """
-    f, _ = _col(series, ("f_hz", "frequency_hz", "f"))
-    gain, _ = _col(series, ("gain_db", "gain"))
-    phase, _ = _col(series, ("phase_deg", "phase"))
+    f, _ = _col(series, ("f_hz",))
+    gain, _ = _col(series, ("gain_db",))
+    phase, _ = _col(series, ("phase_deg",))
     fig = make_subplots(rows=2, cols=1, shared_xaxes=True, vertical_spacing=0.08)
     fig.add_trace(
         go.Scatter(x=f, y=gain, mode="lines+markers", name="gain", meta={"role": "gain"}),
@@ -737,7 +737,7 @@ def scale_factor_figure(
     residuals in % of full scale (5.1.3.6 (8)(9)) with the 4.4.6 limit as +/- lines and the
     largest residual (the judged value) marked with its uncertainty."""
     x, _ = _col(series, ("rate_dps",))
-    y, out_unit = _col(series, ("out_mean", "out"))
+    y, out_unit = _col(series, ("out_mean",))
     fit, _ = _col(series, ("fit",), required=False)
     lin, lin_unit = _col(series, ("linearity_error_pct",), required=False)
     fig = make_subplots(rows=2, cols=1, shared_xaxes=True, row_heights=[0.65, 0.35])
@@ -866,8 +866,8 @@ def bias_temperature_figure(
     around the bias at TBASE (the sensitivity of 5.3.3.6 a is bias - bias(TBASE)) and the
     largest deviation marked."""
     temp, _ = _col(series, ("temp_degc", "level_degc"))
-    bias_raw, bunit = _col(series, ("bias_dps", "bias"))
-    u_raw, _ = _col(series, ("u_dps", "u"), required=False)
+    bias_raw, bunit = _col(series, ("bias_dps",))
+    u_raw, _ = _col(series, ("u_dps",), required=False)
     f, unit = _rate_scale(bunit)
     bias, u = bias_raw * f, u_raw * f
     leg, _ = _col(series, ("leg",), required=False)
@@ -943,9 +943,9 @@ def tilt_figure(
     the fitted line; the slope is the linear g sensitivity, and the 4.4.16 limit is drawn as
     the two lines of the largest slope allowed through the fit's bias at 0 g."""
     alin, _ = _col(series, ("alin_g",))
-    bias_raw, bunit = _col(series, ("bias_dps", "bias"))
+    bias_raw, bunit = _col(series, ("bias_dps",))
     u_raw, _ = _col(series, ("u_dps",), required=False)
-    fit_raw, _ = _col(series, ("fit_dps", "fit"), required=False)
+    fit_raw, _ = _col(series, ("fit_dps",), required=False)
     f, unit = _rate_scale(bunit)
     bias, u, fit = bias_raw * f, u_raw * f, fit_raw * f
     fig = go.Figure()
@@ -1016,8 +1016,8 @@ def psd_figure(
 ) -> Figure:
     """One-sided power spectral density (or amplitude density) over frequency, log-log
     (5.4.5.1, Figure 18), with the in-band noise, noise density and band edge annotated."""
-    f, _ = _col(series, ("f_hz", "frequency_hz", "f"))
-    p, punit = _col(series, ("psd_dps2_per_hz", "psd", "asd_dps_per_rthz", "asd", "density"))
+    f, _ = _col(series, ("f_hz",))
+    p, punit = _col(series, ("psd_dps2_per_hz",))
     keep = f > 0
     fig = go.Figure()
     fig.add_trace(go.Scatter(x=f[keep], y=p[keep], mode="lines", name="PSD", meta={"role": "psd"}))
@@ -1059,8 +1059,8 @@ def power_cycles_figure(
     cycles, the 4.4.14 limits as a band around that mean (the repeatability is b_i - mean(b))
     and the cycles of the smallest and largest deviation marked."""
     cycle, _ = _col(series, ("cycle",))
-    bias_raw, bunit = _col(series, ("bias_dps", "bias"))
-    u_raw, _ = _col(series, ("u_dps", "u"), required=False)
+    bias_raw, bunit = _col(series, ("bias_dps",))
+    u_raw, _ = _col(series, ("u_dps",), required=False)
     f, unit = _rate_scale(bunit)
     bias, u = bias_raw * f, u_raw * f
     fig = go.Figure()
@@ -1130,7 +1130,7 @@ def power_on_figure(
     (mean just after start-up) with the 4.4.17 limit as a band around it, the largest drift
     marked, and the start-up time (5.3.3.9) with its 4.4.22 limit as vertical lines."""
     t, _ = _col(series, ("t_s",))
-    bias_raw, bunit = _col(series, ("bias_dps", "bias"))
+    bias_raw, bunit = _col(series, ("bias_dps",))
     f, unit = _rate_scale(bunit)
     bias = bias_raw * f
     meta: Mapping[str, Any] = series.meta or {}
@@ -1214,8 +1214,8 @@ def supply_steps_figure(
     """The bias at each supply voltage (5.3.3.3) with the ratiometric expectation
     b(VBASE) V / VBASE and, below, the ratiometric error per step with the 4.4.13 limit."""
     vdd, _ = _col(series, ("vdd_v",))
-    bias, bunit = _col(series, ("bias", "bias_dps"))
-    u, _ = _col(series, ("u", "u_dps"), required=False)
+    bias, bunit = _col(series, ("bias",))
+    u, _ = _col(series, ("u",), required=False)
     err, eunit = _col(series, ("error_v",), required=False)
     fig = make_subplots(rows=2, cols=1, shared_xaxes=True, row_heights=[0.6, 0.4])
     fig.add_trace(
