@@ -165,10 +165,56 @@ export default function (h) {
     await page.getByText("Known DUT").waitFor();
     assert((await page.getByLabel("Measurement (run kind)").inputValue()) === "resolution", "kind prefilled");
     await page.getByText(/Conditions prefilled from plan .*measurement 13/).waitFor();
-    const prefilled = JSON.parse(await page.getByLabel(/Specified conditions/).inputValue());
-    assert(prefilled.resolution_filter_s === 1 && prefilled.t_base_degc === 25, "the plan's conditions");
-    // the station's conditions of this recording (rates and settling) on top of the plan's
-    await page.getByLabel(/Specified conditions/).fill(JSON.stringify({ ...prefilled, ...meta.conditions }, null, 2));
+    // the conditions are a form of the kind's fields, typed, with the plan's values as defaults
+    // (the demo plan's resolution measurement: t_base_degc 25, resolution_filter_s 1)
+    const condForm = page.getByRole("table", { name: "Specified conditions" });
+    const control = (f) => condForm.locator(`tr[data-field="${f}"]`).locator("input, select");
+    assert((await control("t_base_degc").inputValue()) === "25", "TBASE prefilled from the plan");
+    assert((await control("resolution_filter_s").inputValue()) === "1", "the filter window prefilled from the plan");
+    const rowText = await condForm.locator('tr[data-field="t_base_degc"]').innerText();
+    assert(/TBASE, reference temperature \[degC\]/.test(rowText), `label and unit: ${rowText}`);
+    // a bad value is refused at its field, and the upload says which field
+    await control("settle_time_s").fill("two");
+    await condForm.getByText('not a number: "two"').waitFor();
+    // the station's conditions of this recording (rates and settling) typed into the form
+    const jsonBox = page.getByRole("textbox", { name: /Specified conditions \(JSON/ });
+    const extra = {};
+    for (const [f, v] of Object.entries(meta.conditions)) {
+      if (!(await control(f).count())) {
+        extra[f] = v;
+        continue;
+      }
+      const text = Array.isArray(v) ? v.join(", ") : String(v);
+      if ((await control(f).evaluate((el) => el.tagName)) === "SELECT") await control(f).selectOption(text);
+      else await control(f).fill(text);
+    }
+    if (!("settle_time_s" in meta.conditions)) await control("settle_time_s").fill("");
+    await page.getByText("Conditions as JSON").click();
+    if (Object.keys(extra).length) {
+      await jsonBox.fill(JSON.stringify({ ...JSON.parse(await jsonBox.inputValue()), ...extra }, null, 2));
+    }
+    const sent = JSON.parse(await jsonBox.inputValue());
+    const wanted = { t_base_degc: 25, resolution_filter_s: 1, ...meta.conditions };
+    assert(JSON.stringify(Object.keys(sent).sort()) === JSON.stringify(Object.keys(wanted).sort())
+      && Object.entries(wanted).every(([f, v]) => JSON.stringify(sent[f]) === JSON.stringify(v)),
+      `the form's conditions ${JSON.stringify(sent)} are the plan's with the recording's: ${JSON.stringify(wanted)}`);
+    // equipment is picked from the station's list, with its calibration state
+    const stations = await api("/stations");
+    const station = stations.items[0];
+    await page.locator("select[name=\"station\"]").selectOption(String(station.id));
+    const eqList = page.getByRole("list", { name: "Equipment of the station" });
+    await eqList.waitFor();
+    const eqText = await eqList.innerText();
+    const eqs = (await api(`/equipment?station_id=${station.id}`)).items;
+    assert(eqs.length > 0 && (await eqList.locator("li").count()) === eqs.length, `every instrument: ${eqText}`);
+    // the demo station's thermal chamber is past its calibration date (backend/gyroqual/cli/demo.py)
+    const late = eqs.find((e) => e.past_due);
+    if (late) assert(eqText.includes("calibration past due since"), `past-due instrument flagged: ${eqText}`);
+    assert(/calibrated, due \d{4}-\d\d-\d\d/.test(eqText), `calibration state in words: ${eqText}`);
+    const rateTable = eqs.find((e) => e.kind === "rate_table" && !e.past_due) ?? eqs[0];
+    await eqList.getByLabel(new RegExp(rateTable.serial_number)).check();
+    await eqList.scrollIntoViewIfNeeded();
+    await shot(page, "40-campaign-upload-form", { fullPage: true });
     // a slow line, so the progress of the 0.85 MB file can be seen
     const cdp = await page.context().newCDPSession(page);
     await cdp.send("Network.enable");
@@ -204,6 +250,7 @@ export default function (h) {
     state.resolutionRunId = runId;
     const run = await api(`/runs/${runId}`);
     assert(run.plan_measurement_id === resolution.id && run.campaign_id === campaign.id, "the run is the cell's");
+    assert(run.station_id === station.id, `the run records the station picked: ${run.station_id}`);
     const toCell = page.getByRole("link", { name: "See its cell in the campaign matrix" });
     assert(
       (await toCell.getAttribute("href")) === `/campaigns/${campaign.id}#cell-${dut.id}-${resolution.id}`,

@@ -16,8 +16,10 @@ import { whyNot } from "../../auth/roles";
 import { useMe } from "../../auth/session";
 import { ErrorBox } from "../../components/ErrorBox";
 import { RunKindOptions } from "../../components/RunKindOptions";
-import { conditionRows } from "../../lib/conditions";
-import { formatBytes } from "../../lib/format";
+import { CONDITION_INFO, conditionLabel, conditionRows, conditionUnit } from "../../lib/conditions";
+import { formatBytes, formatDate } from "../../lib/format";
+import { formFields } from "../../lib/kindConditions";
+import { conditionText, conditionType, parseCondition } from "../plans/planForm";
 import { useRunStatus } from "./useRunStatus";
 
 type FileState =
@@ -42,7 +44,11 @@ export function UploadPage() {
   const [outputUnit, setOutputUnit] = useState("dps");
   const [scaleFactor, setScaleFactor] = useState("");
   const [conditionsJson, setConditionsJson] = useState("{}");
-  const [equipment, setEquipment] = useState("");
+  const [station, setStation] = useState("");
+  const [equipment, setEquipment] = useState<string[]>([]);
+  // The text of each condition input while it is being typed (the JSON holds what parsed).
+  const [drafts, setDrafts] = useState<Record<string, string>>({});
+  const [draftErrors, setDraftErrors] = useState<Record<string, string>>({});
   const [notes, setNotes] = useState("");
   const [planMeasurement, setPlanMeasurement] = useState<number | null>(null);
   const wantedMeasurement = Number(search.get("plan_measurement")) || null;
@@ -59,6 +65,10 @@ export function UploadPage() {
   const plan = useLoad(chosen ? `plan:${chosen.plan_id}` : null, (signal) =>
     apiGet("/api/v1/plans/{plan_id}", { path: { plan_id: chosen!.plan_id }, signal }),
   );
+  const stations = useLoad("stations", (signal) => fetchAllPages("/api/v1/stations", { signal }));
+  const stationEquipment = useLoad(station ? `equipment:${station}` : null, (signal) =>
+    fetchAllPages("/api/v1/equipment", { query: { station_id: Number(station) }, signal }),
+  );
   const dutTrim = dut.trim();
   const dutCheck = useLoad(dutTrim ? `dut:${dutTrim}` : null, (signal) =>
     fetchAllPages("/api/v1/duts", { query: { serial: dutTrim }, signal }),
@@ -71,11 +81,45 @@ export function UploadPage() {
   useEffect(() => {
     if (firstMeasurement) {
       setPlanMeasurement(firstMeasurement.id);
-      setConditionsJson(JSON.stringify(firstMeasurement.conditions, null, 2));
+      prefill(firstMeasurement.conditions);
     } else {
       setPlanMeasurement(null);
     }
   }, [firstMeasurement?.id]);
+
+  function prefill(conditions: Record<string, unknown>) {
+    setConditionsJson(JSON.stringify(conditions, null, 2));
+    setDrafts({});
+    setDraftErrors({});
+  }
+  const currentMeasurement = measurements.find((m) => m.id === planMeasurement);
+  const planned = (currentMeasurement?.conditions ?? {}) as Record<string, unknown>;
+  const conditionsObj = (() => {
+    try {
+      const c = JSON.parse(conditionsJson) as unknown;
+      return typeof c === "object" && c && !Array.isArray(c) ? (c as Record<string, unknown>) : null;
+    } catch {
+      return null;
+    }
+  })();
+  const fields = formFields(kind, { ...planned, ...(conditionsObj ?? {}) });
+  const setCondition = (field: string, text: string) => {
+    setDrafts((d) => ({ ...d, [field]: text }));
+    const next = { ...(conditionsObj ?? {}) };
+    if (!text.trim()) {
+      delete next[field];
+      setDraftErrors(({ [field]: _, ...rest }) => rest);
+    } else {
+      const parsed = parseCondition(field, text);
+      if ("error" in parsed) {
+        setDraftErrors((e) => ({ ...e, [field]: parsed.error }));
+        return;
+      }
+      next[field] = parsed.value;
+      setDraftErrors(({ [field]: _, ...rest }) => rest);
+    }
+    setConditionsJson(JSON.stringify(next, null, 2));
+  };
 
   const addFiles = (list: FileList | null) => {
     if (!list) return;
@@ -103,6 +147,13 @@ export function UploadPage() {
 
   const upload = async () => {
     setFormError(null);
+    const bad = Object.entries(draftErrors);
+    if (bad.length) {
+      setFormError(
+        `Conditions: ${bad.map(([f, e]) => `${conditionLabel(f)} (${f}): ${e}`).join("; ")}. Correct them before uploading.`,
+      );
+      return;
+    }
     let meta: RunMeta;
     try {
       meta = buildRunMeta({
@@ -112,10 +163,11 @@ export function UploadPage() {
         outputUnit,
         scaleFactor,
         conditionsJson,
-        equipment,
+        equipment: equipment.join(","),
         notes,
         planMeasurement,
       });
+      if (station) meta.station = Number(station);
     } catch (e) {
       setFormError((e as Error).message);
       return;
@@ -145,14 +197,7 @@ export function UploadPage() {
     setBusy(false);
   };
 
-  const preview = (() => {
-    try {
-      const c = JSON.parse(conditionsJson) as unknown;
-      return typeof c === "object" && c && !Array.isArray(c) ? conditionRows(c as Record<string, unknown>) : null;
-    } catch {
-      return null;
-    }
-  })();
+  const preview = conditionsObj ? conditionRows(conditionsObj) : null;
 
   return (
     <section aria-labelledby="upload-title">
@@ -216,7 +261,7 @@ export function UploadPage() {
                 onChange={(e) => {
                   const pm = measurements.find((m) => String(m.id) === e.target.value);
                   setPlanMeasurement(pm?.id ?? null);
-                  if (pm) setConditionsJson(JSON.stringify(pm.conditions, null, 2));
+                  if (pm) prefill(pm.conditions);
                 }}
               >
                 {measurements.map((m) => (
@@ -257,32 +302,147 @@ export function UploadPage() {
               />
             </label>
           </fieldset>
-          <label>
-            Specified conditions (JSON; field names carry their unit)
-            <textarea
-              name="conditions"
-              rows={8}
-              spellCheck={false}
-              value={conditionsJson}
-              onChange={(e) => setConditionsJson(e.target.value)}
-            />
-          </label>
-          {preview && preview.length > 0 && (
-            <table className="data conditions compact" aria-label="Conditions as read">
+          <fieldset className="condition-form">
+            <legend>Specified conditions of a {kind.replace(/_/g, " ")} run</legend>
+            <table className="data conditions condition-inputs" aria-label="Specified conditions">
               <tbody>
-                {preview.map((r) => (
-                  <tr key={r.field}>
-                    <th scope="row">{r.label}</th>
-                    <td>{r.value}</td>
-                  </tr>
-                ))}
+                {fields.map((f) => {
+                  const t = conditionType(f);
+                  const unit = conditionUnit(f);
+                  const inputId = `${ids}-cond-${f}`;
+                  const text = drafts[f] ?? conditionText(conditionsObj?.[f]);
+                  const plannedText = conditionText(planned[f]);
+                  const err = draftErrors[f];
+                  return (
+                    <tr key={f} data-field={f}>
+                      <th scope="row">
+                        <label htmlFor={inputId}>
+                          {conditionLabel(f)}
+                          {unit ? ` [${unit}]` : ""}
+                        </label>{" "}
+                        <span className="sub">{CONDITION_INFO[f]?.table ?? ""}</span>
+                      </th>
+                      <td>
+                        <span className="with-unit">
+                          {t.type === "choice" ? (
+                            <select id={inputId} value={text} onChange={(e) => setCondition(f, e.target.value)}>
+                              <option value="">not stated</option>
+                              {t.options.map((o) => (
+                                <option key={o} value={o}>
+                                  {o}
+                                </option>
+                              ))}
+                            </select>
+                          ) : (
+                            <input
+                              id={inputId}
+                              inputMode={t.type === "integer" ? "numeric" : "decimal"}
+                              value={text}
+                              placeholder={t.type === "range" ? "lo, hi" : t.type === "numbers" ? "a, b, c" : ""}
+                              aria-invalid={err ? true : undefined}
+                              aria-describedby={err ? `${inputId}-err` : undefined}
+                              onChange={(e) => setCondition(f, e.target.value)}
+                            />
+                          )}
+                          {unit && <span className="unit">{unit}</span>}
+                        </span>
+                        {err && (
+                          <span className="field-error" id={`${inputId}-err`}>
+                            {err}
+                          </span>
+                        )}
+                        {plannedText && plannedText !== text && <span className="sub"> plan: {plannedText}</span>}
+                      </td>
+                    </tr>
+                  );
+                })}
               </tbody>
             </table>
-          )}
-          <label>
-            Equipment ids (comma separated)
-            <input name="equipment" value={equipment} onChange={(e) => setEquipment(e.target.value)} />
-          </label>
+          </fieldset>
+          <details className="conditions-json">
+            <summary>Conditions as JSON</summary>
+            <label>
+              Specified conditions (JSON; field names carry their unit)
+              <textarea
+                name="conditions"
+                rows={8}
+                spellCheck={false}
+                value={conditionsJson}
+                onChange={(e) => {
+                  setConditionsJson(e.target.value);
+                  setDrafts({});
+                  setDraftErrors({});
+                }}
+              />
+            </label>
+            {preview && preview.length > 0 && (
+              <table className="data conditions compact" aria-label="Conditions as read">
+                <tbody>
+                  {preview.map((r) => (
+                    <tr key={r.field}>
+                      <th scope="row">{r.label}</th>
+                      <td>{r.value}</td>
+                    </tr>
+                  ))}
+                </tbody>
+              </table>
+            )}
+          </details>
+          <fieldset className="equipment-pick">
+            <legend>Station and equipment</legend>
+            <label>
+              Station
+              <select
+                name="station"
+                value={station}
+                onChange={(e) => {
+                  setStation(e.target.value);
+                  setEquipment([]);
+                }}
+              >
+                <option value="">not stated</option>
+                {(stations.data?.items ?? []).map((st) => (
+                  <option key={st.id} value={String(st.id)}>
+                    {st.name}
+                    {st.location ? ` (${st.location})` : ""}
+                  </option>
+                ))}
+              </select>
+            </label>
+            {stations.error && <ErrorBox message={stations.error} />}
+            {stationEquipment.error && <ErrorBox message={stationEquipment.error} />}
+            {station && stationEquipment.data && stationEquipment.data.items.length === 0 && (
+              <p className="empty">This station has no equipment registered.</p>
+            )}
+            {station && stationEquipment.data && stationEquipment.data.items.length > 0 && (
+              <ul className="equipment-list" aria-label="Equipment of the station">
+                {stationEquipment.data.items.map((eq) => {
+                  const id = String(eq.id);
+                  const cal =
+                    eq.calibration_status === "past_due"
+                      ? `⚠ calibration past due since ${formatDate(eq.calibration_due_on)}`
+                      : eq.calibration_status === "no_due_date"
+                        ? "⚠ no calibration due date"
+                        : `✓ calibrated, due ${formatDate(eq.calibration_due_on)}`;
+                  return (
+                    <li key={eq.id} className={eq.past_due ? "past-due" : undefined}>
+                      <label>
+                        <input
+                          type="checkbox"
+                          checked={equipment.includes(id)}
+                          onChange={(e) =>
+                            setEquipment((all) => (e.target.checked ? [...all, id] : all.filter((x) => x !== id)))
+                          }
+                        />{" "}
+                        {eq.kind.replace(/_/g, " ")}: {eq.manufacturer} {eq.model}, S/N {eq.serial_number}{" "}
+                        <span className={eq.calibration_status === "valid" ? "ok-text" : "warn"}>{cal}</span>
+                      </label>
+                    </li>
+                  );
+                })}
+              </ul>
+            )}
+          </fieldset>
           <label>
             Notes
             <textarea name="notes" rows={2} value={notes} onChange={(e) => setNotes(e.target.value)} />
