@@ -73,6 +73,13 @@ def _rest_bias(
     return b, u_b, len(rest)
 
 
+def _inconclusive(key: str, inputs: dict[str, Any], reason: str) -> Result:
+    """A cross-axis sensitivity (4.4.9, 5.2) the run cannot give, with the reason."""
+    return Result(
+        key, "4.4.9", "5.2", None, "%", inputs=inputs, status="inconclusive", reason=reason
+    )
+
+
 def analyze_cross_axis(
     *,
     rate_dps: np.ndarray | Sequence[float],
@@ -169,15 +176,10 @@ def analyze_cross_axis(
         key = f"cross_axis_k{name}"
         if not pts:
             results.append(
-                Result(
+                _inconclusive(
                     key,
-                    "4.4.9",
-                    "5.2",
-                    None,
-                    "%",
-                    inputs=common,
-                    status="inconclusive",
-                    reason=f"the run has no non-zero rate about the {name} axis (axis code {code:g})",
+                    common,
+                    f"the run has no non-zero rate about the {name} axis (axis code {code:g})",
                 )
             )
             continue
@@ -196,19 +198,12 @@ def analyze_cross_axis(
             b_src = "none needed: the rates about this axis sum to zero, the bias cancels"
         else:
             results.append(
-                Result(
+                _inconclusive(
                     key,
-                    "4.4.9",
-                    "5.2",
-                    None,
-                    "%",
-                    inputs=common,
-                    status="inconclusive",
-                    reason=(
-                        f"no zero-rate step about the {name} axis: its mounting's own zero-rate "
-                        "output is needed (the DUT is remounted between the axes, 5.2.5) and "
-                        "its rates do not cancel a bias"
-                    ),
+                    common,
+                    f"no zero-rate step about the {name} axis: its mounting's own zero-rate "
+                    "output is needed (the DUT is remounted between the axes, 5.2.5) and "
+                    "its rates do not cancel a bias",
                 )
             )
             continue
