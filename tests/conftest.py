@@ -9,12 +9,14 @@ other's rows.
 from __future__ import annotations
 
 import os
+import uuid
 from collections.abc import Callable, Iterator
-from contextlib import ExitStack
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 from typing import Any
 
 import pytest
+import redis
 from sqlalchemy.engine import Connection, Engine
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -29,6 +31,24 @@ PG_ADMIN_URL = os.environ.get(
 )
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"
+REDIS = "redis://127.0.0.1:6379"
+
+
+@contextmanager
+def claimed_redis_database() -> Iterator[str]:
+    """An empty Redis database (8..15), emptied again on exit; skips the test if none is free.
+
+    The database is claimed with a marker key so a concurrent test session picks another one.
+    """
+    for db in range(15, 7, -1):
+        r = redis.Redis.from_url(f"{REDIS}/{db}")
+        if r.dbsize() == 0 and r.set("gyroqual-test-claim", uuid.uuid4().hex, nx=True):
+            try:
+                yield f"{REDIS}/{db}"
+            finally:
+                r.flushdb()
+            return
+    pytest.skip("no empty Redis database in 8..15")
 
 
 @pytest.fixture(scope="session")

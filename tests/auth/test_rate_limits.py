@@ -14,14 +14,12 @@ import redis
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from sqlalchemy.orm import Session, sessionmaker
-from tests.conftest import PG_ADMIN_URL
+from tests.conftest import PG_ADMIN_URL, claimed_redis_database
 
 from gyroqual.api.ratelimit import REDIS_PREFIX, MemoryRateLimiter, RedisRateLimiter
 from gyroqual.persistence.migrate import upgrade_head
 from gyroqual.persistence.scratch import scratch_database
 from gyroqual.settings import Settings
-
-REDIS = "redis://127.0.0.1:6379"
 
 
 def _login(c: TestClient, **headers: str) -> int:
@@ -45,16 +43,9 @@ def test_login_limit_holds_with_random_bearer_headers(
 
 @pytest.fixture
 def redis_url() -> Iterator[str]:
-    """An empty Redis database (8..15), claimed as tests/worker/conftest.py claims them."""
-    for db in range(15, 7, -1):
-        r = redis.Redis.from_url(f"{REDIS}/{db}")
-        if r.dbsize() == 0 and r.set("gyroqual-test-claim", uuid.uuid4().hex, nx=True):
-            try:
-                yield f"{REDIS}/{db}"
-            finally:
-                r.flushdb()
-            return
-    pytest.skip("no empty Redis database in 8..15")
+    """An empty Redis database (8..15) of this test's own, claimed as the worker tests' are."""
+    with claimed_redis_database() as url:
+        yield url
 
 
 def test_redis_windows_are_shared_by_two_processes_limiters(redis_url: str) -> None:

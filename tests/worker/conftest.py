@@ -22,9 +22,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-import redis
 from fastapi.testclient import TestClient
 from sqlalchemy.orm import Session, sessionmaker
+from tests.conftest import claimed_redis_database
 
 from gyroqual.api.app import create_app
 from gyroqual.persistence.db import make_engine, make_session_factory
@@ -33,7 +33,6 @@ from gyroqual.persistence.models import DatasheetLimit, Dut, GyroModel, Lot
 from gyroqual.persistence.scratch import scratch_database
 from gyroqual.settings import Settings
 
-REDIS = "redis://127.0.0.1:6379"
 CELERY = Path(sys.executable).with_name("celery")
 
 
@@ -70,16 +69,8 @@ def pg_url() -> Iterator[str]:
 @pytest.fixture(scope="session")
 def broker_url() -> Iterator[str]:
     """An empty Redis database (8..15) for this test session, emptied again at the end."""
-    for db in range(15, 7, -1):
-        r = redis.Redis.from_url(f"{REDIS}/{db}")
-        # claim the database with a marker key so a concurrent session picks another one
-        if r.dbsize() == 0 and r.set("gyroqual-test-claim", uuid.uuid4().hex, nx=True):
-            try:
-                yield f"{REDIS}/{db}"
-            finally:
-                r.flushdb()
-            return
-    pytest.skip("no empty Redis database in 8..15")
+    with claimed_redis_database() as url:
+        yield url
 
 
 @pytest.fixture
