@@ -17,20 +17,15 @@ import json
 import math
 import subprocess
 import sys
-from pathlib import Path
 from typing import Any
 
 import pytest
-from sqlalchemy.orm import Session, sessionmaker
+from sqlalchemy.orm import Session
+from tests.engine._examples import EXAMPLES, add_example_dut, analysed_via_api
 
 from gyroqual.cli.analyze import run_analyze
-from gyroqual.domain import jobs
-from gyroqual.persistence.models import Dut, GyroModel, Lot
 from gyroqual.runfiles.kinds import RunKind
-from gyroqual.settings import Settings
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
-API = "/api/v1"
 KINDS = [k.value for k in RunKind]
 
 #: (kind, key, qualifier) -> (value, allowed error) from the examples' construction
@@ -106,40 +101,13 @@ def test_example_through_the_cli_subprocess(kind: str) -> None:
     _check(kind, out["results"])
 
 
-@pytest.fixture
-def analyse_now(app: Any, settings: Settings, session_factory: sessionmaker[Session]) -> None:
-    """Analyses run at once after the request's commit, on the test's connection."""
-    app.state.enqueue_analysis = lambda run_id: jobs.run_analysis(
-        run_id, settings=settings, factory=session_factory
-    )
-
-
-@pytest.mark.usefixtures("analyse_now")
-def test_every_example_through_the_api(session: Session, client: Any) -> None:
-    model = GyroModel(part_number="EX-ALL", manufacturer="Docs", iec_category=3, output_kind="dps")
-    session.add(model)
-    session.flush()
-    lot = Lot(model_id=model.id, lot_code="L-EX-ALL", size=1)
-    session.add(lot)
-    session.flush()
-    session.add(Dut(model_id=model.id, lot_id=lot.id, serial_number="SN-0001"))
-    session.commit()
+def test_every_example_through_the_api(session: Session, client: Any, analyse_now: Any) -> None:
+    add_example_dut(session, "EX-ALL", "L-EX-ALL")
     for kind in KINDS:
-        csv = EXAMPLES / f"{kind}.csv"
-        r = client.post(
-            f"{API}/runs",
-            files={"file": (csv.name, csv.read_bytes(), "text/csv")},
-            data={"meta": (EXAMPLES / f"{kind}.meta.json").read_text()},
-        )
-        assert r.status_code == 201, r.text
-        run = int(r.json()["id"])
-        go = client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "docs example"})
-        assert go.status_code == 202, go.text
-        body = client.get(f"{API}/runs/{run}/results").json()
-        assert body["status"] == "analyzed", body
+        body = analysed_via_api(client, kind, analyse_now)
         _check(kind, body["results"])
         # the same results (key, qualifier) as the command line gives for the file
-        cli = run_analyze(csv, EXAMPLES / f"{kind}.meta.json")["results"]
+        cli = run_analyze(EXAMPLES / f"{kind}.csv", EXAMPLES / f"{kind}.meta.json")["results"]
         assert {(x["key"], x.get("qualifier") or None) for x in body["results"]} == {
             (x["key"], x.get("qualifier") or None) for x in cli
         }, kind

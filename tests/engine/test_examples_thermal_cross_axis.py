@@ -11,19 +11,14 @@ has a rest step in each mounting; Kx = +1 %, Ky = -2 % by construction.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from typing import Any
 
 import pytest
-from sqlalchemy.orm import Session, sessionmaker
+from sqlalchemy.orm import Session
+from tests.engine._examples import EXAMPLES, add_example_dut, analysed_via_api
 
 from gyroqual.cli import main
-from gyroqual.domain.queue import Dispatcher
-from gyroqual.persistence.models import Dut, GyroModel, Lot
-from gyroqual.settings import Settings
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
-API = "/api/v1"
 KINDS = ("thermal", "cross_axis")
 
 #: (value, allowed error): the example's construction; the error is at least 4 sigma of its
@@ -60,34 +55,8 @@ def test_example_through_the_cli(kind: str, capsys: pytest.CaptureFixture[str]) 
     _check(kind, json.loads(capsys.readouterr().out)["results"])
 
 
-@pytest.fixture
-def analyse_now(settings: Settings, session_factory: sessionmaker[Session]) -> Any:
-    """``analyse_now()`` runs the queued jobs at once on the test's connection, as the
-    embedded dispatcher does on its own (docs/jobs.md)."""
-    return Dispatcher(settings, session_factory).drain
-
-
 def test_examples_through_the_api(session: Session, client: Any, analyse_now: Any) -> None:
-    model = GyroModel(part_number="EX-1", manufacturer="Docs", iec_category=3, output_kind="dps")
-    session.add(model)
-    session.flush()
-    lot = Lot(model_id=model.id, lot_code="L-EX", size=1)
-    session.add(lot)
-    session.flush()
-    session.add(Dut(model_id=model.id, lot_id=lot.id, serial_number="SN-0001"))
-    session.commit()
+    add_example_dut(session, "EX-1", "L-EX")
     for kind in KINDS:
-        csv = EXAMPLES / f"{kind}.csv"
-        r = client.post(
-            f"{API}/runs",
-            files={"file": (csv.name, csv.read_bytes(), "text/csv")},
-            data={"meta": (EXAMPLES / f"{kind}.meta.json").read_text()},
-        )
-        assert r.status_code == 201, r.text
-        run = int(r.json()["id"])
-        go = client.post(f"{API}/runs/{run}/reanalyze", json={"reason": "docs example"})
-        assert go.status_code == 202, go.text
-        analyse_now()
-        body = client.get(f"{API}/runs/{run}/results").json()
-        assert body["status"] == "analyzed", body
+        body = analysed_via_api(client, kind, analyse_now)
         _check(kind, body["results"])
