@@ -150,6 +150,18 @@ class ConditionDeviation:
             f"(tolerance: {self.tolerance})"
         )
 
+    @classmethod
+    def from_flag(cls, flag: Mapping[str, Any]) -> ConditionDeviation:
+        """The deviation a run flag of ``as_flag`` records (read back for the reports)."""
+        return cls(
+            condition=str(flag.get("condition")),
+            label=str(flag.get("label") or flag.get("condition")),
+            planned=flag.get("planned"),
+            recorded=flag.get("recorded"),
+            unit=str(flag.get("unit") or ""),
+            tolerance=str(flag.get("tolerance") or ""),
+        )
+
     def as_flag(self) -> dict[str, Any]:
         """The run flag (``runs.flags``) of this deviation: JSON."""
         return {

@@ -65,6 +65,7 @@ from gyroqual.domain.figures.service import figures_for_run, lot_allan_overlay
 from gyroqual.domain.lots.lookup import existing_lot
 from gyroqual.domain.overrides.service import list_overrides
 from gyroqual.domain.plans.deviations import CODE as DEVIATION_CODE
+from gyroqual.domain.plans.deviations import ConditionDeviation
 from gyroqual.domain.runs.service import profile_from_row
 from gyroqual.domain.statistics import ItemStatistics
 from gyroqual.domain.verdicts import DecisionRule
@@ -241,18 +242,6 @@ class ReportEquipment:
 
 
 @dataclass(frozen=True)
-class ReportConditionDeviation:
-    """One recorded condition of a run outside its plan's tolerance (``domain.plans.deviations``)."""
-
-    condition: str
-    label: str
-    planned: Any
-    recorded: Any
-    unit: str
-    tolerance: str
-
-
-@dataclass(frozen=True)
 class ReportRun:
     run_id: int
     dut: str
@@ -269,7 +258,7 @@ class ReportRun:
     equipment_ids: tuple[int, ...]
     flags: tuple[str, ...]
     used_for_verdict: bool
-    condition_deviations: tuple[ReportConditionDeviation, ...] = ()
+    condition_deviations: tuple[ConditionDeviation, ...] = ()
     """Recorded conditions outside the plan measurement's tolerances (ISO/IEC 17025
     7.8.2.1), both values kept."""
     analysis_input: Mapping[str, Any] | None = None
@@ -735,14 +724,7 @@ def _runs_and_equipment(
                     past_due.setdefault(link.equipment_id, []).append(run.id)
             flags = tuple(_flag_text(f) for f in (run.equipment_flags or []))
             deviated = tuple(
-                ReportConditionDeviation(
-                    condition=str(f.get("condition")),
-                    label=str(f.get("label") or f.get("condition")),
-                    planned=f.get("planned"),
-                    recorded=f.get("recorded"),
-                    unit=str(f.get("unit") or ""),
-                    tolerance=str(f.get("tolerance") or ""),
-                )
+                ConditionDeviation.from_flag(f)
                 for f in (run.equipment_flags or [])
                 if f.get("code") == DEVIATION_CODE
             )
