@@ -274,6 +274,14 @@ export default function (h) {
     assert(after[2] === i0 - 1, `incomplete ${i0} -> ${after[2]}`);
     const verdicts = await api(`/duts/${dut.id}/verdicts`);
     assert(verdicts.dut.verdict === "pass", `DUT N2612-11 passes: ${verdicts.dut.verdict} ${verdicts.dut.reasons}`);
+    // the upload page, once the analysis ends, shows the items it judged and the DUT's verdict
+    // (the resolution run judges 4.4.25, IEC 62047-20 Table 4)
+    const judged = page.getByRole("status", { name: "Judged items" });
+    await judged.waitFor({ timeout: 60_000 });
+    const judgedText = await judged.innerText();
+    assert(/Judged: .*4\.4\.25 pass/.test(judgedText) && /DUT verdict: ✓ pass/.test(judgedText), `judged: ${judgedText}`);
+    await judged.scrollIntoViewIfNeeded();
+    await shot(page, "40-campaign-upload-judged", { fullPage: false });
     // the next poll finds nothing new: 304, no matrix built or sent
     for (let i = 0; i < 80 && polls.notModified === 0; i++) await matrixPage.waitForTimeout(250);
     console.log(

@@ -19,6 +19,7 @@ import { RunKindOptions } from "../../components/RunKindOptions";
 import { CONDITION_INFO, conditionLabel, conditionRows, conditionUnit } from "../../lib/conditions";
 import { formatBytes, formatDate } from "../../lib/format";
 import { formFields } from "../../lib/kindConditions";
+import { verdictMark } from "../lot/lotReview";
 import { conditionText, conditionType, parseCondition } from "../plans/planForm";
 import { useRunStatus } from "./useRunStatus";
 
@@ -571,9 +572,21 @@ function FileStatus({ status }: { status: FileState }) {
   }
 }
 
-/** The accepted run's analysis, followed live, and its cell in the campaign matrix. */
+/** The accepted run's analysis, followed live, and its cell in the campaign matrix; once it is
+ * analysed, the items it judged (their verdicts) and the DUT's verdict. */
 function RunAnalysis({ run }: { run: RunAccepted["run"] }) {
   const live = useRunStatus(run.id, run.status);
+  const judged = useLoad(live.status === "analyzed" ? `run-judged:${run.id}` : null, async (signal) => {
+    const [results, verdicts] = await Promise.all([
+      apiGet("/api/v1/runs/{run_id}/results", { path: { run_id: run.id }, signal }),
+      apiGet("/api/v1/duts/{dut_id}/verdicts", { path: { dut_id: run.dut_id }, signal }),
+    ]);
+    const ids = new Set(results.results.map((r) => r.id));
+    return {
+      items: verdicts.verdicts.filter((v) => v.result_id !== null && ids.has(v.result_id)),
+      dut: verdicts.dut,
+    };
+  });
   const cell =
     run.campaign_id !== null && run.plan_measurement_id !== null
       ? `/campaigns/${run.campaign_id}#cell-${run.dut_id}-${run.plan_measurement_id}`
@@ -589,6 +602,18 @@ function RunAnalysis({ run }: { run: RunAccepted["run"] }) {
         <Link to={cell}>
           {run.plan_measurement_id !== null ? "See its cell in the campaign matrix" : "See the campaign matrix"}
         </Link>
+      )}
+      {judged.error && <span className="error-text"> — verdicts not read: {judged.error}</span>}
+      {judged.data && (
+        <span className="run-judged" role="status" aria-label="Judged items">
+          <br />
+          {judged.data.items.length === 0
+            ? "No item judged from this run."
+            : `Judged: ${judged.data.items.map((v) => `${verdictMark(v.verdict).icon} ${v.item} ${v.verdict}`).join(", ")}.`}{" "}
+          DUT verdict: {verdictMark(judged.data.dut.verdict).icon} {judged.data.dut.verdict}
+          {judged.data.dut.reasons.length > 0 ? ` (${judged.data.dut.reasons.join("; ")})` : ""}.{" "}
+          <Link to={`/duts/${run.dut_id}`}>See the DUT</Link>
+        </span>
       )}
     </p>
   );
