@@ -20,6 +20,7 @@ import sys
 import tempfile
 from collections.abc import Callable
 from enum import Enum
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -75,7 +76,9 @@ def readme_with_settings(readme: str) -> str:
     return "".join(lines[:start]) + settings_table() + "".join(lines[end:])
 
 
+@cache
 def _app() -> Any:
+    """One app for the access table and the OpenAPI document (built once: a few seconds)."""
     from gyroqual.api.app import create_app
     from gyroqual.settings import Settings
 
