@@ -331,6 +331,19 @@ def _value_marker(
         fig.add_trace(trace, row=row, col=1)
 
 
+def _points(x: Any, y: Any, u: np.ndarray, name: str, role: str) -> go.Scatter:
+    """Measured points (one per step or cycle) with their standard uncertainties as error
+    bars where the series carries them."""
+    return go.Scatter(
+        x=x,
+        y=y,
+        error_y={"type": "data", "array": u} if u.size else None,
+        mode="markers",
+        name=name,
+        meta={"role": role},
+    )
+
+
 def _u_in(r: Result, unit: str) -> float | None:
     if r.uncertainty is None or not math.isfinite(r.uncertainty):
         return None
@@ -949,16 +962,7 @@ def tilt_figure(
     f, unit = _rate_scale(bunit)
     bias, u, fit = bias_raw * f, u_raw * f, fit_raw * f
     fig = go.Figure()
-    fig.add_trace(
-        go.Scatter(
-            x=alin,
-            y=bias,
-            error_y={"type": "data", "array": u} if u.size else None,
-            mode="markers",
-            name="bias per tilt angle",
-            meta={"role": "points"},
-        )
-    )
+    fig.add_trace(_points(alin, bias, u, "bias per tilt angle", "points"))
     o = np.argsort(alin)
     if fit.size:
         fig.add_trace(
@@ -1064,16 +1068,7 @@ def power_cycles_figure(
     f, unit = _rate_scale(bunit)
     bias, u = bias_raw * f, u_raw * f
     fig = go.Figure()
-    fig.add_trace(
-        go.Scatter(
-            x=cycle,
-            y=bias,
-            error_y={"type": "data", "array": u} if u.size else None,
-            mode="markers",
-            name="bias per cycle",
-            meta={"role": "points"},
-        )
-    )
+    fig.add_trace(_points(cycle, bias, u, "bias per cycle", "points"))
     mean = float(np.nanmean(bias)) if bias.size else 0.0
     fig.add_trace(
         go.Scatter(
@@ -1219,14 +1214,7 @@ def supply_steps_figure(
     err, eunit = _col(series, ("error_v",), required=False)
     fig = make_subplots(rows=2, cols=1, shared_xaxes=True, row_heights=[0.6, 0.4])
     fig.add_trace(
-        go.Scatter(
-            x=vdd,
-            y=bias,
-            error_y={"type": "data", "array": u} if u.size else None,
-            mode="markers",
-            name="bias per supply step",
-            meta={"role": "points"},
-        ),
+        _points(vdd, bias, u, "bias per supply step", "points"),
         row=1,
         col=1,
     )
@@ -1245,14 +1233,7 @@ def supply_steps_figure(
             col=1,
         )
         fig.add_trace(
-            go.Scatter(
-                x=vdd,
-                y=err,
-                error_y={"type": "data", "array": u} if u.size else None,
-                mode="markers",
-                name="ratiometric error",
-                meta={"role": "residuals"},
-            ),
+            _points(vdd, err, u, "ratiometric error", "residuals"),
             row=2,
             col=1,
         )
@@ -1345,14 +1326,7 @@ def resolution_figure(
             col=1,
         )
     fig.add_trace(
-        go.Scatter(
-            x=size,
-            y=resp,
-            error_y={"type": "data", "array": u_resp} if u_resp.size else None,
-            mode="markers",
-            name="response = output change / increment",
-            meta={"role": "response"},
-        ),
+        _points(size, resp, u_resp, "response = output change / increment", "response"),
         row=2,
         col=1,
     )
