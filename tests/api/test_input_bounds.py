@@ -7,6 +7,7 @@ The routes are taken from the app's own OpenAPI document, so a new route is chec
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -59,26 +60,47 @@ def test_every_integer_parameter_is_bounded_to_the_database_range(client: TestCl
     assert unbounded == []
 
 
-def _unbounded_integers(
-    doc: dict[str, Any], schema: dict[str, Any], where: str, seen: set[str]
+def _schema_places(
+    doc: dict[str, Any],
+    schema: dict[str, Any],
+    where: str,
+    seen: set[str],
+    picked: Callable[[dict[str, Any]], bool],
+    *,
+    additional: bool,
 ) -> list[str]:
+    """``where`` and the places below it (anyOf/oneOf/allOf, properties, items, and
+    additionalProperties if ``additional``) whose schema ``picked`` picks; each $ref once."""
     if "$ref" in schema:
         name = schema["$ref"].rsplit("/", 1)[1]
         if name in seen:
             return []
         seen.add(name)
     schema = _resolve(doc, schema)
-    found = []
-    if schema.get("type") == "integer" and "enum" not in schema and "maximum" not in schema:
-        found.append(where)
+    found = [where] if picked(schema) else []
+
+    def below(sub: dict[str, Any], at: str) -> list[str]:
+        return _schema_places(doc, sub, at, seen, picked, additional=additional)
+
     for key in ("anyOf", "oneOf", "allOf"):
         for sub in schema.get(key, []):
-            found += _unbounded_integers(doc, sub, where, seen)
+            found += below(sub, where)
     for name, sub in schema.get("properties", {}).items():
-        found += _unbounded_integers(doc, sub, f"{where}.{name}", seen)
+        found += below(sub, f"{where}.{name}")
     if isinstance(schema.get("items"), dict):
-        found += _unbounded_integers(doc, schema["items"], f"{where}[]", seen)
+        found += below(schema["items"], f"{where}[]")
+    if additional and isinstance(schema.get("additionalProperties"), dict):
+        found += below(schema["additionalProperties"], where)
     return found
+
+
+def _unbounded_integers(
+    doc: dict[str, Any], schema: dict[str, Any], where: str, seen: set[str]
+) -> list[str]:
+    def picked(s: dict[str, Any]) -> bool:
+        return s.get("type") == "integer" and "enum" not in s and "maximum" not in s
+
+    return _schema_places(doc, schema, where, seen, picked, additional=False)
 
 
 def test_every_integer_of_a_request_body_is_bounded(client: TestClient) -> None:
@@ -138,26 +160,11 @@ def test_named_routes_refuse_out_of_range_input(client: TestClient, url: str, fi
 def _strings_without_max_length(
     doc: dict[str, Any], schema: dict[str, Any], where: str, seen: set[str]
 ) -> list[str]:
-    if "$ref" in schema:
-        name = schema["$ref"].rsplit("/", 1)[1]
-        if name in seen:
-            return []
-        seen.add(name)
-    schema = _resolve(doc, schema)
-    found = []
-    plain = "enum" not in schema and "format" not in schema
-    if schema.get("type") == "string" and plain and "maxLength" not in schema:
-        found.append(where)
-    for key in ("anyOf", "oneOf", "allOf"):
-        for sub in schema.get(key, []):
-            found += _strings_without_max_length(doc, sub, where, seen)
-    for name, sub in schema.get("properties", {}).items():
-        found += _strings_without_max_length(doc, sub, f"{where}.{name}", seen)
-    if isinstance(schema.get("items"), dict):
-        found += _strings_without_max_length(doc, schema["items"], f"{where}[]", seen)
-    if isinstance(schema.get("additionalProperties"), dict):
-        found += _strings_without_max_length(doc, schema["additionalProperties"], where, seen)
-    return found
+    def picked(s: dict[str, Any]) -> bool:
+        plain = "enum" not in s and "format" not in s
+        return s.get("type") == "string" and plain and "maxLength" not in s
+
+    return _schema_places(doc, schema, where, seen, picked, additional=True)
 
 
 def test_every_free_text_field_of_a_request_has_a_length_limit(client: TestClient) -> None:
