@@ -92,10 +92,13 @@ export default function (h) {
       const confirm = page.getByRole("region", { name: "Confirm the signature" });
       await confirm.waitFor();
       const summary = await confirm.innerText();
-      // the seeded lot: 12 DUTs, 9 pass, 2 fail, 1 incomplete (backend/gyroqual/cli/demo_runs.py)
+      // the verdicts it covers are the lot's counts as the API gives them now (the seeded lot:
+      // 12 DUTs, 2 fail; N2612-11 passes once the campaign suite uploaded its resolution run)
+      const counts = await api(`/lots/${stimLot.id}/summary`);
+      const covers = `${counts.n_duts} DUTs: ${counts.n_pass} pass, ${counts.n_fail} fail, ${counts.n_incomplete} incomplete`;
       assert(/the lot/.test(summary) && /reject/.test(summary) && /approved/.test(summary)
-        && summary.includes("N2612-04 fails 4.4.6 linearity")
-        && /12 DUTs: 9 pass, 2 fail, 1 incomplete/.test(summary), `confirmation summary: ${summary}`);
+        && summary.includes("N2612-04 fails 4.4.6 linearity") && counts.n_duts === 12 && counts.n_fail === 2
+        && summary.includes(covers), `confirmation summary: ${summary} (expected ${covers})`);
       await page.evaluate(() => window.scrollTo(0, document.body.scrollHeight));
       await confirm.scrollIntoViewIfNeeded();
       await shot(page, "60-lot-sign-confirm", { fullPage: false });
