@@ -80,6 +80,16 @@ def test_unequal_legs_recover_the_truth(plan: str) -> None:
     assert inputs["legs"].count(0) == 1 and len(inputs["levels_degc"]) == 13
 
 
+def _all_inconclusive_naming(results: dict[str, Any], *fragments: str) -> None:
+    """Every thermal result and the hysteresis is inconclusive, its reason naming each of
+    ``fragments``."""
+    for key in (*THERMAL, "bias_hysteresis"):
+        r = results[key]
+        assert r["status"] == "inconclusive", key
+        for text in fragments:
+            assert text in r["reason"], (key, text)
+
+
 def test_unequal_legs_on_a_grid_plan_are_never_mislabelled() -> None:
     """The same loop stated only as a 20 degC grid from TBASE (5, -15, -35 degC below it):
     the cold-leg plateaus (3.33, -18.33, -40 degC) lie off the grid by more than the 1 degC
@@ -87,12 +97,14 @@ def test_unequal_legs_on_a_grid_plan_are_never_mislabelled() -> None:
     level with status ok."""
     run = simulate("thermal", seed=5, t_min_degc=-40.0, steps_per_leg=3, plan="grid")
     results = _analyse(run)
-    for key in (*THERMAL, "bias_hysteresis"):
-        r = results[key]
-        assert r["status"] == "inconclusive", key
-        assert "measured 3.3" in r["reason"] and "off its planned level 5 degC" in r["reason"]
-        assert "measured -18.3" in r["reason"] and "planned level -15 degC" in r["reason"]
-        assert "measured -40.00 degC is off its planned level -35 degC" in r["reason"]
+    _all_inconclusive_naming(
+        results,
+        "measured 3.3",
+        "off its planned level 5 degC",
+        "measured -18.3",
+        "planned level -15 degC",
+        "measured -40.00 degC is off its planned level -35 degC",
+    )
     off = results["bias_temp_coefficient"]["inputs"]["off_label_plateaus"]
     assert len(off) == 5  # 3.33 and -18.33 twice each, -40 once
     assert all(o["t_stop_s"] > o["t_start_s"] for o in off)
@@ -120,11 +132,9 @@ def test_a_plateau_off_its_label_is_not_used_as_it() -> None:
         {"plateau": 8, "level_degc": -15.0, "held_degc": -17.5}
     ]
     results = _analyse(run)
-    for key in (*THERMAL, "bias_hysteresis"):
-        r = results[key]
-        assert r["status"] == "inconclusive", key
-        assert "measured -17.5" in r["reason"] and "planned level -15 degC" in r["reason"]
-        assert "t = " in r["reason"] and "temp_tolerance_degc = 1" in r["reason"]
+    _all_inconclusive_naming(
+        results, "measured -17.5", "planned level -15 degC", "t = ", "temp_tolerance_degc = 1"
+    )
     off = results["bias_hysteresis"]["inputs"]["off_label_plateaus"]
     assert len(off) == 1 and abs(off[0]["temp_degc"] + 17.5) < 0.05
     # A chamber tolerance of 3 degC (stated) accepts it: the truth, now at the temperature
