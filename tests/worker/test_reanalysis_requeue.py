@@ -112,8 +112,10 @@ def test_long_static_run_reports_progress(
     wait: Callable[..., Any],
     tmp_path: Path,
 ) -> None:
-    """A 1 h static record at 200 Hz (the benchmark's): ``GET /runs/{id}`` shows a progress
-    strictly between 0 and 1 while a real worker analyses it, then 1 once analyzed."""
+    """A 1 h static record at 1 kHz: ``GET /runs/{id}`` shows a progress strictly between 0
+    and 1 while a real worker analyses it, then 1 once analyzed. (Progress is written at most
+    every ``jobs.PROGRESS_EVERY_S``, the first write included; 1 h at 200 Hz now computes in
+    about that time on a quiet machine, so it could end with no progress written between.)"""
     _, serial = make_dut(LIMITS)
     run_id = _upload(
         deploy_client,
@@ -123,7 +125,7 @@ def test_long_static_run_reports_progress(
         23,
         warmup_s=60.0,
         data_length_s=3600.0,
-        sample_rate_hz=200.0,
+        sample_rate_hz=1000.0,
     )
     workers.start()
     seen: list[tuple[str, float | None]] = []
